@@ -9,12 +9,12 @@ from __future__ import annotations
 
 import math
 
-from numba import njit
+from .jit import compiled
 
 from .gnc import sign, ssa
 
 
-@njit(cache=True)
+@compiled
 def ref_model(x_d, v_d, a_d, x_ref, v_max, zeta_d, w_d, h, is_angle):
     """Third-order reference model (MSS ``refModel``), one forward-Euler step.
 
@@ -35,7 +35,7 @@ def ref_model(x_d, v_d, a_d, x_ref, v_max, zeta_d, w_d, h, is_angle):
     return x_d_next, v_d_next, a_d_next
 
 
-@njit(cache=True)
+@compiled
 def pid_course(chi_hat, omega_chi_hat, chi_d, omega_chi_d, e_int, k_nomoto, kp, td, ti):
     """PID course autopilot with course-rate feedforward (SIMmariner, LOS mode).
 
@@ -48,7 +48,7 @@ def pid_course(chi_hat, omega_chi_hat, chi_d, omega_chi_d, e_int, k_nomoto, kp, 
     return delta, e
 
 
-@njit(cache=True)
+@compiled
 def integral_smc_heading(psi, r, psi_d, r_d, a_d, psi_int,
                          k_d, k_sigma, lam, phi_b, k_nomoto, t_nomoto, h):
     """Integral sliding-mode heading autopilot (MSS ``integralSMCheading``).
@@ -70,7 +70,7 @@ def integral_smc_heading(psi, r, psi_d, r_d, a_d, psi_int,
     return delta, psi_int + h * e_psi
 
 
-@njit(cache=True)
+@compiled
 def ekf5_ned(x_prd, p_prd, count, pos_x, pos_y, h, z_decim, q_d, r_d, alpha_1, alpha_2,
              x_hat, p_hat, work):
     """One step of the 5-state SOG/COG EKF in the NED frame (MSS ``EKF_5states``).
@@ -82,7 +82,7 @@ def ekf5_ned(x_prd, p_prd, count, pos_x, pos_y, h, z_decim, q_d, r_d, alpha_1, a
     ``z_decim``), otherwise ``count`` counts down: with ``z_decim = 2`` a GNSS fix
     is used every second step.  ``q_d`` (2, 2) and ``r_d`` (2, 2) are the process
     and measurement covariances, ``alpha_1``, ``alpha_2`` the Singer constants.
-    ``work`` is a (3, 5, 5) scratch array.  Returns the next ``count``.
+    ``work`` is a (2, 5, 5) scratch array.  Returns the next ``count``.
     """
     if count == 1:
         # C = [I2 0]: S = P[:2,:2] + Rd, K = P[:, :2] S^-1
@@ -99,38 +99,29 @@ def ekf5_ned(x_prd, p_prd, count, pos_x, pos_y, h, z_decim, q_d, r_d, alpha_1, a
         for i in range(5):
             gain[i, 0] = p_prd[i, 0] * i00 + p_prd[i, 1] * i10
             gain[i, 1] = p_prd[i, 0] * i01 + p_prd[i, 1] * i11
-        ikc = work[1]           # I - K C
+        # Joseph form P_hat = (I - K C) P (I - K C)' + K Rd K'; with C = [I2 0],
+        # (I - K C) M subtracts K[:, 0] M[0] + K[:, 1] M[1] from M.
+        tmp = work[1]
         for i in range(5):
             for j in range(5):
-                ikc[i, j] = (1.0 if i == j else 0.0)
-            ikc[i, 0] -= gain[i, 0]
-            ikc[i, 1] -= gain[i, 1]
-        tmp = work[2]
-        # P_hat = IKC P IKC' + K Rd K'
+                tmp[i, j] = p_prd[i, j] - gain[i, 0] * p_prd[0, j] - gain[i, 1] * p_prd[1, j]
         for i in range(5):
             for j in range(5):
-                acc = 0.0
-                for m in range(5):
-                    acc += ikc[i, m] * p_prd[m, j]
-                tmp[i, j] = acc
-        for i in range(5):
-            for j in range(5):
-                acc = 0.0
-                for m in range(5):
-                    acc += tmp[i, m] * ikc[j, m]
                 krk = (gain[i, 0] * (r_d[0, 0] * gain[j, 0] + r_d[0, 1] * gain[j, 1])
                        + gain[i, 1] * (r_d[1, 0] * gain[j, 0] + r_d[1, 1] * gain[j, 1]))
-                p_hat[i, j] = acc + krk
+                p_hat[i, j] = (tmp[i, j] - gain[j, 0] * tmp[i, 0] - gain[j, 1] * tmp[i, 1]) + krk
         eps_x = pos_x - x_prd[0]
         eps_y = pos_y - x_prd[1]
         for i in range(5):
             x_hat[i] = x_prd[i] + gain[i, 0] * eps_x + gain[i, 1] * eps_y
         count = z_decim
+        p_src = p_hat
     else:
         for i in range(5):
             x_hat[i] = x_prd[i]
             for j in range(5):
                 p_hat[i, j] = p_prd[i, j]
+        p_src = p_prd        # same values; reading p_prd spares a copy in the predictor
         count -= 1
 
     u_sog = x_hat[2]
@@ -143,31 +134,28 @@ def ekf5_ned(x_prd, p_prd, count, pos_x, pos_y, h, z_decim, q_d, r_d, alpha_1, a
     x_prd[2] = x_hat[2] + h * (-alpha_1 * u_sog)
     x_prd[3] = x_hat[3] + h * x_hat[4]
     x_prd[4] = x_hat[4] + h * (-alpha_2 * x_hat[4])
-    # Ad = I + h A
-    ad = work[0]
-    for i in range(5):
-        for j in range(5):
-            ad[i, j] = (1.0 if i == j else 0.0)
-    ad[0, 2] = h * cchi
-    ad[0, 3] = -h * u_sog * schi
-    ad[1, 2] = h * schi
-    ad[1, 3] = h * u_sog * cchi
-    ad[2, 2] = 1.0 - h * alpha_1
-    ad[3, 4] = h
-    ad[4, 4] = 1.0 - h * alpha_2
-    tmp = work[1]
-    for i in range(5):
-        for j in range(5):
-            acc = 0.0
-            for m in range(5):
-                acc += ad[i, m] * p_hat[m, j]
-            tmp[i, j] = acc
-    for i in range(5):
-        for j in range(5):
-            acc = 0.0
-            for m in range(5):
-                acc += tmp[i, m] * ad[j, m]
-            p_prd[i, j] = acc
+    # P_prd = Ad P_hat Ad' with the sparse Ad = I + h A:
+    #   rows 0, 1 mix in rows 2 (speed) and 3 (course); row 3 mixes in row 4.
+    a02 = h * cchi
+    a03 = -h * u_sog * schi
+    a12 = h * schi
+    a13 = h * u_sog * cchi
+    a22 = 1.0 - h * alpha_1
+    a34 = h
+    a44 = 1.0 - h * alpha_2
+    tmp = work[0]           # Ad P_hat
+    for j in range(5):
+        tmp[0, j] = p_src[0, j] + a02 * p_src[2, j] + a03 * p_src[3, j]
+        tmp[1, j] = p_src[1, j] + a12 * p_src[2, j] + a13 * p_src[3, j]
+        tmp[2, j] = a22 * p_src[2, j]
+        tmp[3, j] = p_src[3, j] + a34 * p_src[4, j]
+        tmp[4, j] = a44 * p_src[4, j]
+    for i in range(5):      # (Ad P_hat) Ad'
+        p_prd[i, 0] = tmp[i, 0] + a02 * tmp[i, 2] + a03 * tmp[i, 3]
+        p_prd[i, 1] = tmp[i, 1] + a12 * tmp[i, 2] + a13 * tmp[i, 3]
+        p_prd[i, 2] = a22 * tmp[i, 2]
+        p_prd[i, 3] = tmp[i, 3] + a34 * tmp[i, 4]
+        p_prd[i, 4] = a44 * tmp[i, 4]
     # + Ed Qd Ed', Ed = h [0 0; 0 0; 1 0; 0 0; 0 1]
     h2 = h * h
     p_prd[2, 2] += h2 * q_d[0, 0]

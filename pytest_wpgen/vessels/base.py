@@ -41,7 +41,8 @@ def to_record(record: type, value: Any):
 
 
 def _readonly(a: np.ndarray) -> np.ndarray:
-    a = np.ascontiguousarray(a)
+    """A read-only view of ``a`` (no copy: logs are large)."""
+    a = a.view()
     a.setflags(write=False)
     return a
 
@@ -111,7 +112,7 @@ class Trajectory:
 class ClosedLoopLog:
     """What a compiled closed loop hands back to Python, before packing."""
 
-    rows: np.ndarray          # (K, n_cols) float64 log, vessel-specific columns
+    rows: np.ndarray          # float64 log, vessel-specific layout (see the vessel module)
     k_used: np.ndarray        # (K,) int64 active waypoint index used for the row's command
     k_after: np.ndarray       # (K,) int64 index after the guidance call
     diverged: bool

@@ -15,24 +15,24 @@ from __future__ import annotations
 
 import math
 
-from numba import njit
+from .jit import compiled
 
 _TWO_PI = 2.0 * math.pi
 
 
-@njit(cache=True)
+@compiled
 def ssa(angle: float) -> float:
     """Smallest signed angle: ``angle`` mapped to [-pi, pi) (rad), as MSS ``ssa``."""
     return (angle + math.pi) % _TWO_PI - math.pi
 
 
-@njit(cache=True)
+@compiled
 def sat(x: float, x_max: float) -> float:
     """Saturate ``x`` to [-x_max, x_max] (MSS ``sat``; ``x_max`` > 0)."""
     return min(max(x, -x_max), x_max)
 
 
-@njit(cache=True)
+@compiled
 def sign(x: float) -> float:
     """MATLAB ``sign``: -1, 0 or 1."""
     if x > 0.0:
@@ -42,7 +42,7 @@ def sign(x: float) -> float:
     return 0.0
 
 
-@njit(cache=True)
+@compiled
 def smtrx(a, out):
     """Skew-symmetric matrix S(a) with S(a) b = a x b, written into ``out`` (3x3)."""
     out[0, 0] = 0.0
@@ -56,7 +56,7 @@ def smtrx(a, out):
     out[2, 2] = 0.0
 
 
-@njit(cache=True)
+@compiled
 def rzyx(phi, theta, psi, out):
     """Rotation matrix R_b^n (BODY to NED) for zyx Euler angles, into ``out`` (3x3)."""
     cphi = math.cos(phi)
@@ -76,7 +76,7 @@ def rzyx(phi, theta, psi, out):
     out[2, 2] = cth * cphi
 
 
-@njit(cache=True)
+@compiled
 def tzyx(phi, theta, out):
     """Euler-angle attitude transformation T(phi, theta) (3x3), into ``out``.
 
@@ -97,7 +97,7 @@ def tzyx(phi, theta, out):
     out[2, 2] = cphi / cth
 
 
-@njit(cache=True)
+@compiled
 def rquat(q, out):
     """Rotation matrix R(q) (BODY to NED) of a unit quaternion, into ``out`` (3x3).
 
@@ -118,7 +118,7 @@ def rquat(q, out):
     out[2, 2] = 1.0 - 2.0 * (e1 * e1 + e2 * e2)
 
 
-@njit(cache=True)
+@compiled
 def tquat(q, out):
     """Quaternion kinematics T(q) (4x3): ``q_dot = T(q) @ [p, q, r]``, into ``out``."""
     eta = q[0]
@@ -139,7 +139,7 @@ def tquat(q, out):
     out[3, 2] = 0.5 * eta
 
 
-@njit(cache=True)
+@compiled
 def euler2q(phi, theta, psi, out):
     """Unit quaternion of zyx Euler angles (MSS ``euler2q``), into ``out`` (4,).
 
@@ -160,7 +160,7 @@ def euler2q(phi, theta, psi, out):
         out[i] /= qq
 
 
-@njit(cache=True)
+@compiled
 def q2euler(q):
     """Zyx Euler angles (phi, theta, psi) in (-pi, pi] of a quaternion (MSS ``q2euler``).
 

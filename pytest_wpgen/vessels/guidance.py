@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import math
 
-from numba import njit
+from .jit import compiled
 
 from .gnc import ssa
 
@@ -23,7 +23,7 @@ from .gnc import ssa
 _BEYOND = 1e10
 
 
-@njit(cache=True)
+@compiled
 def _next_point(wpt, k):
     """The point the active leg heads for: waypoint k+1, or far along the last leg."""
     n = wpt.shape[0]
@@ -34,7 +34,7 @@ def _next_point(wpt, k):
             wpt[n - 1, 1] + _BEYOND * math.sin(bearing))
 
 
-@njit(cache=True)
+@compiled
 def los_chi(x, y, wpt, k, delta_h, r_switch):
     """LOS course guidance with along-track waypoint switching (MSS ``LOSchi``).
 
@@ -63,7 +63,7 @@ def los_chi(x, y, wpt, k, delta_h, r_switch):
     return chi_ref, y_e, k_next
 
 
-@njit(cache=True)
+@compiled
 def _projection(theta_hat, tau, m_theta):
     """MSS ``proj``: 0 when the estimate is beyond +-M_theta and still growing, else tau.
 
@@ -74,7 +74,7 @@ def _projection(theta_hat, tau, m_theta):
     return tau
 
 
-@njit(cache=True)
+@compiled
 def alos_3d(x, y, z, wpt, k, alpha_hat, beta_hat,
             delta_h, delta_v, gamma_h, gamma_v, m_theta, h, r_switch):
     """3-D adaptive LOS guidance with a sphere of acceptance (MSS ``ALOS3D``).
@@ -131,7 +131,7 @@ def alos_3d(x, y, z, wpt, k, alpha_hat, beta_hat,
     return psi_ref, theta_ref, y_e, z_e, alpha_hat, beta_hat, k_next, alpha_next, beta_next
 
 
-@njit(cache=True)
+@compiled
 def los_observer(angle, rate, command, h, k_f):
     """LOS observer (MSS ``LOSobserver``): filter a LOS angle command, estimate its rate.
 

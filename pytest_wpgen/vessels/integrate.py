@@ -15,7 +15,7 @@ from __future__ import annotations
 
 from collections.abc import Callable
 
-from numba import njit
+from .jit import compiled
 
 
 def make_rk4_step(model: Callable) -> Callable:
@@ -26,7 +26,7 @@ def make_rk4_step(model: Callable) -> Callable:
     step allocates nothing.
     """
 
-    @njit(cache=True)
+    @compiled
     def rk4_step(x, u, params, h, work):
         n = x.shape[0]
         k1 = work[0]

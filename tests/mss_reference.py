@@ -1,0 +1,69 @@
+"""Access to the MSS reference runs in ``../shared/reference/mss`` (real MSS under Octave).
+
+The folder is located from ``WPGEN_MSS_REFERENCE`` or, by default, relative to the
+repository (``<repo>/../shared/reference/mss``).  Tests that need it are skipped
+with a clear reason when it is absent.
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import os
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+REFERENCE_DIR = Path(
+    os.environ.get("WPGEN_MSS_REFERENCE", Path(__file__).resolve().parents[1] / ".." / "shared" / "reference" / "mss")
+).resolve()
+
+
+@dataclass(frozen=True)
+class ReferenceRun:
+    """One MSS run: its settings (JSON) and its 1 Hz log (CSV columns by name)."""
+
+    name: str
+    meta: dict
+    columns: dict[str, np.ndarray]
+
+    @property
+    def waypoints(self) -> np.ndarray:
+        wp = self.meta["waypoints"]
+        keys = ("x", "y", "z") if "z" in wp else ("x", "y")
+        return np.column_stack([wp[k] for k in keys]).astype(float)
+
+    @property
+    def switch_times(self) -> np.ndarray:
+        return np.array([event["t"] for event in self.meta["waypoint_switch_events"]])
+
+    @property
+    def t_final(self) -> float:
+        return float(self.meta["T_final"])
+
+
+def reference_names(vessel: str) -> list[str]:
+    """Names of the reference runs of ``vessel`` (empty when the folder is absent)."""
+    if not REFERENCE_DIR.is_dir():
+        return []
+    return sorted(p.stem for p in REFERENCE_DIR.glob(f"{vessel}_*.json"))
+
+
+def load_reference(name: str) -> ReferenceRun:
+    if not REFERENCE_DIR.is_dir():
+        pytest.skip(f"MSS reference folder not found at {REFERENCE_DIR}")
+    meta = json.loads((REFERENCE_DIR / f"{name}.json").read_text())
+    with open(REFERENCE_DIR / f"{name}.csv", newline="") as fh:
+        reader = csv.reader(fh)
+        header = next(reader)
+        data = np.array([[float(v) for v in row] for row in reader])
+    return ReferenceRun(name, meta, {h: data[:, j] for j, h in enumerate(header)})
+
+
+def sample_at(values: np.ndarray, t_model: np.ndarray, t_ref: np.ndarray) -> np.ndarray:
+    """The model samples at the reference times (both on the same h grid)."""
+    h = t_model[1] - t_model[0]
+    index = np.rint(t_ref / h).astype(int)
+    return values[index]

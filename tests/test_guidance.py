@@ -1,0 +1,97 @@
+"""Shared guidance kernels: LOS switching, ALOS, the LOS observer, ssa/sat."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from pytest_wpgen import vessels
+from pytest_wpgen.vessels.gnc import sat, ssa
+from pytest_wpgen.vessels.guidance import alos_3d, los_chi, los_observer
+
+angles = st.floats(-1e3, 1e3, allow_nan=False)
+
+
+@given(angles)
+def test_ssa_maps_to_minus_pi_pi_and_keeps_the_direction(a):
+    w = ssa(a)
+    assert -math.pi <= w < math.pi
+    assert math.cos(w) == pytest.approx(math.cos(a), abs=1e-9)
+    assert math.sin(w) == pytest.approx(math.sin(a), abs=1e-9)
+
+
+@given(st.floats(-1e6, 1e6), st.floats(1e-6, 1e6))
+def test_sat_clips(x, m):
+    assert sat(x, m) == min(max(x, -m), m)
+
+
+def _straight_plan(n, spacing):
+    return np.column_stack((np.arange(n) * spacing, np.zeros(n)))
+
+
+@given(st.lists(st.tuples(st.floats(-500, 5000), st.floats(-500, 500)), min_size=1, max_size=60))
+def test_active_leg_never_decreases(positions):
+    wpt = np.array([[0.0, 0.0], [1000.0, 0.0], [1500.0, 900.0], [3000.0, 900.0]])
+    k = 0
+    for x, y in positions:
+        _, _, k_next = los_chi(x, y, wpt, k, 500.0, 400.0)
+        assert k <= k_next <= min(k + 1, len(wpt) - 1)
+        k = k_next
+
+
+@given(st.floats(0, 2000), st.floats(-300, 300))
+def test_switching_is_the_along_track_rule(x, y):
+    wpt = _straight_plan(3, 1000.0)
+    _, y_e, k_next = los_chi(x, y, wpt, 0, 500.0, 400.0)
+    assert y_e == pytest.approx(y)
+    assert (k_next == 1) == (1000.0 - x < 400.0)       # not a circle: only the along-track distance counts
+
+
+def test_after_the_last_waypoint_the_last_bearing_is_held():
+    wpt = np.array([[0.0, 0.0], [1000.0, 1000.0]])
+    chi_ref, y_e, k = los_chi(5000.0, 5000.0, wpt, 1, 500.0, 400.0)
+    assert k == 1
+    assert chi_ref == pytest.approx(math.pi / 4)
+    assert y_e == pytest.approx(0.0, abs=1e-6)
+
+
+@settings(max_examples=50)
+@given(st.floats(-20, 20), st.floats(-20, 20), st.floats(0, 100))
+def test_alos_errors_are_the_path_frame_offsets(dy, dz, along):
+    wpt = np.array([[0.0, 0.0, 10.0], [100.0, 0.0, 10.0], [200.0, 0.0, 10.0]])
+    out = alos_3d(along, dy, 10.0 + dz, wpt, 0, 0.0, 0.0, 20.0, 20.0, 0.001, 0.001, math.radians(20), 0.05, 5.0)
+    psi_ref, theta_ref, y_e, z_e, alpha_c, beta_c, k_next, alpha_next, beta_next = out
+    assert y_e == pytest.approx(dy, abs=1e-9)
+    assert z_e == pytest.approx(dz, abs=1e-9)
+    assert psi_ref == pytest.approx(-math.atan(dy / 20.0))
+    inside = math.dist((along, dy, 10.0 + dz), (100.0, 0.0, 10.0)) < 5.0
+    assert k_next == (1 if inside else 0)
+    assert (alpha_c, beta_c) == (0.0, 0.0)
+    assert math.copysign(1, beta_next) == math.copysign(1, dy) or dy == 0
+
+
+def test_alos_projection_stops_the_estimate_beyond_its_bound():
+    wpt = np.array([[0.0, 0.0, 0.0], [100.0, 0.0, 0.0]])
+    bound = math.radians(20)
+    *_, beta_next = alos_3d(10.0, 5.0, 0.0, wpt, 0, 0.0, bound + 0.01, 20.0, 20.0, 0.001, 0.001, bound, 0.05, 5.0)
+    assert beta_next == bound + 0.01
+
+
+def test_los_observer_converges_to_a_constant_command():
+    angle, rate = 0.0, 0.0
+    for _ in range(4000):
+        angle, rate = los_observer(angle, rate, 0.5, 0.05, 0.2)
+    assert angle == pytest.approx(0.5, abs=1e-6)
+    assert rate == pytest.approx(0.0, abs=1e-6)
+
+
+def test_two_simulations_never_share_guidance_state():
+    ship = vessels.get("mariner")
+    first = ship.simulate(t_final=300.0)
+    ship.simulate([[0, 0], [0, 3000], [3000, 3000]], t_final=300.0)
+    again = ship.simulate(t_final=300.0)
+    np.testing.assert_array_equal(first.position, again.position)
