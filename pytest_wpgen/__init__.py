@@ -9,6 +9,7 @@ from __future__ import annotations
 from . import vessels
 from .vessels import Trajectory, Vessel
 from .waypoints import Waypoints
+from .search import Case, SearchResult, SearchSpace, run_search
 
-__all__ = ["Waypoints", "Trajectory", "Vessel", "vessels"]
+__all__ = ["Waypoints", "Trajectory", "Vessel", "vessels", "run_search", "SearchResult", "Case", "SearchSpace"]
 __version__ = "0.1.0"

@@ -1,0 +1,189 @@
+"""The ``wpgen`` command: simulate a vessel's plan, or run a search and save its result.
+
+::
+
+    wpgen simulate mariner --plot mariner.png
+    wpgen search mariner --strategy comb --budget 1000 --seed 1 --out runs/m1
+
+``search`` writes ``<out>/result.json`` (all cases, settings and seeds; read it
+back with ``SearchResult.load``) and ``<out>/search.png``, and shows a progress
+bar on stderr (plain lines when stderr is not a terminal).  Bad arguments exit
+with status 2 and a one-line message.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from collections import Counter
+from collections.abc import Sequence
+from pathlib import Path
+from typing import TextIO
+
+import numpy as np
+
+__all__ = ["main", "build_parser", "ProgressBar"]
+
+
+class ProgressBar:
+    """A ``run_search`` progress callback writing to a stream.
+
+    On a terminal it redraws one line; otherwise it writes a plain line at
+    every 10 % of the budget (and at the end).
+    """
+
+    def __init__(self, stream: TextIO, width: int = 30):
+        self.stream = stream
+        self.width = width
+        self.tty = bool(getattr(stream, "isatty", lambda: False)())
+        self._next_report = 0.0
+
+    def __call__(self, p) -> None:
+        done = p.n_evaluations / p.budget
+        eta = p.elapsed / done * (1.0 - done) if done > 0 else float("nan")
+        text = (f"{p.n_evaluations}/{p.budget} evaluations, front {p.front_size}, "
+                f"best unstable {p.best_unstable:.4f}, {p.n_diverged} diverged, "
+                f"{p.elapsed:.0f} s elapsed, ~{eta:.0f} s left")
+        if self.tty:
+            filled = int(round(self.width * done))
+            self.stream.write(f"\r[{'#' * filled}{'.' * (self.width - filled)}] {text}\033[K")
+            if p.n_evaluations >= p.budget:
+                self.stream.write("\n")
+            self.stream.flush()
+        elif done >= self._next_report or p.n_evaluations >= p.budget:
+            self.stream.write(text + "\n")
+            self.stream.flush()
+            self._next_report = np.floor(done * 10.0 + 1e-9) / 10.0 + 0.1
+
+
+class _Parser(argparse.ArgumentParser):
+    """argparse with a one-line error message (no usage dump); exits with status 2."""
+
+    def error(self, message: str):
+        self.exit(2, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The argument parser of ``wpgen``."""
+    from . import vessels
+    from .search import STRATEGIES
+
+    parser = _Parser(prog="wpgen", description=__doc__.split("\n\n")[0])
+    sub = parser.add_subparsers(dest="command", required=True, metavar="{simulate,search}")
+
+    sim = sub.add_parser("simulate", help="simulate a vessel over its MSS plan and summarise the run")
+    sim.add_argument("vessel", choices=vessels.names())
+    sim.add_argument("--plot", metavar="PNG", help="write a picture of the plan and the path")
+    sim.add_argument("--waypoints", metavar="JSON",
+                     help="simulate these waypoints instead (a file written by Waypoints.to_json, or a list)")
+
+    search = sub.add_parser("search", help="run WPgen (or random search) and save the result")
+    search.add_argument("vessel", choices=vessels.names())
+    search.add_argument("--strategy", default="comb", choices=STRATEGIES,
+                        help="seeding of NSGA-II, or 'random' for random search (default: comb)")
+    search.add_argument("--budget", type=int, default=1000, help="number of simulations (default: 1000)")
+    search.add_argument("--pop-size", type=int, default=10, help="population size (default: 10, as in the paper)")
+    search.add_argument("--seed", type=int, default=0, help="random seed (default: 0)")
+    search.add_argument("--workers", default="1",
+                        help="1, a number of processes, 'auto', or a Dask scheduler address (default: 1)")
+    search.add_argument("--out", required=True, metavar="DIR", help="directory for result.json and search.png")
+    search.add_argument("--no-plot", action="store_true", help="skip the PNG")
+    search.add_argument("--quiet", action="store_true", help="no progress output")
+    return parser
+
+
+def _workers(text: str):
+    try:
+        return int(text)
+    except ValueError:
+        return text
+
+
+def _simulate(args: argparse.Namespace, out: TextIO) -> int:
+    from . import Waypoints, vessels
+    from .oracles.classify import classify_trajectory
+
+    vessel = vessels.get(args.vessel)
+    plan = vessel.default_waypoints
+    source = "the MSS plan"
+    if args.waypoints:
+        path = Path(args.waypoints)
+        text = path.read_text(encoding="utf-8") if path.exists() else args.waypoints
+        plan = Waypoints.from_json(text)
+        source = f"the waypoints in {args.waypoints}" if path.exists() else "the given waypoints"
+    t0 = time.perf_counter()
+    vessel.simulate(plan, t_final=2 * vessel.h)            # loads (or compiles) the compiled code
+    t1 = time.perf_counter()
+    traj = vessel.simulate(plan)
+    t2 = time.perf_counter()
+    classes = Counter(classify_trajectory(traj))
+    switches = ", ".join(f"{t:.1f}" for t in traj.switch_times) or "none"
+    y_e = float(np.max(np.abs(traj.cross_track))) if traj.cross_track.size else 0.0
+    out.write(
+        f"{vessel.name}: simulated {traj.duration:.1f} s of {vessel.t_final:.0f} s ({traj.t.size} samples at "
+        f"h = {vessel.h} s) over {source} of {plan.n} waypoints; switched waypoint {len(traj.switch_times)} "
+        f"times (at {switches} s); reached all waypoints: {'yes' if traj.reached_all else 'no'}; "
+        f"diverged: {'yes' if traj.diverged else 'no'}; max |y_e| = {y_e:.1f} m; legs: "
+        + ", ".join(f"{n} {c}" for c, n in sorted(classes.items()))
+        + f"; wall time {t2 - t1:.3f} s (+{t1 - t0:.2f} s loading compiled code).\n"
+    )
+    if args.plot:
+        from .plotting import plot_simulation
+
+        written = plot_simulation(traj, args.plot)
+        out.write(f"wrote {written}\n")
+    return 0
+
+
+def _search(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
+    from . import run_search, vessels
+
+    vessel = vessels.get(args.vessel)
+    progress = None if args.quiet else ProgressBar(err)
+    res = run_search(vessel, strategy=args.strategy, budget=args.budget, pop_size=args.pop_size,
+                     seed=args.seed, workers=_workers(args.workers), progress=progress)
+    out_dir = Path(args.out)
+    json_path = res.save(out_dir / "result.json")
+    front = res.front
+    types = Counter(c.leg_classes for c in front)
+    common = ", ".join(f"{'/'.join(t)} x{n}" for t, n in types.most_common(3))
+    out.write(
+        f"{res.vessel} {res.strategy}: {res.n_evaluations} evaluations in {res.timing['wall']:.1f} s "
+        f"({res.timing['search']:.1f} s outside simulation), {sum(c.diverged for c in res.cases)} diverged; "
+        f"front of {len(front)}, best unstable {max((c.unstable for c in front), default=float('nan')):.4f}; "
+        f"front path types: {common or 'none'}\n"
+    )
+    out.write(f"wrote {json_path}\n")
+    if not args.no_plot:
+        from .plotting import plot_search
+
+        png = plot_search(res, vessel, out_dir / "search.png")
+        out.write(f"wrote {png}\n")
+    return 0
+
+
+def main(argv: Sequence[str] | None = None, stdout: TextIO | None = None, stderr: TextIO | None = None) -> int:
+    """Run ``wpgen``; returns the exit status (0 success, 2 bad input, 130 interrupted)."""
+    out = sys.stdout if stdout is None else stdout
+    err = sys.stderr if stderr is None else stderr
+    parser = build_parser()
+    try:
+        args = parser.parse_args(argv)
+    except SystemExit as exc:               # argparse already printed its message
+        return int(exc.code or 0)
+    try:
+        if args.command == "simulate":
+            return _simulate(args, out)
+        return _search(args, out, err)
+    except (ValueError, OSError, ImportError) as exc:
+        message = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
+        err.write(f"wpgen {args.command}: error: {message}\n")
+        return 2
+    except KeyboardInterrupt:
+        err.write("wpgen: interrupted\n")
+        return 130
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

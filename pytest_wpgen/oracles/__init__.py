@@ -1,0 +1,1 @@
+"""Oracles over simulated runs: sub-path classification (:mod:`.classify`)."""

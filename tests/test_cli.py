@@ -1,0 +1,112 @@
+"""The ``wpgen`` command.
+
+Specification: ``simulate`` prints a one-paragraph summary and writes a PNG;
+``search`` writes the result JSON and a PNG and reports progress on stderr
+(plain lines when stderr is not a terminal); bad input exits with status 2 and
+a one-line message, never a traceback.
+"""
+
+from __future__ import annotations
+
+import io
+import subprocess
+import sys
+
+import pytest
+
+from pytest_wpgen import SearchResult
+from pytest_wpgen.cli import ProgressBar, main
+from pytest_wpgen.search import SearchProgress
+
+PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
+
+
+def run(*argv: str) -> tuple[int, str, str]:
+    out, err = io.StringIO(), io.StringIO()
+    status = main(list(argv), stdout=out, stderr=err)
+    return status, out.getvalue(), err.getvalue()
+
+
+def test_simulate_summarises_the_run_and_plots_it(tmp_path):
+    png = tmp_path / "mariner.png"
+    status, out, _ = run("simulate", "mariner", "--plot", str(png))
+    assert status == 0
+    summary = out.splitlines()[0]
+    for fact in ("switched waypoint 5 times", "reached all waypoints: yes", "max |y_e| = 370.2 m", "wall time"):
+        assert fact in summary
+    assert png.read_bytes().startswith(PNG_MAGIC)
+
+
+def test_search_writes_the_result_json_and_a_png(tmp_path):
+    out_dir = tmp_path / "runs" / "m1"
+    status, out, err = run("search", "mariner", "--strategy", "comb", "--budget", "20", "--seed", "1",
+                           "--out", str(out_dir))
+    assert status == 0, err
+    res = SearchResult.load(out_dir / "result.json")
+    assert (res.vessel, res.strategy, res.budget, res.seed, res.n_evaluations) == ("mariner", "comb", 20, 1, 20)
+    assert (out_dir / "search.png").read_bytes().startswith(PNG_MAGIC)
+    assert "20 evaluations" in out and "front of" in out
+    # stderr is not a terminal here: plain progress lines, the last one at the budget
+    assert err.splitlines()[-1].startswith("20/20 evaluations")
+    assert "\r" not in err
+
+
+def test_quiet_search_prints_no_progress(tmp_path):
+    status, _, err = run("search", "mariner", "--strategy", "rnd", "--budget", "4", "--pop-size", "2",
+                         "--out", str(tmp_path), "--no-plot", "--quiet")
+    assert status == 0 and err == ""
+    assert (tmp_path / "result.json").exists() and not (tmp_path / "search.png").exists()
+
+
+@pytest.mark.parametrize("argv, message", [
+    (["search", "mariner", "--budget", "0", "--out", "x"], "budget must be >= 1; got 0"),
+    (["search", "mariner", "--budget", "5", "--out", "x"], "budget = 5 is smaller than pop_size = 10"),
+    (["search", "mariner", "--pop-size", "1", "--out", "x"], "pop_size must be >= 2"),
+    (["search", "mariner", "--workers", "0", "--out", "x"], "workers must be >= 1"),
+    (["search", "titanic", "--out", "x"], "invalid choice: 'titanic'"),
+    (["search", "mariner", "--strategy", "best", "--out", "x"], "invalid choice: 'best'"),
+    (["search", "mariner", "--budget", "lots", "--out", "x"], "invalid int value: 'lots'"),
+    (["simulate", "mariner", "--waypoints", "[[0, 0], [100, 0]]"], "R_switch"),
+    ([], "required"),
+])
+def test_bad_input_exits_2_with_one_line(argv, message, capsys):
+    status, _, err = run(*argv)
+    captured = capsys.readouterr()            # argparse writes its own errors to sys.stderr
+    text = err + captured.err
+    assert status == 2
+    assert message in text
+    assert len(text.strip().splitlines()) == 1
+    assert "Traceback" not in text
+
+
+def test_the_module_runs_as_a_command_without_traceback():
+    proc = subprocess.run([sys.executable, "-m", "pytest_wpgen", "search", "mariner", "--budget", "-1",
+                           "--out", "x"], capture_output=True, text=True, timeout=120)
+    assert proc.returncode == 2
+    assert proc.stderr.strip() == "wpgen search: error: budget must be >= 1; got -1"
+
+
+def test_progress_bar_redraws_one_line_on_a_terminal():
+    class Terminal(io.StringIO):
+        def isatty(self):
+            return True
+
+    stream = Terminal()
+    bar = ProgressBar(stream, width=10)
+    for n in (5, 10):
+        bar(SearchProgress(n_evaluations=n, budget=10, front_size=2, best_dist=0.0, best_unstable=1.5,
+                           n_diverged=0, elapsed=1.0))
+    text = stream.getvalue()
+    assert text.count("\r") == 2 and text.endswith("\n")
+    assert "[##########] 10/10 evaluations" in text
+
+
+def test_progress_bar_writes_a_plain_line_per_tenth_otherwise():
+    stream = io.StringIO()
+    bar = ProgressBar(stream)
+    for n in range(10, 1001, 10):
+        bar(SearchProgress(n_evaluations=n, budget=1000, front_size=1, best_dist=0.0, best_unstable=1.0,
+                           n_diverged=0, elapsed=n / 100))
+    lines = stream.getvalue().splitlines()
+    assert len(lines) == 11                     # at 1 %, then every 10 %, the last at 100 %
+    assert lines[-1].startswith("1000/1000 evaluations")

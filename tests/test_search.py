@@ -1,0 +1,228 @@
+"""``run_search``: the public contract of a WPgen search.
+
+Specification: exactly ``budget`` evaluations, every evaluated waypoint set
+feasible with the first waypoint fixed, the plan in every WPgen initial
+population, a front of non-dominated cases, identical results for one seed,
+a JSON round trip keeping all settings and seeds, progress reports, and a
+clear ``ValueError`` for bad input.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+
+import numpy as np
+import pytest
+
+import pytest_wpgen as wpgen
+from pytest_wpgen import Case, SearchResult, SearchSpace, vessels
+from pytest_wpgen.search import SearchProgress, non_dominated
+
+BUDGET = 25          # not a multiple of the population: the last generation is truncated
+
+
+@pytest.fixture(scope="module")
+def ship():
+    return vessels.get("mariner")
+
+
+@pytest.fixture(scope="module")
+def result(ship):
+    return wpgen.run_search(ship, strategy="comb", budget=BUDGET, pop_size=10, seed=0)
+
+
+# ---- the shape of a result ------------------------------------------------------------------
+def test_exactly_budget_cases_are_evaluated(result):
+    assert result.n_evaluations == BUDGET == len(result.cases)
+
+
+def test_every_case_is_a_feasible_modification_of_the_plan(result, ship):
+    space = SearchSpace.for_vessel(ship)
+    X = np.array([space.encode(c.waypoints) for c in result.cases])
+    assert space.feasible(X).all()
+    assert all(c.waypoints[0].tolist() == [0.0, 0.0] for c in result.cases)
+
+
+def test_the_plan_is_in_the_initial_population(result, ship):
+    first = result.cases[:10]
+    plan_cases = [c for c in first if c.waypoints == ship.default_waypoints]
+    assert len(plan_cases) == 1 and plan_cases[0].dist == 0.0
+
+
+def test_a_case_carries_its_summary(result):
+    case = result.cases[0]
+    assert len(case.leg_counts) == len(case.leg_classes) == 5
+    assert set(case.leg_classes) <= {"stable", "unstable", "missing"}
+    assert case.unstable > 0 and not case.diverged
+    assert case.path_type == case.leg_classes
+
+
+def test_the_front_is_non_dominated_and_dominates_the_rest(result):
+    front = result.front
+    assert front
+    dists = [c.dist for c in front]
+    assert dists == sorted(dists)
+
+    def dominates(a: Case, b: Case) -> bool:
+        return a.dist <= b.dist and a.unstable >= b.unstable and (a.dist < b.dist or a.unstable > b.unstable)
+
+    for f in front:
+        assert not any(dominates(c, f) for c in result.cases)
+    for c in result.cases:
+        if c not in front:
+            assert any(dominates(f, c) or f.objectives == c.objectives for f in front)
+
+
+def test_the_final_population_indexes_the_cases(result):
+    assert len(result.final_population) == 10
+    assert all(0 <= i < BUDGET for i in result.final_population)
+
+
+def test_cases_are_frozen(result):
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        result.cases[0].dist = 1.0
+
+
+# ---- determinism -------------------------------------------------------------------------------
+def test_the_same_seed_gives_the_same_result(result, ship):
+    again = wpgen.run_search(ship, strategy="comb", budget=BUDGET, pop_size=10, seed=0)
+    assert again == result
+
+
+def test_a_vessel_name_works_like_the_vessel(result):
+    assert wpgen.run_search("mariner", strategy="comb", budget=BUDGET, pop_size=10, seed=0) == result
+
+
+def test_another_seed_gives_another_search(result, ship):
+    other = wpgen.run_search(ship, strategy="comb", budget=BUDGET, pop_size=10, seed=1)
+    assert [c.waypoints for c in other.cases] != [c.waypoints for c in result.cases]
+
+
+# ---- strategies -----------------------------------------------------------------------------------
+@pytest.mark.parametrize("strategy", ["seed", "rnd"])
+def test_every_seeding_starts_from_the_plan(ship, strategy):
+    res = wpgen.run_search(ship, strategy=strategy, budget=10, pop_size=5, seed=2)
+    assert res.cases[0].dist == 0.0
+    assert res.n_evaluations == 10
+
+
+def test_seed_strategy_starts_closer_than_rnd(ship):
+    seeded = wpgen.run_search(ship, strategy="seed", budget=10, pop_size=10, seed=4)
+    random = wpgen.run_search(ship, strategy="rnd", budget=10, pop_size=10, seed=4)
+    assert np.mean([c.dist for c in seeded.cases]) < np.mean([c.dist for c in random.cases])
+
+
+def test_random_search_spends_the_same_budget_on_fresh_random_populations(ship):
+    res = wpgen.run_search(ship, strategy="random", budget=15, pop_size=5, seed=0)
+    assert res.n_evaluations == 15
+    assert all(c.dist > 0 for c in res.cases)        # uniform draws: the plan is not seeded
+    assert set(res.final_population) == set(res.front_indices)
+    assert res.settings["algorithm"] == "random search"
+
+
+# ---- progress ---------------------------------------------------------------------------------------
+def test_progress_reports_every_batch(ship):
+    reports: list[SearchProgress] = []
+    wpgen.run_search(ship, strategy="rnd", budget=12, pop_size=5, seed=0, progress=reports.append)
+    assert [p.n_evaluations for p in reports] == [5, 10, 12]
+    assert all(p.budget == 12 for p in reports)
+    last = reports[-1]
+    assert last.front_size >= 1 and last.best_dist == 0.0 and last.best_unstable > 0
+    assert last.elapsed >= reports[0].elapsed
+
+
+# ---- persistence ---------------------------------------------------------------------------------------
+def test_save_and_load_round_trip(result, tmp_path):
+    path = result.save(tmp_path / "run" / "result.json")
+    loaded = SearchResult.load(path)
+    assert loaded == result
+    assert loaded.front == result.front
+    assert loaded.timing["backend"] == "serial"
+
+
+def test_the_json_keeps_all_settings_and_seeds(result, tmp_path):
+    data = json.loads(result.save(tmp_path / "r.json").read_text())
+    assert (data["vessel"], data["strategy"], data["budget"], data["pop_size"], data["seed"]) == \
+        ("mariner", "comb", BUDGET, 10, 0)
+    settings = data["settings"]
+    assert settings["delta"] == 400.0 and settings["min_wp_distance"] == 401.0
+    assert settings["operators"]["sbx_eta"] == 20 and settings["operators"]["pm_eta"] == 20
+    assert settings["classifier"]["threshold"] == 0.1
+    assert settings["unstable_denominator"] == "plan"
+    assert settings["navigation"]["r_switch"] == 400.0
+    assert len(data["cases"]) == BUDGET and data["cases"][0]["leg_counts"]
+
+
+def test_a_case_round_trips_through_a_dict(result):
+    case = result.cases[3]
+    assert Case.from_dict(json.loads(json.dumps(case.to_dict()))) == case
+
+
+def test_loading_something_else_is_a_value_error(tmp_path):
+    path = tmp_path / "other.json"
+    path.write_text('{"format": "something"}')
+    with pytest.raises(ValueError, match="not a pytest-wpgen search result"):
+        SearchResult.load(path)
+
+
+# ---- options --------------------------------------------------------------------------------------------
+def test_a_custom_plan_delta_and_authors_settings(ship):
+    from pytest_wpgen.oracles.classify import ClassifierSettings
+
+    plan = [[0, 0], [2000, 0], [4000, 2000]]
+    res = wpgen.run_search(ship, strategy="rnd", budget=4, pop_size=2, seed=0, plan=plan, delta=100.0,
+                           classifier=ClassifierSettings.authors_code("mariner"), unstable_denominator="switch")
+    assert res.plan == wpgen.Waypoints(plan)
+    assert all(c.dist <= np.sqrt(4 * 100.0 ** 2) for c in res.cases)
+    assert res.settings["classifier"]["signals"] == ["surge", "sway"]
+    assert res.settings["unstable_denominator"] == "switch"
+
+
+# ---- bad input -------------------------------------------------------------------------------------------
+@pytest.mark.parametrize("kwargs, message", [
+    ({"budget": 0}, "budget must be >= 1; got 0"),
+    ({"budget": -5}, "budget must be >= 1; got -5"),
+    ({"budget": 5, "pop_size": 10}, "budget = 5 is smaller than pop_size = 10"),
+    ({"pop_size": 1}, "pop_size must be >= 2; got 1"),
+    ({"budget": 10.5}, "budget must be an integer; got 10.5"),
+    ({"strategy": "greedy"}, "unknown strategy 'greedy'"),
+    ({"delta": 0.0}, "delta must be > 0 m; got 0.0"),
+    ({"delta": -3}, "delta must be > 0 m; got -3"),
+    ({"plan": [[0, 0], [300, 0], [2000, 0]]}, "the plan itself is infeasible: waypoints 0 and 1"),
+    ({"plan": [[0, 0, 0], [3000, 0, 0]]}, "mariner needs 2-D waypoints"),
+    ({"seed": -1}, "seed must be >= 0"),
+    ({"unstable_denominator": "lengths"}, "unknown unstable_denominator 'lengths'"),
+    ({"progress": "bar"}, "progress must be a callable"),
+    ({"workers": 0}, "workers must be >= 1"),
+])
+def test_bad_input_is_a_clear_value_error(ship, kwargs, message):
+    args = {"strategy": "comb", "budget": 10, "pop_size": 10, "seed": 0, **kwargs}
+    with pytest.raises(ValueError, match=message.replace("(", r"\(").replace(")", r"\)")):
+        wpgen.run_search(ship, **args)
+
+
+def test_an_unknown_vessel_is_a_value_error():
+    with pytest.raises(ValueError, match="unknown vessel 'titanic'"):
+        wpgen.run_search("titanic", budget=10)
+
+
+# ---- the non-dominated filter -------------------------------------------------------------------------
+def test_non_dominated_minimises_dist_and_maximises_unstable():
+    dist = [0.0, 10.0, 5.0, 20.0, 10.0, 30.0]
+    unstable = [1.0, 3.0, 2.0, 2.5, 3.0, 4.0]
+    # 3 (20, 2.5) is dominated by 1 (10, 3); 4 duplicates 1
+    assert non_dominated(dist, unstable).tolist() == [0, 2, 1, 5]
+    assert non_dominated(dist, unstable, valid=[True, False, True, True, True, True]).tolist() == [0, 2, 4, 5]
+
+
+def test_a_mating_that_yields_nothing_new_is_replaced_by_fresh_random_individuals(ship, monkeypatch):
+    # pymoo's mating gives up when it only produces duplicates (a collapsed population);
+    # the budget must still be spent exactly, on feasible individuals
+    from pymoo.algorithms.base.genetic import GeneticAlgorithm
+
+    monkeypatch.setattr(GeneticAlgorithm, "_infill", lambda self: None)
+    res = wpgen.run_search(ship, strategy="seed", budget=14, pop_size=4, seed=0)
+    space = SearchSpace.for_vessel(ship)
+    assert res.n_evaluations == 14
+    assert space.feasible(np.array([space.encode(c.waypoints) for c in res.cases])).all()
