@@ -180,19 +180,48 @@ _N_ROWS = _ROW_SIGNALS + len(_SIGNALS)
 _N_STATE = 7
 
 
+@dataclass(frozen=True)
+class _MassTerms:
+    """Inertia terms of ``mariner.m`` derived once from the parameters (reciprocals spare divisions)."""
+
+    inv_L: float
+    inv_m11: float
+    m22: float
+    m23: float
+    m32: float
+    m33: float
+    inv_det: float
+
+    @classmethod
+    def of(cls, p: MarinerParameters) -> "_MassTerms":
+        m11 = p.m - p.Xudot
+        m22 = p.m - p.Yvdot
+        m23 = p.m * p.xG - p.Yrdot
+        m32 = p.m * p.xG - p.Nvdot
+        m33 = p.Iz - p.Nrdot
+        return cls(1.0 / p.L, 1.0 / m11, m22, m23, m32, m33, 1.0 / (m22 * m33 - m23 * m32))
+
+
+_MassRecord = record_type(_MassTerms, "_MassRecord")
+
+
 @compiled(inline="always")
-def mariner_derivatives(x, delta_command, p, xdot):
+def mariner_derivatives(x, delta_command, model, xdot):
     """State derivative of the Mariner (MSS ``mariner.m``), written into ``xdot`` (7,).
 
-    ``delta_command`` is the commanded rudder (rad); the model's internal command is
-    its negative, saturated at ``delta_max``, and the rudder follows it with a 1 s
-    time constant limited to ``ddelta_max`` (rad/s).
+    ``model`` is ``(parameters, mass terms)``.  ``delta_command`` is the commanded
+    rudder (rad); the model's internal command is its negative, saturated at
+    ``delta_max``, and the rudder follows it with a 1 s time constant limited to
+    ``ddelta_max`` (rad/s).  Non-dimensional states: ``u' = u/U``, ``v' = v/U``,
+    ``r' = r L/U`` with ``U = sqrt((U0 + u)^2 + v^2)``.
     """
+    p, mass = model
     L = p.L
     U = math.sqrt((p.U0 + x[0]) ** 2 + x[1] ** 2)
-    u = x[0] / U
-    v = x[1] / U
-    r = x[2] * L / U
+    inv_U = 1.0 / U
+    u = x[0] * inv_U
+    v = x[1] * inv_U
+    r = x[2] * L * inv_U
     psi = x[5]
     delta = x[6]
 
@@ -202,12 +231,6 @@ def mariner_derivatives(x, delta_command, p, xdot):
     delta_dot = delta_c - delta
     if abs(delta_dot) >= p.ddelta_max:
         delta_dot = sign(delta_dot) * p.ddelta_max
-
-    m11 = p.m - p.Xudot
-    m22 = p.m - p.Yvdot
-    m23 = p.m * p.xG - p.Yrdot
-    m32 = p.m * p.xG - p.Nvdot
-    m33 = p.Iz - p.Nrdot
 
     X = (p.Xu * u + p.Xuu * u ** 2 + p.Xuuu * u ** 3 + p.Xvv * v ** 2 + p.Xrr * r ** 2
          + p.Xrv * r * v + p.Xdd * delta ** 2 + p.Xudd * u * delta ** 2 + p.Xvd * v * delta
@@ -221,13 +244,15 @@ def mariner_derivatives(x, delta_command, p, xdot):
          + p.Nuud * u ** 2 * delta + p.Nvdd * v * delta ** 2 + p.Nvvd * v ** 2 * delta
          + (p.N0 + p.N0u * u + p.N0uu * u ** 2))
 
-    det_m22 = m22 * m33 - m23 * m32
-    xdot[0] = X * (U ** 2 / L) / m11
-    xdot[1] = -(-m33 * Y + m23 * N) * (U ** 2 / L) / det_m22
-    xdot[2] = (-m32 * Y + m22 * N) * (U ** 2 / L ** 2) / det_m22
-    xdot[3] = (math.cos(psi) * (p.U0 / U + u) - math.sin(psi) * v) * U
-    xdot[4] = (math.sin(psi) * (p.U0 / U + u) + math.cos(psi) * v) * U
-    xdot[5] = r * (U / L)
+    u2_over_l = U * U * mass.inv_L
+    cpsi = math.cos(psi)
+    spsi = math.sin(psi)
+    xdot[0] = X * u2_over_l * mass.inv_m11
+    xdot[1] = -(-mass.m33 * Y + mass.m23 * N) * u2_over_l * mass.inv_det
+    xdot[2] = (-mass.m32 * Y + mass.m22 * N) * u2_over_l * mass.inv_L * mass.inv_det
+    xdot[3] = (cpsi * (p.U0 * inv_U + u) - spsi * v) * U
+    xdot[4] = (spsi * (p.U0 * inv_U + u) + cpsi * v) * U
+    xdot[5] = r * U * mass.inv_L
     xdot[6] = delta_dot
 
 
@@ -235,13 +260,14 @@ _rk4_step = make_rk4_step(mariner_derivatives)
 
 
 @compiled
-def _closed_loop(wpt, n_steps, stop_at_last_waypoint, noise, p, nav, h, log, k_used, k_after):
+def _closed_loop(wpt, n_steps, stop_at_last_waypoint, noise, model, nav, h, log, k_used, k_after):
     """The SIMmariner LOS loop (ControlFlag 2), one row of ``rows`` per step.
 
     Column ``i`` of ``log`` (rows as ``_ROW_*``) receives sample ``i``.  Returns
     ``(n_samples, diverged)``.  ``noise`` is (n_steps, 4) measurement noise on
     (r, x, y, psi) or empty for a noise-free run.  Nothing is allocated per step.
     """
+    p = model[0]
     n_wpt = wpt.shape[0]
     psi0 = math.atan2(wpt[1, 1] - wpt[0, 1], wpt[1, 0] - wpt[0, 0])
     x = np.zeros(_N_STATE)
@@ -312,7 +338,7 @@ def _closed_loop(wpt, n_steps, stop_at_last_waypoint, noise, p, nav, h, log, k_u
         k_after[i] = k_next
         k = k_next
 
-        _rk4_step(x, delta_c, p, h, work)
+        _rk4_step(x, delta_c, model, h, work)
         e_int += h * e
         delta_c += h * (delta_pid - delta_c) / nav.t_rudder
         count = ekf5_ned(x_prd, p_prd, count, xpos, ypos, h, z_decim, q_d, r_d,
@@ -373,7 +399,9 @@ class Mariner(Vessel):
         k_after = np.empty(n_steps, dtype=np.int64)
         n_samples, diverged = _closed_loop(
             wpt, n_steps, stop_at_last_waypoint, noise,
-            to_record(_ParameterRecord, self.parameters), to_record(_NavigationRecord, gains),
+            (to_record(_ParameterRecord, self.parameters),
+             to_record(_MassRecord, _MassTerms.of(self.parameters))),
+            to_record(_NavigationRecord, gains),
             self.h, log, k_used, k_after)
         return ClosedLoopLog(log[:, :n_samples], k_used[:n_samples], k_after[:n_samples], diverged)
 
