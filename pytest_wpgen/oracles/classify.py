@@ -130,7 +130,7 @@ def normalised_autocorrelation(x: np.ndarray, remove_mean: bool = False) -> np.n
     if not np.any(x):
         raise ValueError("the normalised autocorrelation of an all-zero signal is undefined")
     k = x.size
-    n = 1 << (2 * k - 2).bit_length()      # a power of two >= 2k - 1: few sizes, cached FFT plans
+    n = fft.next_fast_len(2 * k - 1, real=True)   # >= 2k - 1: no circular wrap of the lags
     spectrum = fft.rfft(x, n)
     r = fft.irfft(spectrum.real ** 2 + spectrum.imag ** 2, n)   # zero-padded: the exact linear lags
     # r[0] is the signal's energy sum(x^2); dividing by it makes lag 0 exactly 1
