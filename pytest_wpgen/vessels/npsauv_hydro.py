@@ -1,0 +1,630 @@
+"""Hydrodynamics of the NPS AUV (MSS ``npsauv.m``; Healey & Lienard 1993).
+
+The 5.3 m, 5443 kg vehicle with a rudder, a stern plane, two bow planes and one
+propeller.  The model state ``x`` (17,) is::
+
+    x[0:6]    nu    = [u, v, w, p, q, r]      BODY velocities (m/s, rad/s)
+    x[6:9]          = [x_n, y_n, z_n]         NED position (m, z down)
+    x[9:12]         = [phi, theta, psi]       zyx Euler angles (rad, not wrapped)
+    x[12:16]        = [delta_r, delta_s, delta_bp, delta_bs]   actual fin angles (rad)
+    x[16]           = n                        actual propeller speed (RPM)
+
+and the input ``u_com`` (5,) holds the commanded fin angles (rad) and propeller
+speed (RPM) in the same order.  The ocean current is ``V_c`` (m/s) from the
+direction ``beta_c`` (rad, NED) plus a heave current ``w_c`` (m/s) in BODY.
+
+Equations (``npsauv.m``, prime system of Fossen 2021 app. D.2 with
+``r_k = rho/2 L^k``)::
+
+    nu_dot  = nu_c_dot + M^-1 (tau_control + tau_hydrodynamic + tau_crossflow - g(eta))
+    eta_dot = J(eta) nu
+    u_dot   = (u_com - sat(u_actual)) / T_actuator
+
+with the mass matrix ``M = M_RB + M_A`` constant, so ``M^-1`` is computed once
+(MSS solves ``M \\ tau`` at every call).  The force expressions keep MSS's
+grouping and order; where a division by a constant or a repeated trigonometric
+call could be saved cheaply it is (``1/T_actuator``, ``1/cos(theta)``,
+``cos(beta_c - psi)`` by the angle-difference identity, one division per
+cross-flow strip).  Those change results only at the rounding level: the
+derivative agrees with MSS ``npsauv.m`` to ~1e-15 relative, and the closed loop
+is not chaotic at that level (see ``tests/test_npsauv.py``).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .base import record_type, to_record
+from .gnc import sat, sign
+from .jit import compiled
+
+__all__ = ["HealeyLienardDerivatives", "NPSAUVParameters", "npsauv_derivatives",
+           "N_STATE", "strip_positions", "model_records"]
+
+_DEG = math.pi / 180.0
+
+#: Length of the model state vector.
+N_STATE = 17
+
+
+@dataclass(frozen=True)
+class HealeyLienardDerivatives:
+    """Non-dimensional hydrodynamic derivatives of the NPS AUV (Healey & Lienard 1993).
+
+    Names as in MSS ``npsauv.m``: ``Xqds`` is X_{q delta_s}, ``Xqdb2`` the
+    coefficient of one bow plane (the two bow planes share it), the suffix ``n``
+    marks a propulsion (``epsilon``) term.  Prime system: forces scale with
+    ``r_2 u^2``, ``r_3 u q`` ..., moments one power of L higher.
+    """
+
+    Xpp: float = 7.0e-3
+    Xqq: float = -1.5e-2
+    Xrr: float = 4.0e-3
+    Xpr: float = 7.5e-4
+    Xudot: float = -7.6e-3
+    Xwq: float = -2.0e-1
+    Xvp: float = -3.0e-3
+    Xvr: float = 2.0e-2
+    Xqds: float = 2.5e-2
+    Xqdb2: float = -1.3e-3
+    Xrdr: float = -1.0e-3
+    Xvv: float = 5.3e-2
+    Xww: float = 1.7e-1
+    Xvdr: float = 1.7e-3
+    Xwds: float = 4.6e-2
+    Xwdb2: float = 0.5e-2
+    Xdsds: float = -1.0e-2
+    Xdrdr: float = -1.0e-2
+    Xqdsn: float = 2.0e-3
+    Xwdsn: float = 3.5e-3
+    Xdsdsn: float = -1.6e-3
+
+    Ypdot: float = 1.2e-4
+    Yrdot: float = 1.2e-3
+    Ypq: float = 4.0e-3
+    Yqr: float = -6.5e-3
+    Yvdot: float = -5.5e-2
+    Yp: float = 3.0e-3
+    Yr: float = 3.0e-2
+    Yvq: float = 2.4e-2
+    Ywp: float = 2.3e-1
+    Ywr: float = -1.9e-2
+    Yv: float = -1.0e-1
+    Yvw: float = 6.8e-2
+    Ydr: float = 2.7e-2
+
+    Zqdot: float = -6.8e-3
+    Zpp: float = 1.3e-4
+    Zpr: float = 6.7e-3
+    Zrr: float = -7.4e-3
+    Zwdot: float = -2.4e-1
+    Zq: float = -1.4e-1
+    Zvp: float = -4.8e-2
+    Zvr: float = 4.5e-2
+    Zw: float = -3.0e-1
+    Zvv: float = -6.8e-2
+    Zds: float = -7.3e-2
+    Zdb2: float = -1.3e-2
+    Zqn: float = -2.9e-3
+    Zwn: float = -5.1e-3
+    Zdsn: float = -1.0e-2
+
+    Kpdot: float = -1.0e-3
+    Krdot: float = -3.4e-5
+    Kpq: float = -6.9e-5
+    Kqr: float = 1.7e-2
+    Kvdot: float = 1.2e-4
+    Kp: float = -1.1e-2
+    Kr: float = -8.4e-4
+    Kvq: float = -5.1e-3
+    Kwp: float = -1.3e-4
+    Kwr: float = 1.4e-2
+    Kv: float = 3.1e-3
+    Kvw: float = -1.9e-1
+    Kdb2: float = 0.0
+    Kpn: float = -5.7e-4
+    Kprop: float = 0.0
+
+    Mqdot: float = -1.7e-2
+    Mpp: float = 5.3e-5
+    Mpr: float = 5.0e-3
+    Mrr: float = 2.9e-3
+    Mwdot: float = -6.8e-3
+    Muq: float = -6.8e-2
+    Mvp: float = 1.2e-3
+    Mvr: float = 1.7e-2
+    Muw: float = 1.0e-1
+    Mvv: float = -2.6e-2
+    Mds: float = -4.1e-2
+    Mdb2: float = 3.5e-3
+    Mqn: float = -1.6e-3
+    Mwn: float = -2.9e-3
+    Mdsn: float = -5.2e-3
+
+    Npdot: float = -3.4e-5
+    Nrdot: float = -3.4e-3
+    Npq: float = -2.1e-2
+    Nqr: float = 2.7e-3
+    Nvdot: float = 1.2e-3
+    Np: float = -8.4e-4
+    Nr: float = -1.6e-2
+    Nvq: float = -1.0e-2
+    Nwp: float = -1.7e-2
+    Nwr: float = 7.4e-3
+    Nv: float = -7.4e-3
+    Nvw: float = -2.7e-2
+    Ndr: float = -1.3e-2
+    Nprop: float = 0.0
+
+    def added_mass(self) -> np.ndarray:
+        """The non-dimensional added-mass matrix ``-[X_udot ...; ...; 0 N_vdot 0 N_pdot 0 N_rdot]`` (6x6)."""
+        return -np.array([
+            [self.Xudot, 0.0, 0.0, 0.0, 0.0, 0.0],
+            [0.0, self.Yvdot, 0.0, self.Ypdot, 0.0, self.Yrdot],
+            [0.0, 0.0, self.Zwdot, 0.0, self.Zqdot, 0.0],
+            [0.0, self.Kvdot, 0.0, self.Kpdot, 0.0, self.Krdot],
+            [0.0, 0.0, self.Mwdot, 0.0, self.Mqdot, 0.0],
+            [0.0, self.Nvdot, 0.0, self.Npdot, 0.0, self.Nrdot],
+        ])
+
+
+def strip_positions(length: float, n_sections: int) -> np.ndarray:
+    """Stations ``x_L = -L/2 : L/n : L/2`` (m) of the cross-flow strip integral.
+
+    Computed as Octave evaluates a range in a ``for`` loop: ``base + i * inc``
+    with the last element clipped to the limit, so the stations (and the drag)
+    round as in MSS (the middle station is 4.4e-16 m, not 0).
+    """
+    base = -length / 2.0
+    inc = length / n_sections
+    limit = length / 2.0
+    count = n_sections + 1
+    stations = np.array([base + i * inc for i in range(count)])
+    stations[0] = base
+    if stations[-1] >= limit:
+        stations[-1] = limit
+    stations.setflags(write=False)
+    return stations
+
+
+@dataclass(frozen=True)
+class NPSAUVParameters:
+    """Physical parameters of the NPS AUV (``npsauv.m``) and the matrices derived from them.
+
+    SI units: m, kg m^2, N, kg/m^3, s; fin limits in rad, propeller limit in RPM.
+    ``r_bg``/``r_bb`` are the centres of gravity and buoyancy in BODY (m).  The
+    derived ``mass`` (kg), ``mass_matrix`` M = M_RB + M_A (6x6), its inverse
+    and the control-surface input matrix ``b_delta`` (2x4, pitch and yaw
+    moments per rad, ``[tau5, tau6] = u^2 B_delta delta``) are computed once.
+    """
+
+    length: float = 5.3
+    g: float = 9.81
+    r_bg: tuple[float, float, float] = (0.0, 0.0, 0.061)
+    r_bb: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    weight: float = 53400.0
+    buoyancy: float = 53400.0
+    rho: float = 1025.0
+    I_x: float = 2038.0
+    I_y: float = 13587.0
+    I_z: float = 13587.0
+    I_xy: float = -13.58
+    I_yz: float = -13.58
+    I_xz: float = -13.58
+    C_dy: float = 0.5               # cross-flow drag coefficient, sway
+    C_dz: float = 0.6               # cross-flow drag coefficient, heave
+    H_x: float = 0.53               # average height of the block-shaped body (m)
+    B_x: float = 0.53               # average width (m)
+    n_sections: int = 10            # cross-flow strips: n_sections + 1 stations
+    eps_drag: float = 1e-6          # keeps the strip's cross-flow speed > 0 (m/s)
+    C_d0: float = 0.00385           # propeller/hull thrust-resistance coefficient
+    eps_prop: float = 1e-10         # keeps u + eps_prop != 0 (m/s)
+    t_actuator: float = 0.1         # time constant of all five actuators (s)
+    delta_max: float = 20.0 * _DEG  # fin limits (rad)
+    n_max: float = 1500.0           # propeller limit (RPM)
+    derivatives: HealeyLienardDerivatives = field(default_factory=HealeyLienardDerivatives)
+
+    mass: float = field(init=False, repr=False, compare=False)
+    mass_matrix: np.ndarray = field(init=False, repr=False, compare=False)
+    mass_matrix_inverse: np.ndarray = field(init=False, repr=False, compare=False)
+    b_delta: np.ndarray = field(init=False, repr=False, compare=False)
+    stations: np.ndarray = field(init=False, repr=False, compare=False)
+
+    def __post_init__(self):
+        for name in ("length", "g", "weight", "buoyancy", "rho", "I_x", "I_y", "I_z",
+                     "t_actuator", "delta_max", "n_max"):
+            value = getattr(self, name)
+            if not (math.isfinite(value) and value > 0.0):
+                raise ValueError(f"NPSAUVParameters.{name} must be a positive number; got {value!r}")
+        if int(self.n_sections) != self.n_sections or self.n_sections < 1:
+            raise ValueError(f"NPSAUVParameters.n_sections must be an integer >= 1; got {self.n_sections!r}")
+        mass = self.weight / self.g
+        m = _mass_matrix(self, mass)
+        object.__setattr__(self, "mass", mass)
+        object.__setattr__(self, "mass_matrix", m)
+        m_inv = np.linalg.inv(m)
+        m_inv.setflags(write=False)
+        object.__setattr__(self, "mass_matrix_inverse", m_inv)
+        object.__setattr__(self, "b_delta", _b_delta(self))
+        object.__setattr__(self, "stations", strip_positions(self.length, self.n_sections))
+
+    def prime(self, k: int) -> float:
+        """Prime-system scale ``r_k = (1/2) rho L^k``."""
+        return (1 / 2) * self.rho * self.length ** k
+
+
+def _mass_matrix(p: NPSAUVParameters, mass: float) -> np.ndarray:
+    """M = M_RB + M_A (6x6), with M_A = r_3 T^-1 M_A' T^-1 and T^-1 = diag(1, 1, 1, L, L, L)."""
+    x_g, y_g, z_g = p.r_bg
+    s_rg = np.array([[0.0, -z_g, y_g], [z_g, 0.0, -x_g], [-y_g, x_g, 0.0]])
+    inertia = np.array([[p.I_x, -p.I_xy, -p.I_xz],
+                        [-p.I_xy, p.I_y, -p.I_yz],
+                        [-p.I_xz, -p.I_yz, p.I_z]])
+    m_rb = np.block([[mass * np.eye(3), -mass * s_rg], [mass * s_rg, inertia]])
+    scale = np.array([1.0, 1.0, 1.0, p.length, p.length, p.length])
+    m_a_prime = p.derivatives.added_mass()
+    r_3 = p.prime(3)
+    m_a = np.empty((6, 6))
+    for i in range(6):          # (r3 T^-1) M_A' T^-1, a row then a column scaling
+        for j in range(6):
+            m_a[i, j] = ((r_3 * scale[i]) * m_a_prime[i, j]) * scale[j]
+    m = m_rb + m_a
+    m.setflags(write=False)
+    return m
+
+
+def _b_delta(p: NPSAUVParameters) -> np.ndarray:
+    """B_delta (2x4): ``[tau5, tau6] = u^2 B_delta [delta_r, delta_s, delta_bp, delta_bs]``.
+
+    As MSS's ``[~,~,M,B_delta] = npsauv()``, evaluated at rest where the
+    propulsion factor ``epsilon`` is -1.
+    """
+    d = p.derivatives
+    r_3 = p.prime(3)
+    epsilon = -1.0
+    b = np.array([
+        [0.0, r_3 * d.Mdsn * epsilon + r_3 * d.Mds, r_3 * d.Mdb2, r_3 * d.Mdb2],
+        [r_3 * d.Ndr, 0.0, 0.0, 0.0],
+    ])
+    b.setflags(write=False)
+    return b
+
+
+@dataclass(frozen=True)
+class _ModelScalars:
+    """The scalars the compiled model reads (derived scales included)."""
+
+    length: float
+    x_g: float
+    y_g: float
+    z_g: float
+    x_b: float
+    y_b: float
+    z_b: float
+    weight: float
+    buoyancy: float
+    rho: float
+    mass: float
+    m_prime: float
+    r2: float
+    r3: float
+    r4: float
+    r5: float
+    I_x: float
+    I_y: float
+    I_z: float
+    I_xy: float
+    I_yz: float
+    I_xz: float
+    C_dy: float
+    C_dz: float
+    H_x: float
+    B_x: float
+    dx_strip: float
+    eps_drag: float
+    C_d0: float
+    eps_prop: float
+    actuator_rate: float            # 1 / T_actuator (1/s)
+    inv_eps_denominator: float      # 1 / (sqrt(Ct1 + 1) - 1 + eps_prop), Ct1 = 0.008 L^2 / 2
+    delta_max: float
+    n_max: float
+
+
+_DerivativesRecord = record_type(HealeyLienardDerivatives, "_DerivativesRecord")
+_ModelRecord = record_type(_ModelScalars, "_ModelRecord")
+
+
+def model_records(p: NPSAUVParameters):
+    """``(scalars, derivatives, M^-1, stations)``: the model as the compiled code reads it."""
+    r_3 = p.prime(3)
+    scalars = _ModelScalars(
+        length=p.length, x_g=p.r_bg[0], y_g=p.r_bg[1], z_g=p.r_bg[2],
+        x_b=p.r_bb[0], y_b=p.r_bb[1], z_b=p.r_bb[2],
+        weight=p.weight, buoyancy=p.buoyancy, rho=p.rho, mass=p.mass, m_prime=p.mass / r_3,
+        r2=p.prime(2), r3=r_3, r4=p.prime(4), r5=p.prime(5),
+        I_x=p.I_x, I_y=p.I_y, I_z=p.I_z, I_xy=p.I_xy, I_yz=p.I_yz, I_xz=p.I_xz,
+        C_dy=p.C_dy, C_dz=p.C_dz, H_x=p.H_x, B_x=p.B_x, dx_strip=p.length / p.n_sections,
+        eps_drag=p.eps_drag, C_d0=p.C_d0, eps_prop=p.eps_prop,
+        actuator_rate=1.0 / p.t_actuator,
+        inv_eps_denominator=1.0 / (math.sqrt(0.008 * p.length ** 2 / 2 + 1.0) - 1.0 + p.eps_prop),
+        delta_max=p.delta_max, n_max=p.n_max,
+    )
+    return (to_record(_ModelRecord, scalars), to_record(_DerivativesRecord, p.derivatives),
+            np.ascontiguousarray(p.mass_matrix_inverse), np.ascontiguousarray(p.stations))
+
+
+# ---------------------------------------------------------------------------
+# compiled model
+# ---------------------------------------------------------------------------
+
+@compiled(inline="always")
+def _actuators(x, u_com, s, xdot):
+    """First-order actuators: ``xdot[12:17] = (u_com - sat(u_actual)) / T``.
+
+    Returns the saturated actual ``(delta_r, delta_s, delta_bp, delta_bs)`` (rad)
+    and the propeller speed ``n_p`` (rad/s).
+    """
+    delta_r = sat(x[12], s.delta_max)
+    delta_s = sat(x[13], s.delta_max)
+    delta_bp = sat(x[14], s.delta_max)
+    delta_bs = sat(x[15], s.delta_max)
+    n = sat(x[16], s.n_max)
+    rate = s.actuator_rate
+    xdot[12] = (u_com[0] - delta_r) * rate
+    xdot[13] = (u_com[1] - delta_s) * rate
+    xdot[14] = (u_com[2] - delta_bp) * rate
+    xdot[15] = (u_com[3] - delta_bs) * rate
+    xdot[16] = (u_com[4] - n) * rate
+    return delta_r, delta_s, delta_bp, delta_bs, n * (2.0 * math.pi / 60.0)
+
+
+@compiled(inline="always")
+def _propulsion(n_p, u, s):
+    """MSS's propulsion factor ``epsilon`` and thrust coefficient ``X_prop`` (prime system).
+
+    ``n_p`` is the propeller speed (rad/s), ``u`` the surge speed (m/s; as in
+    MSS, not the speed through the water); the advance ratio is
+    ``prop = 0.012 n_p / (u + eps_prop)``.
+    """
+    prop = 0.012 * n_p / (u + s.eps_prop)
+    x_prop = s.C_d0 * (abs(prop) * prop - 1.0)
+    c_t = 0.008 * s.length ** 2 * abs(prop) * prop / 2
+    sign_u = sign(u + s.eps_prop)
+    if sign_u != 0.0:
+        direction = sign(n_p) * sign_u          # = sign(n_p) / sign_u
+    else:
+        direction = sign(n_p) / sign_u          # inf or nan, as MSS
+    epsilon = -1.0 + direction * (math.sqrt(c_t + 1.0) - 1.0) * s.inv_eps_denominator
+    return epsilon, x_prop
+
+
+@compiled(inline="always")
+def _control_forces(u_r, v_r, w_r, p, q, r, delta_r, delta_s, delta_bp, delta_bs,
+                    epsilon, x_prop, s, d):
+    """tau_control (N, N m) of the fins and the propeller (``npsauv.m``).
+
+    MSS's expressions with the products of the relative surge speed formed once.
+    """
+    r2 = s.r2
+    r3 = s.r3
+    r4 = s.r4
+    uu = u_r * u_r
+    uv = u_r * v_r
+    uw = u_r * w_r
+    up = u_r * p
+    uq = u_r * q
+    ur = u_r * r
+    tau1 = r3 * (d.Xrdr * ur * delta_r + (d.Xqds * delta_s + d.Xqdb2 * delta_bp
+                                          + d.Xqdb2 * delta_bs) * uq) \
+        + r2 * (d.Xvdr * uv * delta_r + (d.Xwds * delta_s + d.Xwdb2 * delta_bs
+                                         + d.Xwdb2 * delta_bp) * uw
+                + (d.Xdsds * (delta_s * delta_s) + d.Xdrdr * (delta_r * delta_r)) * uu) \
+        + r3 * d.Xqdsn * uq * delta_s * epsilon \
+        + r2 * (d.Xwdsn * uw * delta_s + d.Xdsdsn * uu * (delta_s * delta_s)) * epsilon \
+        + r2 * uu * x_prop
+    tau2 = r2 * d.Ydr * uu * delta_r
+    tau3 = r2 * uu * (d.Zds * delta_s + d.Zdb2 * delta_bs + d.Zdb2 * delta_bp) \
+        + r3 * d.Zqn * uq * epsilon \
+        + r2 * (d.Zwn * uw + d.Zdsn * uu * delta_s) * epsilon
+    tau4 = r4 * d.Kpn * up * epsilon + r3 * (uu * u_r) * d.Kprop \
+        + r3 * uu * (d.Kdb2 * delta_bp + d.Kdb2 * delta_bs)
+    tau5 = r4 * d.Mqn * uq * epsilon \
+        + r3 * (d.Mwn * uw + d.Mdsn * uu * delta_s) * epsilon \
+        + r3 * uu * (d.Mds * delta_s + d.Mdb2 * delta_bp + d.Mdb2 * delta_bs)
+    tau6 = r3 * uu * d.Nprop + r3 * uu * d.Ndr * delta_r
+    return tau1, tau2, tau3, tau4, tau5, tau6
+
+
+@compiled(inline="always")
+def _crossflow(v_r, w_r, q, r, s, stations):
+    """Block-body cross-flow drag integrals ``(Cy, Cz, Cm, Cn)`` over the strip stations.
+
+    MSS's strip sums; the forces are ``rho/2 [0, -Cy, -Cz, 0, -Cm, -Cn]``.  The
+    pitch integrand uses ``w_r + x_L q`` as in ``npsauv.m``.
+    """
+    dx_l = s.dx_strip
+    cy_h = s.C_dy * s.H_x
+    cz_b = s.C_dz * s.B_x
+    c_y = 0.0
+    c_z = 0.0
+    c_m = 0.0
+    c_n = 0.0
+    for i in range(stations.shape[0]):
+        x_l = stations[i]
+        v_l = v_r + x_l * r
+        w_l = w_r - x_l * q
+        u_cf = math.sqrt(v_l * v_l + w_l * w_l) + s.eps_drag
+        drag = cy_h * (v_l * v_l) + cz_b * (w_l * w_l)
+        k = dx_l * drag / u_cf
+        c_y = c_y + k * v_l
+        c_z = c_z + k * w_l
+        c_m = c_m + k * (w_r + x_l * q) * x_l
+        c_n = c_n + k * v_l * x_l
+    return c_y, c_z, c_m, c_n
+
+
+@compiled(inline="always")
+def _restoring(sth, cth, sphi, cphi, s):
+    """Restoring forces g(eta) (N, N m) of MSS ``gvect`` from the sines/cosines of pitch and roll."""
+    wb = s.weight - s.buoyancy
+    g_x = s.x_g * s.weight - s.x_b * s.buoyancy
+    g_y = s.y_g * s.weight - s.y_b * s.buoyancy
+    g_z = s.z_g * s.weight - s.z_b * s.buoyancy
+    return (wb * sth,
+            -wb * cth * sphi,
+            -wb * cth * cphi,
+            -g_y * cth * cphi + g_z * cth * sphi,
+            g_z * sth + g_x * cth * cphi,
+            -g_x * cth * sphi - g_y * sth)
+
+
+@compiled(inline="always")
+def _hydrodynamic_forces(u_r, v_r, w_r, p, q, r, s, d):
+    """tau_hydrodynamic (N, N m): damping, lift and Coriolis terms of ``npsauv.m``.
+
+    MSS's expressions with each product of two velocities formed once.
+    """
+    r2 = s.r2
+    r3 = s.r3
+    r4 = s.r4
+    r5 = s.r5
+    m = s.m_prime
+    mass = s.mass
+    L = s.length
+    x_g = s.x_g
+    y_g = s.y_g
+    z_g = s.z_g
+    I_x = s.I_x
+    I_y = s.I_y
+    I_z = s.I_z
+    I_xy = s.I_xy
+    I_yz = s.I_yz
+    I_xz = s.I_xz
+    uv = u_r * v_r
+    uw = u_r * w_r
+    up = u_r * p
+    uq = u_r * q
+    ur = u_r * r
+    vw = v_r * w_r
+    vp = v_r * p
+    vq = v_r * q
+    vr = v_r * r
+    wp = w_r * p
+    wq = w_r * q
+    wr = w_r * r
+    pq = p * q
+    pr = p * r
+    qr = q * r
+    pp = p * p
+    qq = q * q
+    rr = r * r
+    vv = v_r * v_r
+    X_h = r2 * (d.Xvv * vv + d.Xww * (w_r * w_r)) \
+        + r3 * ((m + d.Xvr) * vr + (d.Xwq - m) * wq + d.Xvp * vp) \
+        + r4 * ((m * x_g / L + d.Xqq) * qq + (m * x_g / L + d.Xrr) * rr
+                - m * y_g / L * pq + (d.Xpr - m * z_g / L) * pr + d.Xpp * pp)
+    Y_h = r2 * (d.Yv * uv + d.Yvw * vw) \
+        + r3 * (d.Yp * up + d.Yr * ur + d.Yvq * vq + d.Ywp * wp + d.Ywr * wr) \
+        + r4 * (d.Ypq * pq + d.Yqr * qr) \
+        - mass * (ur - wp + x_g * pq - y_g * (pp + rr) + z_g * qr)
+    Z_h = r2 * (d.Zw * uw + d.Zvv * vv) \
+        + r3 * (d.Zq * uq + d.Zvp * vp + d.Zvr * vr) \
+        + r4 * (d.Zpp * pp + d.Zpr * pr + d.Zrr * rr) \
+        + mass * (vp - uq + x_g * pr + y_g * qr - z_g * (pp + qq))
+    K_h = r3 * (d.Kv * uv + d.Kvw * vw) \
+        + r4 * (d.Kp * up + d.Kr * ur + d.Kvq * vq + d.Kwp * wp + d.Kwr * wr) \
+        + r5 * (d.Kpq * pq + d.Kqr * qr) \
+        + (I_y - I_z) * qr - I_xy * pr - (rr - qq) * I_yz + I_xz * pq \
+        - mass * (y_g * (vp - uq) - z_g * (ur - wp))
+    M_h = r3 * (d.Muw * uw + d.Mvv * vv) \
+        + r4 * (d.Muq * uq + d.Mvp * vp + d.Mvr * vr) \
+        + r5 * (d.Mpp * pp + d.Mpr * pr + d.Mrr * rr) \
+        - (I_z - I_x) * pr + I_xy * qr - I_yz * pq - (pp - rr) * I_xz \
+        + mass * (x_g * (vp - uq) - z_g * (wq - vr))
+    N_h = r3 * (d.Nv * uv + d.Nvw * vw) \
+        + r4 * (d.Np * up + d.Nr * ur + d.Nvq * vq + d.Nwp * wp + d.Nwr * wr) \
+        + r5 * (d.Npq * pq + d.Nqr * qr) \
+        + (I_x - I_y) * pq + (pp - qq) * I_xy + I_yz * pr - I_xz * qr \
+        - mass * (x_g * (ur - wp) - y_g * (wq - vr))
+    return X_h, Y_h, Z_h, K_h, M_h, N_h
+
+
+@compiled(inline="always")
+def _euler_kinematics(x, sphi, cphi, sth, cth, spsi, cpsi, xdot):
+    """eta_dot = J(eta) nu into ``xdot[6:12]``: Rzyx for the position, Tzyx for the angles.
+
+    MSS ``eulerang`` from the sines and cosines of roll, pitch and yaw (singular
+    at theta = +-90 deg).
+    """
+    u = x[0]
+    v = x[1]
+    w = x[2]
+    p = x[3]
+    q = x[4]
+    r = x[5]
+    xdot[6] = cpsi * cth * u + (-spsi * cphi + cpsi * sth * sphi) * v \
+        + (spsi * sphi + cpsi * cphi * sth) * w
+    xdot[7] = spsi * cth * u + (cpsi * cphi + sphi * sth * spsi) * v \
+        + (-cpsi * sphi + sth * spsi * cphi) * w
+    xdot[8] = -sth * u + cth * sphi * v + cth * cphi * w
+    inv_cth = 1.0 / cth
+    xdot[9] = p + sphi * sth * inv_cth * q + cphi * sth * inv_cth * r
+    xdot[10] = cphi * q - sphi * r
+    xdot[11] = sphi * inv_cth * q + cphi * inv_cth * r
+
+
+@compiled(inline="always")
+def npsauv_derivatives(x, u, params, xdot):
+    """State derivative of the NPS AUV (MSS ``npsauv.m``), written into ``xdot`` (17,).
+
+    ``u = (u_com, V_c, beta_c, w_c)``: the command (5,) (rad, rad, rad, rad, RPM)
+    and the ocean current: speed (m/s) and direction (rad) in NED, heave speed
+    (m/s) in BODY.  ``params = (s, d, m_inv, stations)`` from :func:`model_records`.
+    """
+    u_com, v_c_abs, beta_c, w_c = u
+    s, d, m_inv, stations = params
+    p = x[3]
+    q = x[4]
+    r = x[5]
+    sphi = math.sin(x[9])
+    cphi = math.cos(x[9])
+    sth = math.sin(x[10])
+    cth = math.cos(x[10])
+    spsi = math.sin(x[11])
+    cpsi = math.cos(x[11])
+
+    # current in BODY, nu_c = [u_c, v_c, w_c, 0, 0, 0], and relative velocities
+    cos_b = math.cos(beta_c)
+    sin_b = math.sin(beta_c)
+    u_c = v_c_abs * (cos_b * cpsi + sin_b * spsi)       # V_c cos(beta_c - psi)
+    v_c = v_c_abs * (sin_b * cpsi - cos_b * spsi)       # V_c sin(beta_c - psi)
+    u_r = x[0] - u_c
+    v_r = x[1] - v_c
+    w_r = x[2] - w_c
+
+    delta_r, delta_s, delta_bp, delta_bs, n_p = _actuators(x, u_com, s, xdot)
+    epsilon, x_prop = _propulsion(n_p, x[0], s)
+    tau1, tau2, tau3, tau4, tau5, tau6 = _control_forces(
+        u_r, v_r, w_r, p, q, r, delta_r, delta_s, delta_bp, delta_bs, epsilon, x_prop, s, d)
+    X_h, Y_h, Z_h, K_h, M_h, N_h = _hydrodynamic_forces(u_r, v_r, w_r, p, q, r, s, d)
+    c_y, c_z, c_m, c_n = _crossflow(v_r, w_r, q, r, s, stations)
+    g1, g2, g3, g4, g5, g6 = _restoring(sth, cth, sphi, cphi, s)
+
+    # nu_dot = nu_c_dot + M^-1 (tau_control + tau_hydrodynamic + tau_crossflow - g)
+    half_rho = s.rho / 2
+    t1 = tau1 + X_h - g1
+    t2 = tau2 + Y_h + half_rho * -c_y - g2
+    t3 = tau3 + Z_h + half_rho * -c_z - g3
+    t4 = tau4 + K_h - g4
+    t5 = tau5 + M_h + half_rho * -c_m - g5
+    t6 = tau6 + N_h + half_rho * -c_n - g6
+    for i in range(6):
+        xdot[i] = (m_inv[i, 0] * t1 + m_inv[i, 1] * t2 + m_inv[i, 2] * t3
+                   + m_inv[i, 3] * t4 + m_inv[i, 4] * t5 + m_inv[i, 5] * t6)
+    xdot[0] = v_c * r + xdot[0]
+    xdot[1] = -u_c * r + xdot[1]
+
+    _euler_kinematics(x, sphi, cphi, sth, cth, spsi, cpsi, xdot)
