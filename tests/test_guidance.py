@@ -95,3 +95,17 @@ def test_two_simulations_never_share_guidance_state():
     ship.simulate([[0, 0], [0, 3000], [3000, 3000]], t_final=300.0)
     again = ship.simulate(t_final=300.0)
     np.testing.assert_array_equal(first.position, again.position)
+
+
+def test_the_compiled_cache_is_cleared_when_a_kernel_source_changes(tmp_path):
+    from pytest_wpgen.vessels.jit import refresh_stale_cache
+
+    (tmp_path / "guidance.py").write_text("x = 1\n")
+    cache = tmp_path / "__pycache__"
+    assert refresh_stale_cache(tmp_path)              # first look: no stamp yet
+    (cache / "mariner._closed_loop-1.py311.nbi").write_text("index")
+    assert not refresh_stale_cache(tmp_path)          # sources unchanged: cache kept
+    assert (cache / "mariner._closed_loop-1.py311.nbi").exists()
+    (tmp_path / "guidance.py").write_text("x = 2\n")  # a callee changed
+    assert refresh_stale_cache(tmp_path)
+    assert not list(cache.glob("*.nbi"))

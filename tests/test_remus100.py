@@ -45,6 +45,8 @@ def remus():
 @pytest.mark.parametrize("run", REMUS_RUNS)
 def test_reproduces_mss_reference_run(remus, run):
     ref = load_reference(run)
+    # remus100_p2 dives to 120 m, beyond the 100 m rating; MSS checks no rating
+    remus = dataclasses.replace(remus, max_depth=None)
     traj = remus.simulate(ref.waypoints, t_final=ref.t_final, stop_at_last_waypoint=False)
 
     t_ref = ref.columns["t"]
@@ -119,7 +121,7 @@ def test_default_plan_and_vessel_facts(remus):
     assert (remus.dim, remus.h, remus.t_final, remus.delta) == (3, 0.05, 1400.0, 150.0)
     assert remus.r_switch == 5.0
     assert remus.min_wp_distance == 6.0
-    assert remus.max_depth is None and remus.depth_rating == 100.0
+    assert remus.max_depth == remus.depth_rating == 100.0
 
 
 def test_mass_and_pitch_gains_are_those_of_mss(remus):
@@ -215,10 +217,16 @@ def test_bad_plans_are_refused_with_a_clear_message(remus, plan, message):
         remus.simulate(plan)
 
 
-def test_deep_plans_are_simulated_as_mss_does(remus):
+def test_plans_beyond_the_depth_rating_are_refused(remus):
+    plan = Waypoints([[0, 0, 0], [-20, 200, 40], [-100, 600, 130]])
+    with pytest.raises(ValueError, match="waypoint 2 has depth z = 130.0 m, beyond the remus100 rating of 100.0 m"):
+        remus.simulate(plan)
+
+
+def test_deep_plans_are_simulated_as_mss_does_without_the_rating(remus):
     """MSS mode 4 has no depth limit; the reference runs reach 120 m (rating: 100 m)."""
     plan = Waypoints([[0, 0, 0], [-20, 200, 40], [-100, 600, 130]])
-    traj = remus.simulate(plan)
+    traj = dataclasses.replace(remus, max_depth=None).simulate(plan)
     assert traj.reached_all and not traj.diverged
 
 

@@ -12,6 +12,9 @@ from __future__ import annotations
 import importlib
 
 from .base import Trajectory, Vessel
+from .jit import refresh_stale_cache
+
+refresh_stale_cache()
 
 __all__ = ["Vessel", "Trajectory", "get", "names"]
 

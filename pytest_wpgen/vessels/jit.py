@@ -11,9 +11,14 @@
 
 from __future__ import annotations
 
+import hashlib
+import os
+from pathlib import Path
+
+import numba
 from numba import njit
 
-__all__ = ["compiled"]
+__all__ = ["compiled", "refresh_stale_cache"]
 
 
 def compiled(function=None, **options):
@@ -22,3 +27,34 @@ def compiled(function=None, **options):
     if function is None:
         return lambda f: njit(**options)(f)
     return njit(**options)(function)
+
+
+def refresh_stale_cache(package_dir: str | os.PathLike | None = None) -> bool:
+    """Drop numba's cached machine code of the simulators when any of their sources changed.
+
+    numba invalidates a cached function only when *its own* source file changes, not
+    when a compiled function it calls (in another module) does: after editing, say,
+    ``guidance.py``, a cached closed loop in ``mariner.py`` would silently keep the old
+    guidance.  This keeps a digest of every ``vessels/*.py`` source (and the numba
+    version) next to the in-tree cache and clears the cache when it differs.  Returns
+    True when the cache was cleared.  Nothing is done under ``NUMBA_CACHE_DIR`` (a
+    cache you manage yourself) or when the folder is not writable.
+    """
+    if os.environ.get("NUMBA_CACHE_DIR"):
+        return False
+    folder = Path(package_dir) if package_dir is not None else Path(__file__).resolve().parent
+    digest = hashlib.sha256(numba.__version__.encode())
+    for source in sorted(folder.glob("*.py")):
+        digest.update(source.name.encode())
+        digest.update(source.read_bytes())
+    stamp = folder / "__pycache__" / "wpgen-kernels.sha256"
+    if stamp.exists() and stamp.read_text().strip() == digest.hexdigest():
+        return False
+    try:
+        stamp.parent.mkdir(exist_ok=True)
+        for cached in list(stamp.parent.glob("*.nbi")) + list(stamp.parent.glob("*.nbc")):
+            cached.unlink(missing_ok=True)
+        stamp.write_text(digest.hexdigest())
+    except OSError:
+        return False
+    return True

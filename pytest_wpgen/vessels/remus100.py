@@ -728,11 +728,10 @@ class Remus100(Vessel):
     The vehicle starts at the NED origin (as SIMremus100) heading for waypoint 2
     at ``initial_surge`` m/s.
 
-    Depth is not validated against a rating (``max_depth = None``): the REMUS
-    100 is rated to ``depth_rating`` = 100 m (SIMremus100's ``z_max``, which it
-    only uses to check a depth step in modes 1-2), but MSS's mode 4 enforces no
-    limit, the MSS reference runs go to 120 m and the published search space
-    allows depths down to z + 150 m.  A depth oracle can use ``depth_rating``.
+    ``max_depth`` is the REMUS 100's 100 m depth rating (SIMremus100's ``z_max``):
+    deeper waypoints are refused and the search clips depth to it.  MSS's mode 4
+    itself enforces no limit (one MSS reference run goes to 120 m); simulate such
+    plans as MSS does with ``dataclasses.replace(vessel, max_depth=None)``.
     """
 
     name = "remus100"
@@ -740,8 +739,9 @@ class Remus100(Vessel):
     h = 0.05
     t_final = 1400.0
     delta = 150.0
-    max_depth = None
     depth_rating = 100.0
+
+    max_depth: float | None = depth_rating
 
     parameters: Remus100Parameters = field(default_factory=Remus100Parameters)
     current: Remus100Current = field(default_factory=Remus100Current)
