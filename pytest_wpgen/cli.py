@@ -1,14 +1,17 @@
-"""The ``wpgen`` command: simulate a vessel's plan, or run a search and save its result.
+"""The ``wpgen`` command: simulate a vessel's plan, run a search, or run the paper's evaluation.
 
 ::
 
     wpgen simulate mariner --plot mariner.png
     wpgen search mariner --strategy comb --budget 1000 --seed 1 --out runs/m1
+    wpgen experiment --vessels mariner,remus100 --runs 10 --budget 1000 --out campaign/
+    wpgen report campaign/
 
 ``search`` writes ``<out>/result.json`` (all cases, settings and seeds; read it
 back with ``SearchResult.load``) and ``<out>/search.png``, and shows a progress
 bar on stderr (plain lines when stderr is not a terminal).  Bad arguments exit
-with status 2 and a one-line message.
+with status 2 and a one-line message.  ``experiment`` and ``report`` are
+:mod:`pytest_wpgen.analysis.commands`.
 """
 
 from __future__ import annotations
@@ -70,7 +73,7 @@ def build_parser() -> argparse.ArgumentParser:
     from .search import STRATEGIES
 
     parser = _Parser(prog="wpgen", description=__doc__.split("\n\n")[0])
-    sub = parser.add_subparsers(dest="command", required=True, metavar="{simulate,search}")
+    sub = parser.add_subparsers(dest="command", required=True, metavar="{simulate,search,experiment,report}")
 
     sim = sub.add_parser("simulate", help="simulate a vessel over its MSS plan and summarise the run")
     sim.add_argument("vessel", choices=vessels.names())
@@ -90,6 +93,10 @@ def build_parser() -> argparse.ArgumentParser:
     search.add_argument("--out", required=True, metavar="DIR", help="directory for result.json and search.png")
     search.add_argument("--no-plot", action="store_true", help="skip the PNG")
     search.add_argument("--quiet", action="store_true", help="no progress output")
+
+    from .analysis.commands import add_subcommands
+
+    add_subcommands(sub)      # experiment, report (the paper's evaluation campaign)
     return parser
 
 
@@ -175,7 +182,9 @@ def main(argv: Sequence[str] | None = None, stdout: TextIO | None = None, stderr
     try:
         if args.command == "simulate":
             return _simulate(args, out)
-        return _search(args, out, err)
+        if args.command == "search":
+            return _search(args, out, err)
+        return args.handler(args, out, err)
     except (ValueError, OSError, ImportError) as exc:
         message = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
         err.write(f"wpgen {args.command}: error: {message}\n")

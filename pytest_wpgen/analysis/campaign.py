@@ -1,0 +1,529 @@
+"""An evaluation campaign: every (vessel, approach, run) search, resumable, on processes or Dask.
+
+A campaign is a :class:`CampaignSpec` (vessels x approaches x runs, one budget
+and population size, a base seed).  It expands into :class:`CampaignTask`\\ s,
+one search each, with a seed derived deterministically from the base seed, the
+vessel, the approach and the run index (:func:`derive_seed`).  Layout of the
+output folder::
+
+    <out>/manifest.json                          the spec, every task and seed, sessions, versions
+    <out>/runs/<vessel>/<approach>/run-000.json  one SearchResult per finished task
+
+Each result file is written atomically by the coordinating process when its
+task finishes, so an interrupted campaign (Ctrl-C, ``kill``, a lost machine)
+never leaves a half-written result, loses only the tasks that were running,
+and :func:`run_campaign` with the same spec skips every task whose file is
+already there and valid.  The result files are the truth; the manifest's
+per-task status is a convenience for people.
+
+Backends (:class:`LocalBackend`, :class:`DaskBackend`) parallelise *tasks*, each
+running one serial search (a population of 10 gives little parallelism inside
+a search, a campaign has hundreds of independent searches).
+
+>>> spec = CampaignSpec(vessels=("remus100",), approaches=("comb", "random"), runs=2, budget=20)
+>>> [t.key for t in spec.tasks()]
+['remus100/comb/run-000', 'remus100/random/run-000', 'remus100/comb/run-001', 'remus100/random/run-001']
+"""
+
+from __future__ import annotations
+
+import datetime as _dt
+import json
+import math
+import os
+import platform
+import time
+import zlib
+from collections.abc import Callable, Iterable, Iterator, Mapping, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from .files import atomic_write_json
+from .progress import CampaignProgress
+
+__all__ = [
+    "CAMPAIGN_FORMAT", "MANIFEST_NAME", "RUNS_DIR",
+    "CampaignSpec", "CampaignTask", "CampaignOutcome", "derive_seed", "execute_task",
+    "LocalBackend", "DaskBackend", "make_backend", "run_campaign", "finished_result", "load_manifest",
+]
+
+#: The ``format`` tag of a campaign manifest.
+CAMPAIGN_FORMAT = "pytest-wpgen/campaign/1"
+#: File name of the manifest inside a campaign folder.
+MANIFEST_NAME = "manifest.json"
+#: Sub-folder of the result files.
+RUNS_DIR = "runs"
+
+_SEED_RULE = ("seed = numpy.random.SeedSequence([base_seed, crc32(vessel), crc32(approach), run])"
+              ".generate_state(1, uint32)[0]  (crc32 of the UTF-8 name, zlib)")
+
+
+def derive_seed(base_seed: int, vessel: str, approach: str, run: int) -> int:
+    """The search seed of one task (an int in [0, 2**32)), the same on every machine and Python.
+
+    Uses :class:`numpy.random.SeedSequence` over ``(base_seed, crc32(vessel),
+    crc32(approach), run)``; unlike ``hash()`` this does not change between
+    processes.
+    """
+    words = [int(base_seed), zlib.crc32(vessel.encode("utf-8")), zlib.crc32(approach.encode("utf-8")), int(run)]
+    return int(np.random.SeedSequence(words).generate_state(1, dtype=np.uint32)[0])
+
+
+@dataclass(frozen=True)
+class CampaignTask:
+    """One search of a campaign.
+
+    run : the run index (0-based) within (vessel, approach).
+    seed : the search seed (:func:`derive_seed`).
+    budget : simulations; pop_size : NSGA-II population / random-search batch.
+    """
+
+    vessel: str
+    approach: str
+    run: int
+    seed: int
+    budget: int
+    pop_size: int
+
+    @property
+    def key(self) -> str:
+        """``"<vessel>/<approach>/run-<run:03d>"``."""
+        return f"{self.vessel}/{self.approach}/run-{self.run:03d}"
+
+    @property
+    def relpath(self) -> str:
+        """The result file, relative to the campaign folder (POSIX separators)."""
+        return f"{RUNS_DIR}/{self.key}.json"
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-ready fields plus ``key`` and ``file``."""
+        return {"key": self.key, "vessel": self.vessel, "approach": self.approach, "run": self.run,
+                "seed": self.seed, "budget": self.budget, "pop_size": self.pop_size, "file": self.relpath}
+
+
+def _names(kind: str, values: Iterable[str], known: Sequence[str]) -> tuple[str, ...]:
+    values = tuple(values)
+    if not values:
+        raise ValueError(f"no {kind} given; known: {', '.join(known)}")
+    bad = [v for v in values if v not in known]
+    if bad:
+        raise ValueError(f"unknown {kind} {', '.join(map(repr, bad))}; known: {', '.join(known)}")
+    dup = sorted({v for v in values if values.count(v) > 1})
+    if dup:
+        raise ValueError(f"{kind} listed twice: {', '.join(dup)}")
+    return values
+
+
+def _int(name: str, value: Any, minimum: int) -> int:
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
+        raise ValueError(f"{name} must be an integer; got {value!r}")
+    if value < minimum:
+        raise ValueError(f"{name} must be >= {minimum}; got {value}")
+    return int(value)
+
+
+@dataclass(frozen=True)
+class CampaignSpec:
+    """What a campaign runs: ``vessels x approaches x range(runs)`` searches of ``budget`` simulations.
+
+    approaches : run_search strategies (``"seed"``, ``"comb"``, ``"rnd"``, ``"random"``).
+    seed : the base seed all task seeds derive from (:func:`derive_seed`).
+    Raises ``ValueError`` naming the bad value.
+    """
+
+    vessels: tuple[str, ...]
+    approaches: tuple[str, ...]
+    runs: int
+    budget: int
+    pop_size: int = 10
+    seed: int = 0
+
+    def __post_init__(self) -> None:
+        from .. import vessels as _vessels
+        from ..search import STRATEGIES
+
+        object.__setattr__(self, "vessels", _names("vessel", self.vessels, _vessels.names()))
+        object.__setattr__(self, "approaches", _names("approach", self.approaches, STRATEGIES))
+        object.__setattr__(self, "runs", _int("runs", self.runs, 1))
+        object.__setattr__(self, "pop_size", _int("pop_size", self.pop_size, 2))
+        object.__setattr__(self, "budget", _int("budget", self.budget, 1))
+        object.__setattr__(self, "seed", _int("seed", self.seed, 0))
+        if self.budget < self.pop_size:
+            raise ValueError(f"budget = {self.budget} is smaller than pop_size = {self.pop_size}")
+
+    def tasks(self) -> tuple[CampaignTask, ...]:
+        """Every task, run-major (run 0 of every vessel and approach first, then run 1, ...).
+
+        That order keeps an interrupted or partial campaign balanced: after any
+        prefix, every (vessel, approach) has about the same number of runs.
+        """
+        return tuple(
+            CampaignTask(vessel=v, approach=a, run=r, seed=derive_seed(self.seed, v, a, r),
+                         budget=self.budget, pop_size=self.pop_size)
+            for r in range(self.runs) for v in self.vessels for a in self.approaches
+        )
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-ready fields."""
+        return {"vessels": list(self.vessels), "approaches": list(self.approaches), "runs": self.runs,
+                "budget": self.budget, "pop_size": self.pop_size, "seed": self.seed}
+
+    @classmethod
+    def from_dict(cls, data: Mapping[str, Any]) -> "CampaignSpec":
+        """Inverse of :meth:`to_dict`."""
+        return cls(vessels=tuple(data["vessels"]), approaches=tuple(data["approaches"]), runs=data["runs"],
+                   budget=data["budget"], pop_size=data.get("pop_size", 10), seed=data.get("seed", 0))
+
+
+# ---- one task --------------------------------------------------------------------------
+def execute_task(task: CampaignTask) -> Any:
+    """Run the task's search serially and return its :class:`~pytest_wpgen.SearchResult`.
+
+    The unit of work shipped to a process or a Dask worker (importable there).
+    """
+    from ..search import run_search
+
+    return run_search(task.vessel, strategy=task.approach, budget=task.budget, pop_size=task.pop_size,
+                      seed=task.seed, workers=1)
+
+
+def finished_result(task: CampaignTask, path: str | os.PathLike) -> tuple[bool, str]:
+    """Whether ``path`` holds the complete result of ``task``: ``(ok, reason if not)``.
+
+    Complete means: a JSON search result of the same vessel, approach, seed,
+    budget and population size with ``budget`` cases.  Checked on the JSON
+    fields (cheap: a resumed 10,000-evaluation campaign checks hundreds of files).
+    """
+    from ..search.result import RESULT_FORMAT
+
+    path = Path(path)
+    if not path.exists():
+        return False, "missing"
+    try:
+        data = json.loads(path.read_text(encoding="utf-8"))
+    except (json.JSONDecodeError, UnicodeDecodeError, OSError) as exc:
+        return False, f"unreadable ({str(exc).splitlines()[0] if str(exc) else type(exc).__name__})"
+    if not isinstance(data, dict) or data.get("format") != RESULT_FORMAT:
+        return False, "not a pytest-wpgen search result"
+    expected = {"vessel": task.vessel, "strategy": task.approach, "seed": task.seed, "budget": task.budget,
+                "pop_size": task.pop_size}
+    wrong = [f"{k} {data.get(k)!r} (expected {v!r})" for k, v in expected.items() if data.get(k) != v]
+    if wrong:
+        return False, "belongs to another task: " + ", ".join(wrong)
+    cases = data.get("cases")
+    if not isinstance(cases, list) or len(cases) != task.budget:
+        n = len(cases) if isinstance(cases, list) else 0
+        return False, f"incomplete: {n} of {task.budget} evaluations"
+    return True, ""
+
+
+# ---- backends --------------------------------------------------------------------------
+#: What a backend yields per task: (task, result, error message or "").
+Completed = tuple[CampaignTask, Any, str]
+
+
+def _error_text(exc: BaseException) -> str:
+    text = str(exc).splitlines()[0] if str(exc) else ""
+    return f"{type(exc).__name__}: {text}" if text else type(exc).__name__
+
+
+def _guarded(fn: Callable[[CampaignTask], Any], task: CampaignTask) -> Completed:
+    """``fn(task)`` as a :data:`Completed` triple, an exception becoming its message."""
+    try:
+        return task, fn(task), ""
+    except Exception as exc:  # noqa: BLE001 -- one failing task must not stop the campaign
+        return task, None, _error_text(exc)
+
+
+def _ignore_sigint() -> None:
+    """Pool-worker initialiser: Ctrl-C is the coordinator's to handle (it terminates the pool)."""
+    import signal
+
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
+class LocalBackend:
+    """Tasks on this machine: in this process (``workers=1``) or a ``spawn`` process pool.
+
+    Results come back as tasks finish (not in submission order).  Leaving the
+    iteration early (an interrupt) terminates the pool at once: the running
+    tasks are lost (their files were never written), the finished ones are kept.
+    """
+
+    def __init__(self, workers: int = 1):
+        self.workers = _int("workers", workers, 1)
+
+    @property
+    def description(self) -> str:
+        """Human-readable backend name, recorded in the manifest."""
+        return "in-process" if self.workers == 1 else f"local processes ({self.workers})"
+
+    def run(self, fn: Callable[[CampaignTask], Any], tasks: Sequence[CampaignTask]) -> Iterator[Completed]:
+        """Yield ``(task, result, "")`` or ``(task, None, error)`` for every task, as they finish."""
+        if self.workers == 1 or len(tasks) <= 1:
+            for task in tasks:
+                yield _guarded(fn, task)
+            return
+        import functools
+        import multiprocessing
+
+        pool = multiprocessing.get_context("spawn").Pool(min(self.workers, len(tasks)), initializer=_ignore_sigint)
+        try:
+            yield from pool.imap_unordered(functools.partial(_guarded, fn), tasks, chunksize=1)
+            pool.close()
+        finally:
+            pool.terminate()
+            pool.join()
+
+
+class DaskBackend:
+    """Tasks on a ``dask.distributed`` cluster: a scheduler address or a ``Client``.
+
+    The workers must be able to import ``pytest_wpgen``; they need no shared
+    file system (results travel back to this process, which writes the files).
+    A client given by the caller is left open; one made from an address is closed.
+    ``timeout`` : seconds to wait for the scheduler to answer.
+    """
+
+    def __init__(self, scheduler: Any, timeout: float = 10.0):
+        self.scheduler = scheduler
+        self.timeout = float(timeout)
+
+    @property
+    def description(self) -> str:
+        """Human-readable backend name, recorded in the manifest."""
+        address = self.scheduler if isinstance(self.scheduler, str) else getattr(self.scheduler, "scheduler_info",
+                                                                                lambda: {})().get("address", "?")
+        return f"dask.distributed ({address})"
+
+    def run(self, fn: Callable[[CampaignTask], Any], tasks: Sequence[CampaignTask]) -> Iterator[Completed]:
+        """Yield ``(task, result, "")`` or ``(task, None, error)`` for every task, as they finish."""
+        try:
+            from distributed import Client, as_completed
+        except ImportError as exc:  # pragma: no cover - optional dependency
+            raise ImportError("the Dask backend needs 'distributed' (pip install pytest-wpgen[dask])") from exc
+        owned = isinstance(self.scheduler, str)
+        if owned:
+            try:
+                client = Client(self.scheduler, timeout=self.timeout)
+            except OSError as exc:
+                raise OSError(f"cannot reach the Dask scheduler at {self.scheduler}: {_error_text(exc)}") from None
+        else:
+            client = self.scheduler
+        futures = {}
+        try:
+            for task in tasks:
+                future = client.submit(fn, task, pure=False, key=f"wpgen-{task.key}-{time.time_ns()}")
+                futures[future] = task
+            for future in as_completed(list(futures)):
+                task = futures[future]
+                try:
+                    yield task, future.result(), ""
+                except Exception as exc:  # noqa: BLE001
+                    yield task, None, _error_text(exc)
+        finally:
+            pending = [f for f in futures if not f.done()]
+            if pending:
+                client.cancel(pending)
+            if owned:
+                client.close()
+
+
+def make_backend(workers: Any = "auto", scheduler: Any = None) -> LocalBackend | DaskBackend:
+    """``DaskBackend(scheduler)`` when a scheduler (address or Client) is given, else ``LocalBackend``.
+
+    ``workers``: a number of processes, or ``"auto"`` (one per available core).
+    """
+    if scheduler is not None:
+        if isinstance(scheduler, str) and ":" not in scheduler:
+            raise ValueError(f"scheduler must be an address like tcp://host:8786; got {scheduler!r}")
+        return DaskBackend(scheduler)
+    if workers == "auto":
+        from ..evaluate import available_cores
+
+        workers = available_cores()
+    return LocalBackend(workers)
+
+
+# ---- the manifest ----------------------------------------------------------------------
+def _now() -> str:
+    return _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds")
+
+
+def _versions() -> dict[str, str]:
+    import scipy
+
+    try:
+        import pymoo
+        pymoo_version = pymoo.__version__
+    except ImportError:  # pragma: no cover
+        pymoo_version = "not installed"
+    from .. import __version__
+
+    return {"pytest_wpgen": __version__, "python": platform.python_version(), "numpy": np.__version__,
+            "scipy": scipy.__version__, "pymoo": pymoo_version, "platform": platform.platform()}
+
+
+def load_manifest(folder: str | os.PathLike) -> dict[str, Any] | None:
+    """The manifest of a campaign folder, None when there is none; ``ValueError`` when it is not one."""
+    path = Path(folder) / MANIFEST_NAME
+    if not path.exists():
+        return None
+    try:
+        data = json.loads(path.read_text(encoding="utf-8"))
+    except (json.JSONDecodeError, UnicodeDecodeError) as exc:
+        raise ValueError(f"{path} is not valid JSON ({exc})") from None
+    if not isinstance(data, dict) or data.get("format") != CAMPAIGN_FORMAT:
+        raise ValueError(f"{path} is not a pytest-wpgen campaign manifest (format {CAMPAIGN_FORMAT!r})")
+    return data
+
+
+def _check_compatible(folder: Path, manifest: Mapping[str, Any] | None, spec: CampaignSpec) -> None:
+    if manifest is None:
+        if folder.exists() and any(p.name != RUNS_DIR for p in folder.iterdir()):
+            raise ValueError(f"{folder} is not empty and has no {MANIFEST_NAME}; use a new or empty folder")
+        return
+    old = manifest.get("spec", {})
+    fixed = [(k, old.get(k), getattr(spec, k)) for k in ("budget", "pop_size", "seed")
+             if old.get(k) != getattr(spec, k)]
+    if fixed:
+        diffs = ", ".join(f"{k} {new} (the campaign has {was})" for k, was, new in fixed)
+        raise ValueError(f"{folder} holds a campaign with other settings: {diffs}; use another folder "
+                         f"(vessels, approaches and runs may change, budget, pop size and seed may not)")
+
+
+@dataclass(frozen=True)
+class CampaignOutcome:
+    """What one call of :func:`run_campaign` did.
+
+    ran : keys of the tasks finished in this session.
+    skipped : keys whose result file was already complete.
+    failed : key -> error message of the tasks that raised.
+    replaced : key -> why an existing file was not a valid result (renamed to ``*.bad``).
+    interrupted : the session stopped early (KeyboardInterrupt); re-run to resume.
+    wall : seconds.
+    """
+
+    folder: Path
+    ran: tuple[str, ...]
+    skipped: tuple[str, ...]
+    failed: Mapping[str, str] = field(default_factory=dict)
+    replaced: Mapping[str, str] = field(default_factory=dict)
+    interrupted: bool = False
+    wall: float = 0.0
+
+    @property
+    def complete(self) -> bool:
+        """Every task of the spec has its result file."""
+        return not self.failed and not self.interrupted
+
+
+def _write_manifest(path: Path, spec: CampaignSpec, tasks: Sequence[CampaignTask], status: Mapping[str, dict],
+                    sessions: list[dict]) -> None:
+    atomic_write_json(path, {
+        "format": CAMPAIGN_FORMAT,
+        "spec": spec.to_dict(),
+        "seed_rule": _SEED_RULE,
+        "layout": f"{RUNS_DIR}/<vessel>/<approach>/run-<run:03d>.json, one pytest-wpgen SearchResult each",
+        "tasks": [{**t.to_dict(), **status.get(t.key, {"status": "pending"})} for t in tasks],
+        "sessions": sessions,
+        "versions": _versions(),
+        "updated": _now(),
+    })
+
+
+def run_campaign(spec: CampaignSpec, folder: str | os.PathLike, backend: Any = None,
+                 progress: Callable[[CampaignProgress], Any] | None = None,
+                 command: Sequence[str] | None = None,
+                 execute: Callable[[CampaignTask], Any] = execute_task) -> CampaignOutcome:
+    """Run every task of ``spec`` whose result is not yet in ``folder``; resumable.
+
+    backend : a :class:`LocalBackend` / :class:`DaskBackend` (default: in-process).
+    progress : called with a :class:`CampaignProgress` at the start and after every task.
+    command : the command line, recorded in the manifest.
+    execute : the task function (default :func:`execute_task`; must pickle for
+        process and Dask backends).
+
+    A KeyboardInterrupt stops the session cleanly (finished results are kept,
+    the manifest is updated) and is reported as ``interrupted``.  Raises
+    ``ValueError`` when ``folder`` holds a campaign with another budget, pop
+    size or seed, or is a non-empty folder without a manifest.
+    """
+    if not isinstance(spec, CampaignSpec):
+        raise ValueError(f"spec must be a CampaignSpec; got {spec!r}")
+    backend = LocalBackend(1) if backend is None else backend
+    folder = Path(folder)
+    manifest = load_manifest(folder)
+    _check_compatible(folder, manifest, spec)
+    folder.mkdir(parents=True, exist_ok=True)
+    manifest_path = folder / MANIFEST_NAME
+    sessions = list(manifest.get("sessions", [])) if manifest else []
+    old_status = {t.get("key"): {k: t[k] for k in ("status", "wall", "finished", "error") if k in t}
+                  for t in (manifest.get("tasks", []) if manifest else []) if isinstance(t, dict)}
+    start = time.perf_counter()
+    tasks = spec.tasks()
+
+    status: dict[str, dict] = {}
+    skipped, pending, replaced = [], [], {}
+    for task in tasks:
+        path = folder / task.relpath
+        ok, why = finished_result(task, path)
+        if ok:
+            skipped.append(task.key)
+            status[task.key] = old_status.get(task.key, {}) | {"status": "done"}
+            continue
+        if path.exists():
+            replaced[task.key] = why
+            os.replace(path, path.with_name(path.name + ".bad"))
+        pending.append(task)
+        status[task.key] = {"status": "pending"}
+
+    session = {"started": _now(), "command": list(command) if command is not None else None,
+               "backend": getattr(backend, "description", type(backend).__name__),
+               "skipped": len(skipped), "ran": 0, "failed": 0, "interrupted": False}
+    sessions.append(session)
+    _write_manifest(manifest_path, spec, tasks, status, sessions)
+
+    ran, failed = [], {}
+    interrupted = False
+
+    def report(last: str = "", wall: float = math.nan) -> None:
+        if progress is not None:
+            progress(CampaignProgress(total=len(tasks), skipped=len(skipped), finished=len(ran) + len(failed),
+                                      failed=len(failed), elapsed=time.perf_counter() - start, last=last,
+                                      last_wall=wall))
+
+    report()
+    stream = backend.run(execute, pending) if pending else iter(())
+    try:
+        for task, result, error in stream:
+            if error:
+                failed[task.key] = error
+                status[task.key] = {"status": "failed", "error": error, "finished": _now()}
+                wall = math.nan
+            else:
+                atomic_write_json(folder / task.relpath, result.to_dict(), indent=None)
+                wall = float(result.timing.get("wall", math.nan)) if result.timing else math.nan
+                ran.append(task.key)
+                status[task.key] = {"status": "done", "wall": wall, "finished": _now()}
+            session.update(ran=len(ran), failed=len(failed), updated=_now())
+            _write_manifest(manifest_path, spec, tasks, status, sessions)
+            report(task.key, wall)
+    except KeyboardInterrupt:
+        interrupted = True
+    except BaseException as exc:
+        session["error"] = _error_text(exc)
+        raise
+    finally:
+        close = getattr(stream, "close", None)
+        if close is not None:
+            close()
+        session.update(ran=len(ran), failed=len(failed), interrupted=interrupted, finished=_now(),
+                       wall=time.perf_counter() - start)
+        _write_manifest(manifest_path, spec, tasks, status, sessions)
+    return CampaignOutcome(folder=folder, ran=tuple(ran), skipped=tuple(skipped), failed=failed,
+                           replaced=replaced, interrupted=interrupted, wall=time.perf_counter() - start)
+

@@ -1,0 +1,264 @@
+"""The ``experiment`` and ``report`` subcommands of ``wpgen`` (also ``python -m pytest_wpgen.analysis``).
+
+::
+
+    wpgen experiment --vessels mariner,remus100,npsauv --approaches seed,comb,rnd,random \\
+                     --runs 30 --budget 10000 --out campaign/          [--scheduler tcp://host:8786]
+    wpgen report campaign/ [--out campaign/report]
+
+``experiment`` runs (or resumes: run the same command again) a campaign and
+shows a progress bar with ETA on stderr; ``report`` rebuilds the tables and
+plots from the result files alone.  Bad arguments exit with status 2 and a
+one-line message; an interrupted campaign exits with 130.
+
+Wiring into another parser::
+
+    sub = parser.add_subparsers(dest="command")
+    add_subcommands(sub)
+    args = parser.parse_args()
+    sys.exit(args.handler(args))
+"""
+
+from __future__ import annotations
+
+import argparse
+import signal
+import sys
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any, TextIO
+
+__all__ = ["add_subcommands", "experiment_command", "report_command", "build_parser", "main"]
+
+DEFAULT_VESSELS = "mariner,remus100,npsauv"
+DEFAULT_APPROACHES = "seed,comb,rnd,random"
+
+
+# ---- argument types (argparse turns ArgumentTypeError into a one-line error, status 2) ------------
+def _positive_int(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a positive integer, got {text!r}") from None
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"expected a positive integer, got {value}")
+    return value
+
+
+def _non_negative_int(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a non-negative integer, got {text!r}") from None
+    if value < 0:
+        raise argparse.ArgumentTypeError(f"expected a non-negative integer, got {value}")
+    return value
+
+
+def _name_list(kind: str, known_names):
+    def parse(text: str) -> tuple[str, ...]:
+        names = tuple(n.strip() for n in text.split(",") if n.strip())
+        known = known_names()
+        if not names:
+            raise argparse.ArgumentTypeError(f"no {kind} given; known: {','.join(known)}")
+        bad = [n for n in names if n not in known]
+        if bad:
+            raise argparse.ArgumentTypeError(f"unknown {kind} {','.join(bad)}; known: {','.join(known)}")
+        if len(set(names)) != len(names):
+            raise argparse.ArgumentTypeError(f"a {kind} is listed twice in {text!r}")
+        return names
+    parse.__name__ = kind
+    return parse
+
+
+def _vessel_names() -> tuple[str, ...]:
+    from .. import vessels
+
+    return vessels.names()
+
+
+def _strategy_names() -> tuple[str, ...]:
+    from ..search import STRATEGIES
+
+    return tuple(STRATEGIES)
+
+
+def _workers(text: str) -> int | str:
+    if text == "auto":
+        return text
+    return _positive_int(text)
+
+
+def _scheduler(text: str) -> str:
+    if ":" not in text:
+        raise argparse.ArgumentTypeError(f"expected a scheduler address like tcp://host:8786, got {text!r}")
+    return text
+
+
+def _alpha(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a number in (0, 1), got {text!r}") from None
+    if not 0.0 < value < 1.0:
+        raise argparse.ArgumentTypeError(f"expected a number in (0, 1), got {value}")
+    return value
+
+
+# ---- registration --------------------------------------------------------------------------------
+def add_subcommands(subparsers: Any) -> None:
+    """Register ``experiment`` and ``report`` on an argparse ``subparsers`` object.
+
+    Each sets ``args.handler``: call ``args.handler(args)`` for the exit status.
+    """
+    exp = subparsers.add_parser(
+        "experiment", help="run (or resume) an evaluation campaign: vessels x approaches x runs",
+        description="Run every (vessel, approach, run) search not yet in --out; rerun the same command "
+                    "to resume an interrupted campaign.")
+    exp.add_argument("--vessels", type=_name_list("vessel", _vessel_names), default=DEFAULT_VESSELS,
+                     help=f"comma-separated vessels (default: {DEFAULT_VESSELS})")
+    exp.add_argument("--approaches", type=_name_list("approach", _strategy_names), default=DEFAULT_APPROACHES,
+                     help=f"comma-separated approaches (default: {DEFAULT_APPROACHES})")
+    exp.add_argument("--runs", type=_positive_int, default=30, help="runs per vessel and approach (default: 30)")
+    exp.add_argument("--budget", type=_positive_int, default=10_000,
+                     help="simulations per run (default: 10000, as in the paper)")
+    exp.add_argument("--pop-size", type=_positive_int, default=10, help="population size (default: 10)")
+    exp.add_argument("--seed", type=_non_negative_int, default=0,
+                     help="base seed; task seeds derive from it, the vessel, the approach and the run (default: 0)")
+    exp.add_argument("--out", required=True, metavar="DIR", help="campaign folder (created; reused to resume)")
+    exp.add_argument("--workers", type=_workers, default="auto",
+                     help="local processes running tasks in parallel, or 'auto' (one per core; default)")
+    exp.add_argument("--scheduler", type=_scheduler, default=None, metavar="ADDRESS",
+                     help="run the tasks on this dask.distributed scheduler (tcp://host:8786) instead")
+    exp.add_argument("--quiet", action="store_true", help="no progress output")
+    exp.set_defaults(handler=experiment_command)
+
+    rep = subparsers.add_parser(
+        "report", help="tables (Markdown, CSV) and plots (PNG) of a campaign folder",
+        description="Rebuild the RQ1-RQ3 tables and the plots from the result files of a campaign folder.")
+    rep.add_argument("folder", metavar="CAMPAIGN", help="campaign folder (with runs/ and manifest.json)")
+    rep.add_argument("--out", metavar="DIR", default=None, help="output folder (default: CAMPAIGN/report)")
+    rep.add_argument("--alpha", type=_alpha, default=0.05, help="significance level (default: 0.05)")
+    rep.add_argument("--no-plots", action="store_true", help="tables only (plots re-simulate cases)")
+    rep.set_defaults(handler=report_command)
+
+
+# ---- handlers ------------------------------------------------------------------------------------
+def _one_line(exc: BaseException) -> str:
+    text = str(exc).splitlines()[0] if str(exc) else ""
+    return text or type(exc).__name__
+
+
+class _TerminateAsInterrupt:
+    """Within the block, SIGTERM (``kill``) stops the campaign like Ctrl-C does (main thread only)."""
+
+    def __enter__(self):
+        self.previous = None
+        try:
+            self.previous = signal.signal(signal.SIGTERM, self._raise)
+        except ValueError:                   # not the main thread: leave signals alone
+            pass
+        return self
+
+    @staticmethod
+    def _raise(signum, frame):
+        raise KeyboardInterrupt
+
+    def __exit__(self, *exc):
+        if self.previous is not None:
+            signal.signal(signal.SIGTERM, self.previous)
+        return False
+
+
+def experiment_command(args: argparse.Namespace, stdout: TextIO | None = None, stderr: TextIO | None = None) -> int:
+    """Run the campaign of ``args``; 0 when complete, 1 when tasks failed, 2 bad input, 130 interrupted."""
+    from .campaign import CampaignSpec, make_backend, run_campaign
+    from .progress import CampaignProgressBar
+
+    out = sys.stdout if stdout is None else stdout
+    err = sys.stderr if stderr is None else stderr
+    try:
+        spec = CampaignSpec(vessels=tuple(args.vessels), approaches=tuple(args.approaches), runs=args.runs,
+                            budget=args.budget, pop_size=args.pop_size, seed=args.seed)
+        backend = make_backend(workers=args.workers, scheduler=args.scheduler)
+        progress = None if args.quiet else CampaignProgressBar(err)
+        command = ["wpgen", "experiment", "--vessels", ",".join(spec.vessels), "--approaches",
+                   ",".join(spec.approaches), "--runs", str(spec.runs), "--budget", str(spec.budget),
+                   "--pop-size", str(spec.pop_size), "--seed", str(spec.seed), "--out", str(args.out)]
+        if args.scheduler:
+            command += ["--scheduler", args.scheduler]
+        with _TerminateAsInterrupt():
+            outcome = run_campaign(spec, args.out, backend=backend, progress=progress, command=command)
+    except (ValueError, OSError, ImportError) as exc:
+        err.write(f"wpgen experiment: error: {_one_line(exc)}\n")
+        return 2
+    except KeyboardInterrupt:                      # before the campaign loop took over
+        err.write("wpgen experiment: interrupted; run the same command again to resume\n")
+        return 130
+    total = len(spec.tasks())
+    for key, why in outcome.replaced.items():
+        err.write(f"wpgen experiment: {key}: the existing file was not a valid result ({why}); "
+                  f"kept as .bad and re-ran\n")
+    for key, error in outcome.failed.items():
+        err.write(f"wpgen experiment: {key} failed: {error}\n")
+    done = len(outcome.skipped) + len(outcome.ran)
+    out.write(f"campaign {args.out}: {done}/{total} tasks done ({len(outcome.ran)} run now in "
+              f"{outcome.wall:.0f} s, {len(outcome.skipped)} already done, {len(outcome.failed)} failed)\n")
+    if outcome.interrupted:
+        err.write("wpgen experiment: interrupted; finished runs are saved, run the same command again to resume\n")
+        return 130
+    if outcome.failed:
+        return 1
+    out.write(f"next: wpgen report {args.out}\n")
+    return 0
+
+
+def report_command(args: argparse.Namespace, stdout: TextIO | None = None, stderr: TextIO | None = None) -> int:
+    """Write the report of ``args.folder``; 0 on success, 2 when nothing usable was found."""
+    from .report import write_report
+
+    out = sys.stdout if stdout is None else stdout
+    err = sys.stderr if stderr is None else stderr
+    folder = Path(args.folder)
+    if not folder.is_dir():
+        err.write(f"wpgen report: error: {folder} is not a folder\n")
+        return 2
+    try:
+        summary = write_report(folder, args.out, alpha=args.alpha, plots=not args.no_plots)
+    except (ValueError, OSError, ImportError) as exc:
+        err.write(f"wpgen report: error: {_one_line(exc)}\n")
+        return 2
+    for s in summary.skipped:
+        err.write(f"wpgen report: skipped {s.file}: {s.reason}\n")
+    for note in summary.notes:
+        err.write(f"wpgen report: note: {note}\n")
+    out.write(summary.headline() + "\n")
+    for path in summary.written:
+        out.write(f"wrote {path}\n")
+    return 0
+
+
+# ---- stand-alone entry point -----------------------------------------------------------------------
+class _Parser(argparse.ArgumentParser):
+    """argparse with a one-line error message (no usage dump); exits with status 2."""
+
+    def error(self, message: str):
+        self.exit(2, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
+
+
+def build_parser(prog: str = "python -m pytest_wpgen.analysis") -> argparse.ArgumentParser:
+    """A parser with just the ``experiment`` and ``report`` subcommands."""
+    parser = _Parser(prog=prog, description="WPgen evaluation campaigns: run them, report on them.")
+    sub = parser.add_subparsers(dest="command", required=True, metavar="{experiment,report}")
+    add_subcommands(sub)
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """``python -m pytest_wpgen.analysis``; returns the exit status."""
+    parser = build_parser()
+    try:
+        args = parser.parse_args(argv)
+    except SystemExit as exc:
+        return int(exc.code or 0)
+    return args.handler(args)

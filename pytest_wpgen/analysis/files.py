@@ -1,0 +1,46 @@
+"""Atomic file writes: a reader sees the old file or the complete new one, never a part.
+
+The text goes to a temporary file in the same directory, is flushed to disk
+(``fsync``) and renamed over the target (``os.replace`` is atomic on POSIX and
+Windows).  An interrupted write leaves at most a ``*.tmp`` file behind, which
+campaign reports list as a partial file.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import tempfile
+from pathlib import Path
+from typing import Any
+
+__all__ = ["atomic_write_text", "atomic_write_json", "TMP_SUFFIX"]
+
+#: Suffix of the temporary files of an unfinished write.
+TMP_SUFFIX = ".tmp"
+#: Permissions of the written files (rw-r--r--).
+FILE_MODE = 0o644
+
+
+def atomic_write_text(path: str | os.PathLike, text: str) -> Path:
+    """Write ``text`` (UTF-8) to ``path`` atomically; creates parent directories; returns the path."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=path.name + ".", suffix=TMP_SUFFIX, dir=path.parent)
+    try:
+        with os.fdopen(fd, "w", encoding="utf-8") as f:
+            f.write(text)
+            f.flush()
+            os.fsync(f.fileno())
+        os.chmod(tmp, FILE_MODE)             # mkstemp makes 0600; results are meant to be shared
+        os.replace(tmp, path)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        raise
+    return path
+
+
+def atomic_write_json(path: str | os.PathLike, data: Any, indent: int | None = 1) -> Path:
+    """:func:`atomic_write_text` of ``json.dumps(data, indent=indent)`` (NaN refused)."""
+    return atomic_write_text(path, json.dumps(data, indent=indent, allow_nan=False) + "\n")

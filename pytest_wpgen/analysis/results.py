@@ -1,0 +1,311 @@
+"""Reading a campaign folder: which result files are usable, and why the others are not.
+
+:func:`load_campaign` walks every file under the folder (except the manifest
+and the report's own output folder) and keeps a :class:`RunSummary` for each
+usable search result.  Everything else becomes a :class:`Skipped` entry with a
+reason a person understands:
+
+* partial writes (``*.tmp`` left by an interrupted save) and files the runner
+  set aside (``*.bad``);
+* foreign files: not JSON, not a pytest-wpgen search result, malformed;
+* incomplete runs (fewer evaluations than their budget);
+* runs whose settings differ from the campaign's: budget or population size
+  other than the manifest's, or search settings (Δ, minWPdist, classifier,
+  fitness variant, navigation, plan, ...) other than those of the majority of
+  the vessel's runs; operator settings are compared within an approach;
+* duplicates (same vessel, approach and seed as a file already kept);
+* runs with no feasible case (every simulation diverged: no front, no hypervolume).
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import re
+from collections import Counter, defaultdict
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from .campaign import MANIFEST_NAME, load_manifest
+from .files import TMP_SUFFIX
+
+__all__ = ["RunSummary", "Skipped", "CampaignData", "load_campaign", "summarise_result", "summarise_result_json"]
+
+#: Settings keys that legitimately differ between approaches (compared within an approach only).
+_PER_APPROACH_KEYS = ("algorithm", "operators")
+#: Settings keys not compared at all (software versions).
+_IGNORED_KEYS = ("versions",)
+
+_RUN_INDEX = re.compile(r"run-(\d+)\.json$")
+
+
+@dataclass(frozen=True)
+class RunSummary:
+    """What the report needs of one search result.
+
+    file : path relative to the campaign folder.
+    run : run index parsed from ``run-NNN.json`` (None for other names).
+    front : the non-dominated, non-diverged cases (by increasing fit_distWPs).
+    n_waypoints : N of the plan.
+    n_cases / n_diverged : evaluations / of which diverged.
+    wall : seconds the search took (nan when not recorded).
+    plan : the original waypoints; settings : the search settings as saved.
+    """
+
+    file: str
+    vessel: str
+    approach: str
+    seed: int
+    budget: int
+    pop_size: int
+    run: int | None
+    n_waypoints: int
+    front: tuple[Any, ...]
+    n_cases: int
+    n_diverged: int
+    wall: float
+    plan: Any = field(repr=False, default=None)
+    settings: Mapping[str, Any] = field(repr=False, default_factory=dict)
+    shared_settings: str = field(repr=False, default="")
+    approach_settings: str = field(repr=False, default="")
+
+    @property
+    def front_points(self) -> np.ndarray:
+        """(k, 2) minimisation-form objectives ``(fit_distWPs m, -fit_unstable)`` of the front."""
+        from .hypervolume import minimisation_form
+
+        return minimisation_form([c.dist for c in self.front], [c.unstable for c in self.front])
+
+    @property
+    def front_path_types(self) -> tuple[tuple[str, ...], ...]:
+        """The leg classes of every front solution."""
+        return tuple(tuple(c.leg_classes) for c in self.front)
+
+
+@dataclass(frozen=True)
+class Skipped:
+    """A file (relative to the campaign folder) the report did not use, and why."""
+
+    file: str
+    reason: str
+
+
+@dataclass(frozen=True)
+class CampaignData:
+    """The usable runs of a campaign folder, what was skipped, and the manifest (if any)."""
+
+    folder: Path
+    runs: tuple[RunSummary, ...]
+    skipped: tuple[Skipped, ...]
+    manifest: Mapping[str, Any] | None = None
+
+    @property
+    def vessels(self) -> tuple[str, ...]:
+        """Vessels with usable runs (manifest order first, then alphabetical)."""
+        return _ordered({r.vessel for r in self.runs}, (self.manifest or {}).get("spec", {}).get("vessels", ()))
+
+    def approaches(self, vessel: str | None = None) -> tuple[str, ...]:
+        """Approaches with usable runs (of ``vessel``), in the paper's order seed, comb, rnd, random."""
+        present = {r.approach for r in self.runs if vessel is None or r.vessel == vessel}
+        return _ordered(present, ("seed", "comb", "rnd", "random"))
+
+    def runs_of(self, vessel: str, approach: str) -> tuple[RunSummary, ...]:
+        """The usable runs of one vessel and approach, by run index then file."""
+        runs = [r for r in self.runs if r.vessel == vessel and r.approach == approach]
+        return tuple(sorted(runs, key=lambda r: (r.run if r.run is not None else 1 << 30, r.file)))
+
+
+def _ordered(present, preferred) -> tuple[str, ...]:
+    present = set(present)
+    head = [p for p in preferred if p in present]
+    return tuple(head + sorted(present - set(head)))
+
+
+def _signature(settings: Mapping[str, Any], keys_in: Sequence[str] | None, keys_out: Sequence[str]) -> str:
+    items = {k: v for k, v in settings.items()
+             if k not in keys_out and (keys_in is None or k in keys_in)}
+    return json.dumps(items, sort_keys=True, default=repr)
+
+
+def _summary(file: str, *, vessel: str, approach: str, seed: int, budget: int, pop_size: int, plan: Any,
+             front: tuple[Any, ...], n_cases: int, n_diverged: int, settings: Mapping[str, Any],
+             timing: Mapping[str, Any]) -> RunSummary:
+    settings = dict(settings)
+    shared = _signature({**settings, "budget": budget, "pop_size": pop_size, "plan": plan.tolist()},
+                        None, _PER_APPROACH_KEYS + _IGNORED_KEYS)
+    per_approach = _signature(settings, _PER_APPROACH_KEYS, ())
+    match = _RUN_INDEX.search(file)
+    wall = (timing or {}).get("wall", float("nan"))
+    return RunSummary(
+        file=file, vessel=vessel, approach=approach, seed=seed, budget=budget, pop_size=pop_size,
+        run=int(match.group(1)) if match else None, n_waypoints=plan.n, front=front, n_cases=n_cases,
+        n_diverged=n_diverged, wall=float(wall) if isinstance(wall, (int, float)) else float("nan"),
+        plan=plan, settings=settings, shared_settings=shared, approach_settings=per_approach,
+    )
+
+
+def summarise_result(result: Any, file: str) -> RunSummary:
+    """A :class:`RunSummary` of a loaded :class:`~pytest_wpgen.SearchResult`."""
+    return _summary(file, vessel=result.vessel, approach=result.strategy, seed=result.seed, budget=result.budget,
+                    pop_size=result.pop_size, plan=result.plan, front=tuple(result.front),
+                    n_cases=result.n_evaluations, n_diverged=sum(bool(c.diverged) for c in result.cases),
+                    settings=result.settings, timing=result.timing)
+
+
+def summarise_result_json(data: Mapping[str, Any], file: str) -> RunSummary:
+    """A :class:`RunSummary` straight from a saved result's JSON (``SearchResult.to_dict`` layout).
+
+    Only the front's cases are built (a 10,000-case result would otherwise take
+    seconds); the front is recomputed from every case's objectives, as
+    ``SearchResult.front`` does.  Raises KeyError/TypeError/ValueError when malformed.
+    """
+    from ..search.result import Case, non_dominated
+    from ..waypoints import Waypoints
+
+    cases = data["cases"]
+    if not isinstance(cases, list):
+        raise TypeError("cases is not a list")
+    dist = np.array([float(c["dist"]) for c in cases], dtype=float)
+    unstable = np.array([float(c["unstable"]) for c in cases], dtype=float)
+    diverged = np.array([bool(c["diverged"]) for c in cases], dtype=bool)
+    front = tuple(Case.from_dict(cases[int(i)]) for i in non_dominated(dist, unstable, ~diverged))
+    return _summary(file, vessel=str(data["vessel"]), approach=str(data["strategy"]), seed=int(data["seed"]),
+                    budget=int(data["budget"]), pop_size=int(data["pop_size"]), plan=Waypoints(data["plan"]),
+                    front=front, n_cases=len(cases), n_diverged=int(diverged.sum()),
+                    settings=dict(data["settings"]), timing=dict(data.get("timing") or {}))
+
+
+def _read(path: Path, rel: str) -> RunSummary | Skipped:
+    from ..search.result import RESULT_FORMAT
+
+    name = path.name
+    if name.endswith(TMP_SUFFIX):
+        return Skipped(rel, "partial file: the temporary file of an interrupted write")
+    if name.endswith(".bad"):
+        return Skipped(rel, "invalid result set aside by the campaign runner (the task was re-run)")
+    if not name.endswith(".json"):
+        return Skipped(rel, "foreign file: not a JSON search result")
+    try:
+        data = json.loads(path.read_text(encoding="utf-8"))
+    except (json.JSONDecodeError, UnicodeDecodeError) as exc:
+        return Skipped(rel, f"not valid JSON (truncated or corrupt): {str(exc).splitlines()[0]}")
+    except OSError as exc:
+        return Skipped(rel, f"unreadable: {exc}")
+    if not isinstance(data, dict) or data.get("format") != RESULT_FORMAT:
+        fmt = data.get("format") if isinstance(data, dict) else None
+        return Skipped(rel, f"foreign file: not a pytest-wpgen search result (format {fmt!r}, "
+                            f"expected {RESULT_FORMAT!r})")
+    try:
+        summary = summarise_result_json(data, rel)
+    except (KeyError, TypeError, ValueError, IndexError) as exc:
+        what = f"missing field {exc}" if isinstance(exc, KeyError) else str(exc).splitlines()[0]
+        return Skipped(rel, f"malformed search result: {what}")
+    if summary.n_cases != summary.budget:
+        return Skipped(rel, f"incomplete run: {summary.n_cases} of {summary.budget} evaluations")
+    if not summary.front:
+        return Skipped(rel, f"no feasible case: all {summary.n_cases} simulations diverged, so the run has no "
+                            f"front and no hypervolume")
+    return summary
+
+
+def _diff(a: str, b: str) -> str:
+    """The top-level keys in which two signatures differ, with both values (shortened)."""
+    da, db = json.loads(a), json.loads(b)
+    keys = sorted(k for k in set(da) | set(db) if da.get(k) != db.get(k))
+    parts = []
+    for k in keys[:3]:
+        va, vb = json.dumps(da.get(k), sort_keys=True), json.dumps(db.get(k), sort_keys=True)
+        parts.append(f"{k} {va[:60]} vs {vb[:60]}")
+    return "; ".join(parts) + ("; ..." if len(keys) > 3 else "")
+
+
+def _majority(values: Sequence[str]) -> str:
+    counts = Counter(values)
+    best = max(counts.values())
+    return next(v for v in values if counts[v] == best)      # ties: the first file's
+
+
+def _files(folder: Path, exclude: Sequence[Path]) -> list[Path]:
+    excluded = [p.resolve() for p in exclude]
+    out = []
+    for root, dirs, files in os.walk(folder):
+        root_path = Path(root)
+        dirs[:] = sorted(d for d in dirs if (root_path / d).resolve() not in excluded)
+        for f in sorted(files):
+            path = root_path / f
+            if root_path == folder and f == MANIFEST_NAME:
+                continue
+            out.append(path)
+    return out
+
+
+def load_campaign(folder: str | os.PathLike, exclude: Sequence[str | os.PathLike] = ()) -> CampaignData:
+    """Read every file under ``folder`` (except ``manifest.json`` and the ``exclude`` folders).
+
+    Raises ``ValueError`` when the folder does not exist or its manifest is not
+    a campaign manifest; everything wrong with single files is reported in
+    ``skipped`` instead.
+    """
+    folder = Path(folder)
+    if not folder.is_dir():
+        raise ValueError(f"{folder} is not a folder")
+    manifest = load_manifest(folder)
+    spec = (manifest or {}).get("spec", {})
+    kept: list[RunSummary] = []
+    skipped: list[Skipped] = []
+    for path in _files(folder, [Path(p) for p in exclude]):
+        rel = path.relative_to(folder).as_posix()
+        item = _read(path, rel)
+        if isinstance(item, Skipped):
+            skipped.append(item)
+            continue
+        wrong = [f"{k} {getattr(item, k)} (the manifest says {spec[k]})" for k in ("budget", "pop_size")
+                 if k in spec and getattr(item, k) != spec[k]]
+        if wrong:
+            skipped.append(Skipped(rel, "settings differ from the campaign: " + ", ".join(wrong)))
+            continue
+        kept.append(item)
+
+    # duplicates: the same (vessel, approach, seed) twice
+    seen: dict[tuple[str, str, int], str] = {}
+    unique: list[RunSummary] = []
+    for run in kept:
+        key = (run.vessel, run.approach, run.seed)
+        if key in seen:
+            skipped.append(Skipped(run.file, f"duplicate of {seen[key]} (same vessel, approach and seed)"))
+        else:
+            seen[key] = run.file
+            unique.append(run)
+
+    # settings must agree within a vessel (and operators within an approach)
+    by_vessel: dict[str, list[RunSummary]] = defaultdict(list)
+    for run in unique:
+        by_vessel[run.vessel].append(run)
+    consistent: list[RunSummary] = []
+    for vessel, runs in by_vessel.items():
+        ref = _majority([r.shared_settings for r in runs])
+        same = []
+        for r in runs:
+            if r.shared_settings == ref:
+                same.append(r)
+            else:
+                skipped.append(Skipped(r.file, f"settings differ from the other {vessel} runs: "
+                                               f"{_diff(r.shared_settings, ref)}"))
+        by_approach: dict[str, list[RunSummary]] = defaultdict(list)
+        for r in same:
+            by_approach[r.approach].append(r)
+        for approach, group in by_approach.items():
+            ref_a = _majority([r.approach_settings for r in group])
+            for r in group:
+                if r.approach_settings == ref_a:
+                    consistent.append(r)
+                else:
+                    skipped.append(Skipped(r.file, f"operator settings differ from the other {vessel} "
+                                                   f"{approach} runs: {_diff(r.approach_settings, ref_a)}"))
+    consistent.sort(key=lambda r: r.file)
+    skipped.sort(key=lambda s: s.file)
+    return CampaignData(folder=folder, runs=tuple(consistent), skipped=tuple(skipped), manifest=manifest)

@@ -1,0 +1,93 @@
+"""The numbers behind RQ1-RQ3 of one campaign, computed from its usable runs.
+
+Per vessel (:class:`VesselResults`):
+
+* the global hypervolume normalisation over all runs and approaches
+  (:func:`~pytest_wpgen.analysis.hypervolume.campaign_normalisation`) and each
+  run's exact hypervolume;
+* the paper's six pairwise comparisons (Mann–Whitney U, Â12, magnitude),
+  restricted to the approaches present, A and B in the paper's order;
+* RQ3: the mean share of stable / unstable / missing sub-paths over the runs'
+  fronts, and the mean percentage of unique path types.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass
+
+import numpy as np
+
+from .hypervolume import CampaignNormalisation, campaign_normalisation
+from .pathtypes import SubpathShares, max_path_types, mean_shares, subpath_shares, unique_path_percentage
+from .results import CampaignData, RunSummary
+from .statistics import ALPHA, Comparison, compare
+
+__all__ = ["PAIRS", "APPROACH_ORDER", "VesselResults", "analyse_vessel", "analyse"]
+
+#: The paper's approach order.
+APPROACH_ORDER = ("seed", "comb", "rnd", "random")
+#: The paper's six comparisons (A, B), in the order of its table.
+PAIRS = (("random", "seed"), ("random", "comb"), ("random", "rnd"),
+         ("seed", "comb"), ("seed", "rnd"), ("comb", "rnd"))
+
+
+@dataclass(frozen=True)
+class VesselResults:
+    """RQ1-RQ3 numbers of one vessel.
+
+    approaches : approaches with at least one usable run (paper order).
+    runs : approach -> its runs (run-index order); ``hv`` : approach -> their hypervolumes.
+    comparisons : the pairs of :data:`PAIRS` whose approaches are both present.
+    shares : approach -> mean sub-path shares (%); ``unique`` : approach -> mean
+        unique path types (% of ``max_types``); ``unique_counts`` : approach -> mean count.
+    """
+
+    vessel: str
+    n_waypoints: int
+    normalisation: CampaignNormalisation
+    approaches: tuple[str, ...]
+    runs: Mapping[str, tuple[RunSummary, ...]]
+    hv: Mapping[str, np.ndarray]
+    comparisons: tuple[Comparison, ...]
+    shares: Mapping[str, SubpathShares]
+    unique: Mapping[str, float]
+    unique_counts: Mapping[str, float]
+
+    @property
+    def max_types(self) -> int:
+        """The paper's number of possible path types for this plan."""
+        return max_path_types(self.n_waypoints)
+
+    def median_run(self, approach: str) -> RunSummary:
+        """The run with the median hypervolume (the lower one of the middle two)."""
+        hv = self.hv[approach]
+        order = np.argsort(hv, kind="stable")
+        return self.runs[approach][int(order[(len(order) - 1) // 2])]
+
+
+def analyse_vessel(data: CampaignData, vessel: str, alpha: float = ALPHA) -> VesselResults:
+    """The :class:`VesselResults` of ``vessel`` (which must have usable runs)."""
+    approaches = tuple(a for a in data.approaches(vessel))
+    runs = {a: data.runs_of(vessel, a) for a in approaches}
+    all_runs = [r for a in approaches for r in runs[a]]
+    if not all_runs:
+        raise ValueError(f"no usable runs of {vessel}")
+    sizes = {r.n_waypoints for r in all_runs}
+    if len(sizes) != 1:  # pragma: no cover - excluded by the settings check (same plan)
+        raise ValueError(f"the {vessel} runs have plans of different sizes: {sorted(sizes)}")
+    norm = campaign_normalisation([r.front_points for r in all_runs])
+    hv = {a: np.array([norm.hypervolume(r.front_points) for r in runs[a]]) for a in approaches}
+    comparisons = tuple(compare(a, hv[a], b, hv[b], alpha) for a, b in PAIRS if a in hv and b in hv)
+    n = sizes.pop()
+    shares = {a: mean_shares([subpath_shares(r.front_path_types) for r in runs[a]]) for a in approaches}
+    unique = {a: float(np.mean([unique_path_percentage(r.front_path_types, n) for r in runs[a]]))
+              for a in approaches}
+    counts = {a: float(np.mean([len(set(r.front_path_types)) for r in runs[a]])) for a in approaches}
+    return VesselResults(vessel=vessel, n_waypoints=n, normalisation=norm, approaches=approaches, runs=runs,
+                         hv=hv, comparisons=comparisons, shares=shares, unique=unique, unique_counts=counts)
+
+
+def analyse(data: CampaignData, alpha: float = ALPHA) -> tuple[VesselResults, ...]:
+    """:func:`analyse_vessel` for every vessel with usable runs."""
+    return tuple(analyse_vessel(data, v, alpha) for v in data.vessels)

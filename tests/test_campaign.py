@@ -1,0 +1,330 @@
+"""The evaluation campaign: tasks and seeds, resuming, backends, and reports on imperfect folders."""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import shutil
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+from pytest_wpgen.analysis.campaign import (
+    MANIFEST_NAME, CampaignSpec, LocalBackend, derive_seed, execute_task, finished_result, load_manifest,
+    run_campaign,
+)
+from pytest_wpgen.analysis.commands import main
+from pytest_wpgen.analysis.report import write_report
+from pytest_wpgen.search import SearchResult, run_search
+
+TINY = dict(vessels=("remus100",), approaches=("comb", "random"), budget=20)
+
+
+def mtimes(folder: Path) -> dict[str, int]:
+    return {p.relative_to(folder).as_posix(): p.stat().st_mtime_ns for p in (folder / "runs").rglob("*.json")}
+
+
+class Counting:
+    """An ``execute`` that counts (and can interrupt) the tasks it runs."""
+
+    def __init__(self, interrupt_at: int | None = None):
+        self.keys: list[str] = []
+        self.interrupt_at = interrupt_at
+
+    def __call__(self, task):
+        if self.interrupt_at is not None and len(self.keys) == self.interrupt_at:
+            raise KeyboardInterrupt
+        self.keys.append(task.key)
+        return execute_task(task)
+
+
+@pytest.fixture(scope="module")
+def campaign(tmp_path_factory) -> Path:
+    """A finished tiny campaign: remus100 x (comb, random) x 2 runs x 20 simulations."""
+    folder = tmp_path_factory.mktemp("campaign") / "c"
+    outcome = run_campaign(CampaignSpec(runs=2, **TINY), folder)
+    assert outcome.complete and len(outcome.ran) == 4
+    return folder
+
+
+# ---- tasks and seeds -------------------------------------------------------------------------
+def test_task_seeds_are_derived_from_base_vessel_approach_and_run():
+    assert derive_seed(0, "mariner", "comb", 3) == derive_seed(0, "mariner", "comb", 3)
+    seeds = {derive_seed(b, v, a, r) for b in (0, 1) for v in ("mariner", "remus100")
+             for a in ("seed", "comb", "rnd", "random") for r in range(5)}
+    assert len(seeds) == 2 * 2 * 4 * 5
+    assert all(0 <= s < 2 ** 32 for s in seeds)
+
+
+def test_tasks_are_run_major_so_a_partial_campaign_stays_balanced():
+    spec = CampaignSpec(vessels=("mariner", "remus100"), approaches=("seed", "random"), runs=2, budget=10)
+    assert [t.key for t in spec.tasks()] == [
+        "mariner/seed/run-000", "mariner/random/run-000", "remus100/seed/run-000", "remus100/random/run-000",
+        "mariner/seed/run-001", "mariner/random/run-001", "remus100/seed/run-001", "remus100/random/run-001",
+    ]
+    assert spec.tasks()[0].relpath == "runs/mariner/seed/run-000.json"
+    assert spec.tasks()[0].seed == derive_seed(0, "mariner", "seed", 0)
+
+
+@pytest.mark.parametrize("change, message", [
+    (dict(vessels=("titanic",)), "unknown vessel"),
+    (dict(approaches=("comb", "comb")), "twice"),
+    (dict(approaches=("nsga3",)), "unknown approach"),
+    (dict(runs=0), "runs"),
+    (dict(budget=5), "smaller than pop_size"),
+    (dict(seed=-1), "seed"),
+])
+def test_bad_specs_are_refused_naming_the_value(change, message):
+    with pytest.raises(ValueError, match=message):
+        CampaignSpec(**{**dict(runs=1, **TINY), **change})
+
+
+# ---- resuming --------------------------------------------------------------------------------
+def test_the_campaign_writes_one_result_per_task_and_a_manifest(campaign):
+    spec = CampaignSpec(runs=2, **TINY)
+    for task in spec.tasks():
+        ok, why = finished_result(task, campaign / task.relpath)
+        assert ok, why
+        res = SearchResult.load(campaign / task.relpath)
+        assert (res.vessel, res.strategy, res.seed, res.n_evaluations) == (task.vessel, task.approach, task.seed, 20)
+    manifest = load_manifest(campaign)
+    assert manifest["spec"] == spec.to_dict()
+    assert [t["status"] for t in manifest["tasks"]] == ["done"] * 4
+    assert [t["seed"] for t in manifest["tasks"]] == [t.seed for t in spec.tasks()]
+    assert "SeedSequence" in manifest["seed_rule"] and manifest["versions"]["pymoo"]
+
+
+def test_rerunning_a_finished_campaign_recomputes_nothing(campaign, tmp_path):
+    folder = tmp_path / "c"
+    shutil.copytree(campaign, folder)
+    before = mtimes(folder)
+    counting = Counting()
+    outcome = run_campaign(CampaignSpec(runs=2, **TINY), folder, execute=counting)
+    assert counting.keys == [] and outcome.ran == ()
+    assert len(outcome.skipped) == 4
+    assert mtimes(folder) == before
+
+
+def test_more_runs_only_run_the_new_tasks(campaign, tmp_path):
+    folder = tmp_path / "c"
+    shutil.copytree(campaign, folder)
+    before = mtimes(folder)
+    counting = Counting()
+    run_campaign(CampaignSpec(runs=3, **TINY), folder, execute=counting)
+    assert counting.keys == ["remus100/comb/run-002", "remus100/random/run-002"]
+    after = mtimes(folder)
+    assert {k: after[k] for k in before} == before
+
+
+def test_an_interrupted_campaign_keeps_finished_runs_and_resumes(tmp_path):
+    folder = tmp_path / "c"
+    spec = CampaignSpec(runs=1, **TINY)
+    first = run_campaign(spec, folder, execute=Counting(interrupt_at=1))       # Ctrl-C during task 2
+    assert first.interrupted and first.ran == ("remus100/comb/run-000",)
+    assert list(mtimes(folder)) == ["runs/remus100/comb/run-000.json"]
+    before = mtimes(folder)
+    counting = Counting()
+    second = run_campaign(spec, folder, execute=counting)
+    assert counting.keys == ["remus100/random/run-000"] and second.complete
+    assert mtimes(folder)["runs/remus100/comb/run-000.json"] == before["runs/remus100/comb/run-000.json"]
+    sessions = load_manifest(folder)["sessions"]
+    assert [s["interrupted"] for s in sessions] == [True, False]
+    assert [s["skipped"] for s in sessions] == [0, 1]
+
+
+def test_a_killed_campaign_process_resumes_without_rerunning_finished_tasks(tmp_path):
+    folder = tmp_path / "c"
+    cmd = [sys.executable, "-m", "pytest_wpgen.analysis", "experiment", "--vessels", "remus100",
+           "--approaches", "comb,random", "--runs", "2", "--budget", "20", "--workers", "1", "--out", str(folder)]
+    proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    try:
+        deadline = time.monotonic() + 120
+        while not ((folder / "runs").exists() and mtimes(folder)):
+            assert proc.poll() is None, "the campaign ended before it could be killed"
+            assert time.monotonic() < deadline, "no result file within 120 s"
+            time.sleep(0.02)
+    finally:
+        proc.send_signal(signal.SIGKILL)
+        proc.wait()
+    finished = mtimes(folder)
+    assert 1 <= len(finished) < 4
+    for rel in finished:
+        SearchResult.load(folder / rel)                   # complete, readable
+    done = subprocess.run(cmd, capture_output=True, text=True, timeout=300)
+    assert done.returncode == 0, done.stderr
+    after = mtimes(folder)
+    assert len(after) == 4
+    assert {k: after[k] for k in finished} == finished    # not recomputed
+    assert load_manifest(folder)["sessions"][-1]["skipped"] == len(finished)
+
+
+def test_an_invalid_file_in_place_of_a_result_is_set_aside_and_rerun(tmp_path):
+    folder = tmp_path / "c"
+    spec = CampaignSpec(runs=1, **TINY)
+    task = spec.tasks()[0]
+    (folder / task.relpath).parent.mkdir(parents=True)
+    (folder / task.relpath).write_text('{"format": "pytest-wpgen/search-result/1", "vess')
+    (folder / MANIFEST_NAME).write_text(json.dumps({"format": "pytest-wpgen/campaign/1", "spec": spec.to_dict()}))
+    outcome = run_campaign(spec, folder)
+    assert set(outcome.replaced) == {task.key} and "unreadable" in outcome.replaced[task.key]
+    assert finished_result(task, folder / task.relpath)[0]
+    assert (folder / (task.relpath + ".bad")).exists()
+
+
+def test_a_folder_of_another_campaign_is_refused(campaign):
+    with pytest.raises(ValueError, match="budget 30 .the campaign has 20"):
+        run_campaign(CampaignSpec(runs=1, **{**TINY, "budget": 30}), campaign)
+
+
+def test_a_non_empty_folder_without_manifest_is_refused(tmp_path):
+    (tmp_path / "notes.txt").write_text("mine")
+    with pytest.raises(ValueError, match="no manifest.json"):
+        run_campaign(CampaignSpec(runs=1, **TINY), tmp_path)
+
+
+# ---- backends --------------------------------------------------------------------------------
+def test_local_processes_give_the_same_results_as_in_process(campaign, tmp_path):
+    spec = CampaignSpec(runs=1, **TINY)
+    outcome = run_campaign(spec, tmp_path / "p", backend=LocalBackend(2))
+    assert outcome.complete and sorted(outcome.ran) == sorted(t.key for t in spec.tasks())
+    for task in spec.tasks():
+        assert SearchResult.load(tmp_path / "p" / task.relpath) == SearchResult.load(campaign / task.relpath)
+    assert load_manifest(tmp_path / "p")["sessions"][0]["backend"] == "local processes (2)"
+
+
+def test_dask_local_cluster_backend_through_the_command_line(campaign, tmp_path, capsys):
+    distributed = pytest.importorskip("distributed")
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) \
+            as cluster:
+        status = main(["experiment", "--vessels", "remus100", "--approaches", "comb,random", "--runs", "1",
+                       "--budget", "20", "--scheduler", cluster.scheduler_address, "--quiet",
+                       "--out", str(tmp_path / "d")])
+    assert status == 0, capsys.readouterr().err
+    for task in CampaignSpec(runs=1, **TINY).tasks():
+        assert SearchResult.load(tmp_path / "d" / task.relpath) == SearchResult.load(campaign / task.relpath)
+    manifest = load_manifest(tmp_path / "d")
+    assert manifest["sessions"][0]["backend"].startswith("dask.distributed (tcp://")
+    assert "--scheduler" in manifest["sessions"][0]["command"]
+
+
+# ---- the command line ---------------------------------------------------------------------------
+@pytest.mark.parametrize("argv, message", [
+    (["experiment", "--vessels", "titanic"], "unknown vessel titanic"),
+    (["experiment", "--approaches", "comb,nsga3"], "unknown approach nsga3"),
+    (["experiment", "--runs", "0"], "--runs"),
+    (["experiment", "--budget", "ten"], "--budget"),
+    (["experiment", "--budget", "5"], "smaller than pop_size"),
+    (["experiment", "--workers", "0"], "--workers"),
+    (["experiment", "--scheduler", "nowhere"], "scheduler address"),
+    (["report", "/no/such/folder"], "not a folder"),
+    (["report", ".", "--alpha", "2"], "--alpha"),
+])
+def test_bad_command_line_values_exit_2_with_one_line(argv, message, tmp_path, capsys):
+    if argv[0] == "experiment":
+        argv = argv + ["--out", str(tmp_path / "x")]
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert message in err
+    assert err.count("\n") == 1 and "Traceback" not in err
+
+
+def test_experiment_in_a_folder_of_another_campaign_exits_2(campaign, capsys):
+    assert main(["experiment", "--vessels", "remus100", "--approaches", "comb", "--runs", "1", "--budget", "30",
+                 "--out", str(campaign)]) == 2
+    err = capsys.readouterr().err
+    assert "other settings" in err and err.count("\n") == 1
+
+
+# ---- reports ---------------------------------------------------------------------------------------
+@pytest.fixture
+def messy(campaign, tmp_path) -> Path:
+    """The tiny campaign plus every kind of file a report must skip."""
+    folder = tmp_path / "c"
+    shutil.copytree(campaign, folder)
+    runs = folder / "runs" / "remus100"
+    good = SearchResult.load(runs / "comb" / "run-000.json")
+    (folder / "notes.txt").write_text("my notes")                                         # foreign
+    (runs / "comb" / "run-000.json.x1y2.tmp").write_text('{"format": "pytest')            # partial write
+    (runs / "comb" / "other.json").write_text(json.dumps({"format": "someone/else", "x": 1}))   # foreign JSON
+    text = (runs / "random" / "run-000.json").read_text()
+    (runs / "random" / "run-007.json").write_text(text[: len(text) // 2])                  # truncated
+    shutil.copy(runs / "random" / "run-001.json", runs / "random" / "copy.json")          # duplicate
+    diverged = dataclasses.replace(good, seed=111, cases=tuple(dataclasses.replace(c, diverged=True)
+                                                               for c in good.cases))
+    diverged.save(runs / "comb" / "run-008.json")                                          # no feasible case
+    delta = dataclasses.replace(good, seed=222, settings={**good.settings, "delta": 99.0})
+    delta.save(runs / "comb" / "run-009.json")                                             # other settings
+    short = run_search("remus100", strategy="random", budget=10, seed=333)
+    short.save(runs / "random" / "run-010.json")                                           # other budget
+    cut = dataclasses.replace(good, seed=444, cases=good.cases[:15])
+    cut.save(runs / "comb" / "run-011.json")                                               # incomplete
+    return folder
+
+
+def test_report_uses_the_valid_runs_and_says_what_it_skipped(messy):
+    summary = write_report(messy, plots=False)
+    assert summary.used == 4
+    reasons = {s.file: s.reason for s in summary.skipped}
+    assert set(reasons) == {
+        "notes.txt", "runs/remus100/comb/run-000.json.x1y2.tmp", "runs/remus100/comb/other.json",
+        "runs/remus100/random/run-007.json", "runs/remus100/random/run-001.json", "runs/remus100/comb/run-008.json",
+        "runs/remus100/comb/run-009.json", "runs/remus100/random/run-010.json", "runs/remus100/comb/run-011.json",
+    }
+    assert "foreign file" in reasons["notes.txt"]
+    assert "partial file" in reasons["runs/remus100/comb/run-000.json.x1y2.tmp"]
+    assert "not a pytest-wpgen search result" in reasons["runs/remus100/comb/other.json"]
+    assert "not valid JSON" in reasons["runs/remus100/random/run-007.json"]
+    assert "duplicate of runs/remus100/random/copy.json" in reasons["runs/remus100/random/run-001.json"]
+    assert "no feasible case" in reasons["runs/remus100/comb/run-008.json"]
+    assert "settings differ" in reasons["runs/remus100/comb/run-009.json"] \
+        and "delta" in reasons["runs/remus100/comb/run-009.json"]
+    assert "budget 10 (the manifest says 20)" in reasons["runs/remus100/random/run-010.json"]
+    assert "incomplete run: 15 of 20" in reasons["runs/remus100/comb/run-011.json"]
+    page = (summary.out / "report.md").read_text()
+    assert "Skipped 9 file(s)" in page and "no feasible case" in page
+
+
+def test_report_writes_the_tables_and_plots(campaign, tmp_path):
+    out = tmp_path / "report"
+    summary = write_report(campaign, out)
+    names = {p.relative_to(out).as_posix() for p in summary.written}
+    for table in ("rq1_rq2", "rq3_subpaths", "rq3_unique_paths", "hypervolume", "runs"):
+        assert {f"tables/{table}.md", f"tables/{table}.csv"} <= names
+    assert {"plots/hv_boxplots.png", "plots/front_remus100.png", "plots/paths_remus100.png", "report.md"} <= names
+    assert all((out / n).stat().st_size > 0 for n in names)
+    rq = (out / "tables" / "rq1_rq2.csv").read_text().splitlines()
+    assert rq[0].startswith("vessel,a,b,best,strength,p_value,a12")
+    assert rq[1].startswith("remus100,random,comb,")                # the paper's pair order: RS first
+    md = (out / "tables" / "rq1_rq2.md").read_text()
+    assert "| AV | A | B | Best approach | Strength |" in md and "| Remus100 | RS | WPgen_comb |" in md
+    unique = (out / "tables" / "rq3_unique_paths.csv").read_text()
+    assert ",74,7," in unique                                        # 2^6 + 2 * 5 path types for N = 7
+
+
+def test_report_is_the_same_from_the_files_alone(campaign, tmp_path):
+    a = write_report(campaign, tmp_path / "a", plots=False)
+    b = write_report(campaign, tmp_path / "b", plots=False)
+    for p in a.written:
+        rel = p.relative_to(a.out)
+        assert (b.out / rel).read_text() == p.read_text()
+
+
+def test_report_of_a_folder_without_results_exits_2(tmp_path, capsys):
+    (tmp_path / "junk.json").write_text("[]")
+    assert main(["report", str(tmp_path)]) == 2
+    err = capsys.readouterr().err
+    assert "no usable search result" in err and "junk.json" in err and err.count("\n") == 1
+
+
+def test_the_reports_fast_reader_agrees_with_search_result(campaign):
+    from pytest_wpgen.analysis.results import summarise_result, summarise_result_json
+
+    path = campaign / "runs" / "remus100" / "comb" / "run-000.json"
+    fast = summarise_result_json(json.loads(path.read_text()), "x/run-000.json")
+    full = summarise_result(SearchResult.load(path), "x/run-000.json")
+    assert fast == full
+    assert fast.front == SearchResult.load(path).front and fast.run == 0
