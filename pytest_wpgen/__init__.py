@@ -10,6 +10,13 @@ from . import vessels
 from .vessels import Trajectory, Vessel
 from .waypoints import Waypoints
 from .search import Case, SearchResult, SearchSpace, run_search
+from .case import CaseUnderTest
 
-__all__ = ["Waypoints", "Trajectory", "Vessel", "vessels", "run_search", "SearchResult", "Case", "SearchSpace"]
+# ``search`` is the test decorator ``@wpgen.search(...)``.  It is bound after the
+# ``search`` subpackage has been imported, so that it shadows the subpackage as an
+# attribute of this package; import the engine as ``from pytest_wpgen.search import ...``.
+from .marker import search  # noqa: E402
+
+__all__ = ["Waypoints", "Trajectory", "Vessel", "vessels", "run_search", "SearchResult", "Case", "SearchSpace",
+           "CaseUnderTest", "search"]
 __version__ = "0.1.0"

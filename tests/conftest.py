@@ -14,3 +14,5 @@ settings.register_profile(
     deadline=None,
 )
 settings.load_profile("wpgen")
+
+pytest_plugins = ["pytester"]

@@ -1,0 +1,93 @@
+"""Checking a user's oracle over generated cases (the plugin's core, free of pytest).
+
+An *oracle* is the user's test function applied to one case; it passes when it
+returns, and fails when it raises.  Every exception inside the oracle counts as a
+failure of that case (the search is never re-run per case).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from typing import Any
+
+from .case import CaseUnderTest, waypoints_literal
+
+__all__ = ["CaseFailure", "check_cases", "select_cases", "closest_failure", "failure_note"]
+
+
+@dataclass(frozen=True)
+class CaseFailure:
+    """A case on which the oracle raised ``error``."""
+
+    case: CaseUnderTest
+    error: BaseException
+
+
+def select_cases(result: Any, selection: str, max_cases: int | None = None) -> list[tuple[int, Any]]:
+    """``(evaluation index, case)`` pairs of ``result`` chosen by ``selection``.
+
+    ``"front"``: the Pareto front; ``"unstable"``: every case with an unstable leg;
+    ``"all"``: every evaluated case.  Duplicated waypoint sets are checked once.  With
+    ``max_cases`` only the cases closest to the plan (smallest fit_distWPs) are kept.
+    """
+    index_of = {id(c): i for i, c in enumerate(result.cases)}
+    if selection == "front":
+        chosen = list(result.front)
+    elif selection == "unstable":
+        chosen = [c for c in result.cases if "unstable" in c.leg_classes]
+    elif selection == "all":
+        chosen = list(result.cases)
+    else:
+        raise ValueError(f"unknown case selection {selection!r}; choose front, unstable or all")
+    seen, unique = set(), []
+    for c in chosen:
+        key = c.waypoints
+        if key not in seen:
+            seen.add(key)
+            unique.append((index_of.get(id(c), -1), c))
+    if max_cases is not None:
+        unique = sorted(unique, key=lambda pair: pair[1].dist)[:max_cases]
+    return unique
+
+
+def check_cases(oracle: Callable[[CaseUnderTest], Any], cases: Sequence[CaseUnderTest],
+                failure_types: tuple[type[BaseException], ...] = ()) -> list[CaseFailure]:
+    """Call ``oracle`` on every case; collect the failures (``Exception`` and ``failure_types``)."""
+    failures = []
+    catch = (Exception, *failure_types)
+    for case in cases:
+        try:
+            oracle(case)
+        except catch as error:       # noqa: PERF203 - one try per case is the point
+            failures.append(CaseFailure(case, error))
+    return failures
+
+
+def closest_failure(failures: Sequence[CaseFailure]) -> CaseFailure:
+    """The failure whose case is closest to the plan (smallest fit_distWPs); replayed first on ties."""
+    return min(failures, key=lambda f: (f.case.dist, not f.case.replayed))
+
+
+def failure_note(failures: Sequence[CaseFailure], n_checked: int, *, test_id: str, settings: str,
+                 recording: str | None, recording_problem: str | None = None) -> str:
+    """The text added to the reported failure: counts, the closest case as a literal, where to look."""
+    worst = closest_failure(failures)
+    case = worst.case
+    shrunk = [f for f in failures if f.case.shrunk_from is not None]
+    checked_failures = len(failures) - len(shrunk)
+    kind = "minimal failing change (shrunk)" if case.shrunk_from is not None else "closest failing case"
+    lines = [
+        f"wpgen: {checked_failures} of {n_checked} cases failed ({settings}).",
+        f"The {kind} to the plan (fit_distWPs = {case.dist:.1f} m, leg classes "
+        f"{', '.join(case.leg_classes)}{', replayed' if case.replayed else ''}):",
+        f"    {waypoints_literal(case.waypoints)}",
+    ]
+    if case.shrunk_from is not None:
+        lines.append(f"  (shrunk from a failing case at fit_distWPs = {case.shrunk_from.dist:.1f} m)")
+    if recording:
+        lines.append(f"Recording: {recording}")
+    if recording_problem:
+        lines.append(f"Recording not written: {recording_problem}")
+    lines.append(f"Failing cases are stored and replayed first: pytest {test_id!s}")
+    return "\n".join(lines)

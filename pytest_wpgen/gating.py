@@ -1,0 +1,177 @@
+"""CI gating: per-test search statistics saved under a name and compared with a later run.
+
+``--wpgen-save=NAME`` stores, for every ``@wpgen.search`` test, the statistics of its
+search (evaluations, front size, hypervolume of the front with a fixed reference,
+failing cases, leg-class counts) as ``.wpgen/stats/NAME.json``.
+``--wpgen-compare=NAME --wpgen-compare-fail=hv:5%,failures:0`` compares the current
+run with it and fails the session when the navigation got worse:
+
+* ``hv:X%`` - the front's hypervolume grew by more than X percent (``hv:X``: by more
+  than X absolute).  A larger hypervolume means the search found more unstable
+  cases closer to the plan: the navigation is easier to break.
+* ``failures:N`` - more than N additional failing cases.
+
+The hypervolume uses fixed normalisation (:func:`~pytest_wpgen.analysis.normalised_objectives`):
+fit_distWPs over the search space's largest distance, fit_unstable over the plan's
+own value under the vessel's MSS navigation, reference point (1, 0), so a baseline and
+a new run (with another navigation) are on one scale.
+"""
+
+from __future__ import annotations
+
+import datetime as _dt
+import json
+import os
+import platform
+import re
+import tempfile
+from collections.abc import Mapping
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+from typing import Any
+
+__all__ = ["SearchStatistics", "FailCriterion", "ComparisonRow", "parse_fail_criteria", "save_statistics",
+           "load_statistics", "compare_statistics", "STATS_DIR"]
+
+STATS_DIR = Path(".wpgen") / "stats"
+_NAME = re.compile(r"^[A-Za-z0-9._-]+$")
+
+
+@dataclass(frozen=True)
+class SearchStatistics:
+    """What one ``@wpgen.search`` test's search and oracle run produced."""
+
+    test_id: str
+    vessel: str
+    strategy: str
+    budget: int
+    seed: int
+    evaluations: int
+    wall_time: float
+    front_size: int
+    hypervolume: float
+    cases_checked: int
+    failing_cases: int
+    replayed_cases: int
+    class_counts: Mapping[str, int] = field(default_factory=dict)
+
+    def to_dict(self) -> dict[str, Any]:
+        data = asdict(self)
+        data["class_counts"] = dict(self.class_counts)
+        return data
+
+    @classmethod
+    def from_dict(cls, data: Mapping[str, Any]) -> "SearchStatistics":
+        return cls(**{k: data[k] for k in cls.__dataclass_fields__})
+
+    def class_percentages(self) -> dict[str, float]:
+        total = sum(self.class_counts.values())
+        return {k: (100.0 * v / total if total else 0.0) for k, v in self.class_counts.items()}
+
+
+@dataclass(frozen=True)
+class FailCriterion:
+    """``metric`` may worsen by at most ``threshold`` (relative when ``relative``)."""
+
+    metric: str          # "hv" | "failures"
+    threshold: float
+    relative: bool
+
+    def __str__(self) -> str:
+        return f"{self.metric}:{self.threshold:g}{'%' if self.relative else ''}"
+
+
+def parse_fail_criteria(text: str) -> tuple[FailCriterion, ...]:
+    """Parse ``"hv:5%,failures:0"``; raises ``ValueError`` with a message a person understands."""
+    criteria = []
+    for part in filter(None, (p.strip() for p in text.split(","))):
+        match = re.fullmatch(r"(hv|failures):([0-9]*\.?[0-9]+)(%?)", part)
+        if not match:
+            raise ValueError(
+                f"cannot read the gate {part!r}: expected 'hv:<number>[%]' or 'failures:<number>', e.g. hv:5%,failures:0")
+        metric, number, percent = match.groups()
+        criteria.append(FailCriterion(metric, float(number), bool(percent)))
+    if not criteria:
+        raise ValueError("no gate given: expected e.g. hv:5% or failures:0")
+    return tuple(criteria)
+
+
+def check_name(name: str) -> str:
+    if not _NAME.match(name):
+        raise ValueError(f"statistics name {name!r} may only contain letters, digits, '.', '_' and '-'")
+    return name
+
+
+def save_statistics(root: str | os.PathLike, name: str, stats: Mapping[str, SearchStatistics]) -> Path:
+    """Write the statistics atomically as ``root/.wpgen/stats/NAME.json``; returns the path."""
+    folder = Path(root) / STATS_DIR
+    folder.mkdir(parents=True, exist_ok=True)
+    path = folder / f"{check_name(name)}.json"
+    payload = {
+        "version": 1,
+        "name": name,
+        "datetime": _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds"),
+        "machine_info": {"node": platform.node(), "python": platform.python_version(),
+                         "machine": platform.machine()},
+        "tests": {test_id: s.to_dict() for test_id, s in sorted(stats.items())},
+    }
+    fd, tmp = tempfile.mkstemp(dir=folder, prefix=".tmp-", suffix=".json")
+    with os.fdopen(fd, "w") as fh:
+        json.dump(payload, fh, indent=1)
+    os.replace(tmp, path)
+    return path
+
+
+def load_statistics(root: str | os.PathLike, name: str) -> dict[str, SearchStatistics]:
+    """Read ``root/.wpgen/stats/NAME.json``; ``ValueError`` naming the file if absent or unreadable."""
+    path = Path(root) / STATS_DIR / f"{check_name(name)}.json"
+    try:
+        data = json.loads(path.read_text())
+        return {k: SearchStatistics.from_dict(v) for k, v in data["tests"].items()}
+    except FileNotFoundError:
+        raise ValueError(f"no saved wpgen statistics named {name!r} (looked for {str(path)!r}); "
+                         f"save some first with --wpgen-save={name}") from None
+    except (OSError, ValueError, KeyError, TypeError) as exc:
+        raise ValueError(f"cannot read saved wpgen statistics {str(path)!r}: {exc}") from None
+
+
+@dataclass(frozen=True)
+class ComparisonRow:
+    test_id: str
+    hv_before: float | None
+    hv_now: float
+    failures_before: int | None
+    failures_now: int
+    violations: tuple[str, ...]
+
+    @property
+    def hv_change_percent(self) -> float | None:
+        if self.hv_before is None or self.hv_before == 0:
+            return None
+        return 100.0 * (self.hv_now - self.hv_before) / self.hv_before
+
+
+def compare_statistics(baseline: Mapping[str, SearchStatistics], current: Mapping[str, SearchStatistics],
+                       criteria: tuple[FailCriterion, ...] = ()) -> list[ComparisonRow]:
+    """One row per current test; ``violations`` names each gate that the test broke."""
+    rows = []
+    for test_id, now in sorted(current.items()):
+        before = baseline.get(test_id)
+        violations = []
+        if before is not None:
+            for c in criteria:
+                if c.metric == "hv":
+                    growth = now.hypervolume - before.hypervolume
+                    limit = c.threshold / 100.0 * abs(before.hypervolume) if c.relative else c.threshold
+                    if growth > limit + 1e-12:
+                        violations.append(f"hypervolume {before.hypervolume:.4g} -> {now.hypervolume:.4g} "
+                                          f"(worse by more than {c})")
+                else:
+                    more = now.failing_cases - before.failing_cases
+                    limit = c.threshold / 100.0 * before.failing_cases if c.relative else c.threshold
+                    if more > limit:
+                        violations.append(f"failing cases {before.failing_cases} -> {now.failing_cases} "
+                                          f"(worse by more than {c})")
+        rows.append(ComparisonRow(test_id, before.hypervolume if before else None, now.hypervolume,
+                                  before.failing_cases if before else None, now.failing_cases, tuple(violations)))
+    return rows

@@ -1,0 +1,275 @@
+"""The pytest plugin, end to end through pytest's own ``pytester``.
+
+Each test writes a small user project (oracle tests on the Mariner, tiny budgets)
+and runs pytest on it, as a user would.
+"""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+
+PASSING = """
+import pytest_wpgen as wpgen
+
+@wpgen.search(vessel="mariner", budget=20, seed=1)
+def test_every_waypoint_is_reached(case):
+    assert case.trajectory.reached_all, case.describe()
+"""
+
+FAILING = """
+import pytest_wpgen as wpgen
+
+@wpgen.search(vessel="mariner", budget=20, seed=1, max_cases=3)
+def test_cross_track_error_is_small(case):
+    assert abs(case.trajectory.cross_track).max() < 50.0, case.describe()
+"""
+
+
+def _run(pytester, *args, record=False):
+    """Run pytest on the project; recordings only where a test is about them (they cost time)."""
+    extra = () if record else ("--wpgen-record=none",)
+    return pytester.runpytest("-p", "no:cacheprovider", *extra, *args)
+
+
+def test_a_passing_oracle_passes_and_reports_statistics(pytester):
+    pytester.makepyfile(PASSING)
+    result = _run(pytester, "--wpgen-show-statistics")
+    result.assert_outcomes(passed=1)
+    result.stdout.fnmatch_lines([
+        "*wpgen statistics*",
+        "*test_every_waypoint_is_reached:",
+        "*20 evaluations (mariner, comb, seed 1)*",
+        "*front of * cases, hypervolume *",
+        "*0 of * checked cases failed; 0 replayed",
+    ])
+
+
+def test_a_failing_oracle_names_the_closest_case_as_a_literal(pytester):
+    pytester.makepyfile(FAILING)
+    result = _run(pytester, record=True)
+    result.assert_outcomes(failed=1)
+    result.stdout.fnmatch_lines([
+        "*wpgen: * of * cases failed (vessel mariner, strategy comb, budget 20, seed 1).",
+        "*The * to the plan (fit_distWPs = * m, leg classes *",
+        "*Waypoints([[]*",
+        "*Recording: *test_a_failing_oracle_names_the_closest_case_as_a_literal.py_test_cross_track_error_is_small__*-failed.rrd",
+    ])
+
+
+def test_the_failing_case_is_recorded_as_a_readable_rrd(pytester):
+    from rerun.chunk import RrdReader
+
+    pytester.makepyfile(FAILING)
+    _run(pytester, record=True).assert_outcomes(failed=1)
+    recordings = sorted((pytester.path / ".wpgen" / "recordings").glob("*.rrd"))
+    assert recordings, "no recording written"
+    reader = RrdReader(str(recordings[0]))
+    assert reader.recordings()[0].application_id == "pytest_wpgen"
+    schema = str(reader.store().schema())
+    for entity in ("/world/waypoints", "/world/plan", "/attitude/yaw", "/tracking/cross_track", "/summary"):
+        assert entity in schema
+
+
+def test_failing_cases_are_replayed_first_on_the_next_run(pytester):
+    pytester.makepyfile(FAILING)
+    _run(pytester).assert_outcomes(failed=1)
+    stored = list((pytester.path / ".wpgen" / "examples").glob("*.json"))
+    assert len(stored) == 1
+    examples = json.loads(stored[0].read_text())["examples"]
+    assert examples and examples[0]["passes"] == 0
+
+    again = _run(pytester, "--wpgen-show-statistics")
+    again.assert_outcomes(failed=1)
+    again.stdout.fnmatch_lines(["*replayed from the example database*", f"*{len(examples)} replayed"])
+
+
+def test_a_fixed_case_is_forgotten_after_three_passing_runs(pytester):
+    pytester.makepyfile(FAILING)
+    _run(pytester).assert_outcomes(failed=1)
+    pytester.makepyfile(FAILING.replace("< 50.0", "< 1e9"))
+    for _ in range(3):
+        _run(pytester).assert_outcomes(passed=1)
+    assert not list((pytester.path / ".wpgen" / "examples").glob("*.json"))
+
+
+def test_a_corrupted_example_file_is_reported_and_skipped(pytester):
+    pytester.makepyfile(FAILING)
+    _run(pytester).assert_outcomes(failed=1)
+    stored = next((pytester.path / ".wpgen" / "examples").glob("*.json"))
+    stored.write_text("{ not json")
+    result = _run(pytester)
+    result.assert_outcomes(failed=1)
+    result.stdout.fnmatch_lines(["*wpgen problems*", "*skipped corrupted example file*"])
+
+
+def test_an_error_inside_the_oracle_counts_as_a_failure_of_that_case(pytester):
+    pytester.makepyfile("""
+        import pytest_wpgen as wpgen
+
+        @wpgen.search(vessel="mariner", budget=20, seed=2, cases="all")
+        def test_oracle_with_a_bug(case):
+            if case.dist > 0:
+                raise KeyError("monitor state")
+    """)
+    result = _run(pytester)
+    result.assert_outcomes(failed=1)
+    result.stdout.fnmatch_lines(["*KeyError*monitor state*", "*wpgen: * of * cases failed*"])
+
+
+def test_every_test_of_one_configuration_shares_one_search(pytester):
+    pytester.makepyfile("""
+        import pytest_wpgen as wpgen
+        from pytest_wpgen.search import runner
+
+        calls = []
+        original = runner.run_search
+
+        @wpgen.search(vessel="mariner", budget=20, seed=3)
+        def test_a(case):
+            pass
+
+        @wpgen.search(vessel="mariner", budget=20, seed=3, cases="all")
+        def test_b(case):
+            pass
+    """)
+    result = _run(pytester, "--wpgen-show-statistics")
+    result.assert_outcomes(passed=2)
+    # both report the same (shared) search wall time
+    lines = [line for line in result.outlines if "search " in line and "evaluations" in line]
+    assert len(lines) == 2 and lines[0] == lines[1]
+
+
+def test_command_line_budget_overrides_the_marker(pytester):
+    pytester.makepyfile(PASSING)
+    result = _run(pytester, "--wpgen-budget=12", "--wpgen-show-statistics")
+    result.assert_outcomes(passed=1)
+    result.stdout.fnmatch_lines(["*12 evaluations*"])
+
+
+def test_options_are_also_ini_settings(pytester):
+    pytester.makepyfile(PASSING)
+    pytester.makeini("[pytest]\nwpgen_show_statistics = true\nwpgen_record = none\n")
+    result = _run(pytester)
+    result.assert_outcomes(passed=1)
+    result.stdout.fnmatch_lines(["*wpgen statistics*"])
+
+
+@pytest.mark.parametrize("option, message", [
+    ("--wpgen-budget=0", "--wpgen-budget must be at least 1; got 0"),
+    ("--wpgen-budget=many", "--wpgen-budget must be an integer; got 'many'"),
+    ("--wpgen-record=sometimes", "--wpgen-record must be one of failures, all, none; got 'sometimes'"),
+    ("--wpgen-strategy=greedy", "--wpgen-strategy must be one of seed, comb, rnd, random; got 'greedy'"),
+    ("--wpgen-workers=-2", "--wpgen-workers must be at least 1; got -2"),
+    ("--wpgen-compare-fail=hv5", "*--wpgen-compare-fail: cannot read the gate 'hv5'*"),
+    ("--wpgen-compare=nothing-saved", "*no saved wpgen statistics named 'nothing-saved'*"),
+    ("--wpgen-record-dir=/proc/1/nope", "*--wpgen-record-dir: cannot write to '/proc/1/nope'*"),
+])
+def test_bad_option_values_are_usage_errors(pytester, option, message):
+    pytester.makepyfile(PASSING)
+    result = _run(pytester, option)
+    assert result.ret == pytest.ExitCode.USAGE_ERROR
+    result.stderr.fnmatch_lines([f"*{message}*"])
+
+
+def test_bad_marker_arguments_name_the_problem(pytester):
+    pytester.makepyfile("""
+        import pytest_wpgen as wpgen
+
+        @wpgen.search(vessel="titanic")
+        def test_x(case):
+            pass
+    """)
+    result = _run(pytester)
+    result.stdout.fnmatch_lines(["*unknown vessel 'titanic'; known vessels: mariner, remus100, npsauv*"])
+    assert result.ret == pytest.ExitCode.INTERRUPTED
+
+
+def test_the_case_fixture_needs_the_marker(pytester):
+    pytester.makepyfile("""
+        def test_x(case):
+            pass
+    """)
+    result = _run(pytester)
+    result.stdout.fnmatch_lines(["*only available in tests decorated with @wpgen.search*"])
+
+
+def test_vessel_fixtures_and_a_custom_navigation(pytester):
+    pytester.makeconftest("""
+        import pytest
+        from pytest_wpgen.vessels.mariner import MarinerNavigation
+
+        @pytest.fixture
+        def wpgen_navigation():
+            return MarinerNavigation(delta_h=900.0)
+    """)
+    pytester.makepyfile("""
+        import pytest_wpgen as wpgen
+
+        def test_fixture_uses_the_navigation(mariner):
+            assert mariner.navigation.delta_h == 900.0
+
+        @wpgen.search(vessel="mariner", budget=12, seed=1)
+        def test_cases_use_the_navigation(case):
+            assert case.vessel.navigation.delta_h == 900.0
+    """)
+    _run(pytester).assert_outcomes(passed=2)
+
+
+def test_save_and_compare_gate_a_worsened_navigation(pytester):
+    oracle = """
+        import pytest_wpgen as wpgen
+
+        @wpgen.search(vessel="mariner", budget=20, seed=1)
+        def test_tracking(case):
+            assert abs(case.trajectory.cross_track).max() < 420.0
+    """
+    pytester.makepyfile(oracle)
+    saved = _run(pytester, "--wpgen-save=baseline", "--wpgen-db=none")
+    saved.assert_outcomes(passed=1)
+    assert (pytester.path / ".wpgen" / "stats" / "baseline.json").exists()
+
+    same = _run(pytester, "--wpgen-compare=baseline", "--wpgen-compare-fail=hv:5%,failures:0", "--wpgen-db=none")
+    same.assert_outcomes(passed=1)
+    assert same.ret == pytest.ExitCode.OK
+    same.stdout.fnmatch_lines(["*wpgen comparison with 'baseline'*", "*test_tracking*+0.0%*"])
+
+    # a sluggish course autopilot (closed-loop bandwidth 0.01 rad/s instead of MSS's 0.05)
+    pytester.makeconftest("""
+        import pytest
+        from pytest_wpgen.vessels.mariner import MarinerNavigation
+
+        @pytest.fixture
+        def wpgen_navigation():
+            return MarinerNavigation(wn=0.01)
+    """)
+    worse = _run(pytester, "--wpgen-compare=baseline", "--wpgen-compare-fail=failures:0", "--wpgen-db=none")
+    assert worse.ret == pytest.ExitCode.TESTS_FAILED
+    worse.stdout.fnmatch_lines(["*GATE FAILED: failing cases 0 -> *", "*navigation got worse than 'baseline'*"])
+
+
+def test_runs_under_xdist(pytester):
+    pytester.makepyfile(PASSING + FAILING.replace("import pytest_wpgen as wpgen", ""))
+    result = pytester.runpytest_subprocess("-p", "no:cacheprovider", "-n", "2", "--wpgen-show-statistics")
+    result.assert_outcomes(passed=1, failed=1)
+    result.stdout.fnmatch_lines(["*wpgen statistics*", "*test_cross_track_error_is_small:*"])
+
+
+def test_the_failing_case_is_shrunk_toward_the_plan(pytester):
+    pytester.makepyfile("""
+        import pytest_wpgen as wpgen
+
+        @wpgen.search(vessel="mariner", budget=20, seed=1, cases="all")
+        def test_plan_is_not_modified_much(case):
+            assert case.dist < 150.0, case.describe()
+    """)
+    result = _run(pytester, "--wpgen-shrink-budget=12")
+    result.assert_outcomes(failed=1)
+    result.stdout.fnmatch_lines([
+        "*minimal failing change, shrunk from fit_distWPs = * m*",
+        "*The minimal failing change (shrunk) to the plan (fit_distWPs = * m*",
+    ])
+    skipped = _run(pytester, "--wpgen-no-shrink", "--wpgen-db=none")
+    skipped.assert_outcomes(failed=1)
+    assert "minimal failing change" not in skipped.stdout.str()
