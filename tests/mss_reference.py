@@ -1,13 +1,15 @@
-"""Access to the MSS reference runs in ``../shared/reference/mss`` (real MSS under Octave).
+"""Access to the MSS reference runs (trajectories of the real MSS under GNU Octave).
 
-The folder is located from ``WPGEN_MSS_REFERENCE`` or, by default, relative to the
-repository (``<repo>/../shared/reference/mss``).  Tests that need it are skipped
-with a clear reason when it is absent.
+The folder is, in order: ``$WPGEN_MSS_REFERENCE``; the team's shared folder
+``<repo>/../shared/reference/mss`` when it exists (it may hold more runs); else the
+copy vendored in ``tests/data/mss`` (CSV gzipped, JSON and FACTS.md as given), so
+that a fresh clone checks fidelity too.
 """
 
 from __future__ import annotations
 
 import csv
+import gzip
 import json
 import os
 from dataclasses import dataclass
@@ -16,9 +18,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-REFERENCE_DIR = Path(
-    os.environ.get("WPGEN_MSS_REFERENCE", Path(__file__).resolve().parents[1] / ".." / "shared" / "reference" / "mss")
-).resolve()
+_SHARED = Path(__file__).resolve().parents[1].parent / "shared" / "reference" / "mss"
+_VENDORED = Path(__file__).resolve().parent / "data" / "mss"
+REFERENCE_DIR = Path(os.environ.get("WPGEN_MSS_REFERENCE") or (_SHARED if _SHARED.is_dir() else _VENDORED))
 
 
 @dataclass(frozen=True)
@@ -55,7 +57,11 @@ def load_reference(name: str) -> ReferenceRun:
     if not REFERENCE_DIR.is_dir():
         pytest.skip(f"MSS reference folder not found at {REFERENCE_DIR}")
     meta = json.loads((REFERENCE_DIR / f"{name}.json").read_text())
-    with open(REFERENCE_DIR / f"{name}.csv", newline="") as fh:
+    csv_path = REFERENCE_DIR / f"{name}.csv"
+    opener = open if csv_path.exists() else gzip.open
+    if not csv_path.exists():
+        csv_path = csv_path.with_suffix(".csv.gz")
+    with opener(csv_path, "rt", newline="") as fh:
         reader = csv.reader(fh)
         header = next(reader)
         data = np.array([[float(v) for v in row] for row in reader])
