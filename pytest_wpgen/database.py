@@ -24,12 +24,12 @@ import datetime as _dt
 import hashlib
 import json
 import os
-import tempfile
 from collections.abc import Iterable, Mapping
 from dataclasses import asdict, dataclass, replace
 from pathlib import Path
 from typing import Any
 
+from .files import atomic_write_text
 from .recording import safe_file_stem
 
 __all__ = ["ExampleDatabase", "StoredExample", "KEEP_PASSING_RUNS", "MAX_EXAMPLES", "configuration_key"]
@@ -118,13 +118,4 @@ class ExampleDatabase:
                 os.replace(path, path.with_suffix(".json.corrupt"))
         payload = {"version": _VERSION, "test": test_id, "configuration": dict(configuration),
                    "examples": [asdict(e) for e in kept]}
-        fd, tmp = tempfile.mkstemp(dir=self.root, prefix=".tmp-", suffix=".json")
-        try:
-            with os.fdopen(fd, "w") as fh:
-                json.dump(payload, fh, indent=1, default=str)
-            os.replace(tmp, path)
-        except BaseException:
-            if os.path.exists(tmp):
-                os.unlink(tmp)
-            raise
-        return path
+        return atomic_write_text(path, json.dumps(payload, indent=1, default=str))

@@ -24,11 +24,12 @@ import json
 import os
 import platform
 import re
-import tempfile
 from collections.abc import Mapping
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any
+
+from .files import atomic_write_text
 
 __all__ = ["SearchStatistics", "FailCriterion", "ComparisonRow", "parse_fail_criteria", "save_statistics",
            "load_statistics", "compare_statistics", "STATS_DIR"]
@@ -115,11 +116,7 @@ def save_statistics(root: str | os.PathLike, name: str, stats: Mapping[str, Sear
                          "machine": platform.machine()},
         "tests": {test_id: s.to_dict() for test_id, s in sorted(stats.items())},
     }
-    fd, tmp = tempfile.mkstemp(dir=folder, prefix=".tmp-", suffix=".json")
-    with os.fdopen(fd, "w") as fh:
-        json.dump(payload, fh, indent=1)
-    os.replace(tmp, path)
-    return path
+    return atomic_write_text(path, json.dumps(payload, indent=1))
 
 
 def load_statistics(root: str | os.PathLike, name: str) -> dict[str, SearchStatistics]:

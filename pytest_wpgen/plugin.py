@@ -9,7 +9,6 @@ kept in ``config.stash``, never in module globals.
 from __future__ import annotations
 
 import dataclasses
-import hashlib
 import os
 import time
 from collections.abc import Mapping
@@ -25,7 +24,7 @@ from .checking import check_cases, closest_failure, failure_note, select_cases
 from .database import ExampleDatabase, StoredExample
 from .gating import (SearchStatistics, compare_statistics, load_statistics, parse_fail_criteria,
                      save_statistics)
-from .marker import CASE_SELECTIONS, MARK_NAME, STRATEGIES, SearchSpec
+from .marker import MARK_NAME, STRATEGIES, SearchSpec
 from .recording import RecordingError, safe_file_stem, write_recording
 
 # ---- options (name, ini name, help) -------------------------------------------------

@@ -41,7 +41,7 @@ from typing import Any
 
 import numpy as np
 
-from .files import atomic_write_json
+from ..files import atomic_write_json
 from .progress import CampaignProgress
 
 __all__ = [

@@ -23,7 +23,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from .files import atomic_write_text
+from ..files import atomic_write_text
 from .pathtypes import PATH_CATEGORIES, short_path_type, typical_case
 from .results import CampaignData, Skipped, load_campaign
 from .rq import VesselResults, analyse

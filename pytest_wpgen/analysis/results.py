@@ -31,7 +31,7 @@ from typing import Any
 import numpy as np
 
 from .campaign import MANIFEST_NAME, load_manifest
-from .files import TMP_SUFFIX
+from ..files import TMP_SUFFIX
 
 __all__ = ["RunSummary", "Skipped", "CampaignData", "load_campaign", "summarise_result", "summarise_result_json"]
 

@@ -1,4 +1,4 @@
-"""Atomic file writes: a reader sees the old file or the complete new one, never a part.
+"""Atomic file writes (results, campaign files, the example database, statistics): a reader sees the old file or the complete new one, never a part.
 
 The text goes to a temporary file in the same directory, is flushed to disk
 (``fsync``) and renamed over the target (``os.replace`` is atomic on POSIX and
