@@ -73,3 +73,32 @@ def sample_at(values: np.ndarray, t_model: np.ndarray, t_ref: np.ndarray) -> np.
     h = t_model[1] - t_model[0]
     index = np.rint(t_ref / h).astype(int)
     return values[index]
+
+
+#: The fidelity tolerances of every vessel (stated once; never widened).
+HORIZONTAL_TOLERANCE_M = 1.0
+DEPTH_TOLERANCE_M = 0.5
+SWITCH_TOLERANCE_S = 1.0
+
+
+def assert_reproduces(traj, ref: ReferenceRun) -> None:
+    """``traj`` (a full-length run over ``ref``'s plan) meets the tolerances against MSS.
+
+    Horizontal position within 1 m and (AUVs) depth within 0.5 m at every 1 Hz
+    reference row; the same number of waypoint switches, each within 1 s of MSS's;
+    the same final verdict on the last waypoint; no divergence.
+    """
+    t_ref = ref.columns["t"]
+    assert traj.t[-1] == pytest.approx(t_ref[-1])
+    north, east, down = (sample_at(traj.position[:, j], traj.t, t_ref) for j in range(3))
+    horizontal = np.hypot(north - ref.columns["x_north"], east - ref.columns["y_east"])
+    assert horizontal.max() <= HORIZONTAL_TOLERANCE_M, \
+        f"max horizontal error {horizontal.max():.3g} m at t = {t_ref[horizontal.argmax()]} s"
+    if "z_down" in ref.columns:
+        depth = np.abs(down - ref.columns["z_down"])
+        assert depth.max() <= DEPTH_TOLERANCE_M, \
+            f"max depth error {depth.max():.3g} m at t = {t_ref[depth.argmax()]} s"
+    assert len(traj.switch_times) == len(ref.switch_times)
+    np.testing.assert_allclose(traj.switch_times, ref.switch_times, atol=SWITCH_TOLERANCE_S)
+    assert traj.reached_all == ref.meta["summary"]["reached_last_waypoint_switch"]
+    assert not traj.diverged

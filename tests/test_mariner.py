@@ -1,7 +1,7 @@
 """The Mariner reproduces the real MSS (SIMmariner, LOS mode) - golden runs and behaviour.
 
-Tolerances (stated once, never widened): horizontal position within 1 m of MSS over
-the whole run, and every waypoint switch within 1 s of MSS's.
+Tolerances (``tests/mss_reference.py``, never widened): horizontal position within 1 m
+of MSS over the whole run, and every waypoint switch within 1 s of MSS's.
 """
 
 from __future__ import annotations
@@ -11,10 +11,7 @@ import pytest
 
 from pytest_wpgen import Waypoints, vessels
 
-from .mss_reference import load_reference, reference_names, sample_at
-
-POSITION_TOLERANCE_M = 1.0
-SWITCH_TOLERANCE_S = 1.0
+from .mss_reference import assert_reproduces, load_reference, reference_names, sample_at
 
 MARINER_RUNS = reference_names("mariner") or ["mariner_default"]
 
@@ -29,16 +26,7 @@ def test_reproduces_mss_reference_run(mariner, run):
     ref = load_reference(run)
     traj = mariner.simulate(ref.waypoints, t_final=ref.t_final, stop_at_last_waypoint=False)
 
-    t_ref = ref.columns["t"]
-    assert traj.t[-1] == pytest.approx(t_ref[-1])
-    north = sample_at(traj.position[:, 0], traj.t, t_ref)
-    east = sample_at(traj.position[:, 1], traj.t, t_ref)
-    error = np.hypot(north - ref.columns["x_north"], east - ref.columns["y_east"])
-    assert error.max() <= POSITION_TOLERANCE_M, f"max horizontal error {error.max():.3g} m at t = {t_ref[error.argmax()]} s"
-
-    assert len(traj.switch_times) == len(ref.switch_times)
-    np.testing.assert_allclose(traj.switch_times, ref.switch_times, atol=SWITCH_TOLERANCE_S)
-    assert traj.reached_all == ref.meta["summary"]["reached_last_waypoint_switch"]
+    assert_reproduces(traj, ref)
 
 
 def test_matches_mss_signals_closely_on_the_default_plan(mariner):

@@ -34,11 +34,8 @@ from pytest_wpgen.vessels.npsauv_hydro import (
     strip_positions,
 )
 
-from .mss_reference import load_reference, reference_names, sample_at
+from .mss_reference import assert_reproduces, load_reference, reference_names, sample_at
 
-HORIZONTAL_TOLERANCE_M = 1.0
-DEPTH_TOLERANCE_M = 0.5
-SWITCH_TOLERANCE_S = 1.0
 
 NPSAUV_RUNS = reference_names("npsauv") or ["npsauv_default"]
 KNOWN_RUNS = ["npsauv_default", "npsauv_p1", "npsauv_p2"]
@@ -67,20 +64,7 @@ def test_reproduces_mss_reference_run(auv, run):
     ref = load_reference(run)
     traj = auv.simulate(ref.waypoints, t_final=ref.t_final, stop_at_last_waypoint=False)
 
-    t_ref = ref.columns["t"]
-    assert traj.t[-1] == pytest.approx(t_ref[-1])
-    north, east, down = (sample_at(traj.position[:, j], traj.t, t_ref) for j in range(3))
-    horizontal = np.hypot(north - ref.columns["x_north"], east - ref.columns["y_east"])
-    depth = np.abs(down - ref.columns["z_down"])
-    assert horizontal.max() <= HORIZONTAL_TOLERANCE_M, \
-        f"max horizontal error {horizontal.max():.3g} m at t = {t_ref[horizontal.argmax()]} s"
-    assert depth.max() <= DEPTH_TOLERANCE_M, \
-        f"max depth error {depth.max():.3g} m at t = {t_ref[depth.argmax()]} s"
-
-    assert len(traj.switch_times) == len(ref.switch_times)
-    np.testing.assert_allclose(traj.switch_times, ref.switch_times, atol=SWITCH_TOLERANCE_S)
-    assert traj.reached_all == ref.meta["summary"]["reached_last_waypoint_switch"]
-    assert not traj.diverged
+    assert_reproduces(traj, ref)
 
 
 @pytest.mark.parametrize("run", KNOWN_RUNS)
