@@ -65,6 +65,9 @@ _OPTIONS = (
     (OPT_SHRINK_BUDGET, f"simulations spent shrinking a failing case (default {DEFAULT_SHRINK_BUDGET})"),
 )
 _FLAGS = (OPT_STATISTICS, OPT_NO_SHRINK)
+_METAVARS = {OPT_BUDGET: "N", OPT_SEED: "N", OPT_STRATEGY: "NAME", OPT_WORKERS: "N|auto",
+             OPT_RECORD: "WHICH", OPT_RECORD_DIR: "DIR", OPT_DB: "DIR|none", OPT_SAVE: "NAME",
+             OPT_COMPARE: "NAME", OPT_COMPARE_FAIL: "GATES", OPT_SHRINK_BUDGET: "N"}
 
 
 def _ini_name(option: str) -> str:
@@ -78,7 +81,7 @@ def pytest_addoption(parser: pytest.Parser) -> None:
             group.addoption(option, action="store_true", default=None, help=help_text)
             parser.addini(_ini_name(option), help_text, type="bool", default=False)
         else:
-            group.addoption(option, action="store", default=None, metavar="VALUE",
+            group.addoption(option, action="store", default=None, metavar=_METAVARS.get(option, "VALUE"),
                             help=help_text.replace("%", "%%"))
             parser.addini(_ini_name(option), help_text, default=None)
 
@@ -331,11 +334,14 @@ def effective_search(spec: SearchSpec, settings: Settings) -> EffectiveSearch:
 
 
 def _inner_workers(workers: int | str) -> int:
-    """Processes per search; with 'auto', cores shared out among the xdist workers."""
-    if workers != "auto":
-        return int(workers)
-    xdist = int(os.environ.get("PYTEST_XDIST_WORKER_COUNT", "1") or 1)
-    return max(1, (os.cpu_count() or 1) // max(1, xdist))
+    """Simulation processes per search, so that xdist workers x processes <= cores.
+
+    'auto' takes the cores' share of one xdist worker; an explicit number is capped
+    by that share (a warning-free, oversubscription-free default under ``-n``).
+    """
+    xdist = max(1, int(os.environ.get("PYTEST_XDIST_WORKER_COUNT", "1") or 1))
+    share = max(1, (os.cpu_count() or 1) // xdist)
+    return share if workers == "auto" else min(int(workers), share)
 
 
 class _Progress:

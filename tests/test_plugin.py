@@ -273,3 +273,34 @@ def test_the_failing_case_is_shrunk_toward_the_plan(pytester):
     skipped = _run(pytester, "--wpgen-no-shrink", "--wpgen-db=none")
     skipped.assert_outcomes(failed=1)
     assert "minimal failing change" not in skipped.stdout.str()
+
+
+def test_inner_process_pools_never_oversubscribe_the_cores(monkeypatch):
+    from pytest_wpgen.plugin import _inner_workers
+
+    monkeypatch.setattr("os.cpu_count", lambda: 8)
+    monkeypatch.delenv("PYTEST_XDIST_WORKER_COUNT", raising=False)
+    assert (_inner_workers("auto"), _inner_workers(3), _inner_workers(16)) == (8, 3, 8)
+    monkeypatch.setenv("PYTEST_XDIST_WORKER_COUNT", "4")
+    assert (_inner_workers("auto"), _inner_workers(1), _inner_workers(6)) == (2, 1, 2)
+
+
+def test_progress_of_a_long_search_is_shown_on_a_terminal():
+    from types import SimpleNamespace
+
+    from pytest_wpgen.plugin import _Progress
+
+    lines = []
+    reporter = SimpleNamespace(isatty=True, write_line=lines.append,
+                               rewrite=lambda line, erase=False: lines.append(line))
+    config = SimpleNamespace(pluginmanager=SimpleNamespace(get_plugin=lambda name: reporter),
+                             get_verbosity=lambda: 0)
+    progress = _Progress(config, "t::a", budget=100)
+    progress.started -= 10.0                     # pretend the search has run for 10 s
+    progress(SimpleNamespace(n_evaluations=50, front_size=4))
+    progress.close()
+    assert any("wpgen t::a: 50/100 evaluations, front 4, 10 s elapsed, ETA 10 s" in line for line in lines)
+
+    quiet = _Progress(SimpleNamespace(pluginmanager=SimpleNamespace(get_plugin=lambda name: None),
+                                      get_verbosity=lambda: 0), "t::a", budget=100)
+    quiet(SimpleNamespace(n_evaluations=50, front_size=4))          # no terminal: nothing, no error
