@@ -345,18 +345,29 @@ def _inner_workers(workers: int | str) -> int:
 
 
 class _Progress:
-    """Progress of a long search on the terminal (only with a terminal, never under xdist workers)."""
+    """Progress of a long search on the terminal (only on a terminal, never in xdist workers).
+
+    Writes go around pytest's output capture (as live logging does), so they reach the
+    terminal without mixing into the test's captured output.
+    """
 
     def __init__(self, config: pytest.Config, test_id: str, budget: int):
         reporter = config.pluginmanager.get_plugin("terminalreporter")
         self.reporter = reporter if (reporter is not None and reporter.isatty
-                                     and config.get_verbosity() >= 0
                                      and not hasattr(config, "workerinput")) else None
+        self.capture = config.pluginmanager.get_plugin("capturemanager")
         self.test_id = test_id
         self.budget = budget
         self.started = time.perf_counter()
         self.last = 0.0
         self.shown = False
+
+    def _write(self, write: Any, *args: Any, **kwargs: Any) -> None:
+        if self.capture is None:
+            write(*args, **kwargs)
+            return
+        with self.capture.global_and_fixture_disabled():
+            write(*args, **kwargs)
 
     def __call__(self, progress: Any) -> None:
         if self.reporter is None:
@@ -371,13 +382,13 @@ class _Progress:
         line = (f"wpgen {self.test_id}: {done}/{self.budget} evaluations, front {front_size}, "
                 f"{elapsed:.0f} s elapsed, ETA {eta:.0f} s")
         if not self.shown:
-            self.reporter.write_line("")
+            self._write(self.reporter.write_line, "")
             self.shown = True
-        self.reporter.rewrite(line, erase=True)
+        self._write(self.reporter.rewrite, line, erase=True)
 
     def close(self) -> None:
         if self.reporter is not None and self.shown:
-            self.reporter.write_line("")
+            self._write(self.reporter.write_line, "")
 
 
 def _search_result(config: pytest.Config, run: EffectiveSearch, vessel: vessels.Vessel, test_id: str):

@@ -293,14 +293,14 @@ def test_progress_of_a_long_search_is_shown_on_a_terminal():
     lines = []
     reporter = SimpleNamespace(isatty=True, write_line=lines.append,
                                rewrite=lambda line, erase=False: lines.append(line))
-    config = SimpleNamespace(pluginmanager=SimpleNamespace(get_plugin=lambda name: reporter),
-                             get_verbosity=lambda: 0)
+    plugins = {"terminalreporter": reporter}
+    config = SimpleNamespace(pluginmanager=SimpleNamespace(get_plugin=plugins.get))
     progress = _Progress(config, "t::a", budget=100)
     progress.started -= 10.0                     # pretend the search has run for 10 s
     progress(SimpleNamespace(n_evaluations=50, front_size=4))
     progress.close()
     assert any("wpgen t::a: 50/100 evaluations, front 4, 10 s elapsed, ETA 10 s" in line for line in lines)
 
-    quiet = _Progress(SimpleNamespace(pluginmanager=SimpleNamespace(get_plugin=lambda name: None),
-                                      get_verbosity=lambda: 0), "t::a", budget=100)
+    quiet = _Progress(SimpleNamespace(pluginmanager=SimpleNamespace(get_plugin=lambda name: None)),
+                      "t::a", budget=100)
     quiet(SimpleNamespace(n_evaluations=50, front_size=4))          # no terminal: nothing, no error
