@@ -54,8 +54,8 @@ def reference_names(vessel: str) -> list[str]:
 
 
 def load_reference(name: str) -> ReferenceRun:
-    if not REFERENCE_DIR.is_dir():
-        pytest.skip(f"MSS reference folder not found at {REFERENCE_DIR}")
+    if not REFERENCE_DIR.is_dir():   # a golden test never skips: fidelity is the point
+        raise FileNotFoundError(f"MSS reference folder not found at {REFERENCE_DIR} (WPGEN_MSS_REFERENCE?)")
     meta = json.loads((REFERENCE_DIR / f"{name}.json").read_text())
     csv_path = REFERENCE_DIR / f"{name}.csv"
     opener = open if csv_path.exists() else gzip.open

@@ -151,7 +151,7 @@ def test_a_killed_campaign_process_resumes_without_rerunning_finished_tasks(tmp_
         proc.send_signal(signal.SIGKILL)
         proc.wait()
     finished = mtimes(folder)
-    assert 1 <= len(finished) < 4
+    assert 0 < len(finished) < 4
     for rel in finished:
         SearchResult.load(folder / rel)                   # complete, readable
     done = subprocess.run(cmd, capture_output=True, text=True, timeout=300)
