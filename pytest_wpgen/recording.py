@@ -9,9 +9,13 @@ A recording holds, in the NED world frame (x north, y east, z down, m):
 * ``attitude/{roll,pitch,yaw}`` (rad) and ``tracking/{cross_track,vertical_track}``
   (m) as time series on the ``t`` timeline (s), logged as whole columns;
 * ``summary``: a Markdown text of the case;
+* ``adaptation`` (only for a run with adaptations, see
+  :attr:`~pytest_wpgen.vessels.Trajectory.adaptations`): one text-log event per
+  navigation change on the ``t`` timeline ("t = 120.0 s: delta_h 500 -> 800"), and
+  ``adaptation/count``, the number of changes so far as a step series;
 
-with a default blueprint (3-D view, two time-series views, the summary).  Open a file
-with ``rerun FILE.rrd``.
+with a default blueprint (3-D view, two time-series views, the summary, and the
+adaptation log when there is one).  Open a file with ``rerun FILE.rrd``.
 """
 
 from __future__ import annotations
@@ -74,6 +78,17 @@ def _leg_strips(trajectory, leg_classes: Sequence[str], stride: int):
     return strips, colours, names
 
 
+def _log_adaptations(rec, rr, adaptations) -> None:
+    """The ``adaptation`` entity: one text event per navigation change, and a count series."""
+    times = np.array([float(a.time) for a in adaptations])
+    texts = [a.describe() if hasattr(a, "describe") else f"t = {a.time} s: navigation changed" for a in adaptations]
+    rec.send_columns("adaptation", indexes=[rr.TimeColumn("t", duration=times)],
+                     columns=rr.TextLog.columns(text=texts, level=["INFO"] * len(texts)))
+    count_times = np.concatenate(([0.0], times))
+    rec.send_columns("adaptation/count", indexes=[rr.TimeColumn("t", duration=count_times)],
+                     columns=rr.Scalars.columns(scalars=np.arange(len(count_times), dtype=np.float64)))
+
+
 def write_recording(path: str | Path, trajectory, *, plan=None, leg_classes: Sequence[str] | None = None,
                     summary: str = "", application_id: str = "pytest_wpgen",
                     recording_id: str | None = None, max_samples: int = 6000) -> Path:
@@ -107,14 +122,18 @@ def write_recording(path: str | Path, trajectory, *, plan=None, leg_classes: Seq
             points = np.column_stack((points, np.zeros(len(points))))
         return points
 
+    adaptations = tuple(getattr(trajectory, "adaptations", ()) or ())
+    side_views = [
+        rrb.TimeSeriesView(origin="attitude", name="attitude (rad)"),
+        rrb.TimeSeriesView(origin="tracking", name="tracking errors (m)"),
+    ]
+    if adaptations:
+        side_views.append(rrb.TextLogView(origin="adaptation", name="adaptations"))
+    side_views.append(rrb.TextDocumentView(origin="summary", name="case"))
     blueprint = rrb.Blueprint(
         rrb.Horizontal(
             rrb.Spatial3DView(origin="world", name="path (NED)"),
-            rrb.Vertical(
-                rrb.TimeSeriesView(origin="attitude", name="attitude (rad)"),
-                rrb.TimeSeriesView(origin="tracking", name="tracking errors (m)"),
-                rrb.TextDocumentView(origin="summary", name="case"),
-            ),
+            rrb.Vertical(*side_views),
             column_shares=[3, 2],
         ),
         collapse_panels=True,
@@ -145,6 +164,8 @@ def write_recording(path: str | Path, trajectory, *, plan=None, leg_classes: Seq
         if waypoints.shape[1] == 3:
             rec.send_columns("tracking/vertical_track", indexes=times,
                              columns=rr.Scalars.columns(scalars=np.asarray(trajectory.vertical_track)[::stride]))
+        if adaptations:
+            _log_adaptations(rec, rr, adaptations)
         rec.log("summary", rr.TextDocument(summary or "pytest-wpgen case", media_type=rr.MediaType.MARKDOWN),
                 static=True)
         rec.flush()

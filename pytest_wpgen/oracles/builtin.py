@@ -4,12 +4,17 @@ Each oracle returns a :class:`Verdict` (truthy when it passes) carrying the evid
 a tester needs: which leg, at what time, by how much.  Use it in a test as
 ``assert verdict, verdict.evidence`` or ``verdict.check()``, and combine several with
 :func:`all_of`.  Units: m, rad, s.
+
+The adaptation oracles (:func:`adaptation_fired_within`, :func:`adaptation_legitimate`,
+:func:`no_adaptation`) read :attr:`~pytest_wpgen.vessels.Trajectory.adaptations` of a run
+simulated with an adaptation callback (``vessel.simulate(plan, adaptation=...)``).
 """
 
 from __future__ import annotations
 
+import dataclasses
 import math
-from collections.abc import Iterable
+from collections.abc import Iterable, Mapping
 from dataclasses import dataclass
 from typing import Any
 
@@ -18,7 +23,8 @@ import numpy as np
 from .classify import ClassifierSettings, classify_trajectory
 
 __all__ = ["Verdict", "OracleFailure", "all_of", "reached_all_waypoints", "bounded_cross_track",
-           "attitude_within", "no_sustained_oscillation"]
+           "attitude_within", "no_sustained_oscillation", "adaptation_fired_within", "adaptation_legitimate",
+           "no_adaptation"]
 
 
 class OracleFailure(AssertionError):
@@ -135,3 +141,125 @@ def no_sustained_oscillation(subject: Any, settings: ClassifierSettings | None =
         return Verdict("no_sustained_oscillation", False,
                        f"attitude oscillates on leg(s) {unstable} (classes: {', '.join(classes)})")
     return Verdict("no_sustained_oscillation", True, f"no unstable leg (classes: {', '.join(classes)})")
+
+
+# ---------------------------------------------------------------------------
+# adaptation
+# ---------------------------------------------------------------------------
+def _time(value: float) -> str:
+    return f"{float(value):.1f}"
+
+
+def _adaptations(traj: Any) -> tuple:
+    return tuple(getattr(traj, "adaptations", ()) or ())
+
+
+def _changes(adaptation: Any) -> str:
+    describe = getattr(adaptation, "describe", None)
+    if describe is None:
+        return "navigation changed"
+    return describe().split(": ", 1)[-1]
+
+
+def _finite(name: str, value: Any, minimum: float | None = None) -> float:
+    try:
+        x = float(value)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} must be a number of seconds; got {value!r}") from None
+    if not math.isfinite(x) or (minimum is not None and x < minimum):
+        raise ValueError(f"{name} must be a finite number of seconds{' >= 0' if minimum is not None else ''}; "
+                         f"got {value!r}")
+    return x
+
+
+def adaptation_fired_within(trajectory: Any, start_time: float, within: float) -> Verdict:
+    """An adaptation took effect between ``start_time`` and ``start_time + within`` (s).
+
+    Typical use: ``start_time`` is when an unstable leg began, ``within`` how fast the
+    self-adaptive navigation must react.  The evidence gives the delay and the change.
+    """
+    traj = _trajectory(trajectory)
+    start = _finite("start_time", start_time)
+    delay = _finite("within", within, minimum=0.0)
+    adaptations = _adaptations(traj)
+    for a in adaptations:
+        if start <= a.time <= start + delay:
+            return Verdict("adaptation_fired_within", True,
+                           f"adapted at t = {_time(a.time)} s, {a.time - start:.1f} s after t = {_time(start)} s "
+                           f"(limit {delay:g} s): {_changes(a)}")
+    if adaptations:
+        seen = ", ".join(_time(a.time) for a in adaptations[:5]) + (", ..." if len(adaptations) > 5 else "")
+        others = f"adaptations at t = {seen} s"
+    else:
+        others = "no adaptation at all"
+    end = f"; the run ended at t = {_time(traj.duration)} s" if traj.duration < start + delay else ""
+    return Verdict("adaptation_fired_within", False,
+                   f"no adaptation within {delay:g} s of t = {_time(start)} s "
+                   f"(window {_time(start)} .. {_time(start + delay)} s); {others}{end}")
+
+
+def adaptation_legitimate(trajectory: Any, bounds: Mapping[str, tuple[float | None, float | None]]) -> Verdict:
+    """Every adaptation set navigation parameters within ``bounds`` (the MAPLE-K "Legitimate" check).
+
+    ``bounds`` maps a parameter of the vessel's navigation (a field such as
+    ``"delta_h"``, or a derived gain such as ``"kp"``) to ``(low, high)``, either side
+    None for unbounded.  The navigation *after* each adaptation is checked.
+    """
+    traj = _trajectory(trajectory)
+    checked: dict[str, tuple[float, float]] = {}
+    for name, pair in dict(bounds).items():
+        try:
+            low, high = pair
+        except (TypeError, ValueError):
+            raise ValueError(f"bounds[{name!r}] must be a pair (low, high); got {pair!r}") from None
+        low = -math.inf if low is None else float(low)
+        high = math.inf if high is None else float(high)
+        if math.isnan(low) or math.isnan(high) or low > high:
+            raise ValueError(f"bounds[{name!r}] = {pair!r} is not an interval low <= high")
+        checked[name] = (low, high)
+    adaptations = _adaptations(traj)
+    violations = []
+    for a in adaptations:
+        for name, (low, high) in checked.items():
+            if not hasattr(a.after, name):
+                known = [f.name for f in dataclasses.fields(a.after)]
+                raise ValueError(f"bounds name {name!r}, which {type(a.after).__name__} does not have; "
+                                 f"its parameters: {', '.join(known)}")
+            value = float(getattr(a.after, name))
+            if not low <= value <= high:
+                violations.append(f"adaptation at t = {_time(a.time)} s set {name} = {value:.6g}, "
+                                  f"outside [{low:g}, {high:g}]")
+    limits = ", ".join(f"{name} in [{low:g}, {high:g}]" for name, (low, high) in checked.items())
+    if violations:
+        more = f" (and {len(violations) - 3} more)" if len(violations) > 3 else ""
+        return Verdict("adaptation_legitimate", False, "; ".join(violations[:3]) + more)
+    if not adaptations:
+        return Verdict("adaptation_legitimate", True, "no adaptation made")
+    return Verdict("adaptation_legitimate", True, f"all {len(adaptations)} adaptation(s) kept {limits}")
+
+
+def no_adaptation(trajectory: Any, start_time: float = 0.0, end_time: float | None = None) -> Verdict:
+    """No adaptation took effect between ``start_time`` and ``end_time`` (s; default: the whole run).
+
+    The false-alarm oracle: on a plan the navigation follows well, a self-adaptive
+    navigation should leave its parameters alone.
+    """
+    traj = _trajectory(trajectory)
+    start = _finite("start_time", start_time)
+    end = math.inf if end_time is None else _finite("end_time", end_time)
+    hits = [a for a in _adaptations(traj) if start <= a.time <= end]
+    window = "the run" if end_time is None and start <= 0.0 else f"t = {_time(start)} .. " + (
+        "the end" if end_time is None else f"{_time(end)} s")
+    if hits:
+        first = hits[0]
+        return Verdict("no_adaptation", False,
+                       f"{len(hits)} adaptation(s) during {window}; the first at t = {_time(first.time)} s "
+                       f"(leg {int(_leg_at(traj, first.time)) + 1}): {_changes(first)}")
+    return Verdict("no_adaptation", True, f"no adaptation during {window}")
+
+
+def _leg_at(traj: Any, t: float) -> int:
+    if not traj.t.size:
+        return 0
+    i = min(int(np.searchsorted(traj.t, t - 1e-9)), traj.t.size - 1)
+    return int(traj.leg[i])

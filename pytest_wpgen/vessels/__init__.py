@@ -5,18 +5,28 @@
 ('mariner', 'remus100', 'npsauv')
 >>> ship = vessels.get("mariner")
 >>> traj = ship.simulate(ship.default_waypoints)
+
+A self-adaptive navigation under test is a callback (see :mod:`.adaptation`):
+
+>>> def keep(observation):
+...     return None                       # or a new navigation, e.g. ship.navigation with delta_h=800
+>>> traj = ship.simulate(adaptation=keep, adaptation_period=1.0)
+>>> traj.adaptations
+()
 """
 
 from __future__ import annotations
 
 import importlib
 
+from .adaptation import Adaptation, AdaptationError, Observation, ObservationWindow
 from .base import Trajectory, Vessel
 from .jit import refresh_stale_cache
 
 refresh_stale_cache()
 
-__all__ = ["Vessel", "Trajectory", "get", "names"]
+__all__ = ["Vessel", "Trajectory", "get", "names", "Adaptation", "AdaptationError", "Observation",
+           "ObservationWindow"]
 
 #: name -> (module, class); modules are imported on first use.
 _REGISTRY: tuple[tuple[str, str, str], ...] = (

@@ -4,6 +4,21 @@ A vessel is a frozen dataclass of parameters plus compiled pure functions over
 flat float64 arrays (see each vessel module for its state layout).  Python only
 validates the plan, prepares arrays, calls one compiled closed-loop function and
 packs its log into a :class:`Trajectory`.
+
+The compiled loops are resumable.  Each vessel module provides
+
+* ``_initial_state(wpt, ..., carry)``: fills the carried state, one float64 array
+  holding everything a step hands to the next (vessel state first, then the
+  guidance, observer, integrator and estimator states; layout in the module);
+* ``_closed_loop(wpt, start, stop, ..., carry, log, k_used, k_after, period, hook)``:
+  runs steps ``start .. stop - 1`` from ``carry`` (and leaves the state after the
+  last step run in it), writing log columns ``start ..``; returns ``(rows, status)``,
+  the number of rows now in the log and why it returned (see
+  :mod:`~pytest_wpgen.vessels.adaptation`: ran to ``stop``, last waypoint, diverged,
+  or stopped by the supervisory ``hook``, called every ``period`` steps, 0 = never).
+
+:meth:`Vessel.simulate` runs the whole plan in one call without an adaptation
+callback, and resumes the loop after every navigation change with one.
 """
 
 from __future__ import annotations
@@ -15,13 +30,17 @@ from collections import namedtuple
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from types import MappingProxyType
-from typing import Any, ClassVar
+from numbers import Real
+from typing import Any, Callable, ClassVar
 
 import numpy as np
 
 from ..waypoints import Waypoints
+from .adaptation import (DIVERGED, HOOK_STOP, HOOK_TYPE, NO_HOOK, Adaptation, AdaptationError, Supervisor,
+                         adaptation_steps, release_hook)
 
-__all__ = ["Vessel", "Trajectory", "ClosedLoopLog", "record_type", "to_record"]
+__all__ = ["Vessel", "Trajectory", "ClosedLoopLog", "record_type", "to_record", "check_parameters",
+           "AdaptationError", "Adaptation"]
 
 
 def record_type(cls: type, name: str) -> type:
@@ -38,6 +57,18 @@ def record_type(cls: type, name: str) -> type:
 def to_record(record: type, value: Any):
     """The values of dataclass ``value`` as an instance of ``record`` (floats)."""
     return record(*(float(getattr(value, f)) for f in record._fields))
+
+
+def check_parameters(value: Any, positive: tuple[str, ...] = (), non_negative: tuple[str, ...] = ()) -> None:
+    """Raise ``ValueError`` naming the first field of dataclass ``value`` that is not a finite
+    real number, > 0 for the names in ``positive``, >= 0 for those in ``non_negative``."""
+    cls = type(value).__name__
+    for names, strict, what in ((positive, True, "a positive number"), (non_negative, False, "a number >= 0")):
+        for name in names:
+            x = getattr(value, name)
+            ok = isinstance(x, Real) and not isinstance(x, bool) and math.isfinite(x) and (x > 0 if strict else x >= 0)
+            if not ok:
+                raise ValueError(f"{cls}.{name} must be {what}; got {x!r}")
 
 
 def _readonly(a: np.ndarray) -> np.ndarray:
@@ -71,6 +102,9 @@ class Trajectory:
     diverged : the state became non-finite; the run stopped at the last finite row.
     waypoints : the plan that was followed.
     signals : vessel-specific logged signals (commands, references, estimates).
+    adaptations : the navigation changes an adaptation callback made, in time order:
+        :class:`~pytest_wpgen.vessels.adaptation.Adaptation` records ``(time, before, after)``;
+        empty for a run without a callback.
     """
 
     vessel: str
@@ -87,6 +121,7 @@ class Trajectory:
     reached_all: bool
     diverged: bool
     signals: Mapping[str, np.ndarray] = field(default_factory=dict)
+    adaptations: tuple[Adaptation, ...] = ()
 
     @property
     def n_legs(self) -> int:
@@ -136,15 +171,29 @@ class Vessel(abc.ABC):
     navigation: Any
 
     # ---- what subclasses provide -----------------------------------------
+    #: rows of the compiled loop's log, length of its carried state, of the vessel state in it
+    _n_rows: ClassVar[int]
+    _n_carry: ClassVar[int]
+    _n_state: ClassVar[int]
+
     @property
     @abc.abstractmethod
     def default_waypoints(self) -> Waypoints:
         """The MSS script's default plan."""
 
     @abc.abstractmethod
-    def _run(self, wpt: np.ndarray, n_steps: int, stop_at_last_waypoint: bool,
-             noise: np.ndarray, navigation: Any) -> ClosedLoopLog:
-        """Run the compiled closed loop (see the vessel module for the log columns)."""
+    def _initial_state(self, wpt: np.ndarray, navigation: Any, carry: np.ndarray) -> None:
+        """Fill ``carry`` (``_n_carry``,) with the state of step 0."""
+
+    @abc.abstractmethod
+    def _loop(self, wpt: np.ndarray, stop_at_last_waypoint: bool, noise: np.ndarray, navigation: Any,
+              log: np.ndarray, k_used: np.ndarray, k_after: np.ndarray,
+              carry: np.ndarray) -> Callable[[int, int, int, Any], tuple[int, int]]:
+        """``run(start, stop, period, hook) -> (rows, status)``: the compiled loop with ``navigation``."""
+
+    @abc.abstractmethod
+    def _state_fields(self, state: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(position (3,), attitude (3,), velocity (6,)) of a raw state, as a log row holds them."""
 
     @abc.abstractmethod
     def _pack(self, plan: Waypoints, log: ClosedLoopLog, t: np.ndarray) -> dict[str, Any]:
@@ -198,7 +247,8 @@ class Vessel(abc.ABC):
 
     def simulate(self, waypoints: Any = None, t_final: float | None = None,
                  stop_at_last_waypoint: bool = True, noise_seed: int | None = None,
-                 navigation: Any = None) -> Trajectory:
+                 navigation: Any = None, adaptation: Callable[[Any], Any] | None = None,
+                 adaptation_period: float = 1.0) -> Trajectory:
         """Simulate the closed loop over ``waypoints`` (default: the MSS plan).
 
         ``t_final`` (s) defaults to the MSS script's; with ``stop_at_last_waypoint``
@@ -206,6 +256,16 @@ class Vessel(abc.ABC):
         row belongs to a leg, so per-leg sample counts are unchanged).  With a
         ``noise_seed`` the MSS measurement noise is switched on, reproducibly.
         ``navigation`` replaces the vessel's navigation parameters for this run.
+
+        ``adaptation`` is a self-adaptive navigation under test: a callable given an
+        :class:`~pytest_wpgen.vessels.adaptation.Observation` every
+        ``adaptation_period`` s of simulated time (a multiple of ``h``; first call at
+        ``t = adaptation_period``), returning None (keep the navigation) or a new
+        navigation of this vessel, in effect from the observation's time on.  The
+        changes are in :attr:`Trajectory.adaptations`.  A callback that raises or
+        returns something unusable stops the run with an
+        :class:`~pytest_wpgen.vessels.adaptation.AdaptationError` (with the run so
+        far in its ``trajectory``).
         """
         if waypoints is None:
             waypoints = self.default_waypoints
@@ -215,6 +275,10 @@ class Vessel(abc.ABC):
                 f"navigation for {self.name} must be a {type(self.navigation).__name__}, "
                 f"got {type(nav).__name__}"
             )
+        if adaptation is not None and not callable(adaptation):
+            raise TypeError(f"adaptation must be a callable (observation -> navigation or None); "
+                            f"got {type(adaptation).__name__}")
+        period = adaptation_steps(adaptation_period, self.h)
         plan = self.validate_plan(waypoints, nav)
         if t_final is None:
             t_final = self.t_final
@@ -226,13 +290,51 @@ class Vessel(abc.ABC):
             noise = np.zeros((0, 0))
         else:
             noise = np.ascontiguousarray(self._noise(np.random.default_rng(noise_seed), n_steps))
-        log = self._run(np.ascontiguousarray(plan.array), n_steps, bool(stop_at_last_waypoint), noise, nav)
-        k = log.k_used.shape[0]
-        t = np.arange(k) * self.h
+        wpt = np.ascontiguousarray(plan.array)
+        stop_early = bool(stop_at_last_waypoint)
+        log = np.empty((self._n_rows, n_steps))
+        k_used = np.empty(n_steps, dtype=np.int64)
+        k_after = np.empty(n_steps, dtype=np.int64)
+        carry = np.empty(self._n_carry)
+        self._initial_state(wpt, nav, carry)
+        run = self._loop(wpt, stop_early, noise, nav, log, k_used, k_after, carry)
+        if adaptation is None:
+            rows, status = run(0, n_steps, 0, NO_HOOK)
+            return self._trajectory(plan, log, k_used, k_after, rows, status == DIVERGED)
+
+        t = np.arange(n_steps) * self.h
+        supervisor = Supervisor(adaptation, self, plan, nav, log, k_used, k_after, carry, t)
+        hook = HOOK_TYPE(supervisor)
+        start = 0
+        try:
+            while True:
+                rows, status = run(start, n_steps, period, hook)
+                supervisor.rows_done = rows
+                if status != HOOK_STOP:
+                    break
+                if supervisor.error is not None:
+                    partial = self._trajectory(plan, log, k_used, k_after, rows, False,
+                                               tuple(supervisor.adaptations), t)
+                    raise supervisor.failure(partial)
+                after = supervisor.pending
+                supervisor.adaptations.append(Adaptation(rows * self.h, supervisor.navigation, after))
+                supervisor.navigation, supervisor.pending = after, None
+                run = self._loop(wpt, stop_early, noise, after, log, k_used, k_after, carry)
+                start = rows
+        finally:
+            release_hook(hook)
+        return self._trajectory(plan, log, k_used, k_after, rows, status == DIVERGED,
+                                tuple(supervisor.adaptations), t)
+
+    def _trajectory(self, plan: Waypoints, log: np.ndarray, k_used: np.ndarray, k_after: np.ndarray,
+                    rows: int, diverged: bool, adaptations: tuple = (), t: np.ndarray | None = None) -> Trajectory:
+        """Pack the first ``rows`` log columns as a :class:`Trajectory` (views, no copies)."""
+        closed = ClosedLoopLog(log[:, :rows], k_used[:rows], k_after[:rows], bool(diverged))
+        t = np.arange(rows) * self.h if t is None else t[:rows]
         n = plan.n
-        leg = np.where(log.k_used < n - 1, log.k_used, -1).astype(np.int64)
-        switched = np.flatnonzero(log.k_after > log.k_used)
-        packed = self._pack(plan, log, t)
+        leg = np.where(closed.k_used < n - 1, closed.k_used, -1).astype(np.int64)
+        switched = np.flatnonzero(closed.k_after > closed.k_used)
+        packed = self._pack(plan, closed, t)
         signals = packed.pop("signals", {})
         return Trajectory(
             vessel=self.name,
@@ -241,9 +343,10 @@ class Vessel(abc.ABC):
             t=_readonly(t),
             leg=_readonly(leg),
             switch_times=tuple(float(x) for x in t[switched]),
-            reached_all=bool(k > 0 and log.k_after[-1] == n - 1),
-            diverged=bool(log.diverged),
+            reached_all=bool(rows > 0 and closed.k_after[-1] == n - 1),
+            diverged=closed.diverged,
             signals=MappingProxyType({key: _readonly(v) for key, v in signals.items()}),
+            adaptations=adaptations,
             **{key: _readonly(v) for key, v in packed.items()},
         )
 

@@ -10,6 +10,12 @@ State ``x = [u, v, r, x_n, y_e, psi, delta]`` (7): surge and sway *perturbations
 about the nominal speed U0 (m/s), yaw rate (rad/s), North and East position (m),
 yaw (rad, not wrapped), actual rudder angle (rad, the model's internal sign,
 ``delta = -rudder``).  The ship has no speed control: it runs at U0 + u.
+
+Carried state of the resumable loop (``_C_*``, one float64 array): ``x`` (7), the EKF
+prediction ``x_prd`` (5) and covariance ``P_prd`` (5x5, row-major), the EKF estimate
+``x_hat`` (5), then the scalars ``k`` (active waypoint), ``count`` (EKF decimation
+counter), ``chi_d``, ``omega_chi_d`` (LOS observer), ``e_int`` (course-error
+integral) and ``delta_c`` (low-passed rudder command).
 """
 
 from __future__ import annotations
@@ -22,8 +28,9 @@ from .jit import compiled
 
 from ..waypoints import Waypoints
 from .autopilot import ekf5_ned, pid_course
-from .base import ClosedLoopLog, Vessel, record_type, to_record
-from .gnc import sat, sign, ssa
+from .adaptation import DIVERGED, HOOK_STOP, LAST_WAYPOINT, RAN
+from .base import Vessel, check_parameters, record_type, to_record
+from .gnc import sat, sign
 from .guidance import los_chi, los_observer
 from .integrate import make_rk4_step
 
@@ -131,13 +138,13 @@ class MarinerNavigation:
         return 10.0 / self.wn
 
     def __post_init__(self):
-        for name in ("delta_h", "r_switch", "k_f", "omega_chi_max", "wn", "t_nomoto",
-                     "k_nomoto", "rudder_max", "t_rudder", "ekf_q", "ekf_r"):
-            value = getattr(self, name)
-            if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
-                raise ValueError(f"MarinerNavigation.{name} must be a positive number; got {value!r}")
-        if int(self.gnss_decimation) != self.gnss_decimation or self.gnss_decimation < 1:
-            raise ValueError(f"MarinerNavigation.gnss_decimation must be an integer >= 1; got {self.gnss_decimation!r}")
+        check_parameters(self, positive=("delta_h", "r_switch", "k_f", "omega_chi_max", "wn", "t_nomoto",
+                                         "k_nomoto", "rudder_max", "t_rudder", "ekf_q", "ekf_r"),
+                         non_negative=("ekf_alpha_speed", "ekf_alpha_course_rate"))
+        z = self.gnss_decimation
+        if (isinstance(z, bool) or not isinstance(z, (int, float, np.integer, np.floating))
+                or not math.isfinite(z) or int(z) != z or z < 1):
+            raise ValueError(f"MarinerNavigation.gnss_decimation must be an integer >= 1; got {z!r}")
 
 
 @dataclass(frozen=True)
@@ -178,6 +185,19 @@ _SIGNALS = ("u_perturbation", "rudder", "rudder_command", "chi_ref", "chi_d", "o
 _ROW_SIGNALS = 14
 _N_ROWS = _ROW_SIGNALS + len(_SIGNALS)
 _N_STATE = 7
+
+# Carried state of the resumable loop (see the module docstring).
+_C_X = 0
+_C_X_PRD = _C_X + _N_STATE
+_C_P_PRD = _C_X_PRD + 5
+_C_X_HAT = _C_P_PRD + 25
+_C_K = _C_X_HAT + 5
+_C_COUNT = _C_K + 1
+_C_CHI_D = _C_K + 2
+_C_OMEGA_CHI_D = _C_K + 3
+_C_E_INT = _C_K + 4
+_C_DELTA_C = _C_K + 5
+_N_CARRY = _C_K + 6
 
 
 @dataclass(frozen=True)
@@ -260,40 +280,92 @@ _rk4_step = make_rk4_step(mariner_derivatives)
 
 
 @compiled
-def _closed_loop(wpt, n_steps, stop_at_last_waypoint, noise, model, nav, h, log, k_used, k_after):
-    """The SIMmariner LOS loop (ControlFlag 2), one row of ``rows`` per step.
+def _initial_state(wpt, u0, carry):
+    """The carried state of step 0: at the first waypoint, heading for the second, at speed ``u0``."""
+    psi0 = math.atan2(wpt[1, 1] - wpt[0, 1], wpt[1, 0] - wpt[0, 0])
+    carry[:] = 0.0
+    carry[_C_X + 5] = psi0
+    # EKF: x = [x, y, U, chi, omega_chi], P = I
+    carry[_C_X_PRD + 2] = u0
+    carry[_C_X_PRD + 3] = psi0
+    for j in range(5):
+        carry[_C_P_PRD + 6 * j] = 1.0
+        carry[_C_X_HAT + j] = carry[_C_X_PRD + j]
+    carry[_C_COUNT] = 1.0
+    carry[_C_CHI_D] = psi0
 
-    Column ``i`` of ``log`` (rows as ``_ROW_*``) receives sample ``i``.  Returns
-    ``(n_samples, diverged)``.  ``noise`` is (n_steps, 4) measurement noise on
-    (r, x, y, psi) or empty for a noise-free run.  Nothing is allocated per step.
+
+@compiled(inline="always")
+def _copy_arrays(carry, x, x_prd, p_prd, x_hat, to_carry):
+    """Copy the carried arrays between ``carry`` and the loop's own (``to_carry``: into ``carry``)."""
+    for j in range(_N_STATE):
+        if to_carry:
+            carry[_C_X + j] = x[j]
+        else:
+            x[j] = carry[_C_X + j]
+    for j in range(5):
+        if to_carry:
+            carry[_C_X_PRD + j] = x_prd[j]
+            carry[_C_X_HAT + j] = x_hat[j]
+        else:
+            x_prd[j] = carry[_C_X_PRD + j]
+            x_hat[j] = carry[_C_X_HAT + j]
+        for m in range(5):
+            if to_carry:
+                carry[_C_P_PRD + 5 * j + m] = p_prd[j, m]
+            else:
+                p_prd[j, m] = carry[_C_P_PRD + 5 * j + m]
+
+
+@compiled(inline="always")
+def _save_scalars(carry, k, count, chi_d, omega_chi_d, e_int, delta_c):
+    carry[_C_K] = k
+    carry[_C_COUNT] = count
+    carry[_C_CHI_D] = chi_d
+    carry[_C_OMEGA_CHI_D] = omega_chi_d
+    carry[_C_E_INT] = e_int
+    carry[_C_DELTA_C] = delta_c
+
+
+@compiled
+def _closed_loop(wpt, start, stop, stop_at_last_waypoint, noise, model, nav, h, carry, log, k_used, k_after,
+                 period, hook):
+    """The SIMmariner LOS loop (ControlFlag 2), steps ``start .. stop - 1`` from the state in ``carry``.
+
+    Column ``i`` of ``log`` (rows as ``_ROW_*``) receives sample ``i``; ``carry``
+    (``_C_*``) holds the state after the last step run.  Every ``period`` steps
+    (0: never) ``hook(steps done)`` is called with the state saved; a non-zero
+    answer stops the loop.  Returns ``(rows, status)``: the number of samples now
+    in the log and ``RAN``, ``LAST_WAYPOINT``, ``DIVERGED`` or ``HOOK_STOP``.
+    ``noise`` is (n_steps, 4) measurement noise on (r, x, y, psi) or empty for a
+    noise-free run.  Nothing is allocated per step.
     """
     p = model[0]
     n_wpt = wpt.shape[0]
-    psi0 = math.atan2(wpt[1, 1] - wpt[0, 1], wpt[1, 0] - wpt[0, 0])
-    x = np.zeros(_N_STATE)
-    x[5] = psi0
+    x = np.empty(_N_STATE)
+    x_prd = np.empty(5)
+    p_prd = np.empty((5, 5))
+    x_hat = np.empty(5)
+    _copy_arrays(carry, x, x_prd, p_prd, x_hat, False)
+    k = int(carry[_C_K])
+    count = int(carry[_C_COUNT])
+    chi_d = carry[_C_CHI_D]
+    omega_chi_d = carry[_C_OMEGA_CHI_D]
+    e_int = carry[_C_E_INT]
+    delta_c = carry[_C_DELTA_C]
+
     work = np.empty((5, _N_STATE))
     has_noise = noise.shape[0] > 0
-
-    # EKF: x = [x, y, U, chi, omega_chi]
-    x_prd = np.array([x[3], x[4], p.U0, psi0, 0.0])
-    p_prd = np.eye(5)
-    x_hat = x_prd.copy()
-    p_hat = np.eye(5)
+    p_hat = np.empty((5, 5))          # written before it is read in every step
     ekf_work = np.empty((2, 5, 5))
     q_d = np.eye(2) * nav.ekf_q
     r_d = np.eye(2) * nav.ekf_r
-    count = 1
     z_decim = int(nav.gnss_decimation)
+    next_hook = (start // period + 1) * period if period > 0 else -1
 
-    k = 0
-    chi_d = psi0
-    omega_chi_d = 0.0
-    e_int = 0.0
-    delta_c = 0.0
-    n_rows = n_steps
-    diverged = False
-    for i in range(n_steps):
+    rows = stop
+    status = RAN
+    for i in range(start, stop):
         xpos = x[3]
         ypos = x[4]
         if has_noise:
@@ -349,13 +421,25 @@ def _closed_loop(wpt, n_steps, stop_at_last_waypoint, noise, model, nav, h, log,
             if not math.isfinite(x[j]):
                 finite = False
         if not finite:
-            diverged = True
-            n_rows = i + 1
+            status = DIVERGED
+            rows = i + 1
             break
         if stop_at_last_waypoint and k == n_wpt - 1:
-            n_rows = i + 1
+            status = LAST_WAYPOINT
+            rows = i + 1
             break
-    return n_rows, diverged
+        if i + 1 == next_hook:
+            next_hook += period
+            if i + 1 < stop:
+                _save_scalars(carry, k, count, chi_d, omega_chi_d, e_int, delta_c)
+                _copy_arrays(carry, x, x_prd, p_prd, x_hat, True)
+                if hook(i + 1) != 0:
+                    status = HOOK_STOP
+                    rows = i + 1
+                    break
+    _save_scalars(carry, k, count, chi_d, omega_chi_d, e_int, delta_c)
+    _copy_arrays(carry, x, x_prd, p_prd, x_hat, True)
+    return rows, status
 
 
 _MSS_WAYPOINTS = Waypoints(np.column_stack((
@@ -391,19 +475,30 @@ class Mariner(Vessel):
     def _noise(self, rng: np.random.Generator, n_steps: int) -> np.ndarray:
         return rng.standard_normal((n_steps, 4)) * _NOISE_STD
 
-    def _run(self, wpt, n_steps, stop_at_last_waypoint, noise, navigation) -> ClosedLoopLog:
+    _n_rows = _N_ROWS
+    _n_carry = _N_CARRY
+    _n_state = _N_STATE
+
+    def _initial_state(self, wpt, navigation, carry) -> None:
+        _initial_state(wpt, float(self.parameters.U0), carry)
+
+    def _loop(self, wpt, stop_at_last_waypoint, noise, navigation, log, k_used, k_after, carry):
         gains = _NavigationGains(
             **{f: getattr(navigation, f) for f in _NavigationRecord._fields})
-        log = np.empty((_N_ROWS, n_steps))
-        k_used = np.empty(n_steps, dtype=np.int64)
-        k_after = np.empty(n_steps, dtype=np.int64)
-        n_samples, diverged = _closed_loop(
-            wpt, n_steps, stop_at_last_waypoint, noise,
-            (to_record(_ParameterRecord, self.parameters),
-             to_record(_MassRecord, _MassTerms.of(self.parameters))),
-            to_record(_NavigationRecord, gains),
-            self.h, log, k_used, k_after)
-        return ClosedLoopLog(log[:, :n_samples], k_used[:n_samples], k_after[:n_samples], diverged)
+        model = (to_record(_ParameterRecord, self.parameters),
+                 to_record(_MassRecord, _MassTerms.of(self.parameters)))
+        nav = to_record(_NavigationRecord, gains)
+        h = self.h
+
+        def run(start, stop, period, hook):
+            return _closed_loop(wpt, start, stop, stop_at_last_waypoint, noise, model, nav, h,
+                                carry, log, k_used, k_after, period, hook)
+        return run
+
+    def _state_fields(self, state):
+        u, v, r, x_n, y_e, psi, _ = state
+        return (np.array([x_n, y_e, 0.0]), np.array([0.0, 0.0, psi]),
+                np.array([self.parameters.U0 + u, v, 0.0, 0.0, 0.0, r]))
 
     def _pack(self, plan, log, t):
         rows = log.rows

@@ -18,17 +18,24 @@ One step ``i`` of the compiled loop, in MSS's order::
 MSS quirks kept: the PID integrates ``ssa(theta - theta_d)`` and
 ``ssa(psi - psi_d)`` without anti-windup; yaw is an integrated state and is not
 wrapped; after a missed 5 m sphere the vehicle keeps following the extended leg.
+
+Carried state of the resumable loop (``_C_*``, one float64 array): the 17 model
+states, then ``k`` (active waypoint), the crab-angle estimates ``alpha_hat``,
+``beta_hat``, the LOS observers ``theta_d, q_d, psi_d, r_d``, the PID integrators
+``theta_int``, ``psi_int`` and the current ``V_c``, ``beta_c``, ``w_c``.
 """
 
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from numbers import Real
 
 import numpy as np
 
 from ..waypoints import Waypoints
-from .base import ClosedLoopLog, Vessel, record_type, to_record
+from .adaptation import DIVERGED, HOOK_STOP, LAST_WAYPOINT, RAN
+from .base import Vessel, check_parameters, record_type, to_record
 from .gnc import sat, ssa
 from .guidance import alos_3d, los_observer
 from .integrate import make_rk4_step
@@ -80,13 +87,15 @@ class NPSAUVNavigation:
     n_increment: float = 1.0            # RPM added to the actual speed while below target
 
     def __post_init__(self):
-        for name in ("delta_h", "delta_v", "gamma_h", "gamma_v", "m_theta", "r_switch", "k_f",
-                     "wn_theta", "zeta_theta", "wn_psi", "zeta_psi", "fin_max", "n_max"):
-            value = getattr(self, name)
-            if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
-                raise ValueError(f"NPSAUVNavigation.{name} must be a positive number; got {value!r}")
-        weights = tuple(self.allocation_weights)
-        if len(weights) != 4 or not all(math.isfinite(w) and w > 0 for w in weights):
+        check_parameters(self, positive=("delta_h", "delta_v", "gamma_h", "gamma_v", "m_theta", "r_switch", "k_f",
+                                         "wn_theta", "zeta_theta", "wn_psi", "zeta_psi", "fin_max", "n_max"),
+                         non_negative=("n_target", "n_increment"))
+        try:
+            weights = tuple(self.allocation_weights)
+        except TypeError:
+            weights = ()
+        if len(weights) != 4 or not all(isinstance(w, Real) and not isinstance(w, bool)
+                                        and math.isfinite(w) and w > 0 for w in weights):
             raise ValueError(
                 f"NPSAUVNavigation.allocation_weights must be 4 positive numbers "
                 f"(rudder, stern plane, port and starboard bow plane); got {self.allocation_weights!r}")
@@ -220,6 +229,21 @@ _N_ROWS = _ROW_SIGNALS + len(_SIGNALS)
 
 _rk4_step = make_rk4_step(npsauv_derivatives)
 
+# Carried state of the resumable loop (see the module docstring).
+_C_K = N_STATE
+_C_ALPHA_HAT = _C_K + 1
+_C_BETA_HAT = _C_K + 2
+_C_THETA_D = _C_K + 3
+_C_Q_D = _C_K + 4
+_C_PSI_D = _C_K + 5
+_C_R_D = _C_K + 6
+_C_THETA_INT = _C_K + 7
+_C_PSI_INT = _C_K + 8
+_C_V_C = _C_K + 9
+_C_BETA_C = _C_K + 10
+_C_W_C = _C_K + 11
+_N_CARRY = _C_K + 12
+
 
 @compiled
 def _pid_moment(error, rate, integral, kp, kd, ki):
@@ -286,43 +310,73 @@ def _log_row(log, i, x, u_com, refs, alos, tau_pitch, tau_yaw, v_c, beta_c, w_c)
 
 
 @compiled
-def _closed_loop(wpt, n_steps, stop_at_last_waypoint, noise, c, model, b_pseudo, h,
-                 log, k_used, k_after):
-    """The SIMnpsauv ALOS loop (ControlFlag 2); column ``i`` of ``log`` receives sample ``i``.
+def _initial_state(wpt, c, carry):
+    """The carried state of step 0: at the first waypoint heading for the second, at ``u_0``, ``n_0``."""
+    psi_0 = math.atan2(wpt[1, 1] - wpt[0, 1], wpt[1, 0] - wpt[0, 0])
+    carry[:] = 0.0
+    carry[0] = c.u_0
+    carry[11] = psi_0
+    carry[16] = c.n_0
+    carry[_C_PSI_D] = psi_0
+    carry[_C_V_C] = c.V_c
+    carry[_C_BETA_C] = c.beta_c
+    carry[_C_W_C] = c.w_c
+
+
+@compiled(inline="always")
+def _save_scalars(carry, k, alpha_hat, beta_hat, theta_d, q_d, psi_d, r_d, theta_int, psi_int, v_c, beta_c, w_c):
+    carry[_C_K] = k
+    carry[_C_ALPHA_HAT] = alpha_hat
+    carry[_C_BETA_HAT] = beta_hat
+    carry[_C_THETA_D] = theta_d
+    carry[_C_Q_D] = q_d
+    carry[_C_PSI_D] = psi_d
+    carry[_C_R_D] = r_d
+    carry[_C_THETA_INT] = theta_int
+    carry[_C_PSI_INT] = psi_int
+    carry[_C_V_C] = v_c
+    carry[_C_BETA_C] = beta_c
+    carry[_C_W_C] = w_c
+
+
+@compiled
+def _closed_loop(wpt, start, stop, stop_at_last_waypoint, noise, c, model, b_pseudo, h,
+                 carry, log, k_used, k_after, period, hook):
+    """The SIMnpsauv ALOS loop (ControlFlag 2), steps ``start .. stop - 1``; column ``i`` of ``log`` is sample ``i``.
 
     ``c`` is the loop record (navigation, gains, initial values, current),
     ``model`` the tuple from :func:`~pytest_wpgen.vessels.npsauv_hydro.model_records`,
     ``b_pseudo`` the (4, 2) allocation matrix.  ``noise`` is (n_steps, 3)
-    standard normal draws for the current's random walk, or empty.  Returns
-    ``(n_samples, diverged)``.  Nothing is allocated inside the loop.
+    standard normal draws for the current's random walk, or empty.  The loop
+    starts from and leaves its state in ``carry`` (``_C_*``).  Every ``period``
+    steps (0: never) ``hook(steps done)`` is called with the state saved; a
+    non-zero answer stops the loop.  Returns ``(rows, status)``.  Nothing is
+    allocated inside the loop.
     """
     n_wpt = wpt.shape[0]
-    psi_0 = math.atan2(wpt[1, 1] - wpt[0, 1], wpt[1, 0] - wpt[0, 0])
-    x = np.zeros(N_STATE)
-    x[0] = c.u_0
-    x[11] = psi_0
-    x[16] = c.n_0
+    x = carry[:N_STATE].copy()        # the loop's own array (a view into carry is slower)
+    k = int(carry[_C_K])
+    alpha_hat = carry[_C_ALPHA_HAT]
+    beta_hat = carry[_C_BETA_HAT]
+    theta_d = carry[_C_THETA_D]
+    q_d = carry[_C_Q_D]
+    psi_d = carry[_C_PSI_D]
+    r_d = carry[_C_R_D]
+    theta_int = carry[_C_THETA_INT]
+    psi_int = carry[_C_PSI_INT]
+    v_c = carry[_C_V_C]
+    beta_c = carry[_C_BETA_C]
+    w_c = carry[_C_W_C]
     u_com = np.zeros(5)
     refs = np.zeros(6)
     alos = np.zeros(4)
     rk4_work = np.empty((5, N_STATE))
     has_noise = noise.shape[0] > 0
+    next_hook = (start // period + 1) * period if period > 0 else -1
 
-    k = 0
-    alpha_hat = 0.0
-    beta_hat = 0.0
-    theta_d = 0.0
-    q_d = 0.0
-    psi_d = psi_0
-    r_d = 0.0
-    theta_int = 0.0
-    psi_int = 0.0
-    v_c = c.V_c
-    beta_c = c.beta_c
-    w_c = c.w_c
-    n_rows = n_steps
-    diverged = False
-    for i in range(n_steps):
+    rows = stop
+    status = RAN
+    for i in range(start, stop):
         u = x[0]
         q = x[4]
         r = x[5]
@@ -365,13 +419,26 @@ def _closed_loop(wpt, n_steps, stop_at_last_waypoint, noise, c, model, b_pseudo,
         psi_int = psi_int + h * e_psi
 
         if not _all_finite(x):
-            diverged = True
-            n_rows = i + 1
+            status = DIVERGED
+            rows = i + 1
             break
         if stop_at_last_waypoint and k == n_wpt - 1:
-            n_rows = i + 1
+            status = LAST_WAYPOINT
+            rows = i + 1
             break
-    return n_rows, diverged
+        if i + 1 == next_hook:
+            next_hook += period
+            if i + 1 < stop:
+                _save_scalars(carry, k, alpha_hat, beta_hat, theta_d, q_d, psi_d, r_d, theta_int, psi_int,
+                              v_c, beta_c, w_c)
+                carry[:N_STATE] = x
+                if hook(i + 1) != 0:
+                    status = HOOK_STOP
+                    rows = i + 1
+                    break
+    _save_scalars(carry, k, alpha_hat, beta_hat, theta_d, q_d, psi_d, r_d, theta_int, psi_int, v_c, beta_c, w_c)
+    carry[:N_STATE] = x
+    return rows, status
 
 
 _MSS_WAYPOINTS = Waypoints(np.column_stack((
@@ -443,15 +510,27 @@ class NPSAUV(Vessel):
         values.update(u_0=self.u_0, n_0=self.n_0)
         return to_record(_LoopRecord, _LoopSettings(**values))
 
-    def _run(self, wpt, n_steps, stop_at_last_waypoint, noise, navigation) -> ClosedLoopLog:
-        log = np.empty((_N_ROWS, n_steps))
-        k_used = np.empty(n_steps, dtype=np.int64)
-        k_after = np.empty(n_steps, dtype=np.int64)
-        n_samples, diverged = _closed_loop(
-            wpt, n_steps, stop_at_last_waypoint, noise, self._settings(navigation),
-            model_records(self.model), np.ascontiguousarray(self.allocation(navigation)),
-            self.h, log, k_used, k_after)
-        return ClosedLoopLog(log[:, :n_samples], k_used[:n_samples], k_after[:n_samples], diverged)
+    _n_rows = _N_ROWS
+    _n_carry = _N_CARRY
+    _n_state = N_STATE
+
+    def _initial_state(self, wpt, navigation, carry) -> None:
+        _initial_state(wpt, self._settings(navigation), carry)
+
+    def _loop(self, wpt, stop_at_last_waypoint, noise, navigation, log, k_used, k_after, carry):
+        c = self._settings(navigation)
+        model = model_records(self.model)
+        b_pseudo = np.ascontiguousarray(self.allocation(navigation))
+        h = self.h
+
+        def run(start, stop, period, hook):
+            return _closed_loop(wpt, start, stop, stop_at_last_waypoint, noise, c, model, b_pseudo, h,
+                                carry, log, k_used, k_after, period, hook)
+        return run
+
+    def _state_fields(self, state):
+        state = np.asarray(state, dtype=np.float64)
+        return state[6:9].copy(), state[9:12].copy(), state[0:6].copy()
 
     def _pack(self, plan, log, t):
         rows = log.rows

@@ -28,6 +28,12 @@ One step of the loop (SIMremus100, mode 4), all of it compiled in
 8. forward Euler on ``nu``, then ``p += h R(q) nu+``, then
    ``q = expm(h Tquat(omega+)) q`` normalised (:func:`quaternion_step`);
 9. ``theta_int += h ssa(theta - theta_d)`` with the already-updated ``theta_d``.
+
+Carried state of the resumable loop (``_C_*``, one float64 array): the 13 states
+``nu, p, quat`` above, then ``k`` (active waypoint), the crab-angle estimates
+``alpha_hat``, ``beta_hat``, the LOS observers ``theta_d, q_d, psi_d, r_d``, the
+integrators ``psi_int`` (SMC) and ``theta_int`` (pitch PID), the propeller command
+``n_p`` and the current ``V_c``, ``beta_Vc``.
 """
 
 from __future__ import annotations
@@ -39,7 +45,8 @@ import numpy as np
 
 from ..waypoints import Waypoints
 from .autopilot import integral_smc_heading
-from .base import ClosedLoopLog, Vessel, record_type, to_record
+from .adaptation import DIVERGED, HOOK_STOP, LAST_WAYPOINT, RAN
+from .base import Vessel, check_parameters, record_type, to_record
 from .gnc import euler2q, q2euler, rquat, sat, ssa
 from .guidance import alos_3d, los_observer
 from .hydro import (
@@ -305,15 +312,9 @@ class Remus100Navigation:
     n_max: float = 1525.0               # propeller command limit (RPM)
 
     def __post_init__(self):
-        for name in ("delta_h", "delta_v", "m_theta", "r_switch", "k_f", "r_max", "k_yaw",
-                     "t_yaw", "lam", "phi_b", "w_theta", "zeta_theta", "delta_max", "n_max"):
-            value = getattr(self, name)
-            if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
-                raise ValueError(f"Remus100Navigation.{name} must be a positive number; got {value!r}")
-        for name in ("gamma_h", "gamma_v", "k_d", "k_sigma", "n_start", "n_d", "n_rate"):
-            value = getattr(self, name)
-            if not (isinstance(value, (int, float)) and math.isfinite(value) and value >= 0):
-                raise ValueError(f"Remus100Navigation.{name} must be a number >= 0; got {value!r}")
+        check_parameters(self, positive=("delta_h", "delta_v", "m_theta", "r_switch", "k_f", "r_max", "k_yaw",
+                                         "t_yaw", "lam", "phi_b", "w_theta", "zeta_theta", "delta_max", "n_max"),
+                         non_negative=("gamma_h", "gamma_v", "k_d", "k_sigma", "n_start", "n_d", "n_rate"))
 
     def pitch_gains(self, m55: float) -> tuple[float, float, float]:
         """(Kp, Kd, Ki) of the pitch PID for pitch inertia ``m55`` (kg m^2)."""
@@ -382,6 +383,25 @@ _SIGNALS = (
 _ROW_SIGNALS = 14
 _N_ROWS = _ROW_SIGNALS + len(_SIGNALS)
 _WORK_VECTORS = 5          # nu_r, tau (sum of forces), tau_ld, tau_cf, g
+_N_STATE = 13
+
+# Carried state of the resumable loop (see the module docstring).
+_C_NU = 0
+_C_POS = 6
+_C_QUAT = 9
+_C_K = 13
+_C_ALPHA_HAT = 14
+_C_BETA_HAT = 15
+_C_THETA_D = 16
+_C_Q_D = 17
+_C_PSI_D = 18
+_C_R_D = 19
+_C_PSI_INT = 20
+_C_THETA_INT = 21
+_C_N_P = 22
+_C_V_C = 23
+_C_BETA_C = 24
+_N_CARRY = 25
 _CA_ZEROED = ((4, 2), (2, 4), (4, 0), (0, 4), (5, 0), (0, 5), (5, 1), (1, 5))
 
 
@@ -591,45 +611,76 @@ def _propeller_command(n_p, nav):
 
 
 @compiled
-def _closed_loop(wpt, n_steps, stop_at_last_waypoint, noise, p, body, nav, cur, u_0, h,
-                 log, k_used, k_after):
-    """The SIMremus100 loop in mode 4 (3-D ALOS, quaternions); column ``i`` of ``log`` is sample ``i``.
+def _initial_state(wpt, nav, cur, u_0, carry):
+    """The carried state of step 0: at the NED origin heading for waypoint 2 at surge ``u_0``."""
+    carry[:] = 0.0
+    carry[_C_NU] = u_0
+    psi0 = math.atan2(wpt[1, 1] - wpt[0, 1], wpt[1, 0] - wpt[0, 0])
+    euler2q(0.0, 0.0, psi0, carry[_C_QUAT:_C_QUAT + 4])
+    carry[_C_PSI_D] = psi0
+    carry[_C_N_P] = nav.n_start
+    carry[_C_V_C] = cur.v_c0
+    carry[_C_BETA_C] = cur.beta_c0
 
+
+@compiled(inline="always")
+def _save_scalars(carry, k, alpha_hat, beta_hat, theta_d, q_d, psi_d, r_d, psi_int, theta_int, n_p,
+                  v_c, beta_c):
+    carry[_C_K] = k
+    carry[_C_ALPHA_HAT] = alpha_hat
+    carry[_C_BETA_HAT] = beta_hat
+    carry[_C_THETA_D] = theta_d
+    carry[_C_Q_D] = q_d
+    carry[_C_PSI_D] = psi_d
+    carry[_C_R_D] = r_d
+    carry[_C_PSI_INT] = psi_int
+    carry[_C_THETA_INT] = theta_int
+    carry[_C_N_P] = n_p
+    carry[_C_V_C] = v_c
+    carry[_C_BETA_C] = beta_c
+
+
+@compiled
+def _closed_loop(wpt, start, stop, stop_at_last_waypoint, noise, p, body, nav, cur, h,
+                 carry, log, k_used, k_after, period, hook):
+    """The SIMremus100 loop in mode 4 (3-D ALOS, quaternions), steps ``start .. stop - 1``.
+
+    Column ``i`` of ``log`` is sample ``i``; the loop starts from and leaves its
+    state in ``carry`` (``_C_*``).  Every ``period`` steps (0: never) ``hook(steps
+    done)`` is called with the state saved; a non-zero answer stops the loop.
     ``noise`` is (n_steps, 2) increments of the current direction (rad) and
-    speed (m/s), or empty for a noise-free run.  Returns ``(n_samples,
-    diverged)``.  Nothing is allocated per step.
+    speed (m/s), or empty for a noise-free run.  Returns ``(rows, status)``.
+    Nothing is allocated per step.
     """
     n_wpt = wpt.shape[0]
     has_noise = noise.shape[0] > 0
-    nu = np.zeros(6)
-    nu[0] = u_0
-    pos = np.zeros(3)
-    quat = np.empty(4)
-    psi0 = math.atan2(wpt[1, 1] - wpt[0, 1], wpt[1, 0] - wpt[0, 0])
-    euler2q(0.0, 0.0, psi0, quat)
+    nu = carry[_C_NU:_C_NU + 6]
+    pos = carry[_C_POS:_C_POS + 3]
+    quat = carry[_C_QUAT:_C_QUAT + 4]
+    k = int(carry[_C_K])
+    alpha_hat = carry[_C_ALPHA_HAT]
+    beta_hat = carry[_C_BETA_HAT]
+    theta_d = carry[_C_THETA_D]
+    q_d = carry[_C_Q_D]
+    psi_d = carry[_C_PSI_D]
+    r_d = carry[_C_R_D]
+    psi_int = carry[_C_PSI_INT]
+    theta_int = carry[_C_THETA_INT]
+    n_p = carry[_C_N_P]
+    v_c = carry[_C_V_C]
+    beta_c = carry[_C_BETA_C]
+
     rot = np.empty((3, 3))
     nu_dot = np.empty(6)
     work = np.empty((_WORK_VECTORS, 6))
     c_work = np.empty((2, 6, 6))
-
     decay_speed = math.exp(-h * cur.w_speed)
     decay_direction = math.exp(-h * cur.w_direction)
+    next_hook = (start // period + 1) * period if period > 0 else -1
 
-    k = 0
-    alpha_hat = 0.0
-    beta_hat = 0.0
-    theta_d = 0.0
-    q_d = 0.0
-    psi_d = psi0
-    r_d = 0.0
-    psi_int = 0.0
-    theta_int = 0.0
-    n_p = nav.n_start
-    v_c = cur.v_c0
-    beta_c = cur.beta_c0
-    n_rows = n_steps
-    diverged = False
-    for i in range(n_steps):
+    rows = stop
+    status = RAN
+    for i in range(start, stop):
         t = i * h
         phi, theta, psi = q2euler(quat)
 
@@ -698,13 +749,25 @@ def _closed_loop(wpt, n_steps, stop_at_last_waypoint, noise, p, body, nav, cur, 
         k = k_next
 
         if not (_all_finite(nu) and _all_finite(pos) and _all_finite(quat)):
-            diverged = True
-            n_rows = i + 1
+            status = DIVERGED
+            rows = i + 1
             break
         if stop_at_last_waypoint and k == n_wpt - 1:
-            n_rows = i + 1
+            status = LAST_WAYPOINT
+            rows = i + 1
             break
-    return n_rows, diverged
+        if i + 1 == next_hook:
+            next_hook += period
+            if i + 1 < stop:
+                _save_scalars(carry, k, alpha_hat, beta_hat, theta_d, q_d, psi_d, r_d, psi_int, theta_int,
+                              n_p, v_c, beta_c)
+                if hook(i + 1) != 0:
+                    status = HOOK_STOP
+                    rows = i + 1
+                    break
+    _save_scalars(carry, k, alpha_hat, beta_hat, theta_d, q_d, psi_d, r_d, psi_int, theta_int, n_p,
+                  v_c, beta_c)
+    return rows, status
 
 
 # ---------------------------------------------------------------------------
@@ -761,18 +824,30 @@ class Remus100(Vessel):
                   if f not in ("kp_theta", "kd_theta", "ki_theta")}
         return _NavigationGains(kp_theta=kp, kd_theta=kd, ki_theta=ki, **values)
 
-    def _run(self, wpt, n_steps, stop_at_last_waypoint, noise, navigation) -> ClosedLoopLog:
-        log = np.empty((_N_ROWS, n_steps))
-        k_used = np.empty(n_steps, dtype=np.int64)
-        k_after = np.empty(n_steps, dtype=np.int64)
-        n_samples, diverged = _closed_loop(
-            wpt, n_steps, stop_at_last_waypoint, noise,
-            to_record(_ModelRecord, self.parameters.compiled_constants()),
-            self.parameters.compiled_body(),
-            to_record(_NavigationRecord, self._gains(navigation)),
-            to_record(_CurrentRecord, self.current),
-            float(self.initial_surge), self.h, log, k_used, k_after)
-        return ClosedLoopLog(log[:, :n_samples], k_used[:n_samples], k_after[:n_samples], diverged)
+    _n_rows = _N_ROWS
+    _n_carry = _N_CARRY
+    _n_state = _N_STATE
+
+    def _initial_state(self, wpt, navigation, carry) -> None:
+        _initial_state(wpt, to_record(_NavigationRecord, self._gains(navigation)),
+                       to_record(_CurrentRecord, self.current), float(self.initial_surge), carry)
+
+    def _loop(self, wpt, stop_at_last_waypoint, noise, navigation, log, k_used, k_after, carry):
+        p = to_record(_ModelRecord, self.parameters.compiled_constants())
+        body = self.parameters.compiled_body()
+        nav = to_record(_NavigationRecord, self._gains(navigation))
+        cur = to_record(_CurrentRecord, self.current)
+        h = self.h
+
+        def run(start, stop, period, hook):
+            return _closed_loop(wpt, start, stop, stop_at_last_waypoint, noise, p, body, nav, cur, h,
+                                carry, log, k_used, k_after, period, hook)
+        return run
+
+    def _state_fields(self, state):
+        state = np.ascontiguousarray(state, dtype=np.float64)
+        return (state[_C_POS:_C_POS + 3].copy(), np.array(q2euler(state[_C_QUAT:_C_QUAT + 4])),
+                state[_C_NU:_C_NU + 6].copy())
 
     def _pack(self, plan, log, t):
         rows = log.rows
