@@ -40,6 +40,7 @@ from .adaptation import (DIVERGED, HOOK_STOP, HOOK_TYPE, NO_HOOK, Adaptation, Ad
                          adaptation_steps, release_hook)
 
 __all__ = ["Vessel", "Trajectory", "ClosedLoopLog", "record_type", "to_record", "check_parameters",
+           "ROW_POSITION", "ROW_ATTITUDE", "ROW_VELOCITY", "ROW_Y_E", "ROW_Z_E", "ROW_SIGNALS",
            "AdaptationError", "Adaptation"]
 
 
@@ -57,6 +58,17 @@ def record_type(cls: type, name: str) -> type:
 def to_record(record: type, value: Any):
     """The values of dataclass ``value`` as an instance of ``record`` (floats)."""
     return record(*(float(getattr(value, f)) for f in record._fields))
+
+
+# The log every compiled loop writes: one column per sample (the state before the
+# step, the commands of the step).  Its first 14 rows are laid out as the Trajectory
+# fields, so that packing a run costs no copy; vessel-specific signals follow.
+ROW_POSITION = 0       # x, y, z (m, NED)
+ROW_ATTITUDE = 3       # roll, pitch, yaw (rad)
+ROW_VELOCITY = 6       # u, v, w (m/s), p, q, r (rad/s)
+ROW_Y_E = 12           # cross-track error (m)
+ROW_Z_E = 13           # vertical-track error (m)
+ROW_SIGNALS = 14       # first vessel-specific row
 
 
 def check_parameters(value: Any, positive: tuple[str, ...] = (), non_negative: tuple[str, ...] = ()) -> None:
@@ -195,9 +207,20 @@ class Vessel(abc.ABC):
     def _state_fields(self, state: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(position (3,), attitude (3,), velocity (6,)) of a raw state, as a log row holds them."""
 
-    @abc.abstractmethod
+    #: names of the vessel-specific log rows from ``ROW_SIGNALS`` on
+    _signals: ClassVar[tuple[str, ...]]
+
     def _pack(self, plan: Waypoints, log: ClosedLoopLog, t: np.ndarray) -> dict[str, Any]:
-        """Map log columns to the Trajectory fields position/attitude/velocity/..."""
+        """The Trajectory fields as views of the log rows (the shared layout, ``ROW_*``)."""
+        rows = log.rows
+        return {
+            "position": rows[ROW_POSITION:ROW_POSITION + 3].T,
+            "attitude": rows[ROW_ATTITUDE:ROW_ATTITUDE + 3].T,
+            "velocity": rows[ROW_VELOCITY:ROW_VELOCITY + 6].T,
+            "cross_track": rows[ROW_Y_E],
+            "vertical_track": rows[ROW_Z_E],
+            "signals": {name: rows[ROW_SIGNALS + j] for j, name in enumerate(self._signals)},
+        }
 
     @abc.abstractmethod
     def _noise(self, rng: np.random.Generator, n_steps: int) -> np.ndarray:

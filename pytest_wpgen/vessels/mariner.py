@@ -29,7 +29,8 @@ from .jit import compiled
 from ..waypoints import Waypoints
 from .autopilot import ekf5_ned, pid_course
 from .adaptation import DIVERGED, HOOK_STOP, LAST_WAYPOINT, RAN
-from .base import Vessel, check_parameters, record_type, to_record
+from .base import (ROW_ATTITUDE, ROW_POSITION, ROW_SIGNALS, ROW_VELOCITY, ROW_Y_E, ROW_Z_E, Vessel,
+                   check_parameters, record_type, to_record)
 from .gnc import sat, sign
 from .guidance import los_chi, los_observer
 from .integrate import make_rk4_step
@@ -171,19 +172,10 @@ class _NavigationGains:
 _ParameterRecord = record_type(MarinerParameters, "_ParameterRecord")
 _NavigationRecord = record_type(_NavigationGains, "_NavigationRecord")
 
-# Rows of the log written by the compiled loop, one column per sample (the state
-# before the step and the commands of the step).  The first 14 rows are laid out
-# as the Trajectory fields, so packing is free: position (x, y, z), attitude
-# (roll, pitch, yaw), velocity (u, v, w, p, q, r), y_e, z_e.
-_ROW_POSITION = 0
-_ROW_ATTITUDE = 3
-_ROW_VELOCITY = 6
-_ROW_Y_E = 12
-_ROW_Z_E = 13
+# Log rows after the shared Trajectory rows (``base.ROW_*``): the vessel's own signals.
 _SIGNALS = ("u_perturbation", "rudder", "rudder_command", "chi_ref", "chi_d", "omega_chi_d",
             "U_hat", "chi_hat", "omega_chi_hat")
-_ROW_SIGNALS = 14
-_N_ROWS = _ROW_SIGNALS + len(_SIGNALS)
+_N_ROWS = ROW_SIGNALS + len(_SIGNALS)
 _N_STATE = 7
 
 # Carried state of the resumable loop (see the module docstring).
@@ -383,29 +375,29 @@ def _closed_loop(wpt, start, stop, stop_at_last_waypoint, noise, model, nav, h, 
         delta_c = sat(delta_c, nav.rudder_max)
 
         u_surge = p.U0 + x[0]
-        log[_ROW_POSITION, i] = x[3]
-        log[_ROW_POSITION + 1, i] = x[4]
-        log[_ROW_POSITION + 2, i] = 0.0
-        log[_ROW_ATTITUDE, i] = 0.0
-        log[_ROW_ATTITUDE + 1, i] = 0.0
-        log[_ROW_ATTITUDE + 2, i] = x[5]
-        log[_ROW_VELOCITY, i] = u_surge
-        log[_ROW_VELOCITY + 1, i] = x[1]
-        log[_ROW_VELOCITY + 2, i] = 0.0
-        log[_ROW_VELOCITY + 3, i] = 0.0
-        log[_ROW_VELOCITY + 4, i] = 0.0
-        log[_ROW_VELOCITY + 5, i] = x[2]
-        log[_ROW_Y_E, i] = y_e
-        log[_ROW_Z_E, i] = 0.0
-        log[_ROW_SIGNALS, i] = x[0]
-        log[_ROW_SIGNALS + 1, i] = -x[6]
-        log[_ROW_SIGNALS + 2, i] = delta_c
-        log[_ROW_SIGNALS + 3, i] = chi_ref
-        log[_ROW_SIGNALS + 4, i] = chi_d
-        log[_ROW_SIGNALS + 5, i] = omega_chi_d
-        log[_ROW_SIGNALS + 6, i] = u_hat
-        log[_ROW_SIGNALS + 7, i] = chi_hat
-        log[_ROW_SIGNALS + 8, i] = omega_chi_hat
+        log[ROW_POSITION, i] = x[3]
+        log[ROW_POSITION + 1, i] = x[4]
+        log[ROW_POSITION + 2, i] = 0.0
+        log[ROW_ATTITUDE, i] = 0.0
+        log[ROW_ATTITUDE + 1, i] = 0.0
+        log[ROW_ATTITUDE + 2, i] = x[5]
+        log[ROW_VELOCITY, i] = u_surge
+        log[ROW_VELOCITY + 1, i] = x[1]
+        log[ROW_VELOCITY + 2, i] = 0.0
+        log[ROW_VELOCITY + 3, i] = 0.0
+        log[ROW_VELOCITY + 4, i] = 0.0
+        log[ROW_VELOCITY + 5, i] = x[2]
+        log[ROW_Y_E, i] = y_e
+        log[ROW_Z_E, i] = 0.0
+        log[ROW_SIGNALS, i] = x[0]
+        log[ROW_SIGNALS + 1, i] = -x[6]
+        log[ROW_SIGNALS + 2, i] = delta_c
+        log[ROW_SIGNALS + 3, i] = chi_ref
+        log[ROW_SIGNALS + 4, i] = chi_d
+        log[ROW_SIGNALS + 5, i] = omega_chi_d
+        log[ROW_SIGNALS + 6, i] = u_hat
+        log[ROW_SIGNALS + 7, i] = chi_hat
+        log[ROW_SIGNALS + 8, i] = omega_chi_hat
         k_used[i] = k
         k_after[i] = k_next
         k = k_next
@@ -476,6 +468,7 @@ class Mariner(Vessel):
         return rng.standard_normal((n_steps, 4)) * _NOISE_STD
 
     _n_rows = _N_ROWS
+    _signals = _SIGNALS
     _n_carry = _N_CARRY
     _n_state = _N_STATE
 
@@ -500,13 +493,3 @@ class Mariner(Vessel):
         return (np.array([x_n, y_e, 0.0]), np.array([0.0, 0.0, psi]),
                 np.array([self.parameters.U0 + u, v, 0.0, 0.0, 0.0, r]))
 
-    def _pack(self, plan, log, t):
-        rows = log.rows
-        return {
-            "position": rows[_ROW_POSITION:_ROW_POSITION + 3].T,
-            "attitude": rows[_ROW_ATTITUDE:_ROW_ATTITUDE + 3].T,
-            "velocity": rows[_ROW_VELOCITY:_ROW_VELOCITY + 6].T,
-            "cross_track": rows[_ROW_Y_E],
-            "vertical_track": rows[_ROW_Z_E],
-            "signals": {name: rows[_ROW_SIGNALS + j] for j, name in enumerate(_SIGNALS)},
-        }

@@ -35,7 +35,8 @@ import numpy as np
 
 from ..waypoints import Waypoints
 from .adaptation import DIVERGED, HOOK_STOP, LAST_WAYPOINT, RAN
-from .base import Vessel, check_parameters, record_type, to_record
+from .base import (ROW_ATTITUDE, ROW_POSITION, ROW_SIGNALS, ROW_VELOCITY, ROW_Y_E, ROW_Z_E, Vessel,
+                   check_parameters, record_type, to_record)
 from .gnc import sat, ssa
 from .guidance import alos_3d, los_observer
 from .integrate import make_rk4_step
@@ -205,27 +206,18 @@ class _LoopSettings:
 
 _LoopRecord = record_type(_LoopSettings, "_LoopRecord")
 
-# Rows of the log written by the compiled loop, one column per sample (the state
-# before the step and the commands of the step).  The first 14 rows are laid out
-# as the Trajectory fields: position (x, y, z), attitude (roll, pitch, yaw),
-# velocity (u, v, w, p, q, r), y_e, z_e.
-_ROW_POSITION = 0
-_ROW_ATTITUDE = 3
-_ROW_VELOCITY = 6
-_ROW_Y_E = 12
-_ROW_Z_E = 13
+# Log rows after the shared Trajectory rows (``base.ROW_*``): the vessel's own signals.
 _SIGNALS = (
     "delta_r", "delta_s", "delta_bp", "delta_bs", "n",                      # actual (rad, RPM)
     "delta_r_cmd", "delta_s_cmd", "delta_bp_cmd", "delta_bs_cmd", "n_cmd",  # commanded
     "theta_d", "q_d", "psi_d", "r_d", "psi_ref", "theta_ref",
     "alpha_c_hat", "beta_c_hat", "tau_pitch", "tau_yaw", "V_c", "beta_c", "w_c",
 )
-_ROW_SIGNALS = 14
-_ROW_ACTUAL = _ROW_SIGNALS
-_ROW_COMMAND = _ROW_SIGNALS + 5
-_ROW_REFERENCES = _ROW_SIGNALS + 10
-_ROW_CURRENT = _ROW_SIGNALS + 20
-_N_ROWS = _ROW_SIGNALS + len(_SIGNALS)
+_ROW_ACTUAL = ROW_SIGNALS
+_ROW_COMMAND = ROW_SIGNALS + 5
+_ROW_REFERENCES = ROW_SIGNALS + 10
+_ROW_CURRENT = ROW_SIGNALS + 20
+_N_ROWS = ROW_SIGNALS + len(_SIGNALS)
 
 _rk4_step = make_rk4_step(npsauv_derivatives)
 
@@ -289,12 +281,12 @@ def _all_finite(x):
 def _log_row(log, i, x, u_com, refs, alos, tau_pitch, tau_yaw, v_c, beta_c, w_c):
     """Write sample ``i``: the state before the step and the step's commands and references."""
     for j in range(3):
-        log[_ROW_POSITION + j, i] = x[6 + j]
-        log[_ROW_ATTITUDE + j, i] = x[9 + j]
+        log[ROW_POSITION + j, i] = x[6 + j]
+        log[ROW_ATTITUDE + j, i] = x[9 + j]
     for j in range(6):
-        log[_ROW_VELOCITY + j, i] = x[j]
-    log[_ROW_Y_E, i] = alos[0]
-    log[_ROW_Z_E, i] = alos[1]
+        log[ROW_VELOCITY + j, i] = x[j]
+    log[ROW_Y_E, i] = alos[0]
+    log[ROW_Z_E, i] = alos[1]
     for j in range(5):
         log[_ROW_ACTUAL + j, i] = x[12 + j]
         log[_ROW_COMMAND + j, i] = u_com[j]
@@ -511,6 +503,7 @@ class NPSAUV(Vessel):
         return to_record(_LoopRecord, _LoopSettings(**values))
 
     _n_rows = _N_ROWS
+    _signals = _SIGNALS
     _n_carry = _N_CARRY
     _n_state = N_STATE
 
@@ -532,13 +525,3 @@ class NPSAUV(Vessel):
         state = np.asarray(state, dtype=np.float64)
         return state[6:9].copy(), state[9:12].copy(), state[0:6].copy()
 
-    def _pack(self, plan, log, t):
-        rows = log.rows
-        return {
-            "position": rows[_ROW_POSITION:_ROW_POSITION + 3].T,
-            "attitude": rows[_ROW_ATTITUDE:_ROW_ATTITUDE + 3].T,
-            "velocity": rows[_ROW_VELOCITY:_ROW_VELOCITY + 6].T,
-            "cross_track": rows[_ROW_Y_E],
-            "vertical_track": rows[_ROW_Z_E],
-            "signals": {name: rows[_ROW_SIGNALS + j] for j, name in enumerate(_SIGNALS)},
-        }

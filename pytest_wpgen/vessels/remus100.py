@@ -46,7 +46,8 @@ import numpy as np
 from ..waypoints import Waypoints
 from .autopilot import integral_smc_heading
 from .adaptation import DIVERGED, HOOK_STOP, LAST_WAYPOINT, RAN
-from .base import Vessel, check_parameters, record_type, to_record
+from .base import (ROW_ATTITUDE, ROW_POSITION, ROW_SIGNALS, ROW_VELOCITY, ROW_Y_E, ROW_Z_E, Vessel,
+                   check_parameters, record_type, to_record)
 from .gnc import euler2q, q2euler, rquat, sat, ssa
 from .guidance import alos_3d, los_observer
 from .hydro import (
@@ -354,15 +355,7 @@ _ModelRecord = record_type(_ModelConstants, "_ModelRecord")
 _NavigationRecord = record_type(_NavigationGains, "_NavigationRecord")
 _CurrentRecord = record_type(Remus100Current, "_CurrentRecord")
 
-# Rows of the log written by the compiled loop, one column per sample (the state
-# before the step and the commands of the step).  The first 14 rows are laid out
-# as the Trajectory fields: position (x, y, z), attitude (roll, pitch, yaw from
-# the quaternion), velocity (u, v, w, p, q, r), y_e, z_e.
-_ROW_POSITION = 0
-_ROW_ATTITUDE = 3
-_ROW_VELOCITY = 6
-_ROW_Y_E = 12
-_ROW_Z_E = 13
+# Log rows after the shared Trajectory rows (``base.ROW_*`` (attitude from the quaternion)): the vessel's own signals.
 _SIGNALS = (
     "delta_r",      # rudder command ui(1) (rad)
     "delta_s",      # stern-plane command ui(2) = -(pitch PID output) (rad)
@@ -380,8 +373,7 @@ _SIGNALS = (
     "U",            # speed sqrt(u^2 + v^2 + w^2) (m/s)
     "q_eta", "q_eps1", "q_eps2", "q_eps3",   # attitude quaternion
 )
-_ROW_SIGNALS = 14
-_N_ROWS = _ROW_SIGNALS + len(_SIGNALS)
+_N_ROWS = ROW_SIGNALS + len(_SIGNALS)
 _WORK_VECTORS = 5          # nu_r, tau (sum of forces), tau_ld, tau_cf, g
 _N_STATE = 13
 
@@ -709,32 +701,32 @@ def _closed_loop(wpt, start, stop, stop_at_last_waypoint, noise, p, body, nav, c
             v_c += noise[i, 1]
         n_p = _propeller_command(n_p, nav)
 
-        log[_ROW_POSITION, i] = pos[0]
-        log[_ROW_POSITION + 1, i] = pos[1]
-        log[_ROW_POSITION + 2, i] = pos[2]
-        log[_ROW_ATTITUDE, i] = phi
-        log[_ROW_ATTITUDE + 1, i] = theta
-        log[_ROW_ATTITUDE + 2, i] = psi
+        log[ROW_POSITION, i] = pos[0]
+        log[ROW_POSITION + 1, i] = pos[1]
+        log[ROW_POSITION + 2, i] = pos[2]
+        log[ROW_ATTITUDE, i] = phi
+        log[ROW_ATTITUDE + 1, i] = theta
+        log[ROW_ATTITUDE + 2, i] = psi
         for j in range(6):
-            log[_ROW_VELOCITY + j, i] = nu[j]
-        log[_ROW_Y_E, i] = y_e
-        log[_ROW_Z_E, i] = z_e
-        log[_ROW_SIGNALS, i] = delta_r
-        log[_ROW_SIGNALS + 1, i] = -delta_s
-        log[_ROW_SIGNALS + 2, i] = n_p
-        log[_ROW_SIGNALS + 3, i] = theta_d
-        log[_ROW_SIGNALS + 4, i] = q_d
-        log[_ROW_SIGNALS + 5, i] = psi_d
-        log[_ROW_SIGNALS + 6, i] = r_d
-        log[_ROW_SIGNALS + 7, i] = psi_ref
-        log[_ROW_SIGNALS + 8, i] = theta_ref
-        log[_ROW_SIGNALS + 9, i] = alpha_c_hat
-        log[_ROW_SIGNALS + 10, i] = beta_c_hat
-        log[_ROW_SIGNALS + 11, i] = v_c
-        log[_ROW_SIGNALS + 12, i] = beta_c
-        log[_ROW_SIGNALS + 13, i] = math.sqrt(nu[0] * nu[0] + nu[1] * nu[1] + nu[2] * nu[2])
+            log[ROW_VELOCITY + j, i] = nu[j]
+        log[ROW_Y_E, i] = y_e
+        log[ROW_Z_E, i] = z_e
+        log[ROW_SIGNALS, i] = delta_r
+        log[ROW_SIGNALS + 1, i] = -delta_s
+        log[ROW_SIGNALS + 2, i] = n_p
+        log[ROW_SIGNALS + 3, i] = theta_d
+        log[ROW_SIGNALS + 4, i] = q_d
+        log[ROW_SIGNALS + 5, i] = psi_d
+        log[ROW_SIGNALS + 6, i] = r_d
+        log[ROW_SIGNALS + 7, i] = psi_ref
+        log[ROW_SIGNALS + 8, i] = theta_ref
+        log[ROW_SIGNALS + 9, i] = alpha_c_hat
+        log[ROW_SIGNALS + 10, i] = beta_c_hat
+        log[ROW_SIGNALS + 11, i] = v_c
+        log[ROW_SIGNALS + 12, i] = beta_c
+        log[ROW_SIGNALS + 13, i] = math.sqrt(nu[0] * nu[0] + nu[1] * nu[1] + nu[2] * nu[2])
         for j in range(4):
-            log[_ROW_SIGNALS + 14 + j, i] = quat[j]
+            log[ROW_SIGNALS + 14 + j, i] = quat[j]
         k_used[i] = k
         k_after[i] = k_next
 
@@ -825,6 +817,7 @@ class Remus100(Vessel):
         return _NavigationGains(kp_theta=kp, kd_theta=kd, ki_theta=ki, **values)
 
     _n_rows = _N_ROWS
+    _signals = _SIGNALS
     _n_carry = _N_CARRY
     _n_state = _N_STATE
 
@@ -849,13 +842,3 @@ class Remus100(Vessel):
         return (state[_C_POS:_C_POS + 3].copy(), np.array(q2euler(state[_C_QUAT:_C_QUAT + 4])),
                 state[_C_NU:_C_NU + 6].copy())
 
-    def _pack(self, plan, log, t):
-        rows = log.rows
-        return {
-            "position": rows[_ROW_POSITION:_ROW_POSITION + 3].T,
-            "attitude": rows[_ROW_ATTITUDE:_ROW_ATTITUDE + 3].T,
-            "velocity": rows[_ROW_VELOCITY:_ROW_VELOCITY + 6].T,
-            "cross_track": rows[_ROW_Y_E],
-            "vertical_track": rows[_ROW_Z_E],
-            "signals": {name: rows[_ROW_SIGNALS + j] for j, name in enumerate(_SIGNALS)},
-        }
