@@ -4,8 +4,8 @@ It is what a navigation team would plug into ``vessel.simulate(plan, adaptation=
 and what the example tests check (``test_self_adaptation.py``).  Every ``check_every``
 seconds of simulated time it runs one MAPE-K iteration:
 
-Monitor    the attitude on the active leg so far (yaw for the ship, yaw and pitch for
-           the AUVs; the last ``window`` seconds, at about 1 Hz), the position and speed;
+Monitor    the attitude on the active leg so far (yaw for the ship and the NPS AUV,
+           yaw and pitch for the Remus 100; the last ``window`` seconds, at about 1 Hz), the position and speed;
 Analyse    will this leg be unstable?  The symptom is WPgen's own criterion (the paper's
            sub-path test: the angle's autocorrelation has more than one peak above 0.1)
            applied to the leg so far, extended by holding the present attitude until the
@@ -59,6 +59,12 @@ _TIMING = {
     "npsauv": (120.0, 5.0, 15.0, math.radians(0.1)),
 }
 _ANGLES = ("roll", "pitch", "yaw")
+
+#: Attitude angles the Monitor watches (2 yaw, 1 pitch).  The ship has only yaw.  The NPS
+#: AUV's failure mode is a rudder-saturated yaw limit cycle; its pitch loop settles so
+#: slowly after a dive that the whole-leg prediction mistakes it for an oscillation
+#: (a false alarm on MSS's own plan), so only its yaw is watched.
+_SIGNALS_WATCHED = {"mariner": (2,), "remus100": (2, 1), "npsauv": (2,)}
 _RATE_COLUMN = {0: 3, 1: 4, 2: 5}      # attitude column -> body rate column (p, q, r)
 
 
@@ -92,7 +98,7 @@ class AdaptiveNavigation:
     def for_vessel(cls, name: str, **changes: Any) -> "AdaptiveNavigation":
         """The reference settings for vessel ``name`` (``"mariner"``, ``"remus100"``, ``"npsauv"``)."""
         window, check_every, min_leg_time, settle_rate = _TIMING[name]
-        settings = dict(vessel=name, signals=(2,) if name == "mariner" else (2, 1), window=window,
+        settings = dict(vessel=name, signals=_SIGNALS_WATCHED[name], window=window,
                         check_every=check_every, min_leg_time=min_leg_time, settle_rate=settle_rate,
                         plan=PLANS[name], bounds=dict(BOUNDS[name]))
         settings.update(changes)

@@ -10,9 +10,9 @@ simulates each case again with the self-adaptive navigation in the loop and chec
 3. every change stays inside the legitimate bounds (the MAPLE-K "Legitimate" step);
 4. it leaves plans the static navigation follows well alone (no false alarms).
 
-Expect failures: they are findings about the reference MAPE-K loop (its Monitor
-predicts WPgen's whole-leg criterion from the leg so far, which is hard for the NPS
-AUV's pitch), not about the tool.
+A failure here is a finding about the navigation under test, not about the tool: oracle 4
+caught a first version of the reference Monitor adapting on MSS's own NPS AUV plan (it
+mistook the slow pitch settling after a dive for an oscillation).
 """
 
 import pytest
