@@ -39,6 +39,8 @@ from typing import Any, NamedTuple
 
 import numpy as np
 
+from .jit import compiled
+
 __all__ = ["AdaptationError", "Adaptation", "Observation", "ObservationWindow", "adaptation_steps",
            "callback_name"]
 
@@ -73,6 +75,16 @@ RAN = 0             # reached ``stop``
 LAST_WAYPOINT = 1   # the last waypoint became active (early stop)
 DIVERGED = 2        # the state became non-finite
 HOOK_STOP = 3       # the hook asked to stop (navigation changed, or the callback failed)
+
+
+@compiled(inline="always")
+def step_status(finite: bool, k: int, n_wpt: int, stop_at_last_waypoint: bool) -> int:
+    """Why a closed loop stops after a step: ``DIVERGED``, ``LAST_WAYPOINT``, or ``RAN`` (go on)."""
+    if not finite:
+        return DIVERGED
+    if stop_at_last_waypoint and k == n_wpt - 1:
+        return LAST_WAYPOINT
+    return RAN
 
 
 class AdaptationError(ValueError):

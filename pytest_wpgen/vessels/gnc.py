@@ -42,6 +42,15 @@ def sign(x: float) -> float:
     return 0.0
 
 
+@compiled(inline="always")
+def all_finite(a) -> bool:
+    """True when every entry of the 1-D array ``a`` is finite (a closed loop's divergence test)."""
+    for j in range(a.shape[0]):
+        if not math.isfinite(a[j]):
+            return False
+    return True
+
+
 @compiled
 def smtrx(a, out):
     """Skew-symmetric matrix S(a) with S(a) b = a x b, written into ``out`` (3x3)."""

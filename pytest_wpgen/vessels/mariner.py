@@ -28,10 +28,10 @@ from .jit import compiled
 
 from ..waypoints import Waypoints
 from .autopilot import ekf5_ned, pid_course
-from .adaptation import DIVERGED, HOOK_STOP, LAST_WAYPOINT, RAN
+from .adaptation import HOOK_STOP, RAN, step_status
 from .base import (ROW_ATTITUDE, ROW_POSITION, ROW_SIGNALS, ROW_VELOCITY, ROW_Y_E, ROW_Z_E, Vessel,
                    check_parameters, record_type, to_record)
-from .gnc import sat, sign
+from .gnc import all_finite, sat, sign
 from .guidance import los_chi, los_observer
 from .integrate import make_rk4_step
 
@@ -408,16 +408,8 @@ def _closed_loop(wpt, start, stop, stop_at_last_waypoint, noise, model, nav, h, 
         count = ekf5_ned(x_prd, p_prd, count, xpos, ypos, h, z_decim, q_d, r_d,
                          nav.ekf_alpha_speed, nav.ekf_alpha_course_rate, x_hat, p_hat, ekf_work)
 
-        finite = True
-        for j in range(_N_STATE):
-            if not math.isfinite(x[j]):
-                finite = False
-        if not finite:
-            status = DIVERGED
-            rows = i + 1
-            break
-        if stop_at_last_waypoint and k == n_wpt - 1:
-            status = LAST_WAYPOINT
+        status = step_status(all_finite(x), k, n_wpt, stop_at_last_waypoint)
+        if status != RAN:
             rows = i + 1
             break
         if i + 1 == next_hook:

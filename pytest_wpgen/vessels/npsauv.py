@@ -34,10 +34,10 @@ from numbers import Real
 import numpy as np
 
 from ..waypoints import Waypoints
-from .adaptation import DIVERGED, HOOK_STOP, LAST_WAYPOINT, RAN
+from .adaptation import HOOK_STOP, RAN, step_status
 from .base import (ROW_ATTITUDE, ROW_POSITION, ROW_SIGNALS, ROW_VELOCITY, ROW_Y_E, ROW_Z_E, Vessel,
                    check_parameters, record_type, to_record)
-from .gnc import sat, ssa
+from .gnc import all_finite, sat, ssa
 from .guidance import alos_3d, los_observer
 from .integrate import make_rk4_step
 from .jit import compiled
@@ -268,13 +268,6 @@ def _current_random_walk(v_c, beta_c, w_c, c, h, draws):
     return v_c, beta_c, w_c
 
 
-@compiled
-def _all_finite(x):
-    """True when every entry of ``x`` is finite."""
-    for j in range(x.shape[0]):
-        if not math.isfinite(x[j]):
-            return False
-    return True
 
 
 @compiled
@@ -410,12 +403,8 @@ def _closed_loop(wpt, start, stop, stop_at_last_waypoint, noise, c, model, b_pse
         theta_int = theta_int + h * e_theta
         psi_int = psi_int + h * e_psi
 
-        if not _all_finite(x):
-            status = DIVERGED
-            rows = i + 1
-            break
-        if stop_at_last_waypoint and k == n_wpt - 1:
-            status = LAST_WAYPOINT
+        status = step_status(all_finite(x), k, n_wpt, stop_at_last_waypoint)
+        if status != RAN:
             rows = i + 1
             break
         if i + 1 == next_hook:

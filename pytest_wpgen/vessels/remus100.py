@@ -45,10 +45,10 @@ import numpy as np
 
 from ..waypoints import Waypoints
 from .autopilot import integral_smc_heading
-from .adaptation import DIVERGED, HOOK_STOP, LAST_WAYPOINT, RAN
+from .adaptation import HOOK_STOP, RAN, step_status
 from .base import (ROW_ATTITUDE, ROW_POSITION, ROW_SIGNALS, ROW_VELOCITY, ROW_Y_E, ROW_Z_E, Vessel,
                    check_parameters, record_type, to_record)
-from .gnc import euler2q, q2euler, rquat, sat, ssa
+from .gnc import all_finite, euler2q, q2euler, rquat, sat, ssa
 from .guidance import alos_3d, los_observer
 from .hydro import (
     cross_flow_drag,
@@ -583,13 +583,6 @@ def _kinematics_step(nu, pos, quat, nu_dot, rot, h):
     quaternion_step(quat, nu[3:6], h)
 
 
-@compiled(inline="always")
-def _all_finite(a):
-    """True when every entry of the 1-D array ``a`` is finite."""
-    for j in range(a.shape[0]):
-        if not math.isfinite(a[j]):
-            return False
-    return True
 
 
 @compiled(inline="always")
@@ -740,12 +733,9 @@ def _closed_loop(wpt, start, stop, stop_at_last_waypoint, noise, p, body, nav, c
         psi_int = psi_int_next
         k = k_next
 
-        if not (_all_finite(nu) and _all_finite(pos) and _all_finite(quat)):
-            status = DIVERGED
-            rows = i + 1
-            break
-        if stop_at_last_waypoint and k == n_wpt - 1:
-            status = LAST_WAYPOINT
+        finite = all_finite(nu) and all_finite(pos) and all_finite(quat)
+        status = step_status(finite, k, n_wpt, stop_at_last_waypoint)
+        if status != RAN:
             rows = i + 1
             break
         if i + 1 == next_hook:
