@@ -70,6 +70,7 @@ def release_hook(hook) -> None:
         for key in [key for key, value in objects.items() if value is hook]:
             del objects[key]
 
+
 # Why a compiled loop returned (its second result).
 RAN = 0             # reached ``stop``
 LAST_WAYPOINT = 1   # the last waypoint became active (early stop)
