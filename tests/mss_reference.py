@@ -102,3 +102,18 @@ def assert_reproduces(traj, ref: ReferenceRun) -> None:
     np.testing.assert_allclose(traj.switch_times, ref.switch_times, atol=SWITCH_TOLERANCE_S)
     assert traj.reached_all == ref.meta["summary"]["reached_last_waypoint_switch"]
     assert not traj.diverged
+
+
+def assert_signals_match(traj, ref: ReferenceRun, pairs, tolerance: float = 1e-6) -> None:
+    """Each ``{reference column: our full-rate signal}`` equals MSS's at the 1 Hz rows (to rounding)."""
+    t_ref = ref.columns["t"]
+    for column, ours in pairs.items():
+        np.testing.assert_allclose(sample_at(ours, traj.t, t_ref), ref.columns[column],
+                                   rtol=tolerance, atol=tolerance, err_msg=column)
+
+
+def assert_legs_match(traj, ref: ReferenceRun) -> None:
+    """The active leg of every 1 Hz row is MSS's (``wp_k_used``: 1-based, n = beyond the last leg)."""
+    k_used = ref.columns["wp_k_used"].astype(int)
+    expected = np.where(k_used < len(ref.waypoints), k_used - 1, -1)
+    np.testing.assert_array_equal(sample_at(traj.leg, traj.t, ref.columns["t"]), expected)

@@ -11,7 +11,8 @@ import pytest
 
 from pytest_wpgen import Waypoints, vessels
 
-from .mss_reference import assert_reproduces, load_reference, reference_names, sample_at
+from .mss_reference import (assert_legs_match, assert_reproduces, assert_signals_match,
+                             load_reference, reference_names)
 
 MARINER_RUNS = reference_names("mariner") or ["mariner_default"]
 
@@ -33,7 +34,6 @@ def test_matches_mss_signals_closely_on_the_default_plan(mariner):
     """Beyond the tolerances: the port agrees with MSS to rounding on every logged signal."""
     ref = load_reference("mariner_default")
     traj = mariner.simulate(ref.waypoints, stop_at_last_waypoint=False)
-    t_ref = ref.columns["t"]
     pairs = {
         "psi": traj.attitude[:, 2],
         "r": traj.velocity[:, 5],
@@ -44,12 +44,8 @@ def test_matches_mss_signals_closely_on_the_default_plan(mariner):
         "U_hat": traj.signals["U_hat"],
         "chi_hat": traj.signals["chi_hat"],
     }
-    for column, ours in pairs.items():
-        np.testing.assert_allclose(sample_at(ours, traj.t, t_ref), ref.columns[column], rtol=1e-6, atol=1e-6,
-                                   err_msg=column)
-    k_used = ref.columns["wp_k_used"].astype(int)           # 1-based, n = beyond the last leg
-    expected_leg = np.where(k_used < len(ref.waypoints), k_used - 1, -1)
-    np.testing.assert_array_equal(sample_at(traj.leg, traj.t, t_ref), expected_leg)
+    assert_signals_match(traj, ref, pairs)
+    assert_legs_match(traj, ref)
 
 
 def test_early_stop_keeps_every_leg_sample(mariner):

@@ -34,7 +34,8 @@ from pytest_wpgen.vessels.npsauv_hydro import (
     strip_positions,
 )
 
-from .mss_reference import assert_reproduces, load_reference, reference_names, sample_at
+from .mss_reference import (assert_legs_match, assert_reproduces, assert_signals_match,
+                             load_reference, reference_names)
 
 
 NPSAUV_RUNS = reference_names("npsauv") or ["npsauv_default"]
@@ -71,7 +72,6 @@ def test_reproduces_mss_reference_run(auv, run):
 def test_matches_every_mss_signal_to_rounding(reference_trajectories, run):
     """Beyond the tolerances: every logged signal agrees with MSS to 1e-6, limit cycles included."""
     ref, traj = reference_trajectories[run]
-    t_ref = ref.columns["t"]
     s = traj.signals
     pairs = {
         "phi": traj.attitude[:, 0], "theta": traj.attitude[:, 1], "psi": traj.attitude[:, 2],
@@ -87,12 +87,8 @@ def test_matches_every_mss_signal_to_rounding(reference_trajectories, run):
         "alpha_c_hat": s["alpha_c_hat"], "beta_c_hat": s["beta_c_hat"],
         "Vc": s["V_c"], "betaVc": s["beta_c"], "wc": s["w_c"],
     }
-    for column, ours in pairs.items():
-        np.testing.assert_allclose(sample_at(ours, traj.t, t_ref), ref.columns[column],
-                                   rtol=1e-6, atol=1e-6, err_msg=column)
-    k_used = ref.columns["wp_k_used"].astype(int)           # 1-based, n = beyond the last leg
-    expected_leg = np.where(k_used < len(ref.waypoints), k_used - 1, -1)
-    np.testing.assert_array_equal(sample_at(traj.leg, traj.t, t_ref), expected_leg)
+    assert_signals_match(traj, ref, pairs)
+    assert_legs_match(traj, ref)
 
 
 def test_switch_events_match_mss_at_full_rate(reference_trajectories):

@@ -25,7 +25,8 @@ from pytest_wpgen.vessels.remus100 import (
     quaternion_step,
 )
 
-from .mss_reference import assert_reproduces, load_reference, reference_names, sample_at
+from .mss_reference import (assert_legs_match, assert_reproduces, assert_signals_match,
+                             load_reference, reference_names, sample_at)
 
 
 REMUS_RUNS = reference_names("remus100") or ["remus100_default"]
@@ -68,16 +69,12 @@ def test_matches_mss_signals_closely_on_the_default_plan(remus):
                "beta_c_hat", "Vc", "betaVc", "q_eta", "U")
     mss_names = {"delta_r": "delta_r_cmd", "delta_s": "delta_s_cmd"}
     pairs.update({mss_names.get(name, name): traj.signals[name] for name in signals})
-    for column, ours in pairs.items():
-        np.testing.assert_allclose(sample_at(ours, traj.t, t_ref), ref.columns[column],
-                                   rtol=1e-6, atol=1e-6, err_msg=column)
+    assert_signals_match(traj, ref, pairs)
     np.testing.assert_allclose(sample_at(traj.signals["n"], traj.t, t_ref), ref.columns["n_cmd_rpm"],
                                atol=1e-6)
     wrapped = np.angle(np.exp(1j * (sample_at(traj.attitude[:, 2], traj.t, t_ref) - ref.columns["psi"])))
     assert np.abs(wrapped).max() < 1e-6
-    k_used = ref.columns["wp_k_used"].astype(int)           # 1-based, n = beyond the last leg
-    expected_leg = np.where(k_used < len(ref.waypoints), k_used - 1, -1)
-    np.testing.assert_array_equal(sample_at(traj.leg, traj.t, t_ref), expected_leg)
+    assert_legs_match(traj, ref)
     # the switch events are logged at full rate: same steps, same positions
     events = ref.meta["waypoint_switch_events"]
     steps = np.rint(np.array(traj.switch_times) / traj.h).astype(int)
