@@ -69,8 +69,7 @@ class _Parser(argparse.ArgumentParser):
 
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of ``wpgen``."""
-    from . import vessels
-    from .search import STRATEGIES
+    from . import approaches, vessels
 
     parser = _Parser(prog="wpgen", description=__doc__.split("\n\n")[0])
     sub = parser.add_subparsers(dest="command", required=True, metavar="{simulate,search,experiment,report}")
@@ -83,12 +82,12 @@ def build_parser() -> argparse.ArgumentParser:
 
     search = sub.add_parser("search", help="run WPgen (or random search) and save the result")
     search.add_argument("vessel", choices=vessels.names())
-    search.add_argument("--strategy", default="comb", choices=STRATEGIES,
+    search.add_argument("--strategy", default="comb", choices=approaches.names(),
                         help="seeding of NSGA-II, or 'random' for random search (default: comb)")
     search.add_argument("--budget", type=int, default=1000, help="number of simulations (default: 1000)")
     search.add_argument("--pop-size", type=int, default=10, help="population size (default: 10, as in the paper)")
     search.add_argument("--seed", type=int, default=0, help="random seed (default: 0)")
-    search.add_argument("--workers", default="1",
+    search.add_argument("--workers", type=_workers, default=1,
                         help="1, a number of processes, 'auto', or a Dask scheduler address (default: 1)")
     search.add_argument("--out", required=True, metavar="DIR", help="directory for result.json and search.png")
     search.add_argument("--no-plot", action="store_true", help="skip the PNG")
@@ -100,11 +99,13 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
-def _workers(text: str):
+def _workers(text: str) -> int | str:
+    from .workers import parse_workers
+
     try:
-        return int(text)
-    except ValueError:
-        return text
+        return parse_workers(text)
+    except ValueError as exc:
+        raise argparse.ArgumentTypeError(str(exc)) from None
 
 
 def _simulate(args: argparse.Namespace, out: TextIO) -> int:
@@ -149,7 +150,7 @@ def _search(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
     vessel = vessels.get(args.vessel)
     progress = None if args.quiet else ProgressBar(err)
     res = run_search(vessel, strategy=args.strategy, budget=args.budget, pop_size=args.pop_size,
-                     seed=args.seed, workers=_workers(args.workers), progress=progress)
+                     seed=args.seed, workers=args.workers, progress=progress)
     out_dir = Path(args.out)
     json_path = res.save(out_dir / "result.json")
     front = res.front

@@ -17,7 +17,6 @@ the ``workers=`` argument of :func:`~pytest_wpgen.run_search` into a backend.
 from __future__ import annotations
 
 import multiprocessing
-import os
 from collections.abc import Sequence
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass, field
@@ -29,6 +28,8 @@ from .fitness import UNSTABLE_DENOMINATORS, fit_dist_wps, fit_unstable
 from .oracles.classify import ClassifierSettings, classify_trajectory
 from .search.result import Case
 from .waypoints import Waypoints
+from .validation import integer
+from .workers import AUTO, available_cores, parse_workers
 
 __all__ = [
     "EvaluationTask", "evaluate_case", "evaluate_batch", "summarise",
@@ -184,9 +185,7 @@ class ProcessEvaluator(_ContextManager):
     backend = "processes"
 
     def __init__(self, workers: int):
-        if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
-            raise ValueError(f"workers must be a positive integer; got {workers!r}")
-        self.n_workers = workers
+        self.n_workers = integer("workers", workers, 1)
         self._pool = ProcessPoolExecutor(max_workers=workers, mp_context=multiprocessing.get_context("spawn"))
 
     def evaluate(self, task: EvaluationTask, points: Sequence[Any]) -> list[Case]:
@@ -246,14 +245,6 @@ class DaskEvaluator(_ContextManager):
             self._client.close()
 
 
-def available_cores() -> int:
-    """CPU cores this process may use."""
-    try:
-        return len(os.sched_getaffinity(0))
-    except AttributeError:  # pragma: no cover - not Linux
-        return os.cpu_count() or 1
-
-
 def make_evaluator(workers: Any) -> tuple[Any, bool]:
     """The evaluator for ``workers`` and whether the caller owns it (must close it).
 
@@ -262,19 +253,12 @@ def make_evaluator(workers: Any) -> tuple[Any, bool]:
     ``distributed.Client``, a scheduler address string, or an object with an
     ``evaluate(task, points)`` method (an :class:`Evaluator`, used as given).
     """
-    if isinstance(workers, bool):
-        raise ValueError(f"workers must be an integer, 'auto', a Dask Client or a scheduler address; got {workers!r}")
-    if isinstance(workers, int):
-        if workers < 1:
-            raise ValueError(f"workers must be >= 1; got {workers}")
-        return (SerialEvaluator() if workers == 1 else ProcessEvaluator(workers)), True
-    if isinstance(workers, str):
-        if workers == "auto":
-            n = available_cores()
-            return (SerialEvaluator() if n == 1 else ProcessEvaluator(n)), True
-        if "://" not in workers and ":" not in workers:
-            raise ValueError(f"workers must be an integer, 'auto' or a Dask scheduler address; got {workers!r}")
-        return DaskEvaluator(workers), True
+    if isinstance(workers, (str, int, np.integer)):
+        workers = parse_workers(workers)
+        if isinstance(workers, str) and workers != AUTO:
+            return DaskEvaluator(workers), True
+        n = available_cores() if workers == AUTO else workers
+        return (SerialEvaluator() if n == 1 else ProcessEvaluator(n)), True
     if hasattr(workers, "evaluate") and callable(workers.evaluate):
         return workers, False
     if _is_dask_client(workers):

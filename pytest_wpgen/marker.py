@@ -11,11 +11,14 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Any, Callable
 
+from . import approaches
+from .validation import integer
+
 __all__ = ["SearchSpec", "search", "CASE_SELECTIONS", "STRATEGIES", "MARK_NAME"]
 
 MARK_NAME = "wpgen_search"
 CASE_SELECTIONS = ("front", "unstable", "all")
-STRATEGIES = ("seed", "comb", "rnd", "random")
+STRATEGIES = approaches.STRATEGIES
 
 
 @dataclass(frozen=True)
@@ -36,16 +39,12 @@ class SearchSpec:
         if self.vessel not in vessels.names():
             raise ValueError(f"@wpgen.search: unknown vessel {self.vessel!r}; known vessels: "
                              f"{', '.join(vessels.names())}")
-        if self.strategy is not None and self.strategy not in STRATEGIES:
-            raise ValueError(f"@wpgen.search: unknown strategy {self.strategy!r}; choose one of {', '.join(STRATEGIES)}")
-        for name in ("budget", "pop_size", "max_cases"):
-            value = getattr(self, name)
-            if value is not None and (not isinstance(value, int) or isinstance(value, bool) or value < 1):
-                raise ValueError(f"@wpgen.search: {name} must be a positive integer; got {value!r}")
-        if self.pop_size is not None and self.pop_size < 2:
-            raise ValueError(f"@wpgen.search: pop_size must be at least 2; got {self.pop_size}")
-        if self.seed is not None and (not isinstance(self.seed, int) or isinstance(self.seed, bool) or self.seed < 0):
-            raise ValueError(f"@wpgen.search: seed must be a non-negative integer; got {self.seed!r}")
+        if self.strategy is not None and self.strategy not in approaches.names():
+            raise ValueError(f"@wpgen.search: unknown strategy {self.strategy!r}; "
+                             f"choose one of {', '.join(approaches.names())}")
+        for name, minimum in (("budget", 1), ("pop_size", 2), ("max_cases", 1), ("seed", 0)):
+            if getattr(self, name) is not None:
+                integer(f"@wpgen.search: {name}", getattr(self, name), minimum)
         if self.cases not in CASE_SELECTIONS:
             raise ValueError(f"@wpgen.search: cases must be one of {', '.join(CASE_SELECTIONS)}; got {self.cases!r}")
 

@@ -1,8 +1,11 @@
 """pytest glue for pytest-wpgen: options, the ``wpgen_search`` marker, fixtures, reporting.
 
-Everything of substance lives in the core (:mod:`pytest_wpgen.checking`,
-:mod:`~pytest_wpgen.database`, :mod:`~pytest_wpgen.recording`, :mod:`~pytest_wpgen.gating`,
-:mod:`~pytest_wpgen.search`); this module only connects it to pytest.  Plugin state is
+Everything of substance lives in the core: the options and their parsing in
+:mod:`pytest_wpgen.options`, a marked test's checking, shrinking, storing, recording
+and statistics in :class:`pytest_wpgen.verdict.OracleRun`, the search in
+:mod:`pytest_wpgen.search`.  This module only connects them to pytest: it registers
+the options, provides the fixtures, runs the search once per configuration per
+session, hands each marked test to an ``OracleRun`` and reports.  Plugin state is
 kept in ``config.stash``, never in module globals.
 """
 
@@ -11,196 +14,49 @@ from __future__ import annotations
 import dataclasses
 import os
 import time
+import types
 from collections.abc import Mapping
 from dataclasses import dataclass, field
-from pathlib import Path
 from typing import Any
 
 import pytest
 
 from . import vessels
 from .case import CaseUnderTest
-from .checking import check_cases, closest_failure, failure_note, select_cases
-from .database import ExampleDatabase, StoredExample
-from .gating import (SearchStatistics, compare_statistics, load_statistics, parse_fail_criteria,
-                     save_statistics)
-from .marker import MARK_NAME, STRATEGIES, SearchSpec
-from .recording import RecordingError, safe_file_stem, write_recording
-
-# ---- options (name, ini name, help) -------------------------------------------------
-OPT_BUDGET = "--wpgen-budget"
-OPT_SEED = "--wpgen-seed"
-OPT_STRATEGY = "--wpgen-strategy"
-OPT_WORKERS = "--wpgen-workers"
-OPT_RECORD = "--wpgen-record"
-OPT_RECORD_DIR = "--wpgen-record-dir"
-OPT_DB = "--wpgen-db"
-OPT_STATISTICS = "--wpgen-show-statistics"
-OPT_SAVE = "--wpgen-save"
-OPT_COMPARE = "--wpgen-compare"
-OPT_COMPARE_FAIL = "--wpgen-compare-fail"
-OPT_NO_SHRINK = "--wpgen-no-shrink"
-OPT_SHRINK_BUDGET = "--wpgen-shrink-budget"
-
-DEFAULT_BUDGET = 200
-DEFAULT_SEED = 0
-DEFAULT_STRATEGY = "comb"
-DEFAULT_POP_SIZE = 10
-DEFAULT_SHRINK_BUDGET = 30
-RECORD_CHOICES = ("failures", "all", "none")
-
-_OPTIONS = (
-    (OPT_BUDGET, "evaluations per search (overrides the marker's budget); default 200"),
-    (OPT_SEED, "base seed of every search (overrides the marker's seed); default 0"),
-    (OPT_STRATEGY, f"search strategy ({', '.join(STRATEGIES)}; overrides the marker)"),
-    (OPT_WORKERS, "simulation processes per search: an integer or 'auto' (cores // xdist workers)"),
-    (OPT_RECORD, "write Rerun .rrd recordings of 'failures' (default), 'all' checked cases, or 'none'"),
-    (OPT_RECORD_DIR, "folder for recordings (default .wpgen/recordings)"),
-    (OPT_DB, "folder of the failing-example database (default .wpgen/examples); 'none' disables it"),
-    (OPT_STATISTICS, "show per-test search statistics in the terminal summary"),
-    (OPT_SAVE, "save per-test search statistics as .wpgen/stats/NAME.json"),
-    (OPT_COMPARE, "compare per-test search statistics with the saved NAME"),
-    (OPT_COMPARE_FAIL, "fail the session when navigation got worse, e.g. hv:5%,failures:0"),
-    (OPT_NO_SHRINK, "do not shrink the closest failing case toward the plan"),
-    (OPT_SHRINK_BUDGET, f"simulations spent shrinking a failing case (default {DEFAULT_SHRINK_BUDGET})"),
-)
-_FLAGS = (OPT_STATISTICS, OPT_NO_SHRINK)
-_METAVARS = {OPT_BUDGET: "N", OPT_SEED: "N", OPT_STRATEGY: "NAME", OPT_WORKERS: "N|auto",
-             OPT_RECORD: "WHICH", OPT_RECORD_DIR: "DIR", OPT_DB: "DIR|none", OPT_SAVE: "NAME",
-             OPT_COMPARE: "NAME", OPT_COMPARE_FAIL: "GATES", OPT_SHRINK_BUDGET: "N"}
+from .gating import SearchStatistics, compare_statistics, load_statistics, save_statistics
+from .marker import MARK_NAME, SearchSpec
+from .options import EffectiveSearch, Settings, effective_search, flag, options
+from .options import parse_settings as _parse_settings
+from .verdict import OracleRun, evaluate_waypoints, plan_unstable  # noqa: F401 - evaluate_waypoints: public
 
 
-def _ini_name(option: str) -> str:
-    return option.lstrip("-").replace("-", "_")
-
-
+# ---- options: one table, pytest_wpgen.options.Settings --------------------------------
 def pytest_addoption(parser: pytest.Parser) -> None:
     group = parser.getgroup("wpgen", "pytest-wpgen: search for waypoint changes that break navigation")
-    for option, help_text in _OPTIONS:
-        if option in _FLAGS:
-            group.addoption(option, action="store_true", default=None, help=help_text)
-            parser.addini(_ini_name(option), help_text, type="bool", default=False)
+    for opt in options():
+        if opt.is_flag:
+            group.addoption(opt.flag, action="store_true", default=None, help=opt.help)
+            parser.addini(opt.ini, opt.help, type="bool", default=False)
         else:
-            group.addoption(option, action="store", default=None, metavar=_METAVARS.get(option, "VALUE"),
-                            help=help_text.replace("%", "%%"))
-            parser.addini(_ini_name(option), help_text, default=None)
-
-
-# ---- settings: parsed once, each by a small function --------------------------------
-@dataclass(frozen=True)
-class Settings:
-    """The plugin's options after parsing (None: not given on the command line/ini)."""
-
-    budget: int | None
-    budget_from_cli: bool
-    seed: int | None
-    seed_from_cli: bool
-    strategy: str | None
-    strategy_from_cli: bool
-    workers: int | str
-    record: str
-    record_dir: Path
-    db_dir: Path | None
-    show_statistics: bool
-    shrink_budget: int
-    save: str | None
-    compare: str | None
-    compare_fail: tuple
-    rootdir: Path
-
-
-def _raw(config: pytest.Config, option: str) -> tuple[Any, bool]:
-    """(value, came from the command line)."""
-    value = config.getoption(option)
-    if value is not None:
-        return value, True
-    return config.getini(_ini_name(option)), False
-
-
-def _positive_int(option: str, value: Any, minimum: int = 1) -> int | None:
-    if value in (None, ""):
-        return None
-    try:
-        number = int(str(value))
-    except ValueError:
-        raise pytest.UsageError(f"{option} must be an integer; got {value!r}") from None
-    if number < minimum:
-        raise pytest.UsageError(f"{option} must be at least {minimum}; got {number}")
-    return number
-
-
-def _choice(option: str, value: Any, choices: tuple[str, ...]) -> str | None:
-    if value in (None, ""):
-        return None
-    if value not in choices:
-        raise pytest.UsageError(f"{option} must be one of {', '.join(choices)}; got {value!r}")
-    return str(value)
-
-
-def _workers(value: Any) -> int | str:
-    if value in (None, ""):
-        return 1
-    if value == "auto":
-        return "auto"
-    return _positive_int(OPT_WORKERS, value)
-
-
-def _writable_dir(option: str, value: Any, default: str, rootdir: Path) -> Path:
-    path = Path(value or default)
-    if not path.is_absolute():
-        path = rootdir / path
-    probe = path
-    while not probe.exists() and probe != probe.parent:
-        probe = probe.parent
-    if not probe.is_dir() or not os.access(probe, os.W_OK):
-        raise pytest.UsageError(f"{option}: cannot write to {str(path)!r} ({str(probe)!r} is not a writable folder)")
-    return path
+            group.addoption(opt.flag, action="store", default=None, metavar=opt.metavar,
+                            help=opt.help.replace("%", "%%"))
+            parser.addini(opt.ini, opt.help, default=None)
 
 
 def parse_settings(config: pytest.Config) -> Settings:
-    rootdir = Path(config.rootpath)
-    budget, budget_cli = _raw(config, OPT_BUDGET)
-    seed, seed_cli = _raw(config, OPT_SEED)
-    strategy, strategy_cli = _raw(config, OPT_STRATEGY)
-    record = _choice(OPT_RECORD, _raw(config, OPT_RECORD)[0], RECORD_CHOICES) or "failures"
-    db_value = _raw(config, OPT_DB)[0]
-    show = config.getoption(OPT_STATISTICS)
-    if show is None:
-        show = bool(config.getini(_ini_name(OPT_STATISTICS)))
-    no_shrink = config.getoption(OPT_NO_SHRINK)
-    if no_shrink is None:
-        no_shrink = bool(config.getini(_ini_name(OPT_NO_SHRINK)))
-    shrink_budget = _positive_int(OPT_SHRINK_BUDGET, _raw(config, OPT_SHRINK_BUDGET)[0], minimum=0)
-    compare_fail_text = _raw(config, OPT_COMPARE_FAIL)[0]
+    """The plugin's :class:`~pytest_wpgen.options.Settings` (a bad value is a ``pytest.UsageError``)."""
+    ini_of = {opt.flag: opt.ini for opt in options()}
+
+    def lookup(flag: str) -> tuple[Any, bool]:
+        value = config.getoption(flag)
+        if value is not None:
+            return value, True
+        return config.getini(ini_of[flag]), False
+
     try:
-        compare_fail = parse_fail_criteria(compare_fail_text) if compare_fail_text else ()
+        return _parse_settings(lookup, config.rootpath)
     except ValueError as exc:
-        raise pytest.UsageError(f"{OPT_COMPARE_FAIL}: {exc}") from None
-    compare = _raw(config, OPT_COMPARE)[0] or None
-    if compare_fail and not compare:
-        raise pytest.UsageError(f"{OPT_COMPARE_FAIL} needs {OPT_COMPARE}=NAME (the saved statistics to compare with)")
-    save = _raw(config, OPT_SAVE)[0] or None
-    for option, name in ((OPT_SAVE, save), (OPT_COMPARE, compare)):
-        if name is not None and not all(ch.isalnum() or ch in "._-" for ch in name):
-            raise pytest.UsageError(f"{option}: the name {name!r} may only contain letters, digits, '.', '_' and '-'")
-    return Settings(
-        budget=_positive_int(OPT_BUDGET, budget),
-        budget_from_cli=budget_cli,
-        seed=_positive_int(OPT_SEED, seed, minimum=0),
-        seed_from_cli=seed_cli,
-        strategy=_choice(OPT_STRATEGY, strategy, STRATEGIES),
-        strategy_from_cli=strategy_cli,
-        workers=_workers(_raw(config, OPT_WORKERS)[0]),
-        record=record,
-        record_dir=_writable_dir(OPT_RECORD_DIR, _raw(config, OPT_RECORD_DIR)[0], ".wpgen/recordings", rootdir),
-        db_dir=None if db_value == "none" else _writable_dir(OPT_DB, db_value, ".wpgen/examples", rootdir),
-        show_statistics=bool(show),
-        shrink_budget=0 if no_shrink else (DEFAULT_SHRINK_BUDGET if shrink_budget is None else shrink_budget),
-        save=save,
-        compare=compare,
-        compare_fail=compare_fail,
-        rootdir=rootdir,
-    )
+        raise pytest.UsageError(str(exc)) from None
 
 
 # ---- session state ------------------------------------------------------------------
@@ -211,6 +67,7 @@ class SessionState:
     searches: dict = field(default_factory=dict)        # search key -> (SearchResult, wall s)
     statistics: dict = field(default_factory=dict)      # test id -> SearchStatistics
     problems: list = field(default_factory=list)        # database/recording problems to report
+    reference_unstable: dict = field(default_factory=dict)  # vessel name -> fit_unstable of its MSS plan
     gate_failed: bool = False
 
 
@@ -226,12 +83,13 @@ def pytest_configure(config: pytest.Config) -> None:
     config.stash[SETTINGS_KEY] = parse_settings(config)
     config.stash[STATE_KEY] = SessionState()
     config.pluginmanager.register(_SessionReporter(config), "wpgen-session-reporter")
+    config.pluginmanager.register(_vessel_fixtures(vessels.names()), "wpgen-vessel-fixtures")
     settings = config.stash[SETTINGS_KEY]
     if settings.compare:
         try:
             load_statistics(settings.rootdir, settings.compare)
         except ValueError as exc:
-            raise pytest.UsageError(f"{OPT_COMPARE}: {exc}") from None
+            raise pytest.UsageError(f"{flag('compare')}: {exc}") from None
 
 
 # ---- fixtures -------------------------------------------------------------------------
@@ -274,9 +132,12 @@ def _vessel_fixture(name: str):
     return pytest.fixture(name=name)(fixture)
 
 
-mariner = _vessel_fixture("mariner")
-remus100 = _vessel_fixture("remus100")
-npsauv = _vessel_fixture("npsauv")
+def _vessel_fixtures(names: tuple[str, ...]) -> types.ModuleType:
+    """A plugin module with one fixture per registered vessel (``mariner``, ``remus100``, ...)."""
+    module = types.ModuleType("pytest_wpgen.vessel_fixtures", "One fixture per registered vessel.")
+    for name in names:
+        setattr(module, name, _vessel_fixture(name))
+    return module
 
 
 @dataclass(frozen=True)
@@ -296,43 +157,6 @@ def case(request: pytest.FixtureRequest, wpgen_navigation) -> Any:
 
 
 # ---- running a marked test ----------------------------------------------------------------
-@dataclass(frozen=True)
-class EffectiveSearch:
-    """A marked test's search after options, marker, ini and defaults are combined."""
-
-    vessel: str
-    strategy: str
-    budget: int
-    pop_size: int
-    seed: int
-
-    def describe(self) -> str:
-        return f"vessel {self.vessel}, strategy {self.strategy}, budget {self.budget}, seed {self.seed}"
-
-
-def effective_search(spec: SearchSpec, settings: Settings) -> EffectiveSearch:
-    """Command-line options override the marker, which overrides ini settings and defaults."""
-
-    def pick(cli_value, from_cli, marker_value, default):
-        if from_cli and cli_value is not None:
-            return cli_value
-        if marker_value is not None:
-            return marker_value
-        return cli_value if cli_value is not None else default
-
-    budget = pick(settings.budget, settings.budget_from_cli, spec.budget, DEFAULT_BUDGET)
-    pop_size = spec.pop_size or DEFAULT_POP_SIZE
-    if budget < pop_size:
-        raise pytest.UsageError(f"wpgen budget {budget} is smaller than the population size {pop_size}")
-    return EffectiveSearch(
-        vessel=spec.vessel,
-        strategy=pick(settings.strategy, settings.strategy_from_cli, spec.strategy, DEFAULT_STRATEGY),
-        budget=budget,
-        pop_size=pop_size,
-        seed=pick(settings.seed, settings.seed_from_cli, spec.seed, DEFAULT_SEED),
-    )
-
-
 def _inner_workers(workers: int | str) -> int:
     """Simulation processes per search, so that xdist workers x processes <= cores.
 
@@ -391,7 +215,7 @@ class _Progress:
             self._write(self.reporter.write_line, "")
 
 
-def _search_result(config: pytest.Config, run: EffectiveSearch, vessel: vessels.Vessel, test_id: str):
+def _search_result(config: pytest.Config, run: EffectiveSearch, vessel: Any, test_id: str):
     """The search for ``run`` (shared by every test with the same configuration in this session)."""
     from .search import run_search
 
@@ -410,137 +234,12 @@ def _search_result(config: pytest.Config, run: EffectiveSearch, vessel: vessels.
     return state.searches[key]
 
 
-def _database_configuration(vessel: vessels.Vessel) -> dict[str, Any]:
-    return {"vessel": vessel.name, "plan": vessel.default_waypoints.tolist(), "navigation": repr(vessel.navigation)}
-
-
-def evaluate_waypoints(vessel: vessels.Vessel, waypoints: Any):
-    """The search's summary (a :class:`~pytest_wpgen.search.Case`) of one waypoint set on the plan."""
-    from .evaluate import EvaluationTask, evaluate_case
-    from .search import SearchSpace
-
-    vessel.validate_plan(waypoints)
-    space = SearchSpace.for_vessel(vessel)
-    task = EvaluationTask(vessel=vessel, plan=space.plan, worst_dist=space.max_distance)
-    return evaluate_case(task, waypoints)
-
-
-def _replayed_cases(config, item, vessel, run) -> tuple[list[CaseUnderTest], list[StoredExample]]:
-    settings = config.stash[SETTINGS_KEY]
-    if settings.db_dir is None:
-        return [], []
-    database = ExampleDatabase(settings.db_dir)
-    examples, problems = database.load(item.nodeid, _database_configuration(vessel))
-    config.stash[STATE_KEY].problems.extend(problems)
-    cases, kept = [], []
-    for example in examples:
-        try:
-            evaluated = evaluate_waypoints(vessel, example.waypoints)
-        except ValueError as exc:  # no longer a valid plan for this vessel (e.g. navigation changed R_switch)
-            config.stash[STATE_KEY].problems.append(f"{item.nodeid}: dropped stored example: {exc}")
-            continue
-        cases.append(CaseUnderTest(evaluated, vessel=vessel, plan=vessel.default_waypoints, seed=run.seed,
-                                   replayed=True))
-        kept.append(example)
-    return cases, kept
-
-
-def _update_database(config, item, vessel, replayed, stored, failures) -> None:
-    settings = config.stash[SETTINGS_KEY]
-    if settings.db_dir is None:
-        return
-    failed = {f.case.waypoints for f in failures}
-    examples = []
-    for case, example in zip(replayed, stored):
-        examples.append(example.failed_again() if case.waypoints in failed else example.passed())
-    known = {c.waypoints for c in replayed}
-    for f in failures:
-        if f.case.waypoints not in known:
-            examples.append(StoredExample.new(f.case.waypoints.tolist()))
-            known.add(f.case.waypoints)
-    try:
-        ExampleDatabase(settings.db_dir).save(item.nodeid, _database_configuration(vessel), examples)
-    except OSError as exc:
-        config.stash[STATE_KEY].problems.append(f"{item.nodeid}: example database not updated: {exc}")
-
-
-def _record(config, item, cases_to_record, failures) -> tuple[str | None, str | None]:
-    """Write recordings; return (path of the closest failing case's recording, problem)."""
-    settings = config.stash[SETTINGS_KEY]
-    if settings.record == "none":
-        return None, None
-    error_of = {id(f.case): f.error for f in failures}
-    closest = closest_failure(failures).case if failures else None
-    stem = safe_file_stem(item.nodeid)
-    closest_path, problem = None, None
-    for number, case in enumerate(cases_to_record):
-        failed = id(case) in error_of
-        if settings.record == "failures" and not failed:
-            continue
-        kind = "shrunk" if case.shrunk_from is not None else ("replay" if case.replayed else "case")
-        name = f"{stem}__{kind}{number:03d}{'-failed' if failed else ''}.rrd"
-        summary = f"# {item.nodeid}\n\n```\n{case.describe()}\n```\n"
-        if failed:
-            summary += f"\n**Failed:** `{type(error_of[id(case)]).__name__}: {error_of[id(case)]}`\n"
-        try:
-            path = write_recording(settings.record_dir / name, case.trajectory, plan=case.plan,
-                                   leg_classes=case.leg_classes, summary=summary)
-        except (RecordingError, OSError) as exc:
-            problem = str(exc)
-            config.stash[STATE_KEY].problems.append(f"{item.nodeid}: {exc}")
-            break
-        if case is closest:
-            closest_path = str(path)
-    return closest_path, problem
-
-
-def _statistics(item, run, vessel, result, wall, checked, failures, replayed) -> SearchStatistics:
-    from .analysis import hypervolume_2d, normalised_objectives
-    from .search import SearchSpace
-
-    space = SearchSpace.for_vessel(vessel)
-    reference_unstable = evaluate_waypoints(vessels.get(vessel.name), vessel.default_waypoints).unstable
-    front = list(result.front)
-    objectives = normalised_objectives([c.dist for c in front], [c.unstable for c in front],
-                                       space.max_distance, reference_unstable)
-    counts = {"stable": 0, "unstable": 0, "missing": 0}
-    for c in front:
-        for cls in c.leg_classes:
-            counts[cls] = counts.get(cls, 0) + 1
-    return SearchStatistics(
-        test_id=item.nodeid, vessel=vessel.name, strategy=run.strategy, budget=run.budget, seed=run.seed,
-        evaluations=result.n_evaluations, wall_time=round(wall, 3), front_size=len(front),
-        hypervolume=hypervolume_2d(objectives, (1.0, 0.0)), cases_checked=checked,
-        failing_cases=len(failures), replayed_cases=replayed, class_counts=counts)
-
-
-def _shrink(config, vessel, run, oracle, failures):
-    """The closest failing case moved back toward the plan while the oracle still fails (or None)."""
-    from .search import SearchSpace
-    from .shrinking import shrink
-
-    budget = config.stash[SETTINGS_KEY].shrink_budget
-    if not failures or budget == 0:
-        return None
-    worst = closest_failure(failures)
-    space = SearchSpace.for_vessel(vessel)
-    error_type = type(worst.error)
-    last_failure = {}
-
-    def still_fails(waypoints):
-        candidate = CaseUnderTest(evaluate_waypoints(vessel, waypoints), vessel=vessel,
-                                  plan=vessel.default_waypoints, seed=run.seed, shrunk_from=worst.case)
-        found = check_cases(oracle, [candidate], failure_types=(pytest.fail.Exception,))
-        if found and isinstance(found[0].error, error_type):
-            last_failure[waypoints] = found[0]
-            return True
-        return False
-
-    result = shrink(worst.case.waypoints, space.plan, still_fails, budget=budget,
-                    feasible=lambda w: bool(space.feasible(space.encode(w))[0]))
-    if not result.improved:
-        return None
-    return last_failure[result.waypoints]
+def _reference_unstable(config: pytest.Config, vessel_name: str) -> float:
+    """fit_unstable of the vessel's plan under MSS navigation, simulated once per session."""
+    cache = config.stash[STATE_KEY].reference_unstable
+    if vessel_name not in cache:
+        cache[vessel_name] = plan_unstable(vessel_name)
+    return cache[vessel_name]
 
 
 @pytest.hookimpl(tryfirst=True)
@@ -552,41 +251,27 @@ def pytest_pyfunc_call(pyfuncitem: pytest.Function):
     if "case" not in pyfuncitem.fixturenames:
         raise pytest.UsageError(f"{pyfuncitem.nodeid}: a test decorated with @wpgen.search must take a 'case' argument")
     spec: SearchSpec = marker.args[0]
-    run = effective_search(spec, config.stash[SETTINGS_KEY])
+    settings = config.stash[SETTINGS_KEY]
+    try:
+        search = effective_search(spec, settings)
+    except ValueError as exc:
+        raise pytest.UsageError(str(exc)) from None
     slot: _CaseSlot = pyfuncitem.funcargs["case"]
-    vessel = apply_navigation(vessels.get(run.vessel), slot.navigation)
+    vessel = apply_navigation(vessels.get(search.vessel), slot.navigation)
 
-    replayed, stored = _replayed_cases(config, pyfuncitem, vessel, run)
-    result, wall = _search_result(config, run, vessel, pyfuncitem.nodeid)
-    replayed_sets = {c.waypoints for c in replayed}
-    fresh = [CaseUnderTest(c, vessel=vessel, plan=vessel.default_waypoints, seed=run.seed, index=i)
-             for i, c in select_cases(result, spec.cases, spec.max_cases) if c.waypoints not in replayed_sets]
-    cases = replayed + fresh
-
+    run = OracleRun(pyfuncitem.nodeid, vessel, search, settings, failure_types=(pytest.fail.Exception,),
+                    reference_unstable=_reference_unstable(config, vessel.name))
+    result, wall = _search_result(config, search, vessel, pyfuncitem.nodeid)
     arguments = {name: pyfuncitem.funcargs[name] for name in pyfuncitem._fixtureinfo.argnames}
 
     def oracle(case: CaseUnderTest) -> None:
         pyfuncitem.obj(**{**arguments, "case": case})
 
-    failures = check_cases(oracle, cases, failure_types=(pytest.fail.Exception,))
-    shrunk = _shrink(config, vessel, run, oracle, failures)
-    if shrunk is not None:
-        failures = [*failures, shrunk]
-    _update_database(config, pyfuncitem, vessel, replayed, stored, failures)
-    recorded = cases + [shrunk.case] if shrunk is not None else cases
-    recording, problem = _record(config, pyfuncitem, recorded, failures)
-    stats = _statistics(pyfuncitem, run, vessel, result, wall, len(cases), failures, len(replayed))
-    pyfuncitem.user_properties.append(("wpgen", stats.to_dict()))
-
-    if failures:
-        worst = closest_failure(failures)
-        note = failure_note(failures, len(cases), test_id=pyfuncitem.nodeid, settings=run.describe(),
-                            recording=recording, recording_problem=problem)
-        error = worst.error
-        if worst.case.describe() not in str(error):
-            error.add_note(worst.case.describe())
-        error.add_note(note)
-        raise error
+    verdict = run.run(oracle, result, wall=wall, selection=spec.cases, max_cases=spec.max_cases)
+    config.stash[STATE_KEY].problems.extend(verdict.problems)
+    pyfuncitem.user_properties.append(("wpgen", verdict.statistics.to_dict()))
+    if verdict.failed:
+        raise verdict.error()
     return True
 
 
@@ -656,5 +341,5 @@ class _SessionReporter:
                 for violation in row.violations:
                     write(f"    GATE FAILED: {violation}", red=True)
             if state.gate_failed:
-                write(f"wpgen: navigation got worse than {settings.compare!r} ({OPT_COMPARE_FAIL})",
+                write(f"wpgen: navigation got worse than {settings.compare!r} ({flag('compare_fail')})",
                       red=True, bold=True)

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import os
 
+import pytest
 from hypothesis import settings
 
 # Compiled kernels pay their (cached) compile cost on first call: no per-example
@@ -16,3 +17,25 @@ settings.register_profile(
 settings.load_profile("wpgen")
 
 pytest_plugins = ["pytester"]
+
+
+@pytest.fixture(scope="session")
+def _compiled_code_loaded():
+    """Load every vessel's compiled code once, before the first inline pytest run.
+
+    ``pytester`` restores ``sys.modules`` after each inline run.  numba imports its
+    typing and lowering modules lazily, on the first call of a compiled function, and
+    registers them in process-wide tables: if they were first imported inside an
+    inline run, the next run would import them again ("duplicate registration").
+    """
+    from pytest_wpgen import vessels
+
+    for name in vessels.names():
+        vessel = vessels.get(name)
+        vessel.simulate(vessel.default_waypoints, t_final=2 * vessel.h)
+
+
+@pytest.fixture
+def pytester(pytester, _compiled_code_loaded):
+    """pytest's ``pytester``, after the compiled code is loaded (see ``_compiled_code_loaded``)."""
+    return pytester

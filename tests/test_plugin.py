@@ -157,11 +157,11 @@ def test_options_are_also_ini_settings(pytester):
 
 
 @pytest.mark.parametrize("option, message", [
-    ("--wpgen-budget=0", "--wpgen-budget must be at least 1; got 0"),
+    ("--wpgen-budget=0", "--wpgen-budget must be >= 1; got 0"),
     ("--wpgen-budget=many", "--wpgen-budget must be an integer; got 'many'"),
     ("--wpgen-record=sometimes", "--wpgen-record must be one of failures, all, none; got 'sometimes'"),
     ("--wpgen-strategy=greedy", "--wpgen-strategy must be one of seed, comb, rnd, random; got 'greedy'"),
-    ("--wpgen-workers=-2", "--wpgen-workers must be at least 1; got -2"),
+    ("--wpgen-workers=-2", "--wpgen-workers must be >= 1; got -2"),
     ("--wpgen-compare-fail=hv5", "*--wpgen-compare-fail: cannot read the gate 'hv5'*"),
     ("--wpgen-compare=nothing-saved", "*no saved wpgen statistics named 'nothing-saved'*"),
     ("--wpgen-record-dir=/proc/1/nope", "*--wpgen-record-dir: cannot write to '/proc/1/nope'*"),

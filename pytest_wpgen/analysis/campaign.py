@@ -41,7 +41,10 @@ from typing import Any
 
 import numpy as np
 
+from .. import approaches
 from ..files import atomic_write_json
+from ..validation import integer
+from ..workers import parse_workers
 from .progress import CampaignProgress
 
 __all__ = [
@@ -117,14 +120,6 @@ def _names(kind: str, values: Iterable[str], known: Sequence[str]) -> tuple[str,
     return values
 
 
-def _int(name: str, value: Any, minimum: int) -> int:
-    if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
-        raise ValueError(f"{name} must be an integer; got {value!r}")
-    if value < minimum:
-        raise ValueError(f"{name} must be >= {minimum}; got {value}")
-    return int(value)
-
-
 @dataclass(frozen=True)
 class CampaignSpec:
     """What a campaign runs: ``vessels x approaches x range(runs)`` searches of ``budget`` simulations.
@@ -143,14 +138,13 @@ class CampaignSpec:
 
     def __post_init__(self) -> None:
         from .. import vessels as _vessels
-        from ..search import STRATEGIES
 
         object.__setattr__(self, "vessels", _names("vessel", self.vessels, _vessels.names()))
-        object.__setattr__(self, "approaches", _names("approach", self.approaches, STRATEGIES))
-        object.__setattr__(self, "runs", _int("runs", self.runs, 1))
-        object.__setattr__(self, "pop_size", _int("pop_size", self.pop_size, 2))
-        object.__setattr__(self, "budget", _int("budget", self.budget, 1))
-        object.__setattr__(self, "seed", _int("seed", self.seed, 0))
+        object.__setattr__(self, "approaches", _names("approach", self.approaches, approaches.names()))
+        object.__setattr__(self, "runs", integer("runs", self.runs, 1))
+        object.__setattr__(self, "pop_size", integer("pop_size", self.pop_size, 2))
+        object.__setattr__(self, "budget", integer("budget", self.budget, 1))
+        object.__setattr__(self, "seed", integer("seed", self.seed, 0))
         if self.budget < self.pop_size:
             raise ValueError(f"budget = {self.budget} is smaller than pop_size = {self.pop_size}")
 
@@ -254,7 +248,7 @@ class LocalBackend:
     """
 
     def __init__(self, workers: int = 1):
-        self.workers = _int("workers", workers, 1)
+        self.workers = integer("workers", workers, 1)
 
     @property
     def description(self) -> str:
@@ -341,10 +335,13 @@ def make_backend(workers: Any = "auto", scheduler: Any = None) -> LocalBackend |
         if isinstance(scheduler, str) and ":" not in scheduler:
             raise ValueError(f"scheduler must be an address like tcp://host:8786; got {scheduler!r}")
         return DaskBackend(scheduler)
+    workers = parse_workers(workers)
     if workers == "auto":
-        from ..evaluate import available_cores
+        from ..workers import available_cores
 
         workers = available_cores()
+    elif isinstance(workers, str):
+        raise ValueError(f"{workers!r} is a scheduler address: give it as scheduler=, not workers=")
     return LocalBackend(workers)
 
 

@@ -28,27 +28,24 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any, TextIO
 
+from .. import approaches
+
 __all__ = ["add_subcommands", "experiment_command", "report_command", "build_parser", "main"]
 
-DEFAULT_VESSELS = "mariner,remus100,npsauv"
-DEFAULT_APPROACHES = "seed,comb,rnd,random"
+DEFAULT_APPROACHES = ",".join(approaches.names())
 
 
 # ---- argument types (argparse turns ArgumentTypeError into a one-line error, status 2) ------------
-def _integer_at_least(minimum: int, what: str):
+def _integer_at_least(name: str, minimum: int):
     def parse(text: str) -> int:
+        from ..validation import integer
+
         try:
-            value = int(text)
-        except ValueError:
-            raise argparse.ArgumentTypeError(f"expected {what}, got {text!r}") from None
-        if value < minimum:
-            raise argparse.ArgumentTypeError(f"expected {what}, got {value}")
-        return value
+            return integer(name, text, minimum, text=True)
+        except ValueError as exc:
+            raise argparse.ArgumentTypeError(str(exc)) from None
+    parse.__name__ = name
     return parse
-
-
-_positive_int = _integer_at_least(1, "a positive integer")
-_non_negative_int = _integer_at_least(0, "a non-negative integer")
 
 
 def _name_list(kind: str, known_names):
@@ -74,15 +71,20 @@ def _vessel_names() -> tuple[str, ...]:
 
 
 def _strategy_names() -> tuple[str, ...]:
-    from ..search import STRATEGIES
+    from .. import approaches
 
-    return tuple(STRATEGIES)
+    return approaches.names()
 
 
 def _workers(text: str) -> int | str:
-    if text == "auto":
-        return text
-    return _positive_int(text)
+    from ..workers import is_scheduler_address, parse_workers
+
+    if is_scheduler_address(text):
+        raise argparse.ArgumentTypeError(f"{text!r} is a scheduler address: give it with --scheduler")
+    try:
+        return parse_workers(text)
+    except ValueError as exc:
+        raise argparse.ArgumentTypeError(str(exc)) from None
 
 
 def _scheduler(text: str) -> str:
@@ -111,15 +113,15 @@ def add_subcommands(subparsers: Any) -> None:
         "experiment", help="run (or resume) an evaluation campaign: vessels x approaches x runs",
         description="Run every (vessel, approach, run) search not yet in --out; rerun the same command "
                     "to resume an interrupted campaign.")
-    exp.add_argument("--vessels", type=_name_list("vessel", _vessel_names), default=DEFAULT_VESSELS,
-                     help=f"comma-separated vessels (default: {DEFAULT_VESSELS})")
+    exp.add_argument("--vessels", type=_name_list("vessel", _vessel_names), default=None,
+                     help="comma-separated vessels (default: every registered vessel)")
     exp.add_argument("--approaches", type=_name_list("approach", _strategy_names), default=DEFAULT_APPROACHES,
                      help=f"comma-separated approaches (default: {DEFAULT_APPROACHES})")
-    exp.add_argument("--runs", type=_positive_int, default=30, help="runs per vessel and approach (default: 30)")
-    exp.add_argument("--budget", type=_positive_int, default=10_000,
+    exp.add_argument("--runs", type=_integer_at_least("runs", 1), default=30, help="runs per vessel and approach (default: 30)")
+    exp.add_argument("--budget", type=_integer_at_least("budget", 1), default=10_000,
                      help="simulations per run (default: 10000, as in the paper)")
-    exp.add_argument("--pop-size", type=_positive_int, default=10, help="population size (default: 10)")
-    exp.add_argument("--seed", type=_non_negative_int, default=0,
+    exp.add_argument("--pop-size", type=_integer_at_least("pop_size", 1), default=10, help="population size (default: 10)")
+    exp.add_argument("--seed", type=_integer_at_least("seed", 0), default=0,
                      help="base seed; task seeds derive from it, the vessel, the approach and the run (default: 0)")
     exp.add_argument("--out", required=True, metavar="DIR", help="campaign folder (created; reused to resume)")
     exp.add_argument("--workers", type=_workers, default="auto",
@@ -174,7 +176,7 @@ def experiment_command(args: argparse.Namespace, stdout: TextIO | None = None, s
     out = sys.stdout if stdout is None else stdout
     err = sys.stderr if stderr is None else stderr
     try:
-        spec = CampaignSpec(vessels=tuple(args.vessels), approaches=tuple(args.approaches), runs=args.runs,
+        spec = CampaignSpec(vessels=tuple(args.vessels or _vessel_names()), approaches=tuple(args.approaches), runs=args.runs,
                             budget=args.budget, pop_size=args.pop_size, seed=args.seed)
         backend = make_backend(workers=args.workers, scheduler=args.scheduler)
         progress = None if args.quiet else CampaignProgressBar(err)

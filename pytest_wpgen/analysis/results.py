@@ -30,8 +30,9 @@ from typing import Any
 
 import numpy as np
 
-from .campaign import MANIFEST_NAME, load_manifest
+from .. import approaches
 from ..files import TMP_SUFFIX
+from .campaign import MANIFEST_NAME, load_manifest
 
 __all__ = ["RunSummary", "Skipped", "CampaignData", "load_campaign", "summarise_result", "summarise_result_json"]
 
@@ -111,7 +112,7 @@ class CampaignData:
     def approaches(self, vessel: str | None = None) -> tuple[str, ...]:
         """Approaches with usable runs (of ``vessel``), in the paper's order seed, comb, rnd, random."""
         present = {r.approach for r in self.runs if vessel is None or r.vessel == vessel}
-        return _ordered(present, ("seed", "comb", "rnd", "random"))
+        return _ordered(present, approaches.names())
 
     def runs_of(self, vessel: str, approach: str) -> tuple[RunSummary, ...]:
         """The usable runs of one vessel and approach, by run index then file."""

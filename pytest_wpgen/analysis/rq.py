@@ -13,11 +13,13 @@ Per vessel (:class:`VesselResults`):
 
 from __future__ import annotations
 
+import itertools
 from collections.abc import Mapping
 from dataclasses import dataclass
 
 import numpy as np
 
+from .. import approaches
 from .hypervolume import CampaignNormalisation, campaign_normalisation
 from .pathtypes import SubpathShares, max_path_types, mean_shares, subpath_shares, unique_path_percentage
 from .results import CampaignData, RunSummary
@@ -26,10 +28,10 @@ from .statistics import ALPHA, Comparison, compare
 __all__ = ["PAIRS", "APPROACH_ORDER", "VesselResults", "analyse_vessel", "analyse"]
 
 #: The paper's approach order.
-APPROACH_ORDER = ("seed", "comb", "rnd", "random")
-#: The paper's six comparisons (A, B), in the order of its table.
-PAIRS = (("random", "seed"), ("random", "comb"), ("random", "rnd"),
-         ("seed", "comb"), ("seed", "rnd"), ("comb", "rnd"))
+APPROACH_ORDER = approaches.names()
+#: The paper's six comparisons (A, B), in the order of its table: the random-search
+#: baseline against each WPgen seeding, then the seedings pairwise.
+PAIRS = (*(("random", s) for s in approaches.seedings()), *itertools.combinations(approaches.seedings(), 2))
 
 
 @dataclass(frozen=True)

@@ -24,6 +24,7 @@ from typing import Any
 
 import numpy as np
 
+from .. import approaches
 from .pathtypes import LEG_CLASSES
 from .rq import APPROACH_ORDER, VesselResults
 from .statistics import NO_DIFFERENCE
@@ -33,14 +34,14 @@ __all__ = ["APPROACH_LABELS", "VESSEL_LABELS", "Table", "to_markdown", "to_csv",
            "vessel_label"]
 
 #: The paper's names of the approaches.
-APPROACH_LABELS = {"seed": "WPgen_seed", "comb": "WPgen_comb", "rnd": "WPgen_rnd", "random": "RS"}
+APPROACH_LABELS = {name: approaches.label(name) for name in approaches.names()}
 #: Display names of the vessels.
 VESSEL_LABELS = {"mariner": "Mariner", "remus100": "Remus100", "npsauv": "NPSAUV"}
 
 
 def approach_label(name: str) -> str:
     """``"WPgen_seed"``, ..., ``"RS"``; unknown names unchanged."""
-    return APPROACH_LABELS.get(name, name)
+    return approaches.label(name)
 
 
 def vessel_label(name: str) -> str:

@@ -22,21 +22,23 @@ from typing import Any
 
 import numpy as np
 
+from .. import approaches
 from ..evaluate import EvaluationTask, make_evaluator
 from ..fitness import UNSTABLE_DENOMINATORS
 from ..oracles.classify import ClassifierSettings
+from ..validation import integer
 from ..vessels import Vessel
 from ..vessels import get as get_vessel
 from .operators import PM_ETA, SBX_ETA, SBX_PROB, WaypointPM, WaypointSBX
 from .problem import WPgenProblem
 from .result import Case, SearchResult, non_dominated
-from .seeding import SEEDINGS, WaypointSampling
+from .seeding import WaypointSampling
 from .space import SearchSpace
 
 __all__ = ["STRATEGIES", "SearchProgress", "run_search"]
 
 #: Strategies ``run_search`` knows: the three WPgen seedings and the random-search baseline.
-STRATEGIES = (*SEEDINGS, "random")
+STRATEGIES = approaches.names()
 
 
 @dataclass(frozen=True)
@@ -105,14 +107,6 @@ class _Recorder:
 
 
 # ---- validation -------------------------------------------------------------------------
-def _integer(name: str, value: Any, minimum: int) -> int:
-    if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
-        raise ValueError(f"{name} must be an integer; got {value!r}")
-    if value < minimum:
-        raise ValueError(f"{name} must be >= {minimum}; got {value}")
-    return int(value)
-
-
 def _resolve_vessel(vessel: Any) -> Vessel:
     if isinstance(vessel, str):
         return get_vessel(vessel)
@@ -124,11 +118,11 @@ def _resolve_vessel(vessel: Any) -> Vessel:
 def _resolve_seed(seed: Any) -> int:
     if seed is None:
         return int(np.random.SeedSequence().entropy % (2 ** 32))
-    return _integer("seed", seed, 0)
+    return integer("seed", seed, 0)
 
 
 # ---- the two algorithms ----------------------------------------------------------------
-def _run_nsga2(space: SearchSpace, strategy: str, budget: int, pop_size: int, seed: int,
+def _run_nsga2(space: SearchSpace, seeding: str, budget: int, pop_size: int, seed: int,
                recorder: _Recorder) -> tuple[int, ...]:
     from pymoo.algorithms.moo.nsga2 import NSGA2
     from pymoo.core.population import Population
@@ -137,7 +131,7 @@ def _run_nsga2(space: SearchSpace, strategy: str, budget: int, pop_size: int, se
     problem = WPgenProblem(space, recorder)
     algorithm = NSGA2(
         pop_size=pop_size,
-        sampling=WaypointSampling(space, strategy),
+        sampling=WaypointSampling(space, seeding),
         crossover=WaypointSBX(space),
         mutation=WaypointPM(space),
         eliminate_duplicates=True,
@@ -196,10 +190,9 @@ def run_search(vessel: Any, strategy: str = "comb", budget: int = 10_000, pop_si
     Raises ``ValueError`` naming the value for bad arguments (unknown strategy or
     vessel, budget <= 0 or < pop_size, pop_size < 2, Δ <= 0, an infeasible plan).
     """
-    if strategy not in STRATEGIES:
-        raise ValueError(f"unknown strategy {strategy!r}; known: {', '.join(STRATEGIES)}")
-    pop_size = _integer("pop_size", pop_size, 2)
-    budget = _integer("budget", budget, 1)
+    seeding = approaches.get(strategy).seeding      # ValueError listing the known strategies
+    pop_size = integer("pop_size", pop_size, 2)
+    budget = integer("budget", budget, 1)
     if budget < pop_size:
         raise ValueError(f"budget = {budget} is smaller than pop_size = {pop_size}")
     seed = _resolve_seed(seed)
@@ -221,10 +214,10 @@ def run_search(vessel: Any, strategy: str = "comb", budget: int = 10_000, pop_si
     evaluator, owned = make_evaluator(workers)
     recorder = _Recorder(task, evaluator, budget, progress)
     try:
-        if strategy == "random":
+        if seeding is None:
             final = _run_random(space, budget, pop_size, seed, recorder)
         else:
-            final = _run_nsga2(space, strategy, budget, pop_size, seed, recorder)
+            final = _run_nsga2(space, seeding, budget, pop_size, seed, recorder)
         backend = getattr(evaluator, "backend", type(evaluator).__name__)
         n_workers = getattr(evaluator, "n_workers", None)
     finally:

@@ -14,12 +14,13 @@ from __future__ import annotations
 import numpy as np
 from pymoo.core.sampling import Sampling
 
+from .. import approaches
 from .space import SearchSpace, redraw_until_feasible
 
 __all__ = ["SEEDINGS", "closeness_seed_raw", "closeness_seeds", "initial_population", "WaypointSampling"]
 
 #: Seeding strategies of WPgen's NSGA-II (the random-search baseline is ``"random"`` in the runner).
-SEEDINGS = ("seed", "comb", "rnd")
+SEEDINGS = approaches.seedings()
 
 
 def closeness_seed_raw(space: SearchSpace, rng: np.random.Generator) -> np.ndarray:

@@ -1,0 +1,284 @@
+"""One ``@wpgen.search`` test's verdict, free of pytest: check, shrink, store, record, summarise.
+
+:class:`OracleRun` is what the plugin hands a marked test to.  Given the user's
+oracle (the test function applied to one case), the search's result and the
+:class:`~pytest_wpgen.options.Settings`, :meth:`OracleRun.run`
+
+1. replays the failing examples stored for the test (:mod:`~pytest_wpgen.database`),
+2. calls the oracle on them and on the search's selected cases,
+3. shrinks the closest failing case toward the plan (:mod:`~pytest_wpgen.shrinking`),
+4. stores the failures and updates the replay history,
+5. writes recordings (:mod:`~pytest_wpgen.recording`),
+6. summarises the search (:class:`~pytest_wpgen.gating.SearchStatistics`),
+
+and returns a :class:`Verdict`.  Every waypoint set is evaluated with one
+:class:`~pytest_wpgen.evaluate.EvaluationTask` built once per test.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from .case import CaseUnderTest
+from .checking import CaseFailure, check_cases, closest_failure, failure_note, select_cases
+from .database import ExampleDatabase, StoredExample
+from .gating import SearchStatistics
+from .options import EffectiveSearch, Settings
+from .recording import RecordingError, safe_file_stem, write_recording
+
+__all__ = ["OracleRun", "Verdict", "evaluate_waypoints", "plan_unstable"]
+
+Oracle = Callable[[CaseUnderTest], Any]
+
+
+def _evaluation_task(vessel: Any):
+    from .evaluate import EvaluationTask
+    from .search import SearchSpace
+
+    space = SearchSpace.for_vessel(vessel)
+    return space, EvaluationTask(vessel=vessel, plan=space.plan, worst_dist=space.max_distance)
+
+
+def evaluate_waypoints(vessel: Any, waypoints: Any):
+    """The search's summary (a :class:`~pytest_wpgen.search.Case`) of one waypoint set on the plan."""
+    from .evaluate import evaluate_case
+
+    vessel.validate_plan(waypoints)
+    _, task = _evaluation_task(vessel)
+    return evaluate_case(task, waypoints)
+
+
+def plan_unstable(vessel_name: str) -> float:
+    """fit_unstable of a vessel's own plan under its MSS navigation (the hypervolume's scale)."""
+    from . import vessels
+
+    vessel = vessels.get(vessel_name)
+    return float(evaluate_waypoints(vessel, vessel.default_waypoints).unstable)
+
+
+@dataclass(frozen=True)
+class Verdict:
+    """What one marked test found.
+
+    cases : the checked cases, replayed examples first.
+    failures : the failing checked cases, then the shrunk case (if shrinking found one).
+    statistics : the search's summary (saved and compared by the CI gates).
+    recording / recording_problem : the closest failing case's ``.rrd`` path, or why none was written.
+    problems : database and recording problems to show in the session summary.
+    """
+
+    test_id: str
+    search: EffectiveSearch
+    cases: tuple[CaseUnderTest, ...]
+    failures: tuple[CaseFailure, ...]
+    statistics: SearchStatistics
+    recording: str | None = None
+    recording_problem: str | None = None
+    problems: tuple[str, ...] = ()
+
+    @property
+    def failed(self) -> bool:
+        return bool(self.failures)
+
+    def report(self) -> str:
+        """The wpgen report of a failed test: counts, the closest case as a literal, seed, recording."""
+        return failure_note(self.failures, len(self.cases), test_id=self.test_id, settings=self.search.describe(),
+                            recording=self.recording, recording_problem=self.recording_problem)
+
+    def error(self) -> BaseException:
+        """The closest failing case's exception, with the case and the report added as notes."""
+        worst = closest_failure(self.failures)
+        error = worst.error
+        if worst.case.describe() not in str(error):
+            error.add_note(worst.case.describe())
+        error.add_note(self.report())
+        return error
+
+
+class OracleRun:
+    """One marked test's oracle over its cases (see the module docstring).
+
+    test_id : the test's id (a pytest node id): the key of its stored examples and recordings.
+    vessel : the vessel under test (with the navigation under test).
+    search : the search configuration the cases come from.
+    settings : recording, database and shrinking settings.
+    failure_types : exceptions that fail a case besides ``Exception`` (``pytest.fail``'s).
+    reference_unstable : fit_unstable of the plan under MSS navigation (:func:`plan_unstable`).
+    """
+
+    def __init__(self, test_id: str, vessel: Any, search: EffectiveSearch, settings: Settings, *,
+                 failure_types: tuple[type[BaseException], ...] = (), reference_unstable: float):
+        self.test_id = test_id
+        self.vessel = vessel
+        self.search = search
+        self.settings = settings
+        self.failure_types = tuple(failure_types)
+        self.reference_unstable = float(reference_unstable)
+        self.space, self.task = _evaluation_task(vessel)
+        self.problems: list[str] = []
+
+    # ---- cases --------------------------------------------------------------------------
+    def evaluate(self, waypoints: Any):
+        """The search's summary of one waypoint set (``ValueError`` if it is no plan for the vessel)."""
+        from .evaluate import evaluate_case
+
+        self.vessel.validate_plan(waypoints)
+        return evaluate_case(self.task, waypoints)
+
+    def _case(self, summary: Any, **context: Any) -> CaseUnderTest:
+        return CaseUnderTest(summary, vessel=self.vessel, plan=self.vessel.default_waypoints, seed=self.search.seed,
+                             **context)
+
+    @property
+    def _database(self) -> ExampleDatabase | None:
+        return None if self.settings.db_dir is None else ExampleDatabase(self.settings.db_dir)
+
+    @property
+    def _configuration(self) -> dict[str, Any]:
+        return {"vessel": self.vessel.name, "plan": self.vessel.default_waypoints.tolist(),
+                "navigation": repr(self.vessel.navigation)}
+
+    def replayed_cases(self) -> tuple[list[CaseUnderTest], list[StoredExample]]:
+        """The stored failing examples of this test as cases, and the stored records they came from."""
+        database = self._database
+        if database is None:
+            return [], []
+        examples, problems = database.load(self.test_id, self._configuration)
+        self.problems.extend(problems)
+        cases, kept = [], []
+        for example in examples:
+            try:
+                evaluated = self.evaluate(example.waypoints)
+            except ValueError as exc:  # no longer a valid plan for this vessel (e.g. navigation changed R_switch)
+                self.problems.append(f"{self.test_id}: dropped stored example: {exc}")
+                continue
+            cases.append(self._case(evaluated, replayed=True))
+            kept.append(example)
+        return cases, kept
+
+    def search_cases(self, result: Any, selection: str, max_cases: int | None,
+                     exclude: Sequence[CaseUnderTest] = ()) -> list[CaseUnderTest]:
+        """The search's cases chosen by ``selection`` (not already among ``exclude``)."""
+        known = {c.waypoints for c in exclude}
+        return [self._case(c, index=i) for i, c in select_cases(result, selection, max_cases)
+                if c.waypoints not in known]
+
+    # ---- the oracle ---------------------------------------------------------------------
+    def check(self, oracle: Oracle, cases: Sequence[CaseUnderTest]) -> list[CaseFailure]:
+        """The cases on which ``oracle`` fails."""
+        return check_cases(oracle, cases, failure_types=self.failure_types)
+
+    def shrink(self, oracle: Oracle, failures: Sequence[CaseFailure]) -> CaseFailure | None:
+        """The closest failing case moved back toward the plan while the oracle still fails (or None)."""
+        from .shrinking import shrink
+
+        budget = self.settings.shrinking_budget
+        if not failures or budget == 0:
+            return None
+        worst = closest_failure(failures)
+        error_type = type(worst.error)
+        last_failure: dict[Any, CaseFailure] = {}
+
+        def still_fails(waypoints: Any) -> bool:
+            candidate = self._case(self.evaluate(waypoints), shrunk_from=worst.case)
+            found = self.check(oracle, [candidate])
+            if found and isinstance(found[0].error, error_type):
+                last_failure[waypoints] = found[0]
+                return True
+            return False
+
+        space = self.space
+        result = shrink(worst.case.waypoints, space.plan, still_fails, budget=budget,
+                        feasible=lambda w: bool(space.feasible(space.encode(w))[0]))
+        if not result.improved:
+            return None
+        return last_failure[result.waypoints]
+
+    # ---- what is kept -------------------------------------------------------------------
+    def store(self, replayed: Sequence[CaseUnderTest], stored: Sequence[StoredExample],
+              failures: Sequence[CaseFailure]) -> None:
+        """Update the replay history of the stored examples and store the new failures."""
+        database = self._database
+        if database is None:
+            return
+        failed = {f.case.waypoints for f in failures}
+        examples = [example.failed_again() if case.waypoints in failed else example.passed()
+                    for case, example in zip(replayed, stored)]
+        known = {c.waypoints for c in replayed}
+        for f in failures:
+            if f.case.waypoints not in known:
+                examples.append(StoredExample.new(f.case.waypoints.tolist()))
+                known.add(f.case.waypoints)
+        try:
+            database.save(self.test_id, self._configuration, examples)
+        except OSError as exc:
+            self.problems.append(f"{self.test_id}: example database not updated: {exc}")
+
+    def record(self, cases: Sequence[CaseUnderTest], failures: Sequence[CaseFailure]) -> tuple[str | None, str | None]:
+        """Write recordings; return (path of the closest failing case's recording, problem)."""
+        settings = self.settings
+        if settings.record == "none":
+            return None, None
+        error_of = {id(f.case): f.error for f in failures}
+        closest = closest_failure(failures).case if failures else None
+        stem = safe_file_stem(self.test_id)
+        closest_path, problem = None, None
+        for number, case in enumerate(cases):
+            failed = id(case) in error_of
+            if settings.record == "failures" and not failed:
+                continue
+            kind = "shrunk" if case.shrunk_from is not None else ("replay" if case.replayed else "case")
+            name = f"{stem}__{kind}{number:03d}{'-failed' if failed else ''}.rrd"
+            summary = f"# {self.test_id}\n\n```\n{case.describe()}\n```\n"
+            if failed:
+                summary += f"\n**Failed:** `{type(error_of[id(case)]).__name__}: {error_of[id(case)]}`\n"
+            try:
+                path = write_recording(Path(settings.record_dir) / name, case.trajectory, plan=case.plan,
+                                       leg_classes=case.leg_classes, summary=summary)
+            except (RecordingError, OSError) as exc:
+                problem = str(exc)
+                self.problems.append(f"{self.test_id}: {exc}")
+                break
+            if case is closest:
+                closest_path = str(path)
+        return closest_path, problem
+
+    def summarise(self, result: Any, wall: float, n_checked: int, failures: Sequence[CaseFailure],
+                  n_replayed: int) -> SearchStatistics:
+        """The search's statistics (hypervolume on the fixed scale of :mod:`~pytest_wpgen.gating`)."""
+        from .analysis import hypervolume_2d, normalised_objectives
+
+        front = list(result.front)
+        objectives = normalised_objectives([c.dist for c in front], [c.unstable for c in front],
+                                           self.space.max_distance, self.reference_unstable)
+        counts = {"stable": 0, "unstable": 0, "missing": 0}
+        for c in front:
+            for cls in c.leg_classes:
+                counts[cls] = counts.get(cls, 0) + 1
+        run = self.search
+        return SearchStatistics(
+            test_id=self.test_id, vessel=self.vessel.name, strategy=run.strategy, budget=run.budget, seed=run.seed,
+            evaluations=result.n_evaluations, wall_time=round(wall, 3), front_size=len(front),
+            hypervolume=hypervolume_2d(objectives, (1.0, 0.0)), cases_checked=n_checked,
+            failing_cases=len(failures), replayed_cases=n_replayed, class_counts=counts)
+
+    # ---- all of it ----------------------------------------------------------------------
+    def run(self, oracle: Oracle, result: Any, *, wall: float, selection: str = "front",
+            max_cases: int | None = None) -> Verdict:
+        """Check ``oracle`` on the stored examples and on ``result``'s selected cases; see the module docstring."""
+        replayed, stored = self.replayed_cases()
+        cases = replayed + self.search_cases(result, selection, max_cases, exclude=replayed)
+        failures = self.check(oracle, cases)
+        shrunk = self.shrink(oracle, failures)
+        if shrunk is not None:
+            failures = [*failures, shrunk]
+        self.store(replayed, stored, failures)
+        recorded = cases + [shrunk.case] if shrunk is not None else cases
+        recording, problem = self.record(recorded, failures)
+        statistics = self.summarise(result, wall, len(cases), failures, len(replayed))
+        return Verdict(test_id=self.test_id, search=self.search, cases=tuple(cases), failures=tuple(failures),
+                       statistics=statistics, recording=recording, recording_problem=problem,
+                       problems=tuple(self.problems))
