@@ -7,13 +7,15 @@ failure of that case (the search is never re-run per case).
 
 from __future__ import annotations
 
+import inspect
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import Any
 
 from .case import CaseUnderTest, waypoints_literal
+from .timelimit import time_limit
 
-__all__ = ["CaseFailure", "check_cases", "select_cases", "closest_failure", "failure_note"]
+__all__ = ["CaseFailure", "CaseSkip", "check_case", "check_cases", "select_cases", "closest_failure", "failure_note"]
 
 
 @dataclass(frozen=True)
@@ -51,17 +53,45 @@ def select_cases(result: Any, selection: str, max_cases: int | None = None) -> l
     return unique
 
 
+@dataclass(frozen=True)
+class CaseSkip:
+    """A case on which the oracle skipped itself (``pytest.skip``): neither passed nor failed."""
+
+    case: CaseUnderTest
+    reason: str
+
+
+def check_case(oracle: Callable[[CaseUnderTest], Any], case: CaseUnderTest, *,
+               failure_types: tuple[type[BaseException], ...] = (),
+               skip_types: tuple[type[BaseException], ...] = (),
+               timeout: float | None = None, timeout_message: str = "") -> CaseFailure | CaseSkip | None:
+    """Call ``oracle`` on one case: None when it passed, else the failure or the skip.
+
+    A failure is any ``Exception`` or one of ``failure_types``; a skip one of
+    ``skip_types``.  An oracle that returns an awaitable (an ``async def`` test) has
+    not checked anything: that is a failure, never a pass.  ``timeout`` (s) fails a
+    case that runs longer with :class:`~pytest_wpgen.timelimit.CaseTimeout`.
+    """
+    try:
+        with time_limit(timeout, timeout_message):
+            outcome = oracle(case)
+        if inspect.isawaitable(outcome):
+            if hasattr(outcome, "close"):
+                outcome.close()                 # no "never awaited" warning: the failure says it
+            raise TypeError("the test returned an awaitable (an async def test?): it was never awaited, "
+                            "so nothing was checked; write a synchronous test")
+    except skip_types as skip:
+        return CaseSkip(case, str(getattr(skip, "msg", skip)))
+    except (Exception, *failure_types) as error:
+        return CaseFailure(case, error)
+    return None
+
+
 def check_cases(oracle: Callable[[CaseUnderTest], Any], cases: Sequence[CaseUnderTest],
                 failure_types: tuple[type[BaseException], ...] = ()) -> list[CaseFailure]:
     """Call ``oracle`` on every case; collect the failures (``Exception`` and ``failure_types``)."""
-    failures = []
-    catch = (Exception, *failure_types)
-    for case in cases:
-        try:
-            oracle(case)
-        except catch as error:       # noqa: PERF203 - one try per case is the point
-            failures.append(CaseFailure(case, error))
-    return failures
+    outcomes = (check_case(oracle, case, failure_types=failure_types) for case in cases)
+    return [o for o in outcomes if isinstance(o, CaseFailure)]
 
 
 def closest_failure(failures: Sequence[CaseFailure]) -> CaseFailure:
@@ -70,15 +100,16 @@ def closest_failure(failures: Sequence[CaseFailure]) -> CaseFailure:
 
 
 def failure_note(failures: Sequence[CaseFailure], n_checked: int, *, test_id: str, settings: str,
-                 recording: str | None, recording_problem: str | None = None) -> str:
+                 recording: str | None, recording_problem: str | None = None, n_skipped: int = 0) -> str:
     """The text added to the reported failure: counts, the closest case as a literal, where to look."""
     worst = closest_failure(failures)
     case = worst.case
     shrunk = [f for f in failures if f.case.shrunk_from is not None]
     checked_failures = len(failures) - len(shrunk)
     kind = "minimal failing change (shrunk)" if case.shrunk_from is not None else "closest failing case"
+    skipped = f", {n_skipped} skipped" if n_skipped else ""
     lines = [
-        f"wpgen: {checked_failures} of {n_checked} cases failed ({settings}).",
+        f"wpgen: {checked_failures} of {n_checked} cases failed{skipped} ({settings}).",
         f"The {kind} to the plan (fit_distWPs = {case.dist:.1f} m, leg classes "
         f"{', '.join(case.leg_classes)}{', replayed' if case.replayed else ''}):",
         f"    {waypoints_literal(case.waypoints)}",

@@ -21,15 +21,17 @@ from __future__ import annotations
 
 import datetime as _dt
 import json
+import math
 import os
 import platform
 import re
 from collections.abc import Mapping
-from dataclasses import asdict, dataclass, field
+from dataclasses import MISSING, asdict, dataclass, field
 from pathlib import Path
 from typing import Any
 
 from .files import atomic_write_text
+from .validation import integer
 
 __all__ = ["SearchStatistics", "FailCriterion", "ComparisonRow", "parse_fail_criteria", "save_statistics",
            "load_statistics", "compare_statistics", "STATS_DIR"]
@@ -55,6 +57,24 @@ class SearchStatistics:
     failing_cases: int
     replayed_cases: int
     class_counts: Mapping[str, int] = field(default_factory=dict)
+    skipped_cases: int = 0
+
+    def __post_init__(self) -> None:
+        for name in ("test_id", "vessel", "strategy"):
+            if not isinstance(getattr(self, name), str):
+                raise ValueError(f"{name} must be a string; got {getattr(self, name)!r}")
+        for name in ("budget", "evaluations", "front_size", "cases_checked", "failing_cases", "replayed_cases",
+                     "skipped_cases", "seed"):
+            integer(name, getattr(self, name), 0)
+        for name in ("wall_time", "hypervolume"):
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+                raise ValueError(f"{name} must be a finite number; got {value!r}")
+        if not isinstance(self.class_counts, Mapping) or not all(
+                isinstance(k, str) for k in self.class_counts):
+            raise ValueError(f"class_counts must map leg classes to counts; got {self.class_counts!r}")
+        for key, count in self.class_counts.items():
+            integer(f"class_counts[{key!r}]", count, 0)
 
     def to_dict(self) -> dict[str, Any]:
         data = asdict(self)
@@ -63,7 +83,16 @@ class SearchStatistics:
 
     @classmethod
     def from_dict(cls, data: Mapping[str, Any]) -> "SearchStatistics":
-        return cls(**{k: data[k] for k in cls.__dataclass_fields__})
+        """The statistics in ``data``; ``ValueError`` naming the first missing or malformed field."""
+        if not isinstance(data, Mapping):
+            raise ValueError(f"expected an object of statistics, got {type(data).__name__}")
+        values = {}
+        for name, f in cls.__dataclass_fields__.items():
+            if name in data:
+                values[name] = data[name]
+            elif f.default is MISSING and f.default_factory is MISSING:
+                raise ValueError(f"the field {name!r} is missing")
+        return cls(**values)
 
     def class_percentages(self) -> dict[str, float]:
         total = sum(self.class_counts.values())
@@ -124,12 +153,21 @@ def load_statistics(root: str | os.PathLike, name: str) -> dict[str, SearchStati
     path = Path(root) / STATS_DIR / f"{check_name(name)}.json"
     try:
         data = json.loads(path.read_text())
-        return {k: SearchStatistics.from_dict(v) for k, v in data["tests"].items()}
+        tests = data["tests"] if isinstance(data, dict) else None
+        if not isinstance(tests, dict):
+            raise ValueError("no 'tests' object")
     except FileNotFoundError:
         raise ValueError(f"no saved wpgen statistics named {name!r} (looked for {str(path)!r}); "
                          f"save some first with --wpgen-save={name}") from None
     except (OSError, ValueError, KeyError, TypeError) as exc:
         raise ValueError(f"cannot read saved wpgen statistics {str(path)!r}: {exc}") from None
+    statistics = {}
+    for test_id, entry in tests.items():
+        try:
+            statistics[test_id] = SearchStatistics.from_dict(entry)
+        except (ValueError, TypeError) as exc:
+            raise ValueError(f"cannot read saved wpgen statistics {str(path)!r}: test {test_id!r}: {exc}") from None
+    return statistics
 
 
 @dataclass(frozen=True)

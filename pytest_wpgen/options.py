@@ -14,6 +14,7 @@ a ``pytest.UsageError``).  Nothing heavy is imported here.
 from __future__ import annotations
 
 import dataclasses
+import math
 import os
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -117,6 +118,22 @@ def _writable_dir(default: str, none_disables: bool = False) -> Parser:
     return parse
 
 
+def _seconds(flag: str, value: Any, rootdir: Path) -> float | None:
+    if value in (None, ""):
+        return None
+    try:
+        seconds = float(value)
+    except ValueError:
+        raise ValueError(f"{flag} must be a number of seconds; got {value!r}") from None
+    if not math.isfinite(seconds) or seconds <= 0:
+        raise ValueError(f"{flag} must be a positive number of seconds; got {value!r}")
+    from .timelimit import supported
+
+    if not supported():
+        raise ValueError(f"{flag} needs SIGALRM (a Unix main thread), which this platform does not have")
+    return seconds
+
+
 def _name(flag: str, value: Any, rootdir: Path) -> str | None:
     if not value:
         return None
@@ -179,6 +196,9 @@ class Settings:
     shrink_budget: int = option(
         "--wpgen-shrink-budget", f"simulations spent shrinking a failing case (default {DEFAULT_SHRINK_BUDGET})",
         "N", _int_at_least(0))
+    case_timeout: float | None = option(
+        "--wpgen-case-timeout", "fail a case whose oracle runs longer than S seconds (default: no limit)",
+        "S", _seconds)
     rootdir: Path = Path(".")
     from_cli: frozenset = frozenset()
 

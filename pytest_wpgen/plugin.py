@@ -12,6 +12,7 @@ kept in ``config.stash``, never in module globals.
 from __future__ import annotations
 
 import dataclasses
+import inspect
 import os
 import time
 import types
@@ -145,6 +146,7 @@ class _CaseSlot:
     """What the ``case`` fixture provides before the plugin hands in each real case."""
 
     navigation: Any
+    spec: SearchSpec | None = None       # the marker of this item when several are stacked
 
 
 @pytest.fixture
@@ -153,7 +155,50 @@ def case(request: pytest.FixtureRequest, wpgen_navigation) -> Any:
     if request.node.get_closest_marker(MARK_NAME) is None:
         raise pytest.UsageError(
             f"{request.node.nodeid}: the 'case' fixture is only available in tests decorated with @wpgen.search(...)")
-    return _CaseSlot(wpgen_navigation)
+    return _CaseSlot(wpgen_navigation, getattr(request, "param", None))
+
+
+# ---- collection: stacked markers, usage errors ----------------------------------------------
+def _specs(item: Any) -> list[SearchSpec]:
+    return [mark.args[0] for mark in item.iter_markers(MARK_NAME)]
+
+
+def _spec_ids(specs: list[SearchSpec]) -> list[str]:
+    names = [spec.vessel for spec in specs]
+    return [name if names.count(name) == 1 else f"{name}-{i}" for i, name in enumerate(names)]
+
+
+def pytest_generate_tests(metafunc: pytest.Metafunc) -> None:
+    """Stacked ``@wpgen.search`` markers: one set of cases per marker, like stacked parametrize."""
+    specs = _specs(metafunc.definition)
+    if len(specs) > 1 and "case" in metafunc.fixturenames:
+        metafunc.parametrize("case", specs, indirect=True, ids=_spec_ids(specs))
+
+
+def _item_spec(item: pytest.Function) -> SearchSpec:
+    callspec = getattr(item, "callspec", None)
+    if callspec is not None and isinstance(callspec.params.get("case"), SearchSpec):
+        return callspec.params["case"]
+    return item.get_closest_marker(MARK_NAME).args[0]
+
+
+@pytest.hookimpl(trylast=True)
+def pytest_collection_modifyitems(session: pytest.Session, config: pytest.Config, items: list) -> None:
+    """Marked tests that cannot run are usage errors at collection, not test failures."""
+    settings = config.stash[SETTINGS_KEY]
+    problems = []
+    for item in items:
+        if not isinstance(item, pytest.Function) or item.get_closest_marker(MARK_NAME) is None:
+            continue
+        if "case" not in item.fixturenames:
+            problems.append(f"{item.nodeid}: a test decorated with @wpgen.search must take a 'case' argument")
+            continue
+        try:
+            effective_search(_item_spec(item), settings)
+        except ValueError as exc:
+            problems.append(f"{item.nodeid}: {exc}")
+    if problems:
+        raise pytest.UsageError("\n".join(problems))
 
 
 # ---- running a marked test ----------------------------------------------------------------
@@ -248,19 +293,18 @@ def pytest_pyfunc_call(pyfuncitem: pytest.Function):
     if marker is None:
         return None
     config = pyfuncitem.config
-    if "case" not in pyfuncitem.fixturenames:
-        raise pytest.UsageError(f"{pyfuncitem.nodeid}: a test decorated with @wpgen.search must take a 'case' argument")
-    spec: SearchSpec = marker.args[0]
+    if inspect.iscoroutinefunction(pyfuncitem.obj) or inspect.isasyncgenfunction(pyfuncitem.obj):
+        pytest.fail(f"{pyfuncitem.nodeid}: async def functions are not supported by @wpgen.search (nothing would "
+                    f"be awaited, nothing checked); write a synchronous test and run your coroutine inside it "
+                    f"with asyncio.run(...)", pytrace=False)
     settings = config.stash[SETTINGS_KEY]
-    try:
-        search = effective_search(spec, settings)
-    except ValueError as exc:
-        raise pytest.UsageError(str(exc)) from None
+    spec = _item_spec(pyfuncitem)
+    search = effective_search(spec, settings)        # its ValueError is a usage error at collection
     slot: _CaseSlot = pyfuncitem.funcargs["case"]
     vessel = apply_navigation(vessels.get(search.vessel), slot.navigation)
 
     run = OracleRun(pyfuncitem.nodeid, vessel, search, settings, failure_types=(pytest.fail.Exception,),
-                    reference_unstable=_reference_unstable(config, vessel.name))
+                    skip_types=(pytest.skip.Exception,), reference_unstable=_reference_unstable(config, vessel.name))
     result, wall = _search_result(config, search, vessel, pyfuncitem.nodeid)
     arguments = {name: pyfuncitem.funcargs[name] for name in pyfuncitem._fixtureinfo.argnames}
 
@@ -272,6 +316,8 @@ def pytest_pyfunc_call(pyfuncitem: pytest.Function):
     pyfuncitem.user_properties.append(("wpgen", verdict.statistics.to_dict()))
     if verdict.failed:
         raise verdict.error()
+    if verdict.skipped:
+        pytest.skip(verdict.skip_reason)
     return True
 
 
@@ -325,7 +371,7 @@ class _SessionReporter:
                 write(f"  - front of {s.front_size} cases, hypervolume {s.hypervolume:.4f}; front legs "
                       + ", ".join(f"{pct.get(k, 0):.0f}% {k}" for k in ("stable", "unstable", "missing")))
                 write(f"  - {s.failing_cases} of {s.cases_checked} checked cases failed; "
-                      f"{s.replayed_cases} replayed")
+                      f"{s.replayed_cases} replayed" + (f"; {s.skipped_cases} skipped" if s.skipped_cases else ""))
         if settings.save and state.statistics:
             write(f"wpgen: saved statistics of {len(state.statistics)} tests as {settings.save!r}")
         if settings.compare:

@@ -23,10 +23,11 @@ from pathlib import Path
 from typing import Any
 
 from .case import CaseUnderTest
-from .checking import CaseFailure, check_cases, closest_failure, failure_note, select_cases
+from . import timelimit
+from .checking import CaseFailure, CaseSkip, check_case, closest_failure, failure_note, select_cases
 from .database import ExampleDatabase, StoredExample
 from .gating import SearchStatistics
-from .options import EffectiveSearch, Settings
+from .options import EffectiveSearch, Settings, flag
 from .recording import RecordingError, safe_file_stem, write_recording
 
 __all__ = ["OracleRun", "Verdict", "evaluate_waypoints", "plan_unstable"]
@@ -64,7 +65,9 @@ class Verdict:
     """What one marked test found.
 
     cases : the checked cases, replayed examples first.
-    failures : the failing checked cases, then the shrunk case (if shrinking found one).
+    failures : the checked cases on which the oracle failed.
+    skips : the checked cases on which the oracle skipped itself.
+    shrunk : the minimal failing change found by shrinking (not a checked case), or None.
     statistics : the search's summary (saved and compared by the CI gates).
     recording / recording_problem : the closest failing case's ``.rrd`` path, or why none was written.
     problems : database and recording problems to show in the session summary.
@@ -75,6 +78,8 @@ class Verdict:
     cases: tuple[CaseUnderTest, ...]
     failures: tuple[CaseFailure, ...]
     statistics: SearchStatistics
+    skips: tuple[CaseSkip, ...] = ()
+    shrunk: CaseFailure | None = None
     recording: str | None = None
     recording_problem: str | None = None
     problems: tuple[str, ...] = ()
@@ -83,14 +88,29 @@ class Verdict:
     def failed(self) -> bool:
         return bool(self.failures)
 
+    @property
+    def skipped(self) -> bool:
+        """The oracle skipped itself on every checked case (and there was one)."""
+        return bool(self.cases) and len(self.skips) == len(self.cases)
+
+    @property
+    def skip_reason(self) -> str:
+        reasons = sorted({s.reason for s in self.skips if s.reason})
+        return "; ".join(reasons) or "skipped on every case"
+
+    @property
+    def _all_failures(self) -> tuple[CaseFailure, ...]:
+        return (*self.failures, self.shrunk) if self.shrunk is not None else self.failures
+
     def report(self) -> str:
         """The wpgen report of a failed test: counts, the closest case as a literal, seed, recording."""
-        return failure_note(self.failures, len(self.cases), test_id=self.test_id, settings=self.search.describe(),
-                            recording=self.recording, recording_problem=self.recording_problem)
+        return failure_note(self._all_failures, len(self.cases), test_id=self.test_id,
+                            settings=self.search.describe(), recording=self.recording,
+                            recording_problem=self.recording_problem, n_skipped=len(self.skips))
 
     def error(self) -> BaseException:
         """The closest failing case's exception, with the case and the report added as notes."""
-        worst = closest_failure(self.failures)
+        worst = closest_failure(self._all_failures)
         error = worst.error
         if worst.case.describe() not in str(error):
             error.add_note(worst.case.describe())
@@ -106,16 +126,19 @@ class OracleRun:
     search : the search configuration the cases come from.
     settings : recording, database and shrinking settings.
     failure_types : exceptions that fail a case besides ``Exception`` (``pytest.fail``'s).
+    skip_types : exceptions that skip a case (``pytest.skip``'s).
     reference_unstable : fit_unstable of the plan under MSS navigation (:func:`plan_unstable`).
     """
 
     def __init__(self, test_id: str, vessel: Any, search: EffectiveSearch, settings: Settings, *,
-                 failure_types: tuple[type[BaseException], ...] = (), reference_unstable: float):
+                 failure_types: tuple[type[BaseException], ...] = (),
+                 skip_types: tuple[type[BaseException], ...] = (), reference_unstable: float):
         self.test_id = test_id
         self.vessel = vessel
         self.search = search
         self.settings = settings
         self.failure_types = tuple(failure_types)
+        self.skip_types = tuple(skip_types)
         self.reference_unstable = float(reference_unstable)
         self.space, self.task = _evaluation_task(vessel)
         self.problems: list[str] = []
@@ -149,15 +172,23 @@ class OracleRun:
         examples, problems = database.load(self.test_id, self._configuration)
         self.problems.extend(problems)
         cases, kept = [], []
-        for example in examples:
+        for number, example in enumerate(examples, start=1):
             try:
+                self._check_size(example.waypoints)
                 evaluated = self.evaluate(example.waypoints)
             except ValueError as exc:  # no longer a valid plan for this vessel (e.g. navigation changed R_switch)
-                self.problems.append(f"{self.test_id}: dropped stored example: {exc}")
+                self.problems.append(f"{self.test_id}: dropped stored example {number}: {exc}")
                 continue
             cases.append(self._case(evaluated, replayed=True))
             kept.append(example)
         return cases, kept
+
+    def _check_size(self, waypoints: Sequence[Sequence[float]]) -> None:
+        plan = self.vessel.default_waypoints.array
+        if len(waypoints) != plan.shape[0]:
+            raise ValueError(f"it has {len(waypoints)} waypoints, the plan has {plan.shape[0]}")
+        if len(waypoints[0]) != plan.shape[1]:
+            raise ValueError(f"its waypoints have {len(waypoints[0])} coordinates, the plan's have {plan.shape[1]}")
 
     def search_cases(self, result: Any, selection: str, max_cases: int | None,
                      exclude: Sequence[CaseUnderTest] = ()) -> list[CaseUnderTest]:
@@ -167,9 +198,33 @@ class OracleRun:
                 if c.waypoints not in known]
 
     # ---- the oracle ---------------------------------------------------------------------
-    def check(self, oracle: Oracle, cases: Sequence[CaseUnderTest]) -> list[CaseFailure]:
-        """The cases on which ``oracle`` fails."""
-        return check_cases(oracle, cases, failure_types=self.failure_types)
+    def check_one(self, oracle: Oracle, case: CaseUnderTest) -> CaseFailure | CaseSkip | None:
+        """The oracle on one case: None (passed), a failure or a skip (within the case time limit)."""
+        return check_case(oracle, case, failure_types=self.failure_types, skip_types=self.skip_types,
+                          timeout=self.settings.case_timeout,
+                          timeout_message=f"the oracle ran longer than {self.settings.case_timeout:g} s on this "
+                                          f"case ({flag('case_timeout')})" if self.settings.case_timeout else "")
+
+    def check(self, oracle: Oracle, cases: Sequence[CaseUnderTest],
+              on_failure: Callable[[list[CaseFailure]], Any] | None = None) -> tuple[list[CaseFailure], list[CaseSkip]]:
+        """The failures and skips of ``oracle`` on ``cases``; ``on_failure(failures so far)`` after each failure.
+
+        An outer time limit (pytest-timeout's) that runs out inside a case stops the
+        check: its exception is raised, never taken for that case's failure.
+        """
+        failures, skips = [], []
+        outer_limit = timelimit.timer_armed()
+        for case in cases:
+            outcome = self.check_one(oracle, case)
+            if isinstance(outcome, CaseSkip):
+                skips.append(outcome)
+            elif isinstance(outcome, CaseFailure):
+                if timelimit.outer_deadline_passed(outer_limit):
+                    raise outcome.error
+                failures.append(outcome)
+                if on_failure is not None:
+                    on_failure(failures)
+        return failures, skips
 
     def shrink(self, oracle: Oracle, failures: Sequence[CaseFailure]) -> CaseFailure | None:
         """The closest failing case moved back toward the plan while the oracle still fails (or None)."""
@@ -184,9 +239,9 @@ class OracleRun:
 
         def still_fails(waypoints: Any) -> bool:
             candidate = self._case(self.evaluate(waypoints), shrunk_from=worst.case)
-            found = self.check(oracle, [candidate])
-            if found and isinstance(found[0].error, error_type):
-                last_failure[waypoints] = found[0]
+            found = self.check_one(oracle, candidate)
+            if isinstance(found, CaseFailure) and isinstance(found.error, error_type):
+                last_failure[waypoints] = found
                 return True
             return False
 
@@ -199,14 +254,22 @@ class OracleRun:
 
     # ---- what is kept -------------------------------------------------------------------
     def store(self, replayed: Sequence[CaseUnderTest], stored: Sequence[StoredExample],
-              failures: Sequence[CaseFailure]) -> None:
-        """Update the replay history of the stored examples and store the new failures."""
+              failures: Sequence[CaseFailure], *, final: bool = True) -> None:
+        """Store the new failures; when ``final``, also update the replay history of the stored examples.
+
+        Called after every failing case (``final=False``: the history is left as it was)
+        and once at the end, so an interrupt loses no failure found before it.
+        """
         database = self._database
         if database is None:
             return
         failed = {f.case.waypoints for f in failures}
-        examples = [example.failed_again() if case.waypoints in failed else example.passed()
-                    for case, example in zip(replayed, stored)]
+        if final:
+            examples = [example.failed_again() if case.waypoints in failed else example.passed()
+                        for case, example in zip(replayed, stored)]
+        else:
+            examples = [example.failed_again() if case.waypoints in failed else example
+                        for case, example in zip(replayed, stored)]
         known = {c.waypoints for c in replayed}
         for f in failures:
             if f.case.waypoints not in known:
@@ -215,7 +278,9 @@ class OracleRun:
         try:
             database.save(self.test_id, self._configuration, examples)
         except OSError as exc:
-            self.problems.append(f"{self.test_id}: example database not updated: {exc}")
+            problem = f"{self.test_id}: example database not updated: {exc}"
+            if problem not in self.problems:
+                self.problems.append(problem)
 
     def record(self, cases: Sequence[CaseUnderTest], failures: Sequence[CaseFailure]) -> tuple[str | None, str | None]:
         """Write recordings; return (path of the closest failing case's recording, problem)."""
@@ -246,9 +311,13 @@ class OracleRun:
                 closest_path = str(path)
         return closest_path, problem
 
-    def summarise(self, result: Any, wall: float, n_checked: int, failures: Sequence[CaseFailure],
-                  n_replayed: int) -> SearchStatistics:
-        """The search's statistics (hypervolume on the fixed scale of :mod:`~pytest_wpgen.gating`)."""
+    def summarise(self, result: Any, wall: float, n_checked: int, n_failed: int, n_replayed: int,
+                  n_skipped: int = 0) -> SearchStatistics:
+        """The search's statistics (hypervolume on the fixed scale of :mod:`~pytest_wpgen.gating`).
+
+        ``n_failed`` counts checked cases only (never the shrunk case): the number the
+        failure message reports and the ``failures:`` gate compares.
+        """
         from .analysis import hypervolume_2d, normalised_objectives
 
         front = list(result.front)
@@ -263,7 +332,7 @@ class OracleRun:
             test_id=self.test_id, vessel=self.vessel.name, strategy=run.strategy, budget=run.budget, seed=run.seed,
             evaluations=result.n_evaluations, wall_time=round(wall, 3), front_size=len(front),
             hypervolume=hypervolume_2d(objectives, (1.0, 0.0)), cases_checked=n_checked,
-            failing_cases=len(failures), replayed_cases=n_replayed, class_counts=counts)
+            failing_cases=n_failed, replayed_cases=n_replayed, skipped_cases=n_skipped, class_counts=counts)
 
     # ---- all of it ----------------------------------------------------------------------
     def run(self, oracle: Oracle, result: Any, *, wall: float, selection: str = "front",
@@ -271,14 +340,14 @@ class OracleRun:
         """Check ``oracle`` on the stored examples and on ``result``'s selected cases; see the module docstring."""
         replayed, stored = self.replayed_cases()
         cases = replayed + self.search_cases(result, selection, max_cases, exclude=replayed)
-        failures = self.check(oracle, cases)
+        failures, skips = self.check(oracle, cases,
+                                     on_failure=lambda found: self.store(replayed, stored, found, final=False))
         shrunk = self.shrink(oracle, failures)
-        if shrunk is not None:
-            failures = [*failures, shrunk]
-        self.store(replayed, stored, failures)
+        kept = [*failures, shrunk] if shrunk is not None else failures
+        self.store(replayed, stored, kept)
         recorded = cases + [shrunk.case] if shrunk is not None else cases
-        recording, problem = self.record(recorded, failures)
-        statistics = self.summarise(result, wall, len(cases), failures, len(replayed))
+        recording, problem = self.record(recorded, kept)
+        statistics = self.summarise(result, wall, len(cases), len(failures), len(replayed), len(skips))
         return Verdict(test_id=self.test_id, search=self.search, cases=tuple(cases), failures=tuple(failures),
-                       statistics=statistics, recording=recording, recording_problem=problem,
-                       problems=tuple(self.problems))
+                       statistics=statistics, skips=tuple(skips), shrunk=shrunk, recording=recording,
+                       recording_problem=problem, problems=tuple(self.problems))

@@ -1,0 +1,282 @@
+"""Verdicts a CI can trust (issue 11): no silent pass, no lost failure, no hang.
+
+Each test is a user project run through ``pytester`` (tiny budgets on the Mariner,
+the cheapest vessel per evaluation); each pins one defect found by a hostile user.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import re
+import xml.etree.ElementTree as ET
+
+import pytest
+
+#: Fails on every case (a cross-track bound no Mariner run meets); three cases checked.
+FAILING = """
+import pytest_wpgen as wpgen
+
+@wpgen.search(vessel="mariner", budget=10, seed=1, cases="all", max_cases=3)
+def test_tracking(case):
+    assert abs(case.trajectory.cross_track).max() < 1.0, "cross-track error above 1 m"
+"""
+
+
+def _run(pytester, *args):
+    return pytester.runpytest("-p", "no:cacheprovider", "--wpgen-record=none", *args)
+
+
+def _examples(pytester) -> list[dict]:
+    files = sorted((pytester.path / ".wpgen" / "examples").glob("*.json"))
+    return [e for f in files for e in json.loads(f.read_text())["examples"]]
+
+
+def _example_file(pytester):
+    (path,) = (pytester.path / ".wpgen" / "examples").glob("*.json")
+    return path
+
+
+# ---- silent wrong verdicts ----------------------------------------------------------------
+def test_an_async_test_is_never_a_silent_pass(pytester):
+    pytester.makepyfile("""
+        import pytest_wpgen as wpgen
+
+        @wpgen.search(vessel="mariner", budget=10, seed=1, max_cases=1)
+        async def test_async_oracle(case):
+            assert False
+    """)
+    result = _run(pytester)
+    result.assert_outcomes(failed=1)
+    result.stdout.fnmatch_lines(["*async def*not supported*"])
+
+
+def test_a_skipped_case_does_not_hide_the_failures_of_the_others(pytester):
+    pytester.makepyfile("""
+        import pytest
+        import pytest_wpgen as wpgen
+
+        calls = []
+
+        @wpgen.search(vessel="mariner", budget=10, seed=1, cases="all", max_cases=3)
+        def test_tracking(case):
+            calls.append(case)
+            if len(calls) == 1:
+                pytest.skip("not judged on this case")
+            assert False, "always fails"
+    """)
+    result = _run(pytester, "--wpgen-no-shrink", "--wpgen-show-statistics")
+    result.assert_outcomes(failed=1)
+    result.stdout.fnmatch_lines(["*wpgen: 2 of 3 cases failed*1 skipped*", "*2 of 3 checked cases failed*"])
+    assert len(_examples(pytester)) == 2
+
+
+def test_a_test_skipped_on_every_case_is_skipped(pytester):
+    pytester.makepyfile("""
+        import pytest
+        import pytest_wpgen as wpgen
+
+        @wpgen.search(vessel="mariner", budget=10, seed=1, cases="all", max_cases=2)
+        def test_tracking(case):
+            pytest.skip("no oracle for this vessel yet")
+    """)
+    result = _run(pytester, "-rs")
+    result.assert_outcomes(skipped=1)
+    result.stdout.fnmatch_lines(["*no oracle for this vessel yet*"])
+
+
+def test_stacked_markers_run_one_search_each(pytester):
+    pytester.makepyfile("""
+        import pytest_wpgen as wpgen
+
+        @wpgen.search(vessel="mariner", budget=10, seed=1, cases="all", max_cases=1)
+        @wpgen.search(vessel="remus100", budget=10, seed=1, cases="all", max_cases=1)
+        def test_both(case):
+            print("checked", case.vessel.name)
+    """)
+    result = _run(pytester, "-v", "-s")
+    result.assert_outcomes(passed=2)
+    result.stdout.fnmatch_lines(["*::test_both?remus100? checked remus100", "*::test_both?mariner? checked mariner"])
+    assert "checked mariner" in result.stdout.str() and "checked remus100" in result.stdout.str()
+
+
+def test_tests_whose_ids_sanitise_alike_keep_separate_examples(pytester):
+    pytester.makepyfile("""
+        import pytest
+        import pytest_wpgen as wpgen
+
+        @pytest.mark.parametrize("label", ["a b", "a_b"])
+        @wpgen.search(vessel="mariner", budget=10, seed=1, cases="all", max_cases=2)
+        def test_labelled(case, label):
+            assert label != "a b"
+    """)
+    _run(pytester, "--wpgen-no-shrink").assert_outcomes(passed=1, failed=1)
+    again = _run(pytester, "--wpgen-no-shrink", "--wpgen-show-statistics")
+    again.assert_outcomes(passed=1, failed=1)
+    text = again.stdout.str()
+    passing = text[text.index("test_labelled[a_b]:"):]
+    assert re.search(r"0 of \d+ checked cases failed; 0 replayed", passing), passing
+
+
+def test_an_example_file_of_another_test_is_not_replayed(pytester):
+    pytester.makepyfile(FAILING)
+    _run(pytester, "--wpgen-no-shrink").assert_outcomes(failed=1)
+    path = _example_file(pytester)
+    data = json.loads(path.read_text())
+    data["test"] = "test_other.py::test_other"
+    path.write_text(json.dumps(data))
+    again = _run(pytester, "--wpgen-no-shrink", "--wpgen-show-statistics")
+    again.stdout.fnmatch_lines(["*belongs to test_other.py::test_other*", "*3 of 3 checked cases failed; 0 replayed"])
+
+
+def _save_baseline(pytester):
+    pytester.makepyfile(FAILING)
+    _run(pytester, "--wpgen-save=base", "--wpgen-db=none", "--wpgen-no-shrink").assert_outcomes(failed=1)
+    return pytester.path / ".wpgen" / "stats" / "base.json"
+
+
+@pytest.mark.parametrize("field, value, message", [
+    ("hypervolume", math.nan, "hypervolume must be a finite number; got nan"),
+    ("failing_cases", "many", "failing_cases must be an integer; got 'many'"),
+])
+def test_a_bad_baseline_is_a_one_line_usage_error(pytester, field, value, message):
+    path = _save_baseline(pytester)
+    data = json.loads(path.read_text())
+    (entry,) = data["tests"].values()
+    entry[field] = value
+    path.write_text(json.dumps(data))
+    result = _run(pytester, "--wpgen-compare=base", "--wpgen-compare-fail=hv:5%,failures:0", "--wpgen-db=none")
+    assert result.ret == pytest.ExitCode.USAGE_ERROR
+    result.stderr.fnmatch_lines([f"*--wpgen-compare*{message}*"])
+    assert "Traceback" not in result.stderr.str() + result.stdout.str()
+
+
+def test_failing_cases_count_the_checked_cases_only(pytester):
+    pytester.makepyfile("""
+        import pytest_wpgen as wpgen
+
+        @wpgen.search(vessel="mariner", budget=10, seed=1, cases="all", max_cases=3)
+        def test_plan_only(case):
+            assert case.dist < 1.0, "a waypoint moved"
+    """)
+    result = _run(pytester, "--wpgen-show-statistics", "--wpgen-save=s", "--wpgen-db=none",
+                  "--wpgen-shrink-budget=8")
+    result.assert_outcomes(failed=1)
+    result.stdout.fnmatch_lines(["*minimal failing change (shrunk)*"])
+    text = result.stdout.str()
+    reported = re.search(r"wpgen: (\d+) of (\d+) cases failed", text).groups()
+    summarised = re.search(r"(\d+) of (\d+) checked cases failed", text).groups()
+    assert reported == summarised == ("2", "3")
+    (saved,) = json.loads((pytester.path / ".wpgen" / "stats" / "s.json").read_text())["tests"].values()
+    assert saved["failing_cases"] == 2
+
+
+# ---- lost work ------------------------------------------------------------------------------
+def test_an_interrupt_keeps_the_failures_found_so_far(pytester):
+    pytester.makepyfile("""
+        import pytest_wpgen as wpgen
+
+        calls = []
+
+        @wpgen.search(vessel="mariner", budget=10, seed=1, cases="all", max_cases=3)
+        def test_tracking(case):
+            calls.append(case)
+            if len(calls) == 2:
+                raise KeyboardInterrupt          # Ctrl-C while the oracle checks the second case
+            assert False, "fails"
+    """)
+    result = pytester.runpytest("-p", "no:cacheprovider", "--wpgen-record=none", "--wpgen-no-shrink",
+                                no_reraise_ctrlc=True)
+    assert result.ret == pytest.ExitCode.INTERRUPTED
+    assert len(_examples(pytester)) == 1
+
+
+def test_one_malformed_example_does_not_discard_the_others(pytester):
+    pytester.makepyfile(FAILING)
+    _run(pytester, "--wpgen-no-shrink").assert_outcomes(failed=1)
+    path = _example_file(pytester)
+    data = json.loads(path.read_text())
+    good = len(data["examples"])
+    data["examples"].append({**data["examples"][0], "waypoints": [[[0.0, 0.0]]]})
+    path.write_text(json.dumps(data))
+    again = _run(pytester, "--wpgen-no-shrink", "--wpgen-show-statistics")
+    again.stdout.fnmatch_lines([f"*skipped stored example {good + 1}*", f"*{good} replayed"])
+    assert not list(path.parent.glob("*.corrupt"))
+    assert len(json.loads(path.read_text())["examples"]) == good
+
+
+def test_a_stored_example_of_the_wrong_size_says_what_is_wrong(pytester):
+    pytester.makepyfile(FAILING)
+    _run(pytester, "--wpgen-no-shrink").assert_outcomes(failed=1)
+    path = _example_file(pytester)
+    data = json.loads(path.read_text())
+    data["examples"][0]["waypoints"] = data["examples"][0]["waypoints"][:3]
+    path.write_text(json.dumps(data))
+    again = _run(pytester, "--wpgen-no-shrink")
+    again.stdout.fnmatch_lines(["*dropped stored example 1: it has 3 waypoints, the plan has 6*"])
+    assert "leg_counts" not in again.stdout.str()
+
+
+# ---- hangs and usage errors -------------------------------------------------------------------
+HANGING = """
+import time
+import pytest_wpgen as wpgen
+
+calls = []
+
+@wpgen.search(vessel="mariner", budget=10, seed=1, cases="all", max_cases=3)
+def test_hangs(case):
+    calls.append(case)
+    if len(calls) == 1:
+        time.sleep(600)
+"""
+
+
+@pytest.mark.parametrize("how", ["option", "ini"])
+def test_a_hanging_case_fails_after_the_case_timeout(pytester, how):
+    pytester.makepyfile(HANGING)
+    if how == "ini":
+        pytester.makeini("[pytest]\nwpgen_case_timeout = 0.5\n")
+        args = ()
+    else:
+        args = ("--wpgen-case-timeout=0.5",)
+    result = _run(pytester, "--wpgen-no-shrink", *args)
+    result.assert_outcomes(failed=1)
+    result.stdout.fnmatch_lines(["*CaseTimeout: the oracle ran longer than 0.5 s on this case (--wpgen-case-timeout)*",
+                                 "*wpgen: 1 of 3 cases failed*"])
+
+
+def test_pytest_timeout_stops_a_hanging_marked_test(pytester):
+    pytest.importorskip("pytest_timeout")
+    pytester.makepyfile(HANGING.replace("if len(calls) == 1:", "if True:"))
+    result = pytester.runpytest_subprocess("-p", "no:cacheprovider", "--wpgen-record=none", "--wpgen-no-shrink",
+                                           "--timeout=3", "--timeout-method=signal", timeout=120)
+    result.assert_outcomes(failed=1)
+    result.stdout.fnmatch_lines(["*Timeout*"])
+
+
+@pytest.mark.parametrize("source, message", [
+    ("@wpgen.search(vessel='mariner', budget=5)\ndef test_small(case):\n    pass\n",
+     "*test_small: wpgen budget 5 is smaller than the population size 10*"),
+    ("@wpgen.search(vessel='mariner', budget=10)\ndef test_without_case():\n    pass\n",
+     "*test_without_case: a test decorated with @wpgen.search must take a 'case' argument*"),
+])
+def test_marker_misuse_is_a_usage_error_not_a_test_failure(pytester, source, message):
+    pytester.makepyfile("import pytest_wpgen as wpgen\n\n" + source)
+    result = _run(pytester)
+    assert result.ret == pytest.ExitCode.USAGE_ERROR
+    result.stderr.fnmatch_lines([message])
+    assert "plugin.py" not in result.stdout.str() + result.stderr.str()
+
+
+# ---- what CI shows ------------------------------------------------------------------------------
+def test_the_junit_failure_message_carries_the_wpgen_report(pytester):
+    pytester.makepyfile(FAILING)
+    result = pytester.runpytest("-p", "no:cacheprovider", "--wpgen-no-shrink", "--junitxml=junit.xml")
+    result.assert_outcomes(failed=1)
+    (failure,) = ET.parse(pytester.path / "junit.xml").getroot().iter("failure")
+    message = failure.get("message")
+    assert "cross-track error above 1 m" in message
+    assert "wpgen: 3 of 3 cases failed (vessel mariner, strategy comb, budget 10, seed 1)" in message
+    assert "Waypoints([[" in message
+    assert re.search(r"Recording: \S+-failed\.rrd", message)
