@@ -28,6 +28,7 @@ import numpy as np
 from .fitness import UNSTABLE_DENOMINATORS, fit_dist_wps, fit_unstable
 from .oracles.classify import ClassifierSettings, classify_trajectory
 from .search.result import Case
+from .vessels.contract import VesselContractError
 from .waypoints import Waypoints
 
 __all__ = [
@@ -123,11 +124,16 @@ def evaluate_case(task: EvaluationTask, waypoints: Any) -> Case:
 
     Never raises for a bad simulation: a run whose state became non-finite, or
     whose simulator raised, gives a case marked ``diverged`` with the worst
-    objectives (and the exception message in ``error``).
+    objectives (and the exception message in ``error``).  A vessel that breaks its
+    contract (:class:`~pytest_wpgen.vessels.VesselContractError`: ``simulate``
+    returned no valid Trajectory) stops the search with that error.
     """
     waypoints = Waypoints(waypoints)
     try:
         trajectory = task.vessel.simulate(waypoints)
+    except VesselContractError as exc:          # a bug of the vessel, not a finding: stop the search
+        exc.add_note(f"while simulating {task.vessel.name} over {waypoints!r}")
+        raise
     except Exception as exc:  # noqa: BLE001 -- a failing simulation must not kill the search
         return _diverged(task, waypoints, f"{type(exc).__name__}: {exc}")
     if trajectory.diverged:

@@ -28,7 +28,7 @@ T_SHORT = {"mariner": 1200.0, "remus100": 400.0, "npsauv": 400.0}
 FIELDS = ("t", "position", "attitude", "velocity", "leg", "cross_track", "vertical_track")
 
 
-@pytest.fixture(scope="module", params=vessels.names())
+@pytest.fixture(scope="module", params=tuple(T_SHORT))       # the vessels with an adaptation hook (MSS ports)
 def vessel(request):
     return vessels.get(request.param)
 

@@ -12,6 +12,7 @@ from pytest_wpgen import Waypoints, vessels
 from pytest_wpgen.strategies import waypoint_sets
 
 NAMES = vessels.names()
+MSS_NAMES = ("mariner", "remus100", "npsauv")
 
 
 @pytest.fixture(scope="module", params=NAMES)
@@ -21,19 +22,29 @@ def vessel(request):
 
 @pytest.fixture(scope="module")
 def runs(vessel):
-    """The MSS plan with and without early stop."""
+    """The vessel's plan with and without early stop."""
     return vessel.simulate(), vessel.simulate(stop_at_last_waypoint=False)
 
 
 def test_registry_names_and_unknown_names():
-    assert NAMES == ("mariner", "remus100", "npsauv")
-    with pytest.raises(ValueError, match="unknown vessel 'titanic'; known vessels: mariner, remus100, npsauv"):
+    assert NAMES[:3] == MSS_NAMES
+    assert "nomoto" in NAMES                  # the worked example's own vessel (tests/conftest.py)
+    with pytest.raises(ValueError, match="unknown vessel 'titanic'; known vessels: mariner, remus100, npsauv, "):
         vessels.get("titanic")
 
 
 def test_search_facts(vessel):
     plan = vessel.default_waypoints
     assert isinstance(plan, Waypoints) and plan.dim == vessel.dim
+    assert vessel.delta > 0 and vessel.h > 0 and vessel.r_switch > 0
+    assert min(plan.leg_lengths) >= vessel.min_wp_distance
+    vessels.contract.check_vessel(vessel)
+
+
+@pytest.mark.parametrize("name", MSS_NAMES)
+def test_mss_search_facts(name):
+    vessel = vessels.get(name)
+    assert isinstance(vessel, vessels.Vessel)
     assert vessel.delta == (400.0 if vessel.dim == 2 else 150.0)
     assert vessel.min_wp_distance == vessel.r_switch + 1.0
     assert vessel.h == 0.05
@@ -45,7 +56,9 @@ def test_shapes_units_and_sampling(vessel, runs):
     assert traj.t[0] == 0.0 and np.allclose(np.diff(traj.t), vessel.h)
     assert traj.position.shape == (k, 3) and traj.attitude.shape == (k, 3) and traj.velocity.shape == (k, 6)
     assert traj.leg.shape == traj.cross_track.shape == traj.vertical_track.shape == (k,)
-    np.testing.assert_array_equal(traj.position[0], np.zeros(3))      # MSS starts at the NED origin
+    start = np.zeros(3)
+    start[:vessel.dim] = vessel.default_waypoints.array[0]
+    np.testing.assert_array_equal(traj.position[0], start)          # the run starts at the first waypoint
     if vessel.dim == 2:
         assert np.all(traj.position[:, 2] == 0.0) and np.all(traj.attitude[:, :2] == 0.0)
     for array in (traj.t, traj.position, traj.attitude, traj.velocity, traj.leg):

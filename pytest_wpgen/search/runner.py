@@ -25,8 +25,9 @@ import numpy as np
 from ..evaluate import EvaluationTask, make_evaluator
 from ..fitness import UNSTABLE_DENOMINATORS
 from ..oracles.classify import ClassifierSettings
-from ..vessels import Vessel
+from ..vessels import Vessel, is_vessel
 from ..vessels import get as get_vessel
+from ..vessels.contract import check_vessel
 from .operators import PM_ETA, SBX_ETA, SBX_PROB, WaypointPM, WaypointSBX
 from .problem import WPgenProblem
 from .result import Case, SearchResult, non_dominated
@@ -116,9 +117,10 @@ def _integer(name: str, value: Any, minimum: int) -> int:
 def _resolve_vessel(vessel: Any) -> Vessel:
     if isinstance(vessel, str):
         return get_vessel(vessel)
-    if isinstance(vessel, Vessel):
-        return vessel
-    raise ValueError(f"vessel must be a vessel name or a Vessel; got {vessel!r}")
+    if is_vessel(vessel):
+        return check_vessel(vessel)
+    raise ValueError(f"vessel must be a registered vessel name or a vessel (a Vessel or SimulatedVessel "
+                     f"instance); got {vessel!r}")
 
 
 def _resolve_seed(seed: Any) -> int:
@@ -177,7 +179,8 @@ def run_search(vessel: Any, strategy: str = "comb", budget: int = 10_000, pop_si
 
     Parameters
     ----------
-    vessel : a :class:`~pytest_wpgen.vessels.Vessel` or a registered name ("mariner", ...).
+    vessel : a vessel (an MSS :class:`~pytest_wpgen.vessels.Vessel` or your own
+        :class:`~pytest_wpgen.vessels.SimulatedVessel`) or a registered name ("mariner", ...).
     strategy : ``"seed"``, ``"comb"``, ``"rnd"`` (NSGA-II with that seeding) or
         ``"random"`` (random search).
     budget : number of simulations (exactly; >= pop_size).

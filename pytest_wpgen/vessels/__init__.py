@@ -13,41 +13,55 @@ A self-adaptive navigation under test is a callback (see :mod:`.adaptation`):
 >>> traj = ship.simulate(adaptation=keep, adaptation_period=1.0)
 >>> traj.adaptations
 ()
+
+A team's own simulator is a :class:`SimulatedVessel` subclass, registered by name
+(``vessels.register("myship", MyShip)`` in ``conftest.py``, or an entry point of the
+group ``pytest_wpgen.vessels`` in an installed package); see ``example_tests/own_vessel``.
 """
 
 from __future__ import annotations
 
-import importlib
+from typing import Any, Callable
 
 from .adaptation import Adaptation, AdaptationError, Observation, ObservationWindow
 from .base import Trajectory, Vessel
+from .contract import VesselContractError
 from .jit import refresh_stale_cache
+from .registry import ENTRY_POINT_GROUP, VesselRegistry, VesselRegistryError, is_vessel
+from .simulated import SimulatedVessel
 
 refresh_stale_cache()
 
-__all__ = ["Vessel", "Trajectory", "get", "names", "Adaptation", "AdaptationError", "Observation",
-           "ObservationWindow"]
+__all__ = ["Vessel", "SimulatedVessel", "Trajectory", "get", "names", "register", "is_vessel",
+           "VesselContractError", "VesselRegistryError", "ENTRY_POINT_GROUP", "Adaptation", "AdaptationError",
+           "Observation", "ObservationWindow"]
 
-#: name -> (module, class); modules are imported on first use.
-_REGISTRY: tuple[tuple[str, str, str], ...] = (
-    ("mariner", "pytest_wpgen.vessels.mariner", "Mariner"),
-    ("remus100", "pytest_wpgen.vessels.remus100", "Remus100"),
-    ("npsauv", "pytest_wpgen.vessels.npsauv", "NPSAUV"),
-)
+#: The process-wide registry: the MSS vessels, installed entry points, registrations.
+_REGISTRY = VesselRegistry((
+    ("mariner", "pytest_wpgen.vessels.mariner:Mariner"),
+    ("remus100", "pytest_wpgen.vessels.remus100:Remus100"),
+    ("npsauv", "pytest_wpgen.vessels.npsauv:NPSAUV"),
+))
 
 
 def names() -> tuple[str, ...]:
-    """Names of every registered vessel."""
-    return tuple(name for name, _, _ in _REGISTRY)
+    """Names of every known vessel: the MSS ones, installed entry points, registrations."""
+    return _REGISTRY.names()
 
 
-def get(name: str, **navigation_changes) -> Vessel:
-    """The vessel called ``name`` with MSS's navigation (optionally with some parameters changed).
+def get(name: str, **navigation_changes: Any) -> Any:
+    """The vessel called ``name`` with its own navigation (optionally with some parameters changed).
 
     Raises ``ValueError`` listing the known names for an unknown one.
     """
-    for known, module, cls in _REGISTRY:
-        if name == known:
-            vessel = getattr(importlib.import_module(module), cls)()
-            return vessel.with_navigation(**navigation_changes) if navigation_changes else vessel
-    raise ValueError(f"unknown vessel {name!r}; known vessels: {', '.join(names())}")
+    return _REGISTRY.get(name, **navigation_changes)
+
+
+def register(name: str, factory: Callable[[], Any]) -> None:
+    """Make ``factory()`` (e.g. your :class:`SimulatedVessel` subclass) the vessel called ``name``.
+
+    Call it in ``conftest.py`` (or let an installed package declare an entry point in
+    the group ``pytest_wpgen.vessels``).  A name registered twice with different
+    factories is a :class:`VesselRegistryError`.
+    """
+    _REGISTRY.register(name, factory)

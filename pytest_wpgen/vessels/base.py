@@ -38,6 +38,7 @@ import numpy as np
 from ..waypoints import Waypoints
 from .adaptation import (DIVERGED, HOOK_STOP, HOOK_TYPE, NO_HOOK, Adaptation, AdaptationError, Supervisor,
                          adaptation_steps, release_hook)
+from .contract import check_plan, trajectory_fields
 
 __all__ = ["Vessel", "Trajectory", "ClosedLoopLog", "record_type", "to_record", "check_parameters",
            "ROW_POSITION", "ROW_ATTITUDE", "ROW_VELOCITY", "ROW_Y_E", "ROW_Z_E", "ROW_SIGNALS",
@@ -134,6 +135,34 @@ class Trajectory:
     diverged: bool
     signals: Mapping[str, np.ndarray] = field(default_factory=dict)
     adaptations: tuple[Adaptation, ...] = ()
+
+    @classmethod
+    def from_samples(cls, vessel: Any, waypoints: Any, h: float, t: Any, position: Any, attitude: Any, leg: Any, *,
+                     velocity: Any = None, cross_track: Any = None, vertical_track: Any = None,
+                     signals: Mapping[str, Any] | None = None, diverged: bool = False) -> "Trajectory":
+        """A Trajectory from the samples of your own simulator's loop (validated, read-only copies).
+
+        vessel : the vessel (or its name) that produced the run.
+        waypoints : the plan it followed.
+        h : sample time (s); ``t`` (K,) must be h apart (s).
+        position : (K, 3) NED x north, y east, z down (m); (K, 2) is accepted for a 2-D plan (z = 0).
+        attitude : (K, 3) roll, pitch, yaw (rad; yaw may be unwrapped).
+        leg : (K,) active leg of each sample, 0 .. N-2, and -1 once the last waypoint is active;
+            legs only advance.  A switch is at the first sample on the new leg: ``switch_times``
+            are those samples' times, ``reached_all`` is ``leg[-1] == -1``.
+        velocity : (K, 6) body velocities u v w (m/s), p q r (rad/s); zeros if not given.
+        cross_track, vertical_track : (K,) y_e, z_e (m); if not given, computed from the plan and
+            ``leg`` as MSS's LOS guidance does (z_e zero for a 2-D plan).
+        signals : your own logged signals, name -> (K,) array (commands, references, ...).
+        diverged : your simulator gave up.  A run is also marked diverged when a position or
+            attitude is non-finite; the samples from the first such row on are dropped.
+
+        Raises :class:`~pytest_wpgen.vessels.contract.VesselContractError` (a ``ValueError``)
+        naming the array and the shape or value that is wrong.
+        """
+        return cls(**trajectory_fields(vessel, waypoints, h, t, position, attitude, leg, velocity=velocity,
+                                       cross_track=cross_track, vertical_track=vertical_track, signals=signals,
+                                       diverged=diverged))
 
     @property
     def n_legs(self) -> int:
@@ -242,31 +271,8 @@ class Vessel(abc.ABC):
 
     def validate_plan(self, waypoints: Any, navigation: Any = None) -> Waypoints:
         """Return ``waypoints`` as :class:`Waypoints` or raise ``ValueError`` naming the problem."""
-        plan = Waypoints(waypoints)
         nav = self.navigation if navigation is None else navigation
-        if plan.dim != self.dim:
-            kind = "2-D (x, y) for a surface vessel" if self.dim == 2 else "3-D (x, y, z down) for an underwater vehicle"
-            raise ValueError(f"{self.name} needs {kind} waypoints; got shape {plan.array.shape}")
-        if self.dim == 3:
-            depth = plan.array[:, 2]
-            i = int(np.argmin(depth))
-            if depth[i] < 0.0:
-                raise ValueError(f"waypoint {i} has negative depth z = {depth[i]} m (NED, z down)")
-            if self.max_depth is not None:
-                i = int(np.argmax(depth))
-                if depth[i] > self.max_depth:
-                    raise ValueError(
-                        f"waypoint {i} has depth z = {depth[i]} m, beyond the {self.name} rating of "
-                        f"{self.max_depth} m"
-                    )
-        legs = plan.leg_lengths
-        i = int(np.argmin(legs))
-        if legs[i] <= nav.r_switch:
-            raise ValueError(
-                f"waypoints {i} and {i + 1} are {legs[i]:.3f} m apart, not more than R_switch = "
-                f"{nav.r_switch} m (MSS refuses such a plan)"
-            )
-        return plan
+        return check_plan(waypoints, name=self.name, dim=self.dim, r_switch=nav.r_switch, max_depth=self.max_depth)
 
     def simulate(self, waypoints: Any = None, t_final: float | None = None,
                  stop_at_last_waypoint: bool = True, noise_seed: int | None = None,
