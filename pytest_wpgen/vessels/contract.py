@@ -213,7 +213,7 @@ def trajectory_fields(vessel: Any, waypoints: Any, h: Any, t: Any, position: Any
         if abs(steps[i] - h) > 1e-6 * h:
             raise VesselContractError(
                 f"Trajectory.from_samples: samples must be h = {h} s apart (sample counts per leg are the "
-                f"paper's sub-path lengths); t[{i + 1}] - t[{i}] = {steps[i]!r} s")
+                f"paper's sub-path lengths); t[{i + 1}] - t[{i}] = {float(steps[i])!r} s")
     position = np.array(position, dtype=np.float64)
     if plan.dim == 2 and position.ndim == 2 and position.shape[1] == 2:
         position = np.column_stack([position, np.zeros(position.shape[0])])      # a ship: z = 0
@@ -260,7 +260,7 @@ def trajectory_fields(vessel: Any, waypoints: Any, h: Any, t: Any, position: Any
         i, j = np.unravel_index(int(np.argmax(roll_pitch)), roll_pitch.shape)
         raise VesselContractError(
             f"Trajectory.from_samples: attitude is in radians; {('roll', 'pitch')[j]} reaches "
-            f"{attitude[i, j]!r} at t = {t[i]} s (degrees?)")
+            f"{float(attitude[i, j])!r} at t = {float(t[i])} s (degrees?)")
     diverged = bool(diverged) or rows < k
     cut = slice(0, rows)
     t, leg_values = t[cut], leg_values[cut]
