@@ -301,12 +301,12 @@ SURVEY_PACKAGE = """
 """
 
 
-def run_python(site, code):
+def run_python(site, code, cwd=None):
     """Run ``code`` in a fresh interpreter that sees the distributions installed in ``site``."""
     path = os.pathsep.join([str(site), str(OWN_VESSEL_DIR)])
     env = {**os.environ, "PYTHONPATH": path}
     return subprocess.run([sys.executable, "-c", textwrap.dedent(code)], capture_output=True, text=True,
-                          env=env, timeout=300)
+                          env=env, cwd=cwd, timeout=300)
 
 
 def test_an_installed_package_adds_a_vessel_found_on_first_lookup(tmp_path):
@@ -324,6 +324,35 @@ def test_an_installed_package_adds_a_vessel_found_on_first_lookup(tmp_path):
     """)
     assert done.returncode == 0, done.stderr
     assert done.stdout.splitlines() == ["('mariner', 'remus100', 'npsauv', 'surveyboat')", "SurveyBoat True"]
+
+
+def test_an_installed_vessel_works_in_the_clis_and_in_pytest_without_a_conftest(tmp_path):
+    site = tmp_path / "site"
+    install_distribution(site, "survey_boats", "1.2", {"surveyboat": "survey_boats:make"}, "survey_boats",
+                         SURVEY_PACKAGE)
+    project = tmp_path / "project"
+    project.mkdir()
+    (project / "test_boat.py").write_text(textwrap.dedent("""
+        import pytest_wpgen as wpgen
+        from pytest_wpgen.oracles import reached_all_waypoints
+
+        @wpgen.search(vessel="surveyboat", budget=20, seed=2)
+        def test_every_waypoint_is_reached(case):
+            reached_all_waypoints(case).check()
+    """))
+    done = run_python(site, f"""
+        import sys
+        from pytest_wpgen.cli import main
+        assert main(["simulate", "surveyboat"]) == 0
+        assert main(["search", "surveyboat", "--budget", "20", "--no-plot", "--quiet",
+                     "--out", {str(tmp_path / "run")!r}]) == 0
+        import pytest
+        sys.exit(pytest.main(["-q", "-p", "no:cacheprovider", "--wpgen-show-statistics", {str(project)!r}]))
+    """, cwd=project)
+    assert done.returncode == 0, done.stdout + done.stderr
+    assert "surveyboat: simulated" in done.stdout and "reached all waypoints: yes" in done.stdout
+    assert "surveyboat comb: 20 evaluations" in done.stdout
+    assert "1 passed" in done.stdout and "20 evaluations (surveyboat, comb, seed 2)" in done.stdout
 
 
 def test_two_installed_packages_with_one_name_are_an_error_naming_both(tmp_path):

@@ -1,0 +1,115 @@
+"""A team's own vessel through the pytest plugin: searched, checked, recorded, replayed and gated
+exactly like the MSS vessels (pytester; the vessel is the worked example's boat, registered in the
+test project's ``conftest.py`` as ``example_tests/own_vessel`` does)."""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+from rerun.chunk import RrdReader
+
+CONFTEST = """
+    import pytest
+    from nomoto import NomotoNavigation, NomotoShip
+
+    from pytest_wpgen import vessels
+
+    vessels.register("nomoto", NomotoShip)
+"""
+
+FAILING = """
+    import pytest_wpgen as wpgen
+
+    @wpgen.search(vessel="nomoto", budget=20, seed=1)
+    def test_boat_stays_close_to_the_plan(case):
+        assert case.dist < 5.0, case.describe()
+"""
+
+UNSTABLE_LEGS_FAIL = """
+    import pytest_wpgen as wpgen
+    from pytest_wpgen.oracles import no_sustained_oscillation
+
+    @wpgen.search(vessel="nomoto", budget=60, seed=3, cases="all")
+    def test_heading_settles(case):
+        no_sustained_oscillation(case).check()
+"""
+
+
+def _run(pytester, *args):
+    return pytester.runpytest("-p", "no:cacheprovider", *args)
+
+
+def test_a_user_vessel_is_searched_checked_recorded_and_replayed(pytester):
+    pytester.makeconftest(CONFTEST)
+    pytester.makepyfile(FAILING)
+    result = _run(pytester)
+    result.assert_outcomes(failed=1)
+    result.stdout.fnmatch_lines(["*nomoto: minimal failing change*", "*waypoints = Waypoints(*",
+                                 "*vessel nomoto, strategy comb, budget 20, seed 1*"])
+
+    recordings = sorted((pytester.path / ".wpgen" / "recordings").glob("*-failed.rrd"))
+    assert recordings
+    schema = str(RrdReader(str(recordings[0])).store().schema())
+    for entity in ("/world/plan", "/world/waypoints", "/world/path/leg_0", "/attitude/yaw", "/tracking/cross_track"):
+        assert entity in schema
+
+    stored = list((pytester.path / ".wpgen" / "examples").glob("*.json"))
+    assert len(stored) == 1
+    data = json.loads(stored[0].read_text())
+    assert data["configuration"]["vessel"] == "nomoto"
+    assert "NomotoNavigation(" in data["configuration"]["navigation"]
+
+    again = _run(pytester, "--wpgen-show-statistics")
+    again.assert_outcomes(failed=1)
+    again.stdout.fnmatch_lines(["*20 evaluations (nomoto, comb, seed 1)*", "*replayed*"])
+    assert "0 replayed" not in again.stdout.str()
+
+
+@pytest.mark.parametrize("navigation", ['{"nomoto": {"lookahead": 80.0}}', "NomotoNavigation(lookahead=80.0)"])
+def test_navigation_overrides_reach_a_user_vessel(pytester, navigation):
+    pytester.makeconftest(CONFTEST + f"""
+    @pytest.fixture
+    def wpgen_navigation():
+        return {navigation}
+    """)
+    pytester.makepyfile("""
+        import pytest_wpgen as wpgen
+
+        @wpgen.search(vessel="nomoto", budget=10, seed=0, max_cases=1)
+        def test_navigation_under_test(case):
+            assert case.vessel.navigation.lookahead == 80.0
+            assert case.trajectory.vessel == "nomoto"
+    """)
+    _run(pytester).assert_outcomes(passed=1)
+
+
+def test_statistics_are_the_same_with_worker_processes(pytester):
+    pytester.makeconftest(CONFTEST)
+    pytester.makepyfile(UNSTABLE_LEGS_FAIL)
+    serial = _run(pytester, "--wpgen-db=none", "--wpgen-record=none", "--wpgen-save=serial")
+    processes = _run(pytester, "--wpgen-db=none", "--wpgen-record=none", "--wpgen-workers=2", "--wpgen-save=procs")
+    assert serial.ret == processes.ret
+    stats = pytester.path / ".wpgen" / "stats"
+    one, two = (json.loads((stats / f"{name}.json").read_text()) for name in ("serial", "procs"))
+    def without_wall_time(tests):
+        return {test: {k: v for k, v in row.items() if k != "wall_time"} for test, row in tests.items()}
+
+    assert without_wall_time(one["tests"]) == without_wall_time(two["tests"])
+
+
+def test_the_ci_gate_compares_a_user_vessel_between_navigations(pytester):
+    pytester.makeconftest(CONFTEST)
+    pytester.makepyfile(UNSTABLE_LEGS_FAIL)
+    _run(pytester, "--wpgen-db=none", "--wpgen-record=none", "--wpgen-save=main")
+    # a navigation change that makes the boat oscillate more: a lightly damped heading loop
+    pytester.makeconftest(CONFTEST + """
+    @pytest.fixture
+    def wpgen_navigation():
+        return {"nomoto": {"zeta": 0.3}}
+    """)
+    result = _run(pytester, "--wpgen-db=none", "--wpgen-record=none", "--wpgen-compare=main",
+                  "--wpgen-compare-fail=failures:0")
+    result.stdout.fnmatch_lines(["*wpgen comparison with 'main'*", "*GATE FAILED*failures*",
+                                 "*navigation got worse than 'main'*"])
+    assert result.ret == pytest.ExitCode.TESTS_FAILED
