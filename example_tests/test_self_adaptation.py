@@ -115,7 +115,7 @@ def test_npsauv_no_false_alarms(case):
 
 
 # --- the MSS plans, no search needed -------------------------------------------------------------
-@pytest.mark.parametrize("name", vessels.names())
+@pytest.mark.parametrize("name", ["mariner", "remus100", "npsauv"])
 def test_no_adaptation_on_the_mss_plan(name):
     vessel = vessels.get(name)
     traj = vessel.simulate(adaptation=AdaptiveNavigation.for_vessel(name))

@@ -22,7 +22,7 @@ STRATEGIES = ("seed", "comb", "rnd", "random")
 class SearchSpec:
     """What a ``@wpgen.search`` test asked for; None means "take the option/ini/default"."""
 
-    vessel: str
+    vessel: Any                       # a registered vessel name, or a vessel instance
     strategy: str | None = None
     budget: int | None = None
     pop_size: int | None = None
@@ -30,12 +30,32 @@ class SearchSpec:
     cases: str = "front"
     max_cases: int | None = None
 
+    @property
+    def vessel_name(self) -> str:
+        """The vessel's name, whether the marker was given a name or an instance."""
+        return self.vessel if isinstance(self.vessel, str) else self.vessel.name
+
+    def resolve_vessel(self) -> Any:
+        """The vessel to search (a new instance for a registered name; the instance given otherwise)."""
+        from . import vessels
+
+        return vessels.get(self.vessel) if isinstance(self.vessel, str) else self.vessel
+
     def __post_init__(self):
         from . import vessels
 
-        if self.vessel not in vessels.names():
-            raise ValueError(f"@wpgen.search: unknown vessel {self.vessel!r}; known vessels: "
-                             f"{', '.join(vessels.names())}")
+        if isinstance(self.vessel, str):
+            if self.vessel not in vessels.names():
+                raise ValueError(f"@wpgen.search: unknown vessel {self.vessel!r}; known vessels: "
+                                 f"{', '.join(vessels.names())}")
+        elif vessels.is_vessel(self.vessel):
+            try:
+                vessels.contract.check_vessel(self.vessel)
+            except vessels.VesselContractError as exc:
+                raise ValueError(f"@wpgen.search: {exc}") from None
+        else:
+            raise ValueError(f"@wpgen.search: vessel must be a registered vessel name or a vessel instance; "
+                             f"got {self.vessel!r}")
         if self.strategy is not None and self.strategy not in STRATEGIES:
             raise ValueError(f"@wpgen.search: unknown strategy {self.strategy!r}; choose one of {', '.join(STRATEGIES)}")
         for name in ("budget", "pop_size", "max_cases"):
@@ -50,9 +70,12 @@ class SearchSpec:
             raise ValueError(f"@wpgen.search: cases must be one of {', '.join(CASE_SELECTIONS)}; got {self.cases!r}")
 
 
-def search(vessel: str, *, strategy: str | None = None, budget: int | None = None, pop_size: int | None = None,
+def search(vessel: Any, *, strategy: str | None = None, budget: int | None = None, pop_size: int | None = None,
            seed: int | None = None, cases: str = "front", max_cases: int | None = None) -> Callable:
     """Run a WPgen search on ``vessel`` and call the decorated test once per selected case.
+
+    ``vessel`` is a registered name (``vessels.names()``) or a vessel instance (e.g. your
+    own :class:`~pytest_wpgen.vessels.SimulatedVessel`, picklable for worker processes).
 
     ``cases``: ``"front"`` (the Pareto front, default), ``"unstable"`` (every case with an
     unstable leg) or ``"all"``; ``max_cases`` caps how many are checked (closest to the plan

@@ -257,6 +257,8 @@ def apply_navigation(vessel: vessels.Vessel, navigation: Any) -> vessels.Vessel:
         if isinstance(navigation, Mapping):
             return vessel.with_navigation(**navigation)
     if isinstance(navigation, type(vessel.navigation)):
+        if isinstance(vessel, vessels.SimulatedVessel):
+            return vessel.replace_navigation(navigation)
         return dataclasses.replace(vessel, navigation=navigation)
     if any(isinstance(navigation, type(vessels.get(name).navigation)) for name in vessels.names()):
         return vessel          # the navigation of another vessel: not this one's business
@@ -325,7 +327,7 @@ def effective_search(spec: SearchSpec, settings: Settings) -> EffectiveSearch:
     if budget < pop_size:
         raise pytest.UsageError(f"wpgen budget {budget} is smaller than the population size {pop_size}")
     return EffectiveSearch(
-        vessel=spec.vessel,
+        vessel=spec.vessel_name,
         strategy=pick(settings.strategy, settings.strategy_from_cli, spec.strategy, DEFAULT_STRATEGY),
         budget=budget,
         pop_size=pop_size,
@@ -396,7 +398,7 @@ def _search_result(config: pytest.Config, run: EffectiveSearch, vessel: vessels.
     from .search import run_search
 
     state = config.stash[STATE_KEY]
-    key = (run, repr(vessel.navigation))
+    key = (run, repr(vessel))          # the vessel with its parameters and navigation
     if key not in state.searches:
         progress = _Progress(config, test_id, run.budget)
         started = time.perf_counter()
@@ -494,12 +496,14 @@ def _record(config, item, cases_to_record, failures) -> tuple[str | None, str | 
     return closest_path, problem
 
 
-def _statistics(item, run, vessel, result, wall, checked, failures, replayed) -> SearchStatistics:
+def _statistics(item, run, vessel, reference, result, wall, checked, failures, replayed) -> SearchStatistics:
+    """Per-test statistics; the hypervolume's fit_unstable reference is the plan under ``reference``,
+    the vessel before ``wpgen_navigation`` changed its navigation (so navigations compare)."""
     from .analysis import hypervolume_2d, normalised_objectives
     from .search import SearchSpace
 
     space = SearchSpace.for_vessel(vessel)
-    reference_unstable = evaluate_waypoints(vessels.get(vessel.name), vessel.default_waypoints).unstable
+    reference_unstable = evaluate_waypoints(reference, vessel.default_waypoints).unstable
     front = list(result.front)
     objectives = normalised_objectives([c.dist for c in front], [c.unstable for c in front],
                                        space.max_distance, reference_unstable)
@@ -554,7 +558,8 @@ def pytest_pyfunc_call(pyfuncitem: pytest.Function):
     spec: SearchSpec = marker.args[0]
     run = effective_search(spec, config.stash[SETTINGS_KEY])
     slot: _CaseSlot = pyfuncitem.funcargs["case"]
-    vessel = apply_navigation(vessels.get(run.vessel), slot.navigation)
+    reference = spec.resolve_vessel()
+    vessel = apply_navigation(reference, slot.navigation)
 
     replayed, stored = _replayed_cases(config, pyfuncitem, vessel, run)
     result, wall = _search_result(config, run, vessel, pyfuncitem.nodeid)
@@ -575,7 +580,7 @@ def pytest_pyfunc_call(pyfuncitem: pytest.Function):
     _update_database(config, pyfuncitem, vessel, replayed, stored, failures)
     recorded = cases + [shrunk.case] if shrunk is not None else cases
     recording, problem = _record(config, pyfuncitem, recorded, failures)
-    stats = _statistics(pyfuncitem, run, vessel, result, wall, len(cases), failures, len(replayed))
+    stats = _statistics(pyfuncitem, run, vessel, reference, result, wall, len(cases), failures, len(replayed))
     pyfuncitem.user_properties.append(("wpgen", stats.to_dict()))
 
     if failures:

@@ -30,3 +30,8 @@ sys.path.insert(0, str(OWN_VESSEL_DIR))
 from nomoto import NomotoShip  # noqa: E402
 
 vessels.register("nomoto", NomotoShip)
+
+# numba imports a few of its own modules on the first call of a compiled function; pytester's
+# in-process runs drop the modules imported during a run, and numba cannot import them twice
+# ("duplicate registration for PolynomialType"). Make that first call here, outside any run.
+NomotoShip().simulate(t_final=1.0)

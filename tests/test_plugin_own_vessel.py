@@ -5,6 +5,7 @@ test project's ``conftest.py`` as ``example_tests/own_vessel`` does)."""
 from __future__ import annotations
 
 import json
+import math
 
 import pytest
 from rerun.chunk import RrdReader
@@ -113,3 +114,57 @@ def test_the_ci_gate_compares_a_user_vessel_between_navigations(pytester):
     result.stdout.fnmatch_lines(["*wpgen comparison with 'main'*", "*GATE FAILED*failures*",
                                  "*navigation got worse than 'main'*"])
     assert result.ret == pytest.ExitCode.TESTS_FAILED
+
+
+def test_the_marker_takes_a_vessel_instance_registered_or_not(pytester):
+    pytester.makepyfile(boats="""
+        from dataclasses import dataclass
+        from nomoto import NomotoShip
+
+        @dataclass(frozen=True)
+        class UnregisteredBoat(NomotoShip):
+            name = "unregistered-boat"
+    """)
+    pytester.makepyfile("""
+        import pytest_wpgen as wpgen
+        from boats import UnregisteredBoat
+        from nomoto import NomotoNavigation
+
+        BOAT = UnregisteredBoat(navigation=NomotoNavigation(lookahead=60.0))
+
+        @wpgen.search(vessel=BOAT, budget=20, seed=0)
+        def test_searched_as_given(case):
+            assert case.vessel == BOAT and case.trajectory.vessel == "unregistered-boat"
+    """)
+    result = _run(pytester, "--wpgen-show-statistics", "--wpgen-workers=2", "--wpgen-save=boat")
+    result.assert_outcomes(passed=1)
+    result.stdout.fnmatch_lines(["*20 evaluations (unregistered-boat, comb, seed 0)*"])
+    stats = json.loads((pytester.path / ".wpgen" / "stats" / "boat.json").read_text())
+    (row,) = stats["tests"].values()
+    assert row["vessel"] == "unregistered-boat" and math.isfinite(row["hypervolume"]) and row["hypervolume"] > 0
+
+
+@pytest.mark.parametrize("argument, message", [
+    ("42", "@wpgen.search: vessel must be a registered vessel name or a vessel instance; got 42"),
+    ("'titanic'", "@wpgen.search: unknown vessel 'titanic'; known vessels: mariner, remus100, npsauv"),
+    ("Cramped()", "@wpgen.search: vessel 'cramped' (Cramped): its plan is closer than its own min_wp_distance"),
+])
+def test_a_bad_vessel_in_the_marker_is_a_collection_error(pytester, argument, message):
+    pytester.makepyfile(f"""
+        from dataclasses import dataclass
+        import pytest_wpgen as wpgen
+        from pytest_wpgen import Waypoints
+        from nomoto import NomotoShip
+
+        @dataclass(frozen=True)
+        class Cramped(NomotoShip):
+            name = "cramped"
+            default_waypoints = Waypoints([[0.0, 0.0], [100.0, 0.0], [105.0, 0.0], [200.0, 0.0]])
+
+        @wpgen.search(vessel={argument})
+        def test_x(case):
+            pass
+    """)
+    result = _run(pytester)
+    assert result.ret == pytest.ExitCode.INTERRUPTED
+    result.stdout.fnmatch_lines([f"*{message}*"])

@@ -52,26 +52,29 @@ def _load_target(target: str) -> Callable[[], Any]:
     return value
 
 
-@dataclass
+@dataclass(frozen=True)
 class _Source:
     """Where the factory of one name comes from."""
 
     name: str
     origin: str                                   # for messages: "built in", "entry point '...' of dist 1.0", ...
-    target: str | None = None                     # "module:attribute", loaded on first use
-    factory: Callable[[], Any] | None = field(default=None, repr=False)
+    target: str | None = None                     # "module:attribute", imported when asked for
+    factory: Callable[[], Any] | None = field(default=None, repr=False)     # a registered callable
 
     def load(self) -> Callable[[], Any]:
-        if self.factory is None:
-            try:
-                self.factory = _load_target(self.target)
-            except Exception as exc:  # noqa: BLE001 -- any import-time failure of a user's package
-                raise VesselRegistryError(f"cannot load vessel {self.name!r} from {self.origin}: "
-                                          f"{type(exc).__name__}: {exc}") from exc
-            if not callable(self.factory):
-                raise VesselRegistryError(f"vessel {self.name!r} ({self.origin}) names "
-                                          f"{type(self.factory).__name__}, not a callable factory")
-        return self.factory
+        """The factory.  A target is looked up in ``sys.modules`` every time, never kept here, so
+        that a module imported again (pytester's runs restore ``sys.modules``) gives its new classes."""
+        if self.factory is not None:
+            return self.factory
+        try:
+            factory = _load_target(self.target)
+        except Exception as exc:  # noqa: BLE001 -- any import-time failure of a user's package
+            raise VesselRegistryError(f"cannot load vessel {self.name!r} from {self.origin}: "
+                                      f"{type(exc).__name__}: {exc}") from exc
+        if not callable(factory):
+            raise VesselRegistryError(f"vessel {self.name!r} ({self.origin}) names "
+                                      f"{type(factory).__name__}, not a callable factory")
+        return factory
 
 
 def _same_factory(a: Any, b: Any) -> bool:
