@@ -346,6 +346,9 @@ def test_an_installed_vessel_works_in_the_clis_and_in_pytest_without_a_conftest(
         assert main(["simulate", "surveyboat"]) == 0
         assert main(["search", "surveyboat", "--budget", "20", "--no-plot", "--quiet",
                      "--out", {str(tmp_path / "run")!r}]) == 0
+        assert main(["experiment", "--vessels", "surveyboat", "--approaches", "comb,random", "--runs", "2",
+                     "--budget", "20", "--workers", "2", "--quiet", "--out", {str(tmp_path / "campaign")!r}]) == 0
+        assert main(["report", "--no-plots", {str(tmp_path / "campaign")!r}]) == 0
         import pytest
         sys.exit(pytest.main(["-q", "-p", "no:cacheprovider", "--wpgen-show-statistics", {str(project)!r}]))
     """, cwd=project)
