@@ -113,7 +113,7 @@ def _simulate(args: argparse.Namespace, out: TextIO) -> int:
 
     vessel = vessels.get(args.vessel)
     plan = vessel.default_waypoints
-    source = "the MSS plan"
+    source = "the MSS plan" if isinstance(vessel, vessels.Vessel) else "its default plan"
     if args.waypoints:
         path = Path(args.waypoints)
         text = path.read_text(encoding="utf-8") if path.exists() else args.waypoints
@@ -128,7 +128,8 @@ def _simulate(args: argparse.Namespace, out: TextIO) -> int:
     switches = ", ".join(f"{t:.1f}" for t in traj.switch_times) or "none"
     y_e = float(np.max(np.abs(traj.cross_track))) if traj.cross_track.size else 0.0
     out.write(
-        f"{vessel.name}: simulated {traj.duration:.1f} s of {vessel.t_final:.0f} s ({traj.t.size} samples at "
+        f"{vessel.name}: simulated {traj.duration:.1f} s of "
+        f"{'its own stop time' if vessel.t_final is None else f'{vessel.t_final:.0f} s'} ({traj.t.size} samples at "
         f"h = {vessel.h} s) over {source} of {plan.n} waypoints; switched waypoint {len(traj.switch_times)} "
         f"times (at {switches} s); reached all waypoints: {'yes' if traj.reached_all else 'no'}; "
         f"diverged: {'yes' if traj.diverged else 'no'}; max |y_e| = {y_e:.1f} m; legs: "

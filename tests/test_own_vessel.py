@@ -148,6 +148,26 @@ def test_simulate_batch_is_simulate_over_each_set():
         np.testing.assert_array_equal(traj.position, boat.simulate(waypoints, t_final=300.0).position)
 
 
+@pytest.fixture
+def registry(monkeypatch):
+    """A fresh process-wide registry (the MSS vessels only) for the duration of a test."""
+    fresh = VesselRegistry([(name, f"pytest_wpgen.vessels.{module}") for name, module in
+                            (("mariner", "mariner:Mariner"), ("remus100", "remus100:Remus100"),
+                             ("npsauv", "npsauv:NPSAUV"))], group=None)
+    monkeypatch.setattr(vessels, "_REGISTRY", fresh)
+    return fresh
+
+
+def test_a_vessel_without_its_own_t_final_gets_none(registry, capsys):
+    from pytest_wpgen import cli
+
+    vessels.register("no-time-limit", user_vessels.NoTimeLimit)
+    assert user_vessels.NoTimeLimit().simulate().reached_all
+    assert cli.main(["simulate", "no-time-limit"]) == 0
+    assert "no-time-limit: simulated 570.5 s of its own stop time (5706 samples at h = 0.1 s) over its default " \
+           "plan" in capsys.readouterr().out
+
+
 def test_a_vessel_without_navigation_says_so():
     class Bare(SimulatedVessel):
         name, dim, h, delta = "bare", 2, 1.0, 10.0
@@ -186,6 +206,12 @@ def test_arrays_of_the_wrong_length_stop_the_search_naming_the_array():
     with pytest.raises(VesselContractError, match=r"attitude \(roll, pitch, yaw; rad\) must have shape") as info:
         evaluate_case(task_for(user_vessels.DropsASample()), user_vessels.DropsASample().default_waypoints)
     assert any("while simulating drops-a-sample over Waypoints(" in note for note in info.value.__notes__)
+
+
+def test_a_trajectory_built_by_hand_with_a_short_array_is_refused():
+    vessel = user_vessels.BuildsItsOwnTrajectory()
+    with pytest.raises(VesselContractError, match=r"returned cross_track of shape \(\d+,\); expected \(\d+,\)"):
+        vessel.simulate()
 
 
 def test_nan_positions_are_a_diverged_case():

@@ -5,6 +5,7 @@ Each is the worked example's boat (``example_tests/own_vessel/nomoto.py``) with 
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 
 import numpy as np
@@ -82,3 +83,25 @@ def not_a_vessel():
 def misnamed():
     """A factory whose vessel calls itself something else than its registered name."""
     return NomotoShip()
+
+
+@dataclass(frozen=True)
+class BuildsItsOwnTrajectory(NomotoShip):
+    """Builds the Trajectory itself (not with from_samples) and gets one array's length wrong."""
+
+    name = "builds-its-own"
+
+    def simulate(self, waypoints=None, t_final=None, stop_at_last_waypoint=True):
+        run = super().simulate(waypoints, t_final, stop_at_last_waypoint)
+        return dataclasses.replace(run, cross_track=run.cross_track[:-1])
+
+
+@dataclass(frozen=True)
+class NoTimeLimit(NomotoShip):
+    """Has no t_final of its own: simulates until the last waypoint or 2000 s."""
+
+    name = "no-time-limit"
+    t_final = None
+
+    def simulate(self, waypoints=None, t_final=None, stop_at_last_waypoint=True):
+        return super().simulate(waypoints, 2000.0 if t_final is None else t_final, stop_at_last_waypoint)
