@@ -6,6 +6,7 @@ import os
 import sys
 from pathlib import Path
 
+import pytest
 from hypothesis import settings
 
 from pytest_wpgen import vessels
@@ -31,7 +32,24 @@ from nomoto import NomotoShip  # noqa: E402
 
 vessels.register("nomoto", NomotoShip)
 
-# numba imports a few of its own modules on the first call of a compiled function; pytester's
-# in-process runs drop the modules imported during a run, and numba cannot import them twice
-# ("duplicate registration for PolynomialType"). Make that first call here, outside any run.
-NomotoShip().simulate(t_final=1.0)
+
+@pytest.fixture(scope="session")
+def _compiled_code_loaded():
+    """Load every vessel's compiled code once, before the first inline pytest run.
+
+    ``pytester`` restores ``sys.modules`` after each inline run.  numba imports its
+    typing and lowering modules lazily, on the first call of a compiled function, and
+    registers them in process-wide tables: if they were first imported inside an
+    inline run, the next run would import them again ("duplicate registration").
+    """
+    from pytest_wpgen import vessels
+
+    for name in vessels.names():
+        vessel = vessels.get(name)
+        vessel.simulate(vessel.default_waypoints, t_final=2 * vessel.h)
+
+
+@pytest.fixture
+def pytester(pytester, _compiled_code_loaded):
+    """pytest's ``pytester``, after the compiled code is loaded (see ``_compiled_code_loaded``)."""
+    return pytester

@@ -168,3 +168,23 @@ def test_a_bad_vessel_in_the_marker_is_a_collection_error(pytester, argument, me
     result = _run(pytester)
     assert result.ret == pytest.ExitCode.INTERRUPTED
     result.stdout.fnmatch_lines([f"*{message}*"])
+
+
+def test_a_vessel_registered_in_a_sub_folder_conftest_gets_a_fixture(pytester, monkeypatch):
+    from pytest_wpgen import vessels
+    from pytest_wpgen.vessels.registry import VesselRegistry
+
+    monkeypatch.setattr(vessels, "_REGISTRY", VesselRegistry(
+        [("mariner", "pytest_wpgen.vessels.mariner:Mariner")], group=None))      # this test's own registry
+    pytester.mkpydir("harbour")
+    (pytester.path / "harbour" / "conftest.py").write_text(
+        "from nomoto import NomotoShip\n"
+        "from pytest_wpgen import vessels\n"
+        "class HarbourBoat(NomotoShip):\n"
+        "    name = 'harbour_boat'\n"
+        "vessels.register('harbour_boat', HarbourBoat)\n")
+    (pytester.path / "harbour" / "test_fixture.py").write_text(
+        "def test_the_fixture_is_the_registered_vessel(harbour_boat, mariner):\n"
+        "    assert harbour_boat.name == 'harbour_boat' and harbour_boat.simulate().reached_all\n"
+        "    assert mariner.name == 'mariner'\n")
+    _run(pytester).assert_outcomes(passed=1)
