@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import dataclasses
 import os
+import sys
 import time
 import types
 from collections.abc import Mapping
@@ -147,9 +148,14 @@ def _register_vessel_fixtures(manager: pytest.PytestPluginManager) -> None:
 
 
 def pytest_plugin_registered(plugin: Any, manager: pytest.PytestPluginManager) -> None:
-    """A ``conftest.py`` may register vessels (``vessels.register``): give them fixtures too."""
-    configured = manager.has_plugin(_REPORTER)           # before pytest_configure, that registers them all
-    if configured and str(getattr(plugin, "__file__", "") or "").endswith("conftest.py"):
+    """A ``conftest.py`` may register vessels (``vessels.register``): give them fixtures too.
+
+    Only after ``pytest_configure`` (which registers the fixtures of the vessels known then), and
+    only when the conftest imported the vessels (registering one does): no import on our side.
+    """
+    configured = manager.has_plugin(_REPORTER)
+    if configured and "pytest_wpgen.vessels" in sys.modules \
+            and str(getattr(plugin, "__file__", "") or "").endswith("conftest.py"):
         _register_vessel_fixtures(manager)
 
 
