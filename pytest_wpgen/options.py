@@ -272,7 +272,7 @@ def effective_search(spec: Any, settings: Settings) -> EffectiveSearch:
     if budget < pop_size:
         raise ValueError(f"wpgen budget {budget} is smaller than the population size {pop_size}")
     return EffectiveSearch(
-        vessel=spec.vessel,
+        vessel=spec.vessel_name,
         strategy=pick("strategy", spec.strategy, DEFAULT_STRATEGY),
         budget=budget,
         pop_size=pop_size,

@@ -14,6 +14,7 @@ from __future__ import annotations
 import dataclasses
 import inspect
 import os
+import sys
 import time
 import types
 from collections.abc import Mapping
@@ -68,11 +69,12 @@ class SessionState:
     searches: dict = field(default_factory=dict)        # search key -> (SearchResult, wall s)
     statistics: dict = field(default_factory=dict)      # test id -> SearchStatistics
     problems: list = field(default_factory=list)        # database/recording problems to report
-    reference_unstable: dict = field(default_factory=dict)  # vessel name -> fit_unstable of its MSS plan
+    reference_unstable: dict = field(default_factory=dict)  # repr(vessel) -> fit_unstable of its own plan
     gate_failed: bool = False
 
 
 SETTINGS_KEY = pytest.StashKey[Settings]()
+_REPORTER = "wpgen-session-reporter"
 STATE_KEY = pytest.StashKey[SessionState]()
 
 
@@ -83,8 +85,8 @@ def pytest_configure(config: pytest.Config) -> None:
     )
     config.stash[SETTINGS_KEY] = parse_settings(config)
     config.stash[STATE_KEY] = SessionState()
-    config.pluginmanager.register(_SessionReporter(config), "wpgen-session-reporter")
-    config.pluginmanager.register(_vessel_fixtures(vessels.names()), "wpgen-vessel-fixtures")
+    config.pluginmanager.register(_SessionReporter(config), _REPORTER)
+    _register_vessel_fixtures(config.pluginmanager)
     settings = config.stash[SETTINGS_KEY]
     if settings.compare:
         try:
@@ -116,6 +118,8 @@ def apply_navigation(vessel: vessels.Vessel, navigation: Any) -> vessels.Vessel:
         if isinstance(navigation, Mapping):
             return vessel.with_navigation(**navigation)
     if isinstance(navigation, type(vessel.navigation)):
+        if isinstance(vessel, vessels.SimulatedVessel):
+            return vessel.replace_navigation(navigation)
         return dataclasses.replace(vessel, navigation=navigation)
     if any(isinstance(navigation, type(vessels.get(name).navigation)) for name in vessels.names()):
         return vessel          # the navigation of another vessel: not this one's business
@@ -133,12 +137,27 @@ def _vessel_fixture(name: str):
     return pytest.fixture(name=name)(fixture)
 
 
-def _vessel_fixtures(names: tuple[str, ...]) -> types.ModuleType:
-    """A plugin module with one fixture per registered vessel (``mariner``, ``remus100``, ...)."""
-    module = types.ModuleType("pytest_wpgen.vessel_fixtures", "One fixture per registered vessel.")
-    for name in names:
-        setattr(module, name, _vessel_fixture(name))
-    return module
+def _register_vessel_fixtures(manager: pytest.PytestPluginManager) -> None:
+    """One fixture per registered vessel (``mariner``, ``remus100``, ..., your own), each a small
+    plugin module named ``wpgen-vessel-<name>``; names that are no Python identifiers get none."""
+    for name in vessels.names():
+        plugin_name = f"wpgen-vessel-{name}"
+        if name.isidentifier() and not manager.has_plugin(plugin_name):
+            module = types.ModuleType(f"pytest_wpgen.vessel_fixtures.{name}", f"The {name} vessel fixture.")
+            setattr(module, name, _vessel_fixture(name))
+            manager.register(module, plugin_name)
+
+
+def pytest_plugin_registered(plugin: Any, manager: pytest.PytestPluginManager) -> None:
+    """A ``conftest.py`` may register vessels (``vessels.register``): give them fixtures too.
+
+    Only after ``pytest_configure`` (which registers the fixtures of the vessels known then), and
+    only when the conftest imported the vessels (registering one does): no import on our side.
+    """
+    configured = manager.has_plugin(_REPORTER)
+    if configured and "pytest_wpgen.vessels" in sys.modules \
+            and str(getattr(plugin, "__file__", "") or "").endswith("conftest.py"):
+        _register_vessel_fixtures(manager)
 
 
 @dataclass(frozen=True)
@@ -265,7 +284,7 @@ def _search_result(config: pytest.Config, run: EffectiveSearch, vessel: Any, tes
     from .search import run_search
 
     state = config.stash[STATE_KEY]
-    key = (run, repr(vessel.navigation))
+    key = (run, repr(vessel))          # the vessel with its parameters and its navigation
     if key not in state.searches:
         progress = _Progress(config, test_id, run.budget)
         started = time.perf_counter()
@@ -279,12 +298,14 @@ def _search_result(config: pytest.Config, run: EffectiveSearch, vessel: Any, tes
     return state.searches[key]
 
 
-def _reference_unstable(config: pytest.Config, vessel_name: str) -> float:
-    """fit_unstable of the vessel's plan under MSS navigation, simulated once per session."""
+def _reference_unstable(config: pytest.Config, reference: Any) -> float:
+    """fit_unstable of the plan under the vessel as registered or given (before ``wpgen_navigation``),
+    simulated once per session."""
     cache = config.stash[STATE_KEY].reference_unstable
-    if vessel_name not in cache:
-        cache[vessel_name] = plan_unstable(vessel_name)
-    return cache[vessel_name]
+    key = repr(reference)
+    if key not in cache:
+        cache[key] = plan_unstable(reference)
+    return cache[key]
 
 
 @pytest.hookimpl(tryfirst=True)
@@ -301,10 +322,11 @@ def pytest_pyfunc_call(pyfuncitem: pytest.Function):
     spec = _item_spec(pyfuncitem)
     search = effective_search(spec, settings)        # its ValueError is a usage error at collection
     slot: _CaseSlot = pyfuncitem.funcargs["case"]
-    vessel = apply_navigation(vessels.get(search.vessel), slot.navigation)
+    reference = spec.resolve_vessel()          # a registered name's vessel, or the instance given
+    vessel = apply_navigation(reference, slot.navigation)
 
     run = OracleRun(pyfuncitem.nodeid, vessel, search, settings, failure_types=(pytest.fail.Exception,),
-                    skip_types=(pytest.skip.Exception,), reference_unstable=_reference_unstable(config, vessel.name))
+                    skip_types=(pytest.skip.Exception,), reference_unstable=_reference_unstable(config, reference))
     result, wall = _search_result(config, search, vessel, pyfuncitem.nodeid)
     arguments = {name: pyfuncitem.funcargs[name] for name in pyfuncitem._fixtureinfo.argnames}
 
