@@ -45,8 +45,10 @@ class ProgressBar:
     def __call__(self, p) -> None:
         done = p.n_evaluations / p.budget
         eta = p.elapsed / done * (1.0 - done) if done > 0 else float("nan")
+        missed = getattr(p, "best_missed_waypoint", None)
+        best = f"best unstable {p.best_unstable:.4f}" + (f" (missed WP {missed})" if missed else "")
         text = (f"{p.n_evaluations}/{p.budget} evaluations, front {p.front_size}, "
-                f"best unstable {p.best_unstable:.4f}, {p.n_diverged} diverged, "
+                f"{best}, {p.n_diverged} diverged, "
                 f"{p.elapsed:.0f} s elapsed, ~{eta:.0f} s left")
         if self.tty:
             filled = int(round(self.width * done))
@@ -138,7 +140,7 @@ def _simulate(args: argparse.Namespace, out: TextIO) -> int:
     if args.plot:
         from .plotting import plot_simulation
 
-        written = plot_simulation(traj, args.plot)
+        written = plot_simulation(traj, args.plot, r_switch=vessel.r_switch)
         out.write(f"wrote {written}\n")
     return 0
 

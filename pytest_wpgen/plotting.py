@@ -1,7 +1,10 @@
 """PNG pictures of a simulated run and of a search result (matplotlib, Agg backend).
 
 Plan views are North-East with East to the right and North up (x north, y east
-in NED), metres.  Used by the ``wpgen`` command; importable on its own.
+in NED), metres; depth panels show z (m, down) against time (s).  Paths are solid
+lines coloured by each leg's class (:mod:`pytest_wpgen.colours`, the colours of the
+recordings); waypoint sets are dashed.  Used by the ``wpgen`` command and the
+campaign's pictures; importable on its own.
 """
 
 from __future__ import annotations
@@ -13,7 +16,11 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["plot_simulation", "plot_search", "front_sample"]
+from .colours import AFTER_LAST_COLOUR, LEG_CLASS_COLOURS, PLAN_COLOUR, SWITCH_COLOUR, WAYPOINT_COLOUR, hex_colour
+from .describe import case_label, missed_waypoint
+
+__all__ = ["plot_simulation", "simulation_figure", "plot_search", "search_figure", "front_sample", "front_selection",
+           "draw_legs", "draw_depth", "draw_objective_space", "class_legend_handles", "limit_to_waypoints"]
 
 
 def _pyplot():
@@ -25,47 +32,146 @@ def _pyplot():
     return plt
 
 
-def _plan_view(ax, waypoints: np.ndarray, path: np.ndarray | None = None, *, color: str = "C0",
-               label: str | None = None, waypoint_style: str = "o", alpha: float = 1.0, lw: float = 1.5) -> None:
-    ax.plot(waypoints[:, 1], waypoints[:, 0], waypoint_style + "--", color=color, ms=5, lw=0.8, alpha=alpha,
-            label=None if path is not None else label)
-    if path is not None:
-        ax.plot(path[:, 1], path[:, 0], "-", color=color, lw=lw, alpha=alpha, label=label)
-
-
-def plot_simulation(trajectory: Any, path: str | os.PathLike, title: str | None = None) -> Path:
-    """Plan (waypoints, switching circles) and path of one run; a depth profile for a 3-D plan."""
-    plt = _pyplot()
-    wp = trajectory.waypoints.array
-    three_d = wp.shape[1] == 3
-    fig, axes = plt.subplots(1, 2 if three_d else 1, figsize=(12 if three_d else 7, 6), squeeze=False)
-    ax = axes[0, 0]
-    _plan_view(ax, wp, trajectory.position, color="C0", label="path")
-    ax.plot(wp[:, 1], wp[:, 0], "o", color="C3", ms=6, label="waypoints")
-    for i, (x, y) in enumerate(wp[:, :2]):
-        ax.annotate(f"WP{i + 1}", (y, x), textcoords="offset points", xytext=(5, 5), fontsize=8)
-    ax.set_xlabel("East y (m)")
-    ax.set_ylabel("North x (m)")
-    ax.set_aspect("equal", adjustable="datalim")
-    ax.grid(True, alpha=0.3)
-    ax.legend(loc="best", fontsize=8)
-    if three_d:
-        ax2 = axes[0, 1]
-        ax2.plot(trajectory.t, trajectory.position[:, 2], color="C0", label="depth")
-        for t in trajectory.switch_times:
-            ax2.axvline(t, color="C3", lw=0.6, alpha=0.5)
-        ax2.invert_yaxis()
-        ax2.set_xlabel("time (s)")
-        ax2.set_ylabel("depth z (m, down)")
-        ax2.grid(True, alpha=0.3)
-    fig.suptitle(title or f"{trajectory.vessel}: {len(trajectory.switch_times)} switches, "
-                 f"reached all = {trajectory.reached_all}")
-    fig.tight_layout()
+def _save(fig, path: str | os.PathLike) -> Path:
     out = Path(path)
     out.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(out, dpi=110)
-    plt.close(fig)
+    _pyplot().close(fig)
     return out
+
+
+def _leg_slices(leg: np.ndarray, n_legs: int):
+    """(leg index or -1, index slice) per leg with samples, each joined to the next sample."""
+    out = []
+    for i in [*range(n_legs), -1]:
+        idx = np.flatnonzero(leg == i)
+        if idx.size:
+            out.append((i, slice(idx[0], min(idx[-1] + 2, leg.size))))
+    return out
+
+
+def _leg_colour(i: int, classes: Sequence[str]) -> str:
+    return hex_colour(AFTER_LAST_COLOUR if i < 0 else LEG_CLASS_COLOURS[classes[i]])
+
+
+def draw_legs(ax, trajectory: Any, classes: Sequence[str], *, lw: float = 1.5, alpha: float = 1.0) -> None:
+    """The path on North-East axes, each leg a solid line in its class colour."""
+    pos = np.asarray(trajectory.position)
+    leg = np.asarray(trajectory.leg)
+    for i, rows in _leg_slices(leg, len(classes)):
+        ax.plot(pos[rows, 1], pos[rows, 0], "-", color=_leg_colour(i, classes), lw=lw, alpha=alpha)
+
+
+def draw_depth(ax, trajectory: Any, classes: Sequence[str], *, lw: float = 1.2, alpha: float = 1.0,
+               target: bool = True) -> None:
+    """Depth z (m, down) against time, coloured by leg class; with the active leg's target depth."""
+    t = np.asarray(trajectory.t)
+    z = np.asarray(trajectory.position)[:, 2]
+    leg = np.asarray(trajectory.leg)
+    for i, rows in _leg_slices(leg, len(classes)):
+        ax.plot(t[rows], z[rows], "-", color=_leg_colour(i, classes), lw=lw, alpha=alpha)
+    if target:
+        wp = np.asarray(trajectory.waypoints.array)
+        goal = np.where(leg >= 0, wp[np.clip(leg + 1, 0, len(wp) - 1), 2], wp[-1, 2])
+        ax.plot(t, goal, "--", color=hex_colour(WAYPOINT_COLOUR), lw=0.9, alpha=alpha, drawstyle="steps-post")
+
+
+def class_legend_handles(plt, classes: Sequence[str] | None = None) -> list:
+    """Legend entries of the leg-class colours (solid: the path); only ``classes`` when given."""
+    shown = [k for k in LEG_CLASS_COLOURS if classes is None or k in classes]
+    handles = [plt.Line2D([], [], color=hex_colour(LEG_CLASS_COLOURS[k]), lw=2, label=f"path, {k} leg") for k in shown]
+    handles.append(plt.Line2D([], [], color=hex_colour(AFTER_LAST_COLOUR), lw=2, label="path after the last waypoint"))
+    return handles
+
+
+#: Colours of the cases' dashed waypoint lines, none of them a class colour.
+CASE_COLOURS = ("#1f3a93", "#8c564b", "#7f7f00", "#17becf", "#444444", "#b8860b", "#008080", "#6a3d9a")
+
+
+def _depth_limits(ax, point_sets: Sequence[np.ndarray], margin: float = 0.15) -> None:
+    """Depth axis (inverted) fitted to the waypoints' depths, so a runaway dive cannot squeeze it."""
+    z = np.concatenate([np.asarray(p)[:, 2] for p in point_sets])
+    span = float(max(np.ptp(z), 1.0))
+    ax.set_ylim(z.max() + margin * span, z.min() - margin * span)
+
+
+def limit_to_waypoints(ax, point_sets: Sequence[np.ndarray], margin: float = 0.12, pad: float = 0.0) -> None:
+    """Fit North-East axes to waypoint sets (not to paths), so that a runaway path cannot
+    squeeze the picture; ``pad`` (m) is added on every side (e.g. R_switch)."""
+    points = np.vstack([np.asarray(p)[:, :2] for p in point_sets])
+    low, high = points.min(axis=0), points.max(axis=0)
+    span = float(max(np.max(high - low), 1.0))
+    extra = margin * span + pad
+    ax.set_xlim(low[1] - extra, high[1] + extra)
+    ax.set_ylim(low[0] - extra, high[0] + extra)
+    ax.set_aspect("equal", adjustable="box")
+
+
+def _switching_circles(ax, waypoints: np.ndarray, r_switch: float) -> None:
+    a = np.linspace(0.0, 2.0 * np.pi, 73)
+    for x, y in waypoints[1:, :2]:
+        ax.plot(y + r_switch * np.sin(a), x + r_switch * np.cos(a), "-", color=hex_colour(SWITCH_COLOUR), lw=0.8)
+
+
+def plot_simulation(trajectory: Any, path: str | os.PathLike, title: str | None = None, *,
+                    r_switch: float | None = None, leg_classes: Sequence[str] | None = None) -> Path:
+    """Save :func:`simulation_figure` as a PNG at ``path``; returns the path."""
+    return _save(simulation_figure(trajectory, title, r_switch=r_switch, leg_classes=leg_classes), path)
+
+
+def simulation_figure(trajectory: Any, title: str | None = None, *, r_switch: float | None = None,
+                      leg_classes: Sequence[str] | None = None):
+    """Plan (waypoints, switching circles of radius ``r_switch`` m) and the path of one run, legs
+    coloured by class (classified when ``leg_classes`` is None); a depth profile with each leg's
+    target depth for a 3-D plan.  Waypoint switches are marked on both panels."""
+    from .oracles.classify import classify_trajectory
+
+    plt = _pyplot()
+    classes = tuple(leg_classes) if leg_classes is not None else classify_trajectory(trajectory)
+    wp = trajectory.waypoints.array
+    three_d = wp.shape[1] == 3
+    fig, axes = plt.subplots(1, 2 if three_d else 1, figsize=(13 if three_d else 7.5, 7.0), squeeze=False)
+    ax = axes[0, 0]
+    ax.plot(wp[:, 1], wp[:, 0], "o--", color=hex_colour(WAYPOINT_COLOUR), ms=6, lw=0.9)
+    draw_legs(ax, trajectory, classes)
+    for i, (x, y) in enumerate(wp[:, :2]):
+        ax.annotate(f"WP{i + 1}", (y, x), textcoords="offset points", xytext=(6, 6), fontsize=8)
+    handles = [plt.Line2D([], [], marker="o", ls="--", color=hex_colour(WAYPOINT_COLOUR), label="waypoints (dashed)"),
+               *class_legend_handles(plt)]
+    if r_switch is not None:
+        _switching_circles(ax, wp, r_switch)
+        handles.append(plt.Line2D([], [], color=hex_colour(SWITCH_COLOUR), lw=0.8,
+                                  label=f"switching circle (R_switch = {r_switch:g} m)"))
+    switches = np.asarray(trajectory.switch_times, dtype=float)
+    if switches.size:
+        rows = np.searchsorted(np.asarray(trajectory.t), switches)
+        rows = rows[rows < len(trajectory.t)]
+        where = np.asarray(trajectory.position)[rows]
+        ax.plot(where[:, 1], where[:, 0], "x", color="k", ms=7, mew=1.5)
+        handles.append(plt.Line2D([], [], marker="x", ls="", color="k", label="waypoint switch"))
+    handles[1:1 + len(LEG_CLASS_COLOURS) + 1] = class_legend_handles(plt, classes)
+    ax.set_xlabel("East y (m)")
+    ax.set_ylabel("North x (m)")
+    limit_to_waypoints(ax, [wp], margin=0.08, pad=r_switch or 0.0)
+    ax.grid(True, alpha=0.3)
+    ax.legend(handles=handles, loc="upper left", bbox_to_anchor=(0.0, -0.1), ncol=2, fontsize=7)
+    if three_d:
+        ax2 = axes[0, 1]
+        draw_depth(ax2, trajectory, classes)
+        for k, t in enumerate(switches):
+            ax2.axvline(t, color="k", lw=0.6, alpha=0.5, ls=":")
+        _depth_limits(ax2, [wp])
+        ax2.set_xlabel("time (s)")
+        ax2.set_ylabel("depth z (m, down)")
+        ax2.grid(True, alpha=0.3)
+        ax2.legend(handles=[plt.Line2D([], [], color=hex_colour(LEG_CLASS_COLOURS["stable"]), label="depth (by leg class)"),
+                            plt.Line2D([], [], ls="--", color=hex_colour(WAYPOINT_COLOUR), label="target depth of the leg"),
+                            plt.Line2D([], [], ls=":", color="k", label="waypoint switch")], fontsize=8, loc="best")
+    missed = missed_waypoint(classes)
+    fig.suptitle(title or f"{trajectory.vessel}: {len(switches)} waypoint switches, "
+                 + ("reached all waypoints" if trajectory.reached_all else f"missed WP {missed}"))
+    fig.tight_layout()
+    return fig
 
 
 def front_sample(n_front: int, limit: int) -> list[int]:
@@ -75,53 +181,116 @@ def front_sample(n_front: int, limit: int) -> list[int]:
     return sorted({int(round(i)) for i in np.linspace(0, n_front - 1, limit)})
 
 
+def front_selection(front: Sequence[Any], limit: int) -> list[int]:
+    """Indices of up to ``limit`` front cases to draw: every case with an unstable or missing
+    leg first (closest to the plan first, if there are more than ``limit``), then a spread of
+    the rest; returned in front order."""
+    notable = [i for i, c in enumerate(front) if any(k != "stable" for k in c.leg_classes)]
+    notable = sorted(notable, key=lambda i: front[i].dist)[:limit]
+    rest = [i for i in range(len(front)) if i not in set(notable)]
+    room = limit - len(notable)
+    spread = [rest[k] for k in front_sample(len(rest), room)] if room > 0 and rest else []
+    return sorted(notable + spread)
+
+
 def plot_search(result: Any, vessel: Any, path: str | os.PathLike, max_paths: int = 8,
                 trajectories: Sequence[Any] | None = None) -> Path:
-    """The original plan and path, the front's waypoint sets and their (re-simulated) paths,
-    and the objective space with the Pareto front.
+    """Save :func:`search_figure` as a PNG at ``path``; returns the path."""
+    return _save(search_figure(result, vessel, max_paths, trajectories), path)
 
-    ``trajectories`` may give the front members' runs (in ``front_sample`` order);
+
+def search_figure(result: Any, vessel: Any, max_paths: int = 8, trajectories: Sequence[Any] | None = None):
+    """The original plan and path, chosen front waypoint sets and their (re-simulated) paths,
+    a depth panel for a 3-D plan, and the objective space with the Pareto front.
+
+    Cases with unstable or missing legs are always drawn (:func:`front_selection`); a case
+    that missed a waypoint is labelled "missed WP k" and kept from stretching the axes.
+    ``trajectories`` may give the chosen front members' runs (in ``front_selection`` order);
     otherwise they are re-simulated with ``vessel`` (deterministic).
     """
     plt = _pyplot()
     front = list(result.front)
-    chosen = front_sample(len(front), max_paths)
+    chosen = front_selection(front, max_paths)
     if trajectories is None:
         trajectories = [vessel.simulate(front[i].waypoints) for i in chosen]
     original = vessel.simulate(result.plan)
+    from .oracles.classify import classify_trajectory
 
-    fig, (ax, ax2) = plt.subplots(1, 2, figsize=(14, 6))
-    cmap = plt.get_cmap("viridis")
+    plan_classes = classify_trajectory(original)
+    three_d = result.plan.array.shape[1] == 3
+    fig, axes = plt.subplots(1, 3 if three_d else 2, figsize=(20 if three_d else 15, 7.5),
+                             gridspec_kw={"width_ratios": [3, 2, 2] if three_d else [3, 2]})
+    ax, ax2 = axes[0], axes[-1]
+    handles = [plt.Line2D([], [], color="k", marker="s", ls="--", label="original plan (waypoints dashed)")]
+    index_of = {id(c): i for i, c in enumerate(result.cases)}
     for k, (i, traj) in enumerate(zip(chosen, trajectories)):
         case = front[i]
-        color = cmap(k / max(1, len(chosen) - 1))
-        _plan_view(ax, case.waypoints.array, traj.position, color=color, alpha=0.8, lw=1.0, waypoint_style=".",
-                   label=f"dist {case.dist:.0f} m, unstable {case.unstable:.3f}")
-    _plan_view(ax, result.plan.array, original.position, color="k", lw=2.0, label="original plan")
+        colour = CASE_COLOURS[k % len(CASE_COLOURS)]
+        wp = case.waypoints.array
+        ax.plot(wp[:, 1], wp[:, 0], ".--", color=colour, ms=5, lw=0.9, alpha=0.9)
+        draw_legs(ax, traj, case.leg_classes, lw=1.0, alpha=0.85)
+        number = index_of.get(id(case))
+        handles.append(plt.Line2D([], [], color=colour, ls="--", marker=".",
+                                  label=f"case #{number}: " + case_label(case.leg_classes, case.unstable, case.dist)))
+        if three_d:
+            draw_depth(axes[1], traj, case.leg_classes, lw=0.9, alpha=0.8, target=False)
+    plan = result.plan.array
+    ax.plot(plan[:, 1], plan[:, 0], "s--", color="k", ms=5, lw=1.2)
+    draw_legs(ax, original, plan_classes, lw=2.2)
+    for j, (x, y) in enumerate(plan[:, :2]):
+        ax.annotate(f"WP{j + 1}", (y, x), textcoords="offset points", xytext=(6, 6), fontsize=8)
+    limit_to_waypoints(ax, [plan] + [front[i].waypoints.array for i in chosen], pad=vessel.r_switch)
     ax.set_xlabel("East y (m)")
     ax.set_ylabel("North x (m)")
-    ax.set_aspect("equal", adjustable="datalim")
     ax.grid(True, alpha=0.3)
-    ax.legend(loc="best", fontsize=7)
-    ax.set_title(f"original plan and {len(chosen)} of {len(front)} front waypoint sets")
-
-    ok = [c for c in result.cases if not c.diverged]
-    ax2.plot([c.dist for c in ok], [c.unstable for c in ok], ".", color="0.7", ms=3,
-             label=f"all evaluated ({result.n_evaluations})")
-    ax2.plot([c.dist for c in front], [c.unstable for c in front], "o-", color="C3", ms=4, lw=1,
-             label=f"Pareto front ({len(front)})")
-    plan_cases = [c for c in ok if c.dist == 0.0]
-    if plan_cases:
-        ax2.plot([0.0], [plan_cases[0].unstable], "k*", ms=12, label="original plan")
-    ax2.set_xlabel("fit_distWPs (m, minimised)")
-    ax2.set_ylabel("fit_unstable (maximised)")
-    ax2.grid(True, alpha=0.3)
-    ax2.legend(loc="best", fontsize=8)
-    ax2.set_title("objective space")
+    ax.legend(handles=handles + class_legend_handles(plt), loc="upper left", bbox_to_anchor=(0.0, -0.16), ncol=2,
+              fontsize=7)
+    ax.set_title(f"original plan and {len(chosen)} of {len(front)} front cases "
+                 "(dashed: waypoints, solid: path coloured by leg class)", fontsize=10)
+    if three_d:
+        ax3 = axes[1]
+        draw_depth(ax3, original, plan_classes, lw=2.0)
+        _depth_limits(ax3, [plan] + [front[i].waypoints.array for i in chosen])
+        ax3.set_xlabel("time (s)")
+        ax3.set_ylabel("depth z (m, down)")
+        ax3.grid(True, alpha=0.3)
+        ax3.set_title("depth (thick: original plan; dashed: its target depths)", fontsize=10)
+    draw_objective_space(ax2, result.cases, front)
     fig.suptitle(f"{result.vessel}: strategy {result.strategy}, budget {result.budget}, seed {result.seed}")
     fig.tight_layout()
-    out = Path(path)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(out, dpi=110)
-    plt.close(fig)
-    return out
+    return fig
+
+
+def draw_objective_space(ax, cases: Sequence[Any], front: Sequence[Any]) -> None:
+    """All cases and the front as a staircase (fit_distWPs m, fit_unstable); cases that missed a
+    waypoint are drawn at the top edge, labelled, and do not set the scale."""
+    ok = [c for c in cases if not c.diverged]
+    reaching = [c for c in ok if missed_waypoint(c.leg_classes) is None]
+    missed = [c for c in ok if missed_waypoint(c.leg_classes) is not None]
+    top_source = reaching or ok
+    top = max((c.unstable for c in top_source), default=1.0)
+    bottom = min((c.unstable for c in top_source), default=0.0)
+    ceiling = top + 0.15 * max(top - bottom, 1e-9)
+    ax.plot([c.dist for c in reaching], [c.unstable for c in reaching], ".", color="0.7", ms=3,
+            label=f"evaluated, reached all waypoints ({len(reaching)})")
+    f_front = sorted(front, key=lambda c: c.dist)
+    d = [c.dist for c in f_front]
+    u = [min(c.unstable, ceiling) for c in f_front]
+    ax.step(d, u, where="post", color=hex_colour(LEG_CLASS_COLOURS["unstable"]), lw=1.2,
+            label=f"Pareto front ({len(front)})")
+    ax.plot(d, u, "o", color=hex_colour(LEG_CLASS_COLOURS["unstable"]), ms=4)
+    if missed:
+        ax.plot([c.dist for c in missed], [ceiling] * len(missed), "^", color=hex_colour(LEG_CLASS_COLOURS["missing"]),
+                ms=6, label=f"missed a waypoint ({len(missed)}; fit_unstable off the scale)")
+        first = min(missed, key=lambda c: c.dist)
+        ax.annotate(f"missed WP {missed_waypoint(first.leg_classes)} (fit_unstable {first.unstable:.3g})",
+                    (first.dist, ceiling), textcoords="offset points", xytext=(6, -12), fontsize=7)
+    plan_cases = [c for c in ok if c.dist == 0.0]
+    if plan_cases:
+        ax.plot([0.0], [min(plan_cases[0].unstable, ceiling)], "k*", ms=12, label="original plan")
+    ax.set_ylim(bottom - 0.05 * max(top - bottom, 1e-9), ceiling + 0.05 * max(top - bottom, 1e-9))
+    ax.set_xlabel("fit_distWPs (m, minimised)")
+    ax.set_ylabel("fit_unstable (maximised)")
+    ax.grid(True, alpha=0.3)
+    ax.legend(loc="upper left", bbox_to_anchor=(0.0, -0.16), fontsize=7)
+    ax.set_title("objective space", fontsize=10)

@@ -14,7 +14,7 @@ import sys
 
 import pytest
 
-from pytest_wpgen import SearchResult
+from pytest_wpgen import SearchResult, vessels
 from pytest_wpgen.cli import ProgressBar, main
 from pytest_wpgen.search import SearchProgress
 
@@ -110,3 +110,21 @@ def test_progress_bar_writes_a_plain_line_per_tenth_otherwise():
     lines = stream.getvalue().splitlines()
     assert len(lines) == 11                     # at 1 %, then every 10 %, the last at 100 %
     assert lines[-1].startswith("1000/1000 evaluations")
+
+
+def test_progress_lines_say_when_the_most_unstable_case_missed_a_waypoint():
+    # fit_unstable of a case that lost WP 2 counts every sample on leg 1 (~139 on a Remus 100)
+    stream = io.StringIO()
+    ProgressBar(stream)(SearchProgress(n_evaluations=10, budget=10, front_size=3, best_dist=0.0, best_unstable=139.1,
+                                       n_diverged=0, elapsed=1.0, best_missed_waypoint=2))
+    assert "best unstable 139.1000 (missed WP 2)" in stream.getvalue()
+
+
+def test_a_search_reports_the_waypoint_its_most_unstable_case_missed():
+    from pytest_wpgen.describe import missed_waypoint
+    from pytest_wpgen.search import run_search
+
+    seen = []
+    result = run_search(vessels.get("remus100"), strategy="rnd", budget=10, seed=1, progress=seen.append)
+    most = max(result.front, key=lambda c: c.unstable)
+    assert seen[-1].best_missed_waypoint == missed_waypoint(most.leg_classes)

@@ -1,27 +1,210 @@
-"""Rerun recordings: readable files with the plan, the path, time series and a summary."""
+"""Rerun recordings read back as a viewer would: entities, colours, legend, the blueprint's
+time range and timeline selection, the vessel's pose over time and a short summary."""
 
 from __future__ import annotations
 
+import numpy as np
 import pytest
 from rerun.chunk import RrdReader
 
 from pytest_wpgen import vessels
-from pytest_wpgen.recording import RecordingError, safe_file_stem, write_recording
+from pytest_wpgen.case import CaseUnderTest
+from pytest_wpgen.colours import LEG_CLASS_COLOURS, PLAN_COLOUR, VESSEL_COLOUR
+from pytest_wpgen.recording import (LEGEND, RecordingError, case_summary, focus_leg, safe_file_stem,
+                                    write_recording)
+
+NS = 1_000_000_000
 
 
-def test_a_recording_reads_back_with_every_entity(tmp_path):
-    ship = vessels.get("mariner")
-    traj = ship.simulate(t_final=600.0)
-    path = write_recording(tmp_path / "sub" / "case.rrd", traj, plan=ship.default_waypoints,
-                           leg_classes=("stable", "unstable", "missing", "missing", "missing"), summary="# case")
+def rgba(rgb) -> int:
+    """Rerun's packed 0xRRGGBBAA colour of an opaque RGB tuple."""
+    r, g, b = rgb
+    return (r << 24) | (g << 16) | (b << 8) | 0xFF
+
+
+def chunks(path, blueprint: bool = False) -> dict[str, list[dict]]:
+    """Entity path -> the chunks' columns (time columns as integers, nanoseconds)."""
     reader = RrdReader(str(path))
-    (entry,) = reader.recordings()
+    (store,) = reader.blueprints() if blueprint else reader.recordings()
+    out: dict[str, list[dict]] = {}
+    for chunk in reader.stream(store=store):
+        batch = chunk.to_record_batch()
+        columns = {}
+        for name in batch.schema.names:
+            column = batch.column(name)
+            if "timestamp" in str(column.type) or "duration" in str(column.type):
+                column = column.cast("int64")
+            columns[name] = column.to_pylist()
+        columns["static"] = chunk.is_static
+        out.setdefault(str(chunk.entity_path), []).append(columns)
+    return out
+
+
+def component(entities, path: str, name: str) -> list:
+    """The rows of component ``name`` of entity ``path`` (its first chunk holding it)."""
+    for columns in entities[path]:
+        if name in columns:
+            return columns[name]
+    raise KeyError(f"{path} has no {name}")
+
+
+def static(entities, path: str, name: str):
+    """The value of a static component (its one row)."""
+    (row,) = component(entities, path, name)
+    return row
+
+
+MARINER_CLASSES = ("stable", "unstable", "missing", "missing", "missing")
+
+
+@pytest.fixture(scope="module")
+def mariner_run():
+    ship = vessels.get("mariner")
+    moved = ship.default_waypoints.with_points(2, (5100.0, 4950.0))
+    return ship, moved, ship.simulate(moved, t_final=900.0)
+
+
+@pytest.fixture(scope="module")
+def mariner_recording(tmp_path_factory, mariner_run):
+    ship, _, traj = mariner_run
+    path = tmp_path_factory.mktemp("rec") / "sub" / "case.rrd"
+    return write_recording(path, traj, plan=ship.default_waypoints, leg_classes=MARINER_CLASSES, summary="# case",
+                           r_switch=ship.r_switch), traj
+
+
+def test_a_recording_reads_back_with_every_entity(mariner_recording):
+    path, _ = mariner_recording
+    (entry,) = RrdReader(str(path)).recordings()
     assert entry.application_id == "pytest_wpgen"
-    schema = str(reader.store().schema())
-    for entity in ("/world/plan", "/world/waypoints", "/world/path/leg_0", "/world/path/leg_1",
+    entities = chunks(path)
+    for entity in ("/world/plan", "/world/moves", "/world/waypoints", "/world/waypoints/switching",
+                   "/world/path/leg_1", "/world/path/leg_2", "/world/vessel", "/legs", "/events", "/legend",
                    "/attitude/roll", "/attitude/yaw", "/tracking/cross_track", "/summary"):
-        assert entity in schema
-    assert reader.blueprints(), "a default blueprint is stored"
+        assert entity in entities, entity
+    assert "/depth/target" not in entities, "a ship has no depth plot"
+    assert "/world/path/leg_3" not in entities, "the run never started leg 3"
+
+
+def test_the_path_the_plan_and_the_legend_use_the_one_colour_map(mariner_recording):
+    entities = chunks(mariner_recording[0])
+    assert static(entities, "/world/path/leg_1", "LineStrips3D:colors") == [rgba(LEG_CLASS_COLOURS["stable"])]
+    assert static(entities, "/world/path/leg_2", "LineStrips3D:colors") == [rgba(LEG_CLASS_COLOURS["unstable"])]
+    assert static(entities, "/world/plan", "LineStrips3D:colors") == [rgba(PLAN_COLOUR)]
+    assert static(entities, "/legend", "Boxes2D:labels") == [label for label, _ in LEGEND]
+    assert static(entities, "/legend", "Boxes2D:colors") == [rgba(c) for _, c in LEGEND]
+    for cls, colour in LEG_CLASS_COLOURS.items():
+        assert (cls, colour) in LEGEND
+    # classes that cannot be confused with each other or with the plan's grey
+    palette = [np.array(c, dtype=float) for c in (*LEG_CLASS_COLOURS.values(), PLAN_COLOUR)]
+    assert min(np.linalg.norm(a - b) for i, a in enumerate(palette) for b in palette[i + 1:]) > 80
+
+
+def test_the_legs_lane_marks_every_switch_and_class(mariner_recording):
+    path, traj = mariner_recording
+    entities = chunks(path)
+    states = component(entities, "/legs", "StateChange:state")
+    times = component(entities, "/legs", "t")
+    assert states == [["leg 1 stable"], ["leg 2 unstable"]]
+    assert times[1] == pytest.approx(traj.switch_times[0] * NS, abs=traj.h * NS * 10)
+    config = static(entities, "/legs", "StateConfiguration:colors")
+    assert config == [rgba(LEG_CLASS_COLOURS["stable"]), rgba(LEG_CLASS_COLOURS["unstable"])]
+    (event,) = component(entities, "/events", "TextLog:text")
+    assert event == [f"t = {traj.switch_times[0]:.1f} s: reached WP2; leg 2 (WP2→WP3, unstable) begins"]
+
+
+def test_the_blueprint_shows_the_whole_run_and_selects_the_first_unstable_leg(mariner_recording):
+    path, traj = mariner_recording
+    blueprint = chunks(path, blueprint=True)
+    end = int(round(traj.t[-1] * NS))
+    ranges = [c["VisibleTimeRanges:ranges"] for cols in blueprint.values() for c in cols
+              if "VisibleTimeRanges:ranges" in c]
+    axes = [c["TimeAxis:view_range"] for cols in blueprint.values() for c in cols if "TimeAxis:view_range" in c]
+    assert len(ranges) == len(axes) == 3      # the legs lane, attitude and tracking plots
+    for (value,) in ranges:
+        assert value == [{"timeline": "t", "range": {"start": 0, "end": end}}]
+    for (value,) in axes:
+        assert value == [{"start": 0, "end": end}]
+    selection = static(blueprint, "/time_panel", "TimePanelBlueprint:time_selection")
+    stride = -(-traj.t.size // 6000)
+    on_leg_2 = traj.t[::stride][traj.leg[::stride] == 1]
+    assert selection == [{"min": int(round(on_leg_2[0] * NS)), "max": int(round(on_leg_2[-1] * NS))}]
+    eye = static(blueprint, next(p for p in blueprint if p.endswith("/EyeControls3D")), "EyeControls3D:eye_up")
+    assert eye == [[0.0, 0.0, -1.0]]          # NED: up is -z, so a top view has north up
+
+
+def test_scrubbing_moves_the_vessel_along_its_path(mariner_recording):
+    path, traj = mariner_recording
+    entities = chunks(path)
+    (columns,) = [c for c in entities["/world/vessel"] if not c["static"]]
+    origins = np.array([row[0] for row in columns["Arrows3D:origins"]])
+    vectors = np.array([row[0] for row in columns["Arrows3D:vectors"]])
+    stride = -(-traj.t.size // 6000)                       # the recording's decimation
+    assert len(origins) == traj.t[::stride].size > 1000
+    np.testing.assert_allclose(origins + vectors / 2, traj.position[::stride], atol=1e-2)
+    heading = np.arctan2(vectors[:, 1], vectors[:, 0])
+    np.testing.assert_allclose(np.unwrap(heading), np.unwrap(traj.attitude[::stride, 2]), atol=1e-5)
+    times = np.array(columns["t"]) / NS
+    np.testing.assert_allclose(times, traj.t[::stride], atol=1e-6)
+    assert static(entities, "/world/vessel", "Arrows3D:colors") == [rgba(VESSEL_COLOUR)]
+
+
+def test_moved_waypoints_get_an_arrow_from_the_plan(mariner_recording, mariner_run):
+    ship, moved, _ = mariner_run
+    entities = chunks(mariner_recording[0])
+    (origin,) = static(entities, "/world/moves", "Arrows3D:origins")
+    (vector,) = static(entities, "/world/moves", "Arrows3D:vectors")
+    np.testing.assert_allclose(origin, [5000.0, 5000.0, 0.0])
+    np.testing.assert_allclose(vector, [100.0, -50.0, 0.0])
+    labels = static(entities, "/world/waypoints", "Points3D:labels")
+    assert labels == [f"WP{i}" for i in range(1, 7)]
+    radii = static(entities, "/world/waypoints", "Points3D:radii")
+    assert radii[0] < 0, "waypoints are screen-sized points (visible at every scale)"
+
+
+def test_an_auv_recording_has_a_depth_plot_with_each_legs_target_depth(tmp_path):
+    auv = vessels.get("remus100")
+    traj = auv.simulate(t_final=200.0)
+    path = write_recording(tmp_path / "auv.rrd", traj, plan=auv.default_waypoints,
+                           leg_classes=("stable",) * 6, r_switch=auv.r_switch)
+    entities = chunks(path)
+    depth = np.array(component(entities, "/depth/depth", "Scalars:scalars")).ravel()
+    target = np.array(component(entities, "/depth/target", "Scalars:scalars")).ravel()
+    np.testing.assert_allclose(depth, traj.position[:, 2], atol=1e-9)
+    wp_depths = auv.default_waypoints.array[:, 2]
+    np.testing.assert_array_equal(target, wp_depths[traj.leg + 1])
+    blueprint = chunks(path, blueprint=True)
+    origins = [c["ViewBlueprint:space_origin"] for cols in blueprint.values() for c in cols
+               if "ViewBlueprint:space_origin" in c]
+    assert [["depth"]] in origins
+    assert focus_leg(("stable",) * 6) is None
+    assert "TimePanelBlueprint:time_selection" not in str(blueprint["/time_panel"])
+
+
+def test_the_summary_is_short_verdict_message_legs_and_offsets():
+    ship = vessels.get("mariner")
+    moved = ship.default_waypoints.with_points(2, (5100.0, 4950.0))
+    from pytest_wpgen.search.result import Case
+
+    case = Case(waypoints=moved, dist=111.8, unstable=13.1, leg_counts=(1, 2, 3, 4, 5), leg_classes=MARINER_CLASSES,
+                switch_times=(), switch_positions=(), reached_all=False, diverged=False)
+    under_test = CaseUnderTest(case, vessel=ship, plan=ship.default_waypoints, seed=0, index=7)
+    under_test._trajectory = ship.simulate(moved, t_final=300.0)
+    error = AssertionError("\n".join(f"line {i}" for i in range(40)))
+    text = case_summary("test_x[case 7]", under_test, error=error)
+    assert "**Verdict: failed**" in text and "AssertionError" in text
+    assert "line 5" in text and "line 6" not in text and "34 more lines" in text
+    assert "fit_distWPs = 111.8 m, fit_unstable = 13.1 (missed WP 4" in text
+    assert "| 2 (WP2→WP3) | unstable |" in text
+    assert "WP3 moved 111.8 m: Δnorth +100.0 m, Δeast -50.0 m" in text
+    assert "Trajectory(" not in text and "array(" not in text
+    assert len(text.splitlines()) < 30
+    assert "**Verdict: passed**" in case_summary("t", under_test)
+
+
+def test_leg_classes_must_match_the_plan(tmp_path):
+    traj = vessels.get("mariner").simulate(t_final=10.0)
+    with pytest.raises(ValueError, match="leg_classes has 2 entries for a plan of 5 legs"):
+        write_recording(tmp_path / "x.rrd", traj, leg_classes=("stable", "stable"))
 
 
 def test_an_unwritable_folder_is_a_clear_error(tmp_path):
@@ -38,3 +221,4 @@ def test_file_stems_are_safe_on_every_os(node_id):
     assert stem and len(stem) <= 120
     assert all(ch.isalnum() or ch in "._-" for ch in stem)
     assert safe_file_stem(node_id + "x") != stem or len(node_id) > 1000
+

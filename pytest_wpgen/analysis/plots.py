@@ -6,7 +6,8 @@
   objective space (fit_distWPs in m, fit_unstable);
 * :func:`plot_typical_paths` — North-East views of a typical stable, unstable
   and missing case (the caller re-simulates the cases' waypoints: simulation
-  is deterministic), each leg coloured by its class.
+  is deterministic), each leg coloured by its class in the colours every
+  output uses (:mod:`pytest_wpgen.colours`).
 
 Plan views have East to the right and North up (NED x north, y east), metres.
 """
@@ -20,14 +21,16 @@ from typing import Any
 
 import numpy as np
 
+from ..colours import LEG_CLASS_COLOURS, PLAN_COLOUR, WAYPOINT_COLOUR, hex_colour
+from ..plotting import class_legend_handles, draw_legs
 from .pathtypes import PATH_CATEGORIES, short_path_type
 from .rq import VesselResults
 from .tables import approach_label, vessel_label
 
 __all__ = ["plot_hv_boxplots", "plot_example_fronts", "plot_typical_paths", "CLASS_COLOURS"]
 
-#: Colour of each sub-path class in path pictures.
-CLASS_COLOURS = {"stable": "tab:green", "unstable": "tab:orange", "missing": "tab:red"}
+#: Colour of each sub-path class in path pictures (:data:`pytest_wpgen.colours.LEG_CLASS_COLOURS`).
+CLASS_COLOURS = {cls: hex_colour(rgb) for cls, rgb in LEG_CLASS_COLOURS.items()}
 
 
 def _pyplot():
@@ -96,21 +99,11 @@ def plot_example_fronts(vr: VesselResults, path: str | os.PathLike) -> Path:
 def _draw_path(ax, trajectory: Any, classes: Sequence[str], plan: np.ndarray | None) -> None:
     wp = trajectory.waypoints.array
     if plan is not None:
-        ax.plot(plan[:, 1], plan[:, 0], "s--", color="0.6", ms=4, lw=0.8, label="original plan")
-    pos = np.asarray(trajectory.position)
-    leg = np.asarray(trajectory.leg)
-    for i, cls in enumerate(classes):
-        mask = leg == i
-        if np.any(mask):
-            idx = np.flatnonzero(mask)
-            seg = pos[max(idx[0] - 1, 0): idx[-1] + 2]       # join neighbouring legs
-            ax.plot(seg[:, 1], seg[:, 0], "-", color=CLASS_COLOURS[cls], lw=1.4)
-    done = leg < 0
-    if np.any(done):
-        ax.plot(pos[done, 1], pos[done, 0], "-", color="0.3", lw=0.8)
-    ax.plot(wp[:, 1], wp[:, 0], "o", color="tab:red", mfc="none", ms=7, mew=1.5)
+        ax.plot(plan[:, 1], plan[:, 0], "s--", color=hex_colour(PLAN_COLOUR), ms=4, lw=0.8, label="original plan")
+    draw_legs(ax, trajectory, classes, lw=1.4)
+    ax.plot(wp[:, 1], wp[:, 0], "o", color=hex_colour(WAYPOINT_COLOUR), mfc="none", ms=7, mew=1.5)
     for i, (x, y) in enumerate(wp[:, :2]):
-        ax.annotate(f"wp{i + 1}", (y, x), textcoords="offset points", xytext=(5, 5), fontsize=8)
+        ax.annotate(f"WP{i + 1}", (y, x), textcoords="offset points", xytext=(5, 5), fontsize=8)
     ax.set_xlabel("East y (m)")
     ax.set_ylabel("North x (m)")
     ax.set_aspect("equal", adjustable="datalim")
@@ -141,11 +134,12 @@ def plot_typical_paths(cases: Mapping[str, Any], trajectories: Mapping[str, Any]
         _draw_path(ax, trajectory, tuple(case.leg_classes), plan_arr)
         ax.set_title(f"{category} path: {short_path_type(case.leg_classes)}\n"
                      f"fit_distWPs {case.dist:.1f} m, fit_unstable {case.unstable:.4f}", fontsize=10)
-    handles = [plt.Line2D([], [], color=c, lw=2, label=k) for k, c in CLASS_COLOURS.items()]
-    handles.append(plt.Line2D([], [], marker="o", color="tab:red", mfc="none", ls="", label="waypoints"))
+    handles = class_legend_handles(plt)
+    handles.append(plt.Line2D([], [], marker="o", color=hex_colour(WAYPOINT_COLOUR), mfc="none", ls="",
+                              label="waypoints"))
     if plan_arr is not None:
-        handles.append(plt.Line2D([], [], marker="s", color="0.6", ls="--", label="original plan"))
-    fig.legend(handles=handles, loc="lower center", ncol=len(handles), fontsize=9)
+        handles.append(plt.Line2D([], [], marker="s", color=hex_colour(PLAN_COLOUR), ls="--", label="original plan"))
+    fig.legend(handles=handles, loc="lower center", ncol=len(handles), fontsize=8)
     fig.suptitle(f"{title} (S stable, U unstable, M missing sub-path)")
     fig.tight_layout(rect=(0, 0.06, 1, 1))
     return _save(fig, path)

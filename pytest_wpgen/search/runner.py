@@ -27,6 +27,7 @@ from ..fitness import UNSTABLE_DENOMINATORS
 from ..oracles.classify import ClassifierSettings
 from ..vessels import Vessel
 from ..vessels import get as get_vessel
+from ..describe import missed_waypoint
 from .operators import PM_ETA, SBX_ETA, SBX_PROB, WaypointPM, WaypointSBX
 from .problem import WPgenProblem
 from .result import Case, SearchResult, non_dominated
@@ -49,6 +50,8 @@ class SearchProgress:
     best_unstable : largest fit_unstable on the front.
     n_diverged : diverged cases so far.
     elapsed : wall-clock seconds since the search started.
+    best_missed_waypoint : the waypoint (1-based) the front's most unstable case never reached,
+        or None: such a case's fit_unstable only counts an unfinished leg.
     """
 
     n_evaluations: int
@@ -58,6 +61,7 @@ class SearchProgress:
     best_unstable: float
     n_diverged: int
     elapsed: float
+    best_missed_waypoint: int | None = None
 
 
 class _Recorder:
@@ -92,6 +96,7 @@ class _Recorder:
         self.front = [candidates[k] for k in keep]
         if self.progress is not None:
             front = [self.cases[i] for i in self.front]
+            most_unstable = max(front, key=lambda c: c.unstable, default=None)
             self.progress(SearchProgress(
                 n_evaluations=len(self.cases),
                 budget=self.budget,
@@ -100,6 +105,7 @@ class _Recorder:
                 best_unstable=max((c.unstable for c in front), default=float("nan")),
                 n_diverged=self.n_diverged,
                 elapsed=time.perf_counter() - self.start,
+                best_missed_waypoint=None if most_unstable is None else missed_waypoint(most_unstable.leg_classes),
             ))
         return cases
 

@@ -1,0 +1,45 @@
+"""The one colour map of every picture and recording pytest-wpgen writes.
+
+Sub-path classes use three colours of the Okabe-Ito palette, chosen to stay apart
+for colour-blind readers and from the plan's grey: stable bluish green, unstable
+vermillion, missing reddish purple.  Colours are RGB tuples of 0-255 integers
+(what Rerun takes); :func:`hex_colour` gives the matplotlib form.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+__all__ = ["LEG_CLASS_COLOURS", "AFTER_LAST_COLOUR", "PLAN_COLOUR", "WAYPOINT_COLOUR", "VESSEL_COLOUR",
+           "SWITCH_COLOUR", "hex_colour", "class_colour"]
+
+#: RGB colour of each sub-path class, in every output.
+LEG_CLASS_COLOURS: dict[str, tuple[int, int, int]] = {
+    "stable": (0, 158, 115),
+    "unstable": (213, 94, 0),
+    "missing": (204, 121, 167),
+}
+#: The path after the last waypoint became active (no sub-path).
+AFTER_LAST_COLOUR = (0, 114, 178)
+#: The original plan (line and waypoints).
+PLAN_COLOUR = (120, 120, 120)
+#: The modified waypoints a case sets, and the arrows from the plan to them.
+WAYPOINT_COLOUR = (86, 180, 233)
+#: The vessel's pose marker.
+VESSEL_COLOUR = (240, 228, 66)
+#: Waypoint switches and switching circles.
+SWITCH_COLOUR = (230, 159, 0)
+
+
+def hex_colour(rgb: Sequence[int]) -> str:
+    """``"#rrggbb"`` of an RGB tuple (0-255), for matplotlib."""
+    r, g, b = (int(c) for c in rgb[:3])
+    return f"#{r:02x}{g:02x}{b:02x}"
+
+
+def class_colour(leg_class: str) -> tuple[int, int, int]:
+    """The colour of a sub-path class; a ``ValueError`` names an unknown class."""
+    try:
+        return LEG_CLASS_COLOURS[leg_class]
+    except KeyError:
+        raise ValueError(f"unknown leg class {leg_class!r}; known: {', '.join(LEG_CLASS_COLOURS)}") from None

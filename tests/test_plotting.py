@@ -1,0 +1,107 @@
+"""The PNG pictures: which front cases are drawn, how cases that missed a waypoint are shown,
+and what the simulation picture explains (switching circles, switches, target depths)."""
+
+from __future__ import annotations
+
+import matplotlib
+
+matplotlib.use("Agg", force=True)
+
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+import pytest  # noqa: E402
+
+from pytest_wpgen import vessels  # noqa: E402
+from pytest_wpgen.analysis.plots import CLASS_COLOURS  # noqa: E402
+from pytest_wpgen.colours import LEG_CLASS_COLOURS, hex_colour  # noqa: E402
+from pytest_wpgen.describe import case_label, missed_waypoint  # noqa: E402
+from pytest_wpgen.plotting import (draw_objective_space, front_sample, front_selection,  # noqa: E402
+                                   simulation_figure)
+from pytest_wpgen.search.result import Case  # noqa: E402
+
+PLAN = vessels.get("remus100").default_waypoints
+
+
+def case(dist: float, unstable: float, classes: tuple[str, ...]) -> Case:
+    return Case(waypoints=PLAN, dist=dist, unstable=unstable, leg_counts=(1,) * 6, leg_classes=classes,
+                switch_times=(), switch_positions=(), reached_all="missing" not in classes, diverged=False)
+
+
+STABLE = ("stable",) * 6
+UNSTABLE = ("stable", "stable", "stable", "stable", "unstable", "stable")
+MISSED = ("missing",) * 6
+
+
+def test_every_front_case_with_an_unstable_or_missing_leg_is_drawn():
+    # the Remus 100 finding: 8 of 14 picked evenly by index left out both unstable cases
+    front = [case(float(d), 56 + 0.1 * d, STABLE) for d in range(14)]
+    front[5] = case(5.0, 56.5, UNSTABLE)
+    front[7] = case(7.0, 56.7, UNSTABLE)
+    front[13] = case(13.0, 139.0, MISSED)
+    assert not {5, 7} <= set(front_sample(14, 8))          # what the picture used to draw
+    chosen = front_selection(front, 8)
+    assert len(chosen) == 8 and {5, 7, 13} <= set(chosen)
+    assert chosen == sorted(chosen)
+    assert front_selection(front, 2) == [5, 7]               # closest notable cases when room is short
+    assert front_selection(front[:3], 8) == [0, 1, 2]
+
+
+def test_a_case_that_missed_a_waypoint_says_so():
+    assert missed_waypoint(("stable", "missing", "missing")) == 3
+    assert missed_waypoint(MISSED) == 2
+    assert missed_waypoint(UNSTABLE) is None
+    assert case_label(MISSED, 139.1, 152.7) == "dist 153 m, missed WP 2"
+    assert case_label(UNSTABLE, 57.63) == "unstable 57.6 (1 unstable leg)"
+
+
+def test_a_missed_waypoint_does_not_set_the_objective_scale():
+    front = [case(0.0, 56.0, STABLE), case(90.0, 57.6, UNSTABLE), case(150.0, 139.0, MISSED)]
+    cases = front + [case(200.0, 55.0, STABLE), case(300.0, 140.0, MISSED)]
+    fig, ax = plt.subplots()
+    draw_objective_space(ax, cases, front)
+    low, high = ax.get_ylim()
+    assert high < 60.0 < 139.0                                  # the scale of the cases that reached all
+    labels = [t.get_text() for t in ax.texts]
+    assert labels == ["missed WP 2 (fit_unstable 139)"]
+    legend = [t.get_text() for t in ax.get_legend().get_texts()]
+    assert any(t.startswith("missed a waypoint (2;") for t in legend)
+    staircase = next(line for line in ax.get_lines() if line.get_drawstyle() == "steps-post")
+    assert staircase.get_label() == "Pareto front (3)"
+    plt.close(fig)
+
+
+def test_pictures_and_recordings_share_the_class_colours():
+    assert CLASS_COLOURS == {k: hex_colour(v) for k, v in LEG_CLASS_COLOURS.items()}
+    assert len(set(CLASS_COLOURS.values())) == 3
+
+
+@pytest.fixture(scope="module")
+def remus_figure():
+    auv = vessels.get("remus100")
+    traj = auv.simulate(t_final=250.0)
+    fig = simulation_figure(traj, r_switch=auv.r_switch)
+    yield fig, traj
+    plt.close(fig)
+
+
+def test_the_simulation_picture_draws_switching_circles_and_switches(remus_figure):
+    fig, traj = remus_figure
+    plan_view = fig.axes[0]
+    legend = [t.get_text() for t in plan_view.get_legend().get_texts()]
+    assert "switching circle (R_switch = 5 m)" in legend and "waypoint switch" in legend
+    assert "waypoints (dashed)" in legend and "path, stable leg" in legend
+    circles = [line for line in plan_view.get_lines() if line.get_color() == "#e69f00"]
+    assert len(circles) == traj.waypoints.n - 1
+    centre = np.array([circles[0].get_ydata().mean(), circles[0].get_xdata().mean()])
+    np.testing.assert_allclose(centre, traj.waypoints.array[1, :2], atol=0.2)
+
+
+def test_the_depth_panel_shows_each_legs_target_depth(remus_figure):
+    fig, traj = remus_figure
+    depth = fig.axes[1]
+    legend = [t.get_text() for t in depth.get_legend().get_texts()]
+    assert legend == ["depth (by leg class)", "target depth of the leg", "waypoint switch"]
+    target = next(line for line in depth.get_lines() if line.get_drawstyle() == "steps-post")
+    expected = traj.waypoints.array[np.clip(traj.leg + 1, 0, traj.waypoints.n - 1), 2]
+    np.testing.assert_array_equal(target.get_ydata(), expected)
+    assert depth.get_ylim()[0] > depth.get_ylim()[1]            # depth grows downwards
