@@ -9,6 +9,7 @@ from __future__ import annotations
 
 from typing import Any
 
+from .describe import NUMBERING, missed_waypoint, waypoint_offsets
 from .waypoints import Waypoints
 
 __all__ = ["CaseUnderTest", "waypoints_literal"]
@@ -27,12 +28,14 @@ class CaseUnderTest:
     ``unstable`` (fit_unstable), ``leg_classes``, ``diverged``, ``plan`` (the
     original waypoints), ``vessel``, ``index`` (position in the search's evaluation
     order, or None for a replayed example), ``replayed`` (it came from the example
-    database), ``shrunk_from`` (the failing case this one was shrunk from, if any),
-    ``seed`` (the search seed), and ``trajectory`` (re-simulated lazily).
+    database) and ``replay_number`` (1-based, among the test's stored examples),
+    ``shrunk_from`` (the failing case this one was shrunk from, if any), ``seed`` (the
+    search seed), and ``trajectory`` (re-simulated lazily).
     """
 
     def __init__(self, case: Any, *, vessel: Any, plan: Waypoints, seed: int | None,
-                 index: int | None = None, replayed: bool = False, shrunk_from: "CaseUnderTest | None" = None):
+                 index: int | None = None, replayed: bool = False, shrunk_from: "CaseUnderTest | None" = None,
+                 replay_number: int | None = None):
         self.case = case
         self.shrunk_from = shrunk_from
         self.vessel = vessel
@@ -40,6 +43,7 @@ class CaseUnderTest:
         self.seed = seed
         self.index = index
         self.replayed = replayed
+        self.replay_number = replay_number
         self._trajectory = None
 
     # the search's summary
@@ -76,26 +80,46 @@ class CaseUnderTest:
             self._trajectory = self.vessel.simulate(self.waypoints)
         return self._trajectory
 
-    def describe(self) -> str:
-        """A few lines a tester can act on: where the case is, what it did, how to rebuild it."""
-        moved = [i + 1 for i, (a, b) in enumerate(zip(self.plan.array, self.waypoints.array)) if (a != b).any()]
+    @property
+    def label(self) -> str:
+        """How the report names the case: ``"search case #17"``, ``"replayed example 2"``,
+        ``"minimal failing change of search case #17"``."""
         if self.shrunk_from is not None:
-            origin = (f"minimal failing change, shrunk from fit_distWPs = {self.shrunk_from.dist:.1f} m "
-                      f"({'replayed case' if self.shrunk_from.replayed else f'search case #{self.shrunk_from.index}'})")
-        elif self.replayed:
-            origin = "replayed from the example database"
+            return f"minimal failing change of {self.shrunk_from.label}"
+        if self.replayed:
+            return "replayed example" + (f" {self.replay_number}" if self.replay_number is not None else "")
+        return f"search case #{self.index}" if self.index is not None else "case"
+
+    def offsets(self):
+        """The moved waypoints and their offsets from the plan
+        (:class:`~pytest_wpgen.describe.WaypointOffset`, m, NED)."""
+        return waypoint_offsets(self.plan, self.waypoints)
+
+    def describe(self) -> str:
+        """A few lines a tester can act on: which case, which waypoints moved by how much and which
+        way, what the vessel did, and the literal that rebuilds it."""
+        if self.shrunk_from is not None:
+            origin = (f"{self.label}, shrunk from fit_distWPs = {self.shrunk_from.dist:.1f} m "
+                      f"to {self.dist:.1f} m")
         else:
-            origin = f"search case #{self.index}" if self.index is not None else "case"
-        lines = [
-            f"{self.vessel.name}: {origin}, seed {self.seed}",
-            f"  fit_distWPs = {self.dist:.1f} m from the plan (moved waypoints: {moved or 'none'}), "
-            f"fit_unstable = {self.unstable:.4g}",
-            f"  leg classes: {', '.join(self.leg_classes)}" + ("  [simulation diverged]" if self.diverged else ""),
-        ]
+            origin = self.label
+        offsets = self.offsets()
+        lines = [f"{self.vessel.name}: {origin}, seed {self.seed}",
+                 f"  fit_distWPs = {self.dist:.1f} m from the plan, fit_unstable = {self.unstable:.4g}"]
+        if offsets:
+            lines.append(f"  moved ({NUMBERING}):")
+            lines += [f"    {o.describe()}" for o in offsets]
+        else:
+            lines.append("  no waypoint moved: this is the plan itself")
+        missed = missed_waypoint(self.leg_classes)
+        lines.append("  leg classes: " + ", ".join(f"{i + 1} {c}" for i, c in enumerate(self.leg_classes))
+                     + (f"; missed WP {missed}" if missed is not None else "")
+                     + ("  [simulation diverged]" if self.diverged else ""))
         if self._trajectory is not None:
             traj = self._trajectory
-            lines.append(f"  reached all waypoints: {traj.reached_all}; switches at "
-                         f"{', '.join(f'{t:.1f}' for t in traj.switch_times) or 'none'} s")
+            switches = ", ".join(f"{t:.1f}" for t in traj.switch_times)
+            lines.append(("  reached all waypoints" if traj.reached_all else "  did not reach every waypoint")
+                         + (f"; waypoint switches at {switches} s" if switches else "; no waypoint switch"))
         lines.append(f"  waypoints = {waypoints_literal(self.waypoints)}")
         return "\n".join(lines)
 

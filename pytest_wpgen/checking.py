@@ -12,6 +12,7 @@ from dataclasses import dataclass
 from typing import Any
 
 from .case import CaseUnderTest, waypoints_literal
+from .describe import NUMBERING, missed_waypoint, waypoint_offsets
 
 __all__ = ["CaseFailure", "check_cases", "select_cases", "closest_failure", "failure_note"]
 
@@ -52,15 +53,21 @@ def select_cases(result: Any, selection: str, max_cases: int | None = None) -> l
 
 
 def check_cases(oracle: Callable[[CaseUnderTest], Any], cases: Sequence[CaseUnderTest],
-                failure_types: tuple[type[BaseException], ...] = ()) -> list[CaseFailure]:
-    """Call ``oracle`` on every case; collect the failures (``Exception`` and ``failure_types``)."""
+                failure_types: tuple[type[BaseException], ...] = (),
+                on_checked: Callable[[int, int], Any] | None = None) -> list[CaseFailure]:
+    """Call ``oracle`` on every case; collect the failures (``Exception`` and ``failure_types``).
+
+    ``on_checked(i, n_failures)`` is called after the i-th case (1-based).
+    """
     failures = []
     catch = (Exception, *failure_types)
-    for case in cases:
+    for i, case in enumerate(cases, start=1):
         try:
             oracle(case)
         except catch as error:       # noqa: PERF203 - one try per case is the point
             failures.append(CaseFailure(case, error))
+        if on_checked is not None:
+            on_checked(i, len(failures))
     return failures
 
 
@@ -70,23 +77,40 @@ def closest_failure(failures: Sequence[CaseFailure]) -> CaseFailure:
 
 
 def failure_note(failures: Sequence[CaseFailure], n_checked: int, *, test_id: str, settings: str,
-                 recording: str | None, recording_problem: str | None = None) -> str:
-    """The text added to the reported failure: counts, the closest case as a literal, where to look."""
+                 recording: str | None, recording_problem: str | None = None,
+                 recordings: Sequence[tuple[str, str]] = (), shrinking: str | None = None) -> str:
+    """wpgen's report of a failed test: counts, the minimal failing change (or the closest failing
+    case) with each moved waypoint's offset, the literal that rebuilds it, and where to look.
+
+    ``recordings`` are (path, what it shows) pairs (paths as the tester should read them, e.g.
+    relative to the rootdir), ``recording`` the closest case's when ``recordings`` is empty;
+    ``shrinking`` says why no minimal failing change is reported (could not shrink, switched off).
+    """
     worst = closest_failure(failures)
     case = worst.case
     shrunk = [f for f in failures if f.case.shrunk_from is not None]
     checked_failures = len(failures) - len(shrunk)
-    kind = "minimal failing change (shrunk)" if case.shrunk_from is not None else "closest failing case"
-    lines = [
-        f"wpgen: {checked_failures} of {n_checked} cases failed ({settings}).",
-        f"The {kind} to the plan (fit_distWPs = {case.dist:.1f} m, leg classes "
-        f"{', '.join(case.leg_classes)}{', replayed' if case.replayed else ''}):",
-        f"    {waypoints_literal(case.waypoints)}",
-    ]
+    lines = [f"wpgen: {checked_failures} of {n_checked} checked cases failed ({settings})."]
     if case.shrunk_from is not None:
-        lines.append(f"  (shrunk from a failing case at fit_distWPs = {case.shrunk_from.dist:.1f} m)")
-    if recording:
-        lines.append(f"Recording: {recording}")
+        lines.append(f"Minimal failing change: {case.shrunk_from.label} shrunk from fit_distWPs = "
+                     f"{case.shrunk_from.dist:.1f} m to {case.dist:.1f} m ({NUMBERING}):")
+    else:
+        lines.append(f"Closest failing case: {case.label}, fit_distWPs = {case.dist:.1f} m ({NUMBERING}):")
+    offsets = waypoint_offsets(case.plan, case.waypoints)
+    lines += [f"    {o.describe()}" for o in offsets] or ["    no waypoint moved: the plan itself fails"]
+    missed = missed_waypoint(case.leg_classes)
+    lines.append(f"  fit_unstable = {case.unstable:.4g}; leg classes: "
+                 + ", ".join(f"{i + 1} {c}" for i, c in enumerate(case.leg_classes))
+                 + (f"; missed WP {missed}" if missed is not None else ""))
+    lines.append(f"  waypoints = {waypoints_literal(case.waypoints)}")
+    if case.shrunk_from is None and shrinking:
+        lines.append(shrinking)
+    shown = list(recordings) or ([(recording, case.label)] if recording else [])
+    if len(shown) == 1:
+        lines.append(f"Recording: {shown[0][0]} ({shown[0][1]})")
+    elif shown:
+        lines.append("Recordings:")
+        lines += [f"    {path} ({what})" for path, what in shown]
     if recording_problem:
         lines.append(f"Recording not written: {recording_problem}")
     lines.append(f"Failing cases are stored and replayed first: pytest {test_id!s}")

@@ -33,7 +33,9 @@ DEFAULT_SEED = 0
 DEFAULT_STRATEGY = "comb"
 DEFAULT_POP_SIZE = 10
 DEFAULT_SHRINK_BUDGET = 30
-RECORD_CHOICES = ("failures", "all", "none")
+#: ``--wpgen-record``: the closest failing case and its minimal failing change (default), every
+#: failing case, every checked case, or nothing.
+RECORD_CHOICES = ("closest", "failures", "all", "none")
 
 #: ``parse(flag, raw value, rootdir) -> value``; raw is None when the option was not given.
 Parser = Callable[[str, Any, Path], Any]
@@ -157,8 +159,9 @@ class Settings:
         "--wpgen-workers", "simulation processes per search: an integer or 'auto' (cores // xdist workers)",
         "N|auto", _workers)
     record: str = option(
-        "--wpgen-record", "write Rerun .rrd recordings of 'failures' (default), 'all' checked cases, or 'none'",
-        "WHICH", _choice(lambda: RECORD_CHOICES, "failures"))
+        "--wpgen-record", "write Rerun .rrd recordings of the 'closest' failing case and its shrunk version "
+        "(default; the previous run's recordings of the test are replaced), all 'failures', 'all' checked cases, "
+        "or 'none'", "WHICH", _choice(lambda: RECORD_CHOICES, "closest"))
     record_dir: Path = option(
         "--wpgen-record-dir", "folder for recordings (default .wpgen/recordings)",
         "DIR", _writable_dir(".wpgen/recordings"))

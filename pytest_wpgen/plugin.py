@@ -27,6 +27,8 @@ from .gating import SearchStatistics, compare_statistics, load_statistics, save_
 from .marker import MARK_NAME, SearchSpec
 from .options import EffectiveSearch, Settings, effective_search, flag, options
 from .options import parse_settings as _parse_settings
+from .progress import TestProgress
+from .terminal import PROGRESS_WHEN, ProgressWriter, failure_representation
 from .verdict import OracleRun, evaluate_waypoints, plan_unstable  # noqa: F401 - evaluate_waypoints: public
 
 
@@ -73,6 +75,7 @@ class SessionState:
 
 SETTINGS_KEY = pytest.StashKey[Settings]()
 STATE_KEY = pytest.StashKey[SessionState]()
+VERDICT_KEY = pytest.StashKey[Any]()         # on an item: the Verdict of its failed search
 
 
 def pytest_configure(config: pytest.Config) -> None:
@@ -168,69 +171,35 @@ def _inner_workers(workers: int | str) -> int:
     return share if workers == "auto" else min(int(workers), share)
 
 
-class _Progress:
-    """Progress of a long search on the terminal (only on a terminal, never in xdist workers).
+def _search_progress(writer: ProgressWriter, test_id: str, started: float):
+    """A ``run_search`` progress callback feeding the ``search`` phase to ``writer``."""
+    def progress(p: Any) -> None:
+        missed = getattr(p, "best_missed_waypoint", None)
+        detail = (f"front {p.front_size}, best unstable {p.best_unstable:.4g}"
+                  + (f" (missed WP {missed})" if missed else ""))
+        writer(TestProgress(test_id, "search", p.n_evaluations, p.budget, 0, time.perf_counter() - started, detail))
 
-    Writes go around pytest's output capture (as live logging does), so they reach the
-    terminal without mixing into the test's captured output.
-    """
-
-    def __init__(self, config: pytest.Config, test_id: str, budget: int):
-        reporter = config.pluginmanager.get_plugin("terminalreporter")
-        self.reporter = reporter if (reporter is not None and reporter.isatty
-                                     and not hasattr(config, "workerinput")) else None
-        self.capture = config.pluginmanager.get_plugin("capturemanager")
-        self.test_id = test_id
-        self.budget = budget
-        self.started = time.perf_counter()
-        self.last = 0.0
-        self.shown = False
-
-    def _write(self, write: Any, *args: Any, **kwargs: Any) -> None:
-        if self.capture is None:
-            write(*args, **kwargs)
-            return
-        with self.capture.global_and_fixture_disabled():
-            write(*args, **kwargs)
-
-    def __call__(self, progress: Any) -> None:
-        if self.reporter is None:
-            return
-        done, front_size = progress.n_evaluations, progress.front_size
-        now = time.perf_counter()
-        elapsed = now - self.started
-        if elapsed < 2.0 or (now - self.last < 0.5 and done < self.budget):
-            return
-        self.last = now
-        eta = elapsed / max(done, 1) * (self.budget - done)
-        line = (f"wpgen {self.test_id}: {done}/{self.budget} evaluations, front {front_size}, "
-                f"{elapsed:.0f} s elapsed, ETA {eta:.0f} s")
-        if not self.shown:
-            self._write(self.reporter.write_line, "")
-            self.shown = True
-        self._write(self.reporter.rewrite, line, erase=True)
-
-    def close(self) -> None:
-        if self.reporter is not None and self.shown:
-            self._write(self.reporter.write_line, "")
+    return progress
 
 
-def _search_result(config: pytest.Config, run: EffectiveSearch, vessel: Any, test_id: str):
+def _search_result(config: pytest.Config, run: EffectiveSearch, vessel: Any, test_id: str,
+                   writer: ProgressWriter | None = None, started: float | None = None):
     """The search for ``run`` (shared by every test with the same configuration in this session)."""
     from .search import run_search
 
     state = config.stash[STATE_KEY]
     key = (run, repr(vessel.navigation))
     if key not in state.searches:
-        progress = _Progress(config, test_id, run.budget)
-        started = time.perf_counter()
+        began = time.perf_counter()
+        progress = None if writer is None else _search_progress(writer, test_id, began if started is None else started)
         try:
             result = run_search(vessel, strategy=run.strategy, budget=run.budget, pop_size=run.pop_size,
                                 seed=run.seed, workers=_inner_workers(config.stash[SETTINGS_KEY].workers),
                                 progress=progress)
         finally:
-            progress.close()
-        state.searches[key] = (result, time.perf_counter() - started)
+            if writer is not None:
+                writer.close()
+        state.searches[key] = (result, time.perf_counter() - began)
     return state.searches[key]
 
 
@@ -259,20 +228,44 @@ def pytest_pyfunc_call(pyfuncitem: pytest.Function):
     slot: _CaseSlot = pyfuncitem.funcargs["case"]
     vessel = apply_navigation(vessels.get(search.vessel), slot.navigation)
 
+    started = time.perf_counter()
+    writer = ProgressWriter(config, pyfuncitem)
     run = OracleRun(pyfuncitem.nodeid, vessel, search, settings, failure_types=(pytest.fail.Exception,),
-                    reference_unstable=_reference_unstable(config, vessel.name))
-    result, wall = _search_result(config, search, vessel, pyfuncitem.nodeid)
+                    reference_unstable=_reference_unstable(config, vessel.name), progress=writer, started=started)
+    result, wall = _search_result(config, search, vessel, pyfuncitem.nodeid, writer, started)
     arguments = {name: pyfuncitem.funcargs[name] for name in pyfuncitem._fixtureinfo.argnames}
 
     def oracle(case: CaseUnderTest) -> None:
         pyfuncitem.obj(**{**arguments, "case": case})
 
-    verdict = run.run(oracle, result, wall=wall, selection=spec.cases, max_cases=spec.max_cases)
+    try:
+        verdict = run.run(oracle, result, wall=wall, selection=spec.cases, max_cases=spec.max_cases)
+    finally:
+        writer.close()
     config.stash[STATE_KEY].problems.extend(verdict.problems)
     pyfuncitem.user_properties.append(("wpgen", verdict.statistics.to_dict()))
     if verdict.failed:
-        raise verdict.error()
+        pyfuncitem.stash[VERDICT_KEY] = verdict
+        raise verdict.error(notes=False)       # the report comes first, see pytest_runtest_makereport
     return True
+
+
+@pytest.hookimpl(wrapper=True)
+def pytest_runtest_makereport(item: pytest.Item, call: pytest.CallInfo):
+    """A failed marked test's report: wpgen's report first, then the oracle's traceback."""
+    report = yield
+    verdict = item.stash.get(VERDICT_KEY, None)
+    if verdict is not None and report.when == "call" and report.failed:
+        report.longrepr = failure_representation(verdict.report(), report.longrepr)
+    return report
+
+
+@pytest.hookimpl(tryfirst=True)
+def pytest_report_teststatus(report: pytest.TestReport):
+    """Progress reports from xdist workers are not test outcomes."""
+    if report.when == PROGRESS_WHEN:
+        return "", "", ""
+    return None
 
 
 # ---- the controller side: statistics (they travel in user_properties under xdist) ------
@@ -281,8 +274,14 @@ class _SessionReporter:
 
     def __init__(self, config: pytest.Config):
         self.config = config
+        self.progress = ProgressWriter(config)
 
     def pytest_runtest_logreport(self, report: pytest.TestReport) -> None:
+        if report.when == PROGRESS_WHEN:          # an xdist worker's progress, shown by the controller
+            for name, value in report.user_properties:
+                if name == PROGRESS_WHEN:
+                    self.progress.show(TestProgress.from_dict(value))
+            return
         if report.when != "call":
             return
         for name, value in report.user_properties:

@@ -41,7 +41,7 @@ from .colours import (AFTER_LAST_COLOUR, LEG_CLASS_COLOURS, PLAN_COLOUR, SWITCH_
 from .describe import NUMBERING, leg_rows, missed_waypoint, waypoint_offsets
 
 __all__ = ["RecordingError", "write_recording", "case_summary", "safe_file_stem", "LEG_CLASS_COLOURS",
-           "LEGEND", "focus_leg"]
+           "LEGEND", "focus_leg", "recording_file_name", "remove_recordings"]
 
 #: The legend's swatches: (label, colour), in the order shown.
 LEGEND = (
@@ -71,6 +71,33 @@ def safe_file_stem(text: str, max_length: int = 120) -> str:
         digest = hashlib.sha1(text.encode()).hexdigest()[:10]
         stem = f"{stem[: max_length - 11]}_{digest}"
     return stem
+
+
+def recording_file_name(stem: str, case: Any) -> str:
+    """The file name of ``case``'s recording, with the case number the report uses:
+    ``<stem>__case17.rrd`` (search case #17), ``<stem>__replay2.rrd`` (replayed example 2),
+    ``<stem>__case17-shrunk.rrd`` (the minimal failing change of search case #17)."""
+    if case.shrunk_from is not None:
+        return recording_file_name(stem, case.shrunk_from)[: -len(".rrd")] + "-shrunk.rrd"
+    if case.replayed:
+        return f"{stem}__replay{case.replay_number if case.replay_number is not None else ''}.rrd"
+    return f"{stem}__case{case.index if case.index is not None else ''}.rrd"
+
+
+# this module's names, and those of earlier versions (``shrunk003-failed``)
+_NAME_TAIL = re.compile(r"(case|replay|shrunk)\d*(-shrunk)?(-failed)?\.rrd")
+
+
+def remove_recordings(folder: str | Path, stem: str) -> list[Path]:
+    """Delete the recordings of the test with file stem ``stem`` in ``folder`` (a previous run's);
+    files of other tests, even with a longer stem sharing this prefix, are kept.  Returns the
+    files removed."""
+    removed = []
+    for path in Path(folder).glob(f"{stem}__*.rrd"):          # a safe_file_stem has no glob characters
+        if _NAME_TAIL.fullmatch(path.name[len(stem) + 2:]):
+            path.unlink(missing_ok=True)
+            removed.append(path)
+    return removed
 
 
 def focus_leg(leg_classes: Sequence[str]) -> int | None:

@@ -17,6 +17,7 @@ and returns a :class:`Verdict`.  Every waypoint set is evaluated with one
 
 from __future__ import annotations
 
+import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -27,11 +28,17 @@ from .checking import CaseFailure, check_cases, closest_failure, failure_note, s
 from .database import ExampleDatabase, StoredExample
 from .gating import SearchStatistics
 from .options import EffectiveSearch, Settings
-from .recording import RecordingError, safe_file_stem, write_recording
+from .progress import TestProgress
+from .recording import (RecordingError, case_summary, recording_file_name, remove_recordings, safe_file_stem,
+                        write_recording)
 
 __all__ = ["OracleRun", "Verdict", "evaluate_waypoints", "plan_unstable"]
 
 Oracle = Callable[[CaseUnderTest], Any]
+
+#: A shrunk case must be at least this much closer to the plan (m) to be reported as a minimal
+#: failing change ("shrunk from 112.3 m to 112.3 m" is no change).
+MIN_SHRINK = 0.05
 
 
 def _evaluation_task(vessel: Any):
@@ -68,6 +75,9 @@ class Verdict:
     statistics : the search's summary (saved and compared by the CI gates).
     recording / recording_problem : the closest failing case's ``.rrd`` path, or why none was written.
     problems : database and recording problems to show in the session summary.
+    recordings : (path, what it shows) of the recordings written for the report, paths relative
+        to the rootdir when inside it.
+    shrinking : why no minimal failing change is reported (could not shrink, shrinking off), or None.
     """
 
     test_id: str
@@ -78,6 +88,8 @@ class Verdict:
     recording: str | None = None
     recording_problem: str | None = None
     problems: tuple[str, ...] = ()
+    recordings: tuple[tuple[str, str], ...] = ()
+    shrinking: str | None = None
 
     @property
     def failed(self) -> bool:
@@ -86,15 +98,18 @@ class Verdict:
     def report(self) -> str:
         """The wpgen report of a failed test: counts, the closest case as a literal, seed, recording."""
         return failure_note(self.failures, len(self.cases), test_id=self.test_id, settings=self.search.describe(),
-                            recording=self.recording, recording_problem=self.recording_problem)
+                            recording=self.recording, recording_problem=self.recording_problem,
+                            recordings=self.recordings, shrinking=self.shrinking)
 
-    def error(self) -> BaseException:
-        """The closest failing case's exception, with the case and the report added as notes."""
+    def error(self, notes: bool = True) -> BaseException:
+        """The closest failing case's exception; with ``notes``, the case and the report are added
+        as notes (the pytest plugin shows the report before the traceback instead)."""
         worst = closest_failure(self.failures)
         error = worst.error
-        if worst.case.describe() not in str(error):
-            error.add_note(worst.case.describe())
-        error.add_note(self.report())
+        if notes:
+            if worst.case.describe() not in str(error):
+                error.add_note(worst.case.describe())
+            error.add_note(self.report())
         return error
 
 
@@ -107,11 +122,18 @@ class OracleRun:
     settings : recording, database and shrinking settings.
     failure_types : exceptions that fail a case besides ``Exception`` (``pytest.fail``'s).
     reference_unstable : fit_unstable of the plan under MSS navigation (:func:`plan_unstable`).
+    progress : called with a :class:`~pytest_wpgen.progress.TestProgress` after each case checked,
+        simulation spent shrinking and recording written; ``started`` is when the test began
+        (``time.perf_counter()``, its search included).
     """
 
     def __init__(self, test_id: str, vessel: Any, search: EffectiveSearch, settings: Settings, *,
-                 failure_types: tuple[type[BaseException], ...] = (), reference_unstable: float):
+                 failure_types: tuple[type[BaseException], ...] = (), reference_unstable: float,
+                 progress: Callable[[TestProgress], Any] | None = None, started: float | None = None):
         self.test_id = test_id
+        self.progress = progress
+        self.started = time.perf_counter() if started is None else started
+        self._failures_so_far = 0
         self.vessel = vessel
         self.search = search
         self.settings = settings
@@ -119,6 +141,7 @@ class OracleRun:
         self.reference_unstable = float(reference_unstable)
         self.space, self.task = _evaluation_task(vessel)
         self.problems: list[str] = []
+        self.shrinking: str | None = None        # why shrinking gave no minimal failing change
 
     # ---- cases --------------------------------------------------------------------------
     def evaluate(self, waypoints: Any):
@@ -149,13 +172,13 @@ class OracleRun:
         examples, problems = database.load(self.test_id, self._configuration)
         self.problems.extend(problems)
         cases, kept = [], []
-        for example in examples:
+        for number, example in enumerate(examples, start=1):
             try:
                 evaluated = self.evaluate(example.waypoints)
             except ValueError as exc:  # no longer a valid plan for this vessel (e.g. navigation changed R_switch)
                 self.problems.append(f"{self.test_id}: dropped stored example: {exc}")
                 continue
-            cases.append(self._case(evaluated, replayed=True))
+            cases.append(self._case(evaluated, replayed=True, replay_number=number))
             kept.append(example)
         return cases, kept
 
@@ -166,25 +189,45 @@ class OracleRun:
         return [self._case(c, index=i) for i, c in select_cases(result, selection, max_cases)
                 if c.waypoints not in known]
 
+    def _report(self, phase: str, done: int, total: int | None, detail: str = "") -> None:
+        if self.progress is not None:
+            self.progress(TestProgress(self.test_id, phase, done, total, self._failures_so_far,
+                                       time.perf_counter() - self.started, detail))
+
     # ---- the oracle ---------------------------------------------------------------------
-    def check(self, oracle: Oracle, cases: Sequence[CaseUnderTest]) -> list[CaseFailure]:
-        """The cases on which ``oracle`` fails."""
-        return check_cases(oracle, cases, failure_types=self.failure_types)
+    def check(self, oracle: Oracle, cases: Sequence[CaseUnderTest], *, report: bool = True) -> list[CaseFailure]:
+        """The cases on which ``oracle`` fails (reported as the ``checking`` phase)."""
+        def checked(i: int, n_failures: int) -> None:
+            self._failures_so_far = n_failures
+            self._report("checking", i, len(cases))
+
+        return check_cases(oracle, cases, failure_types=self.failure_types, on_checked=checked if report else None)
 
     def shrink(self, oracle: Oracle, failures: Sequence[CaseFailure]) -> CaseFailure | None:
         """The closest failing case moved back toward the plan while the oracle still fails (or None)."""
         from .shrinking import shrink
 
         budget = self.settings.shrinking_budget
-        if not failures or budget == 0:
+        if not failures:
             return None
         worst = closest_failure(failures)
+        if budget == 0:
+            self.shrinking = "Not shrunk (--wpgen-no-shrink or --wpgen-shrink-budget=0)."
+            return None
+        if worst.case.dist == 0.0:
+            self.shrinking = "Nothing to shrink: the plan itself fails."
+            return None
         error_type = type(worst.error)
         last_failure: dict[Any, CaseFailure] = {}
 
+        spent = 0
+
         def still_fails(waypoints: Any) -> bool:
+            nonlocal spent
+            spent += 1
+            self._report("shrinking", spent, budget, f"from {worst.case.label}, {worst.case.dist:.1f} m")
             candidate = self._case(self.evaluate(waypoints), shrunk_from=worst.case)
-            found = self.check(oracle, [candidate])
+            found = self.check(oracle, [candidate], report=False)
             if found and isinstance(found[0].error, error_type):
                 last_failure[waypoints] = found[0]
                 return True
@@ -193,7 +236,10 @@ class OracleRun:
         space = self.space
         result = shrink(worst.case.waypoints, space.plan, still_fails, budget=budget,
                         feasible=lambda w: bool(space.feasible(space.encode(w))[0]))
-        if not result.improved:
+        if not result.improved or result.start_dist - result.dist < MIN_SHRINK:
+            self.shrinking = (f"Could not shrink {worst.case.label} (fit_distWPs = {worst.case.dist:.1f} m): no "
+                              f"waypoint moved toward the plan with the oracle still failing the same way "
+                              f"({result.evaluations} simulations).")
             return None
         return last_failure[result.waypoints]
 
@@ -217,34 +263,61 @@ class OracleRun:
         except OSError as exc:
             self.problems.append(f"{self.test_id}: example database not updated: {exc}")
 
-    def record(self, cases: Sequence[CaseUnderTest], failures: Sequence[CaseFailure]) -> tuple[str | None, str | None]:
-        """Write recordings; return (path of the closest failing case's recording, problem)."""
-        settings = self.settings
-        if settings.record == "none":
-            return None, None
+    def to_record(self, cases: Sequence[CaseUnderTest], failures: Sequence[CaseFailure]) -> list[CaseUnderTest]:
+        """The cases ``--wpgen-record`` asks for: ``closest`` (default) the closest failing checked
+        case and its minimal failing change; ``failures`` every failing case; ``all`` every case."""
+        which = self.settings.record
+        failed = {id(f.case) for f in failures}
+        shrunk = [f.case for f in failures if f.case.shrunk_from is not None]
+        if which == "none":
+            return []
+        if which == "all":
+            return [*cases, *shrunk]
+        if which == "failures":
+            return [c for c in cases if id(c) in failed] + shrunk
+        checked = [f for f in failures if f.case.shrunk_from is None]
+        return ([closest_failure(checked).case] if checked else []) + shrunk
+
+    def record(self, cases: Sequence[CaseUnderTest], failures: Sequence[CaseFailure]):
+        """Replace the test's previous recordings with those of :meth:`to_record`; return (path of
+        the closest failing case's recording, problem, (path, what it shows) of each recording)."""
+        chosen = self.to_record(cases, failures)
+        if self.settings.record == "none":
+            return None, None, ()
         error_of = {id(f.case): f.error for f in failures}
         closest = closest_failure(failures).case if failures else None
+        folder = Path(self.settings.record_dir)
         stem = safe_file_stem(self.test_id)
-        closest_path, problem = None, None
-        for number, case in enumerate(cases):
-            failed = id(case) in error_of
-            if settings.record == "failures" and not failed:
-                continue
-            kind = "shrunk" if case.shrunk_from is not None else ("replay" if case.replayed else "case")
-            name = f"{stem}__{kind}{number:03d}{'-failed' if failed else ''}.rrd"
-            summary = f"# {self.test_id}\n\n```\n{case.describe()}\n```\n"
-            if failed:
-                summary += f"\n**Failed:** `{type(error_of[id(case)]).__name__}: {error_of[id(case)]}`\n"
+        closest_path, problem, written = None, None, []
+        try:
+            remove_recordings(folder, stem)
+        except OSError as exc:
+            self.problems.append(f"{self.test_id}: previous recordings not removed: {exc}")
+        for number, case in enumerate(chosen, start=1):
+            self._report("recording", number - 1, len(chosen), case.label)
+            summary = case_summary(f"{self.test_id}: {case.label}", case, error=error_of.get(id(case)))
             try:
-                path = write_recording(Path(settings.record_dir) / name, case.trajectory, plan=case.plan,
-                                       leg_classes=case.leg_classes, summary=summary)
+                path = write_recording(folder / recording_file_name(stem, case), case.trajectory, plan=case.plan,
+                                       leg_classes=case.leg_classes, summary=summary,
+                                       r_switch=self.vessel.r_switch)
             except (RecordingError, OSError) as exc:
                 problem = str(exc)
                 self.problems.append(f"{self.test_id}: {exc}")
                 break
+            shown = self._shown_path(path)
+            written.append((shown, case.label + ("" if id(case) in error_of else ", passed")))
             if case is closest:
-                closest_path = str(path)
-        return closest_path, problem
+                closest_path = shown
+        if chosen:
+            self._report("recording", len(written), len(chosen))
+        return closest_path, problem, tuple(written)
+
+    def _shown_path(self, path: Path) -> str:
+        """``path`` relative to the rootdir when it lies inside it (as the report prints it)."""
+        try:
+            return str(Path(path).resolve().relative_to(Path(self.settings.rootdir).resolve()))
+        except ValueError:
+            return str(path)
 
     def summarise(self, result: Any, wall: float, n_checked: int, failures: Sequence[CaseFailure],
                   n_replayed: int) -> SearchStatistics:
@@ -276,9 +349,9 @@ class OracleRun:
         if shrunk is not None:
             failures = [*failures, shrunk]
         self.store(replayed, stored, failures)
-        recorded = cases + [shrunk.case] if shrunk is not None else cases
-        recording, problem = self.record(recorded, failures)
+        recording, problem, recordings = self.record(cases, failures)
         statistics = self.summarise(result, wall, len(cases), failures, len(replayed))
         return Verdict(test_id=self.test_id, search=self.search, cases=tuple(cases), failures=tuple(failures),
                        statistics=statistics, recording=recording, recording_problem=problem,
-                       problems=tuple(self.problems))
+                       problems=tuple(self.problems), recordings=recordings if failures else (),
+                       shrinking=self.shrinking)

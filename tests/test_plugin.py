@@ -50,12 +50,32 @@ def test_a_failing_oracle_names_the_closest_case_as_a_literal(pytester):
     pytester.makepyfile(FAILING)
     result = _run(pytester, record=True)
     result.assert_outcomes(failed=1)
+    stem = "test_a_failing_oracle_names_the_closest_case_as_a_literal.py_test_cross_track_error_is_small"
     result.stdout.fnmatch_lines([
-        "*wpgen: * of * cases failed (vessel mariner, strategy comb, budget 20, seed 1).",
-        "*The * to the plan (fit_distWPs = * m, leg classes *",
-        "*Waypoints([[]*",
-        "*Recording: *test_a_failing_oracle_names_the_closest_case_as_a_literal.py_test_cross_track_error_is_small__*-failed.rrd",
+        "wpgen: * of * checked cases failed (vessel mariner, strategy comb, budget 20, seed 1).",
+        "Closest failing case: search case #*, fit_distWPs = * m (waypoints numbered from 1, WP1 = the start*",
+        "  waypoints = Waypoints([[]*",
+        f"Recording: .wpgen/recordings/{stem}__case*.rrd (search case #*)",   # relative to the rootdir
+        "Failing cases are stored and replayed first: pytest *::test_cross_track_error_is_small",
+        "The oracle's failure on that case:",
+        "*AssertionError*",
     ])
+
+
+def test_the_failure_report_comes_first_without_numpy_reprs(pytester):
+    # the finding: ~10 wrapped lines of pytest's introspection of Trajectory(...) and its arrays first
+    pytester.makepyfile(FAILING)
+    result = _run(pytester)
+    result.assert_outcomes(failed=1)
+    out = result.stdout.str()
+    section = out[out.index("_ test_cross_track_error_is_small _"):]
+    first_lines = section.splitlines()[1:3]
+    assert first_lines[0].startswith("wpgen: ") and "checked cases failed" in first_lines[0], first_lines
+    assert section.index("The oracle's failure on that case:") < section.index("AssertionError")
+    assert "array(" not in out and "Trajectory(vessel=" not in out
+    assert "introspection of numpy arrays left out" in out
+    assert "<Trajectory mariner: " in out                  # the short repr pytest may still print
+    assert out.count("checked cases failed") == 1          # not repeated as exception notes
 
 
 def test_the_failing_case_is_recorded_as_a_readable_rrd(pytester):
@@ -82,7 +102,7 @@ def test_failing_cases_are_replayed_first_on_the_next_run(pytester):
 
     again = _run(pytester, "--wpgen-show-statistics")
     again.assert_outcomes(failed=1)
-    again.stdout.fnmatch_lines(["*replayed from the example database*", f"*{len(examples)} replayed"])
+    again.stdout.fnmatch_lines(["Closest failing case: replayed example 1, fit_distWPs = * m*", f"*{len(examples)} replayed"])
 
 
 def test_a_fixed_case_is_forgotten_after_three_passing_runs(pytester):
@@ -115,7 +135,7 @@ def test_an_error_inside_the_oracle_counts_as_a_failure_of_that_case(pytester):
     """)
     result = _run(pytester)
     result.assert_outcomes(failed=1)
-    result.stdout.fnmatch_lines(["*KeyError*monitor state*", "*wpgen: * of * cases failed*"])
+    result.stdout.fnmatch_lines(["*wpgen: * of * checked cases failed*", "*KeyError*monitor state*"])
 
 
 def test_every_test_of_one_configuration_shares_one_search(pytester):
@@ -137,7 +157,7 @@ def test_every_test_of_one_configuration_shares_one_search(pytester):
     result = _run(pytester, "--wpgen-show-statistics")
     result.assert_outcomes(passed=2)
     # both report the same (shared) search wall time
-    lines = [line for line in result.outlines if "search " in line and "evaluations" in line]
+    lines = [line for line in result.outlines if line.startswith("  - ") and "evaluations" in line]
     assert len(lines) == 2 and lines[0] == lines[1]
 
 
@@ -159,7 +179,7 @@ def test_options_are_also_ini_settings(pytester):
 @pytest.mark.parametrize("option, message", [
     ("--wpgen-budget=0", "--wpgen-budget must be >= 1; got 0"),
     ("--wpgen-budget=many", "--wpgen-budget must be an integer; got 'many'"),
-    ("--wpgen-record=sometimes", "--wpgen-record must be one of failures, all, none; got 'sometimes'"),
+    ("--wpgen-record=sometimes", "--wpgen-record must be one of closest, failures, all, none; got 'sometimes'"),
     ("--wpgen-strategy=greedy", "--wpgen-strategy must be one of seed, comb, rnd, random; got 'greedy'"),
     ("--wpgen-workers=-2", "--wpgen-workers must be >= 1; got -2"),
     ("--wpgen-compare-fail=hv5", "*--wpgen-compare-fail: cannot read the gate 'hv5'*"),
@@ -250,9 +270,17 @@ def test_save_and_compare_gate_a_worsened_navigation(pytester):
 
 
 def test_runs_under_xdist(pytester):
-    pytester.makepyfile(PASSING + FAILING.replace("import pytest_wpgen as wpgen", ""))
-    result = pytester.runpytest_subprocess("-p", "no:cacheprovider", "-n", "2", "--wpgen-show-statistics")
-    result.assert_outcomes(passed=1, failed=1)
+    pytester.makepyfile(PASSING + FAILING.replace("import pytest_wpgen as wpgen", "")
+                        + SLOW_ORACLE.replace("import pytest_wpgen as wpgen", ""))
+    result = pytester.runpytest_subprocess("-p", "no:cacheprovider", "-n", "2", "--wpgen-show-statistics",
+                                           "--wpgen-record=none", "--wpgen-no-shrink")
+    result.assert_outcomes(passed=1, failed=2)
+    # the controller shows the workers' progress, and the report comes first there too
+    result.stdout.fnmatch_lines(["[[]gw?[]] wpgen *::test_slow_oracle: checking 3/3 cases, * so far, * s"])
+    out = result.stdout.str()
+    section = out[out.index("_ test_cross_track_error_is_small _"):]
+    assert section.splitlines()[2].startswith("wpgen: ")      # after xdist's "[gw1] linux -- Python ..."
+    assert section.index("The oracle's failure on that case:") < section.index("AssertionError")
     result.stdout.fnmatch_lines(["*wpgen statistics*", "*test_cross_track_error_is_small:*"])
 
 
@@ -267,12 +295,74 @@ def test_the_failing_case_is_shrunk_toward_the_plan(pytester):
     result = _run(pytester, "--wpgen-shrink-budget=12")
     result.assert_outcomes(failed=1)
     result.stdout.fnmatch_lines([
-        "*minimal failing change, shrunk from fit_distWPs = * m*",
-        "*The minimal failing change (shrunk) to the plan (fit_distWPs = * m*",
+        "Minimal failing change: search case #* shrunk from fit_distWPs = * m to * m "
+        "(waypoints numbered from 1, WP1 = the start*",
+        "    WP* moved * m: Δnorth [+-]* m, Δeast [+-]* m",
+        "*minimal failing change of search case #*, shrunk from fit_distWPs = * m to * m, seed 1",
     ])
     skipped = _run(pytester, "--wpgen-no-shrink", "--wpgen-db=none")
     skipped.assert_outcomes(failed=1)
-    assert "minimal failing change" not in skipped.stdout.str()
+    assert "Minimal failing change" not in skipped.stdout.str()
+    skipped.stdout.fnmatch_lines(["Not shrunk (--wpgen-no-shrink or --wpgen-shrink-budget=0)."])
+
+
+def test_a_case_that_cannot_be_shrunk_says_so(pytester):
+    # the finding: "shrunk from 112.3 m" to 112.3 m; a failure only the search's own cases show
+    pytester.makepyfile("""
+        import pytest_wpgen as wpgen
+
+        @wpgen.search(vessel="mariner", budget=20, seed=1, cases="all", max_cases=4)
+        def test_only_search_cases_fail(case):
+            assert case.dist == 0.0 or case.shrunk_from is not None
+    """)
+    result = _run(pytester, "--wpgen-shrink-budget=4", "--wpgen-db=none")
+    result.assert_outcomes(failed=1)
+    result.stdout.fnmatch_lines([
+        "Closest failing case: search case #*, fit_distWPs = * m (waypoints numbered from 1*",
+        "    WP* moved * m: Δnorth * m, Δeast * m",
+        "Could not shrink search case #* (fit_distWPs = * m): no waypoint moved toward the plan with the oracle "
+        "still failing the same way (* simulations).",
+    ])
+    assert "shrunk from" not in result.stdout.str()
+
+
+def test_by_default_the_closest_failure_and_its_shrunk_version_are_recorded_replacing_the_last_run(pytester):
+    # the finding: 82 files for one test, piling up across runs
+    pytester.makepyfile(test_volume="""
+        import pytest_wpgen as wpgen
+
+        @wpgen.search(vessel="mariner", budget=20, seed=1, cases="all")
+        def test_plan_is_not_modified_much(case):
+            assert case.dist < 150.0
+    """)
+    folder = pytester.path / ".wpgen" / "recordings"
+    stem = "test_volume.py_test_plan_is_not_modified_much"
+    other = folder / f"{stem}_and_more__case1.rrd"          # another test whose stem starts alike
+    folder.mkdir(parents=True)
+    other.write_bytes(b"")
+    result = _run(pytester, "--wpgen-shrink-budget=6", "--wpgen-db=none", record=True)
+    result.assert_outcomes(failed=1)
+    written = sorted(p.name for p in folder.glob(f"{stem}__*.rrd"))
+    assert len(written) == 2, written
+    case_file, shrunk_file = sorted(written, key=len)
+    assert shrunk_file == case_file.replace(".rrd", "-shrunk.rrd")
+    number = case_file[len(stem) + len("__case"):-len(".rrd")]
+    result.stdout.fnmatch_lines([
+        "Recordings:",
+        f"    .wpgen/recordings/{case_file} (search case #{number})",
+        f"    .wpgen/recordings/{shrunk_file} (minimal failing change of search case #{number})",
+    ])
+    stale = folder / f"{stem}__case999.rrd"
+    stale.write_bytes(b"")
+    again = _run(pytester, "--wpgen-shrink-budget=6", "--wpgen-db=none", record=True)
+    again.assert_outcomes(failed=1)
+    assert sorted(p.name for p in folder.glob(f"{stem}__*.rrd")) == written      # replaced, not piled up
+    assert other.exists()
+
+    everything = _run(pytester, "--wpgen-no-shrink", "--wpgen-db=none", "--wpgen-record=failures")
+    everything.assert_outcomes(failed=1)
+    failing = sorted(folder.glob(f"{stem}__*.rrd"))
+    assert len(failing) > 2 and not any("shrunk" in p.name for p in failing)
 
 
 def test_inner_process_pools_never_oversubscribe_the_cores(monkeypatch):
@@ -285,22 +375,48 @@ def test_inner_process_pools_never_oversubscribe_the_cores(monkeypatch):
     assert (_inner_workers("auto"), _inner_workers(1), _inner_workers(6)) == (2, 1, 2)
 
 
-def test_progress_of_a_long_search_is_shown_on_a_terminal():
+def test_progress_on_a_terminal_redraws_one_line():
     from types import SimpleNamespace
 
-    from pytest_wpgen.plugin import _Progress
+    from pytest_wpgen.progress import TestProgress
+    from pytest_wpgen.terminal import ProgressWriter
 
     lines = []
     reporter = SimpleNamespace(isatty=True, write_line=lines.append,
-                               rewrite=lambda line, erase=False: lines.append(line))
+                               rewrite=lambda line, erase=False: lines.append(("rewrite", line)))
     plugins = {"terminalreporter": reporter}
     config = SimpleNamespace(pluginmanager=SimpleNamespace(get_plugin=plugins.get))
-    progress = _Progress(config, "t::a", budget=100)
-    progress.started -= 10.0                     # pretend the search has run for 10 s
-    progress(SimpleNamespace(n_evaluations=50, front_size=4))
-    progress.close()
-    assert any("wpgen t::a: 50/100 evaluations, front 4, 10 s elapsed, ETA 10 s" in line for line in lines)
+    writer = ProgressWriter(config)
+    writer(TestProgress("t::a", "search", 50, 100, 0, 10.0, "front 4, best unstable 13.1"))
+    writer(TestProgress("t::a", "checking", 2, 8, 1, 11.0))
+    writer.close()
+    assert lines == ["", ("rewrite", "wpgen t::a: search 50/100 evaluations (front 4, best unstable 13.1), "
+                                     "0 failures so far, 10 s"),
+                     ("rewrite", "wpgen t::a: checking 2/8 cases, 1 failure so far, 11 s"), ""]
 
-    quiet = _Progress(SimpleNamespace(pluginmanager=SimpleNamespace(get_plugin=lambda name: None)),
-                      "t::a", budget=100)
-    quiet(SimpleNamespace(n_evaluations=50, front_size=4))          # no terminal: nothing, no error
+    quiet = ProgressWriter(SimpleNamespace(pluginmanager=SimpleNamespace(get_plugin=lambda name: None)))
+    quiet(TestProgress("t::a", "search", 50, 100, 0, 10.0))          # no terminal: nothing, no error
+
+
+SLOW_ORACLE = """
+import time
+import pytest_wpgen as wpgen
+
+@wpgen.search(vessel="mariner", budget=20, seed=1, max_cases=3)
+def test_slow_oracle(case):
+    time.sleep(0.8)
+    assert case.dist == 0.0
+"""
+
+
+def test_progress_in_a_pipe_is_plain_lines_for_every_phase(pytester):
+    # the finding: nothing when the output is piped (CI logs), nothing while checking, shrinking, recording
+    pytester.makepyfile(SLOW_ORACLE)
+    result = _run(pytester, "--wpgen-shrink-budget=3", "--wpgen-db=none", record=True)
+    result.assert_outcomes(failed=1)
+    result.stdout.fnmatch_lines([
+        "wpgen *::test_slow_oracle: checking 3/3 cases, * failure* so far, * s",
+        "wpgen *::test_slow_oracle: shrinking */3 simulations (from search case #*, * m), * failure* so far, * s",
+        "wpgen *::test_slow_oracle: recording */* recordings*",
+    ])
+    assert "\r" not in result.stdout.str()

@@ -154,6 +154,12 @@ class Trajectory:
         """Simulated time (s) covered by the samples."""
         return float(self.t[-1]) if self.t.size else 0.0
 
+    def __repr__(self) -> str:
+        # short on purpose: pytest's assertion introspection prints it, and arrays of 60,000 samples help no one
+        ending = "reached all waypoints" if self.reached_all else "did not reach every waypoint"
+        return (f"<Trajectory {self.vessel}: {self.t.size} samples over {self.duration:.1f} s, "
+                f"{len(self.switch_times)} waypoint switches, {ending}{', diverged' if self.diverged else ''}>")
+
 
 @dataclass(frozen=True)
 class ClosedLoopLog:
