@@ -10,8 +10,8 @@ A recording holds, in the NED world frame (x north, y east, z down, m):
   the leg's class, and ``world/path/after`` once the last waypoint became active;
 * ``world/vessel``: the vessel's pose over time, an arrow at its position pointing where the
   bow points (yaw and pitch), so that scrubbing the timeline moves the vessel along its path;
-* ``legs``: the active leg and its class as states over time (one lane, coloured by class),
-  and ``events``: one text event per waypoint switch;
+* ``legs``: the active leg, its class and its time span in seconds as states over time (one
+  lane, coloured by class), and ``events``: one text event per waypoint switch;
 * ``attitude/{roll,pitch,yaw}`` (rad), ``tracking/{cross_track,vertical_track}`` (m) and,
   for a 3-D plan, ``depth/{depth,target}`` (m, the active leg's target depth) on the ``t``
   timeline (s), logged as whole columns;
@@ -38,7 +38,7 @@ import numpy as np
 
 from .colours import (AFTER_LAST_COLOUR, LEG_CLASS_COLOURS, PLAN_COLOUR, SWITCH_COLOUR, VESSEL_COLOUR,
                       WAYPOINT_COLOUR, class_colour)
-from .describe import NUMBERING, leg_rows, missed_waypoint, waypoint_offsets
+from .describe import NUMBERING, format_seconds, leg_rows, missed_waypoint, waypoint_offsets
 
 __all__ = ["RecordingError", "write_recording", "case_summary", "safe_file_stem", "LEG_CLASS_COLOURS",
            "LEGEND", "focus_leg", "recording_file_name", "remove_recordings"]
@@ -174,13 +174,23 @@ def _leg_strips(position: np.ndarray, leg: np.ndarray, leg_classes: Sequence[str
 
 
 def _leg_states(t: np.ndarray, leg: np.ndarray, leg_classes: Sequence[str], n_waypoints: int):
-    """(times, states) of the ``legs`` lane: one state per leg the run entered."""
-    starts = np.flatnonzero(np.r_[True, leg[1:] != leg[:-1]]) if leg.size else np.empty(0, dtype=int)
-    states = []
-    for k in starts:
+    """(times, states, colours) of the ``legs`` lane: one state per leg the run entered, named
+    with its class and its time span in seconds ("leg 5 unstable, 2138.3–2679.8 s")."""
+    if leg.size == 0:
+        return t[:0], [], []
+    starts = np.flatnonzero(np.r_[True, leg[1:] != leg[:-1]])
+    ends = np.r_[starts[1:], leg.size] - 1
+    states, colours = [], []
+    for k, last in zip(starts, ends):
         i = int(leg[k])
-        states.append(f"after WP{n_waypoints}" if i < 0 else f"leg {i + 1} {leg_classes[i]}")
-    return t[starts], states
+        span = f"{format_seconds(t[k])}–{format_seconds(t[last])} s"
+        if i < 0:
+            states.append(f"after WP{n_waypoints}, {span}")
+            colours.append(AFTER_LAST_COLOUR)
+        else:
+            states.append(f"leg {i + 1} {leg_classes[i]}, {span}")
+            colours.append(class_colour(leg_classes[i]))
+    return t[starts], states, colours
 
 
 # ---- writing -----------------------------------------------------------------------------
@@ -286,7 +296,7 @@ def write_recording(path: str | Path, trajectory, *, plan=None, leg_classes: Seq
     low, high = everything.min(axis=0), everything.max(axis=0)
     centre, extent = (low + high) / 2.0, float(max(np.max(high - low), 1.0))
     marker = extent / 15.0                                   # the vessel arrow's length (m)
-    eye = (centre + np.array([-0.35 * extent, 0.0, -0.8 * extent]), centre)    # above and south: north up
+    eye = (centre + np.array([-0.45 * extent, 0.0, -0.95 * extent]), centre)   # above and south: north up
 
     focus_index = focus_leg(classes)
     focus = None
@@ -323,10 +333,8 @@ def write_recording(path: str | Path, trajectory, *, plan=None, leg_classes: Seq
         rec.log("world/vessel", rr.Arrows3D.from_fields(colors=[VESSEL_COLOUR], radii=[marker / 10]), static=True)
         rec.send_columns("world/vessel", indexes=times,
                          columns=rr.Arrows3D.columns(origins=position - heading / 2, vectors=heading))
-        states_t, states = _leg_states(t, leg, classes, len(waypoints))
-        rec.log("legs", rr.StateConfiguration(values=states, colors=[
-            AFTER_LAST_COLOUR if s.startswith("after") else class_colour(s.rsplit(" ", 1)[1]) for s in states]),
-            static=True)
+        states_t, states, state_colours = _leg_states(t, leg, classes, len(waypoints))
+        rec.log("legs", rr.StateConfiguration(values=states, colors=state_colours), static=True)
         rec.send_columns("legs", indexes=[rr.TimeColumn("t", duration=states_t)],
                          columns=rr.StateChange.columns(state=states))
         switch_t = np.asarray(trajectory.switch_times, dtype=float)

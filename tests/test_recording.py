@@ -104,7 +104,10 @@ def test_the_legs_lane_marks_every_switch_and_class(mariner_recording):
     entities = chunks(path)
     states = component(entities, "/legs", "StateChange:state")
     times = component(entities, "/legs", "t")
-    assert states == [["leg 1 stable"], ["leg 2 unstable"]]
+    stride = -(-traj.t.size // 6000)
+    t, leg = traj.t[::stride], traj.leg[::stride]
+    assert states == [[f"leg 1 stable, 0.0–{t[leg == 0][-1]:.1f} s"],
+                      [f"leg 2 unstable, {t[leg == 1][0]:.1f}–{t[-1]:.1f} s"]]      # time in seconds
     assert times[1] == pytest.approx(traj.switch_times[0] * NS, abs=traj.h * NS * 10)
     config = static(entities, "/legs", "StateConfiguration:colors")
     assert config == [rgba(LEG_CLASS_COLOURS["stable"]), rgba(LEG_CLASS_COLOURS["unstable"])]
@@ -222,3 +225,22 @@ def test_file_stems_are_safe_on_every_os(node_id):
     assert all(ch.isalnum() or ch in "._-" for ch in stem)
     assert safe_file_stem(node_id + "x") != stem or len(node_id) > 1000
 
+
+
+def test_recording_names_use_the_reports_case_numbers_and_only_the_tests_files_are_replaced(tmp_path):
+    from types import SimpleNamespace
+
+    from pytest_wpgen.recording import recording_file_name, remove_recordings
+
+    search_case = SimpleNamespace(shrunk_from=None, replayed=False, index=17, replay_number=None)
+    replayed = SimpleNamespace(shrunk_from=None, replayed=True, index=None, replay_number=2)
+    shrunk = SimpleNamespace(shrunk_from=search_case, replayed=False, index=None, replay_number=None)
+    assert [recording_file_name("t_x", c) for c in (search_case, replayed, shrunk)] == \
+        ["t_x__case17.rrd", "t_x__replay2.rrd", "t_x__case17-shrunk.rrd"]
+    names = ["t_x__case17.rrd", "t_x__case3-shrunk.rrd", "t_x__shrunk003-failed.rrd",   # ours, also old names
+             "t_x_y__case1.rrd", "t_x__notes.rrd", "other.rrd"]                        # not ours
+    for name in names:
+        (tmp_path / name).write_bytes(b"")
+    removed = remove_recordings(tmp_path, "t_x")
+    assert sorted(p.name for p in removed) == sorted(names[:3])
+    assert sorted(p.name for p in tmp_path.iterdir()) == sorted(names[3:])
