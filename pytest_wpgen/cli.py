@@ -146,12 +146,13 @@ def _simulate(args: argparse.Namespace, out: TextIO) -> int:
 
 def _search(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
     from . import run_search, vessels
+    from .files import check_writable_folder
 
+    out_dir = check_writable_folder(args.out)          # before the search, not after it
     vessel = vessels.get(args.vessel)
     progress = None if args.quiet else ProgressBar(err)
     res = run_search(vessel, strategy=args.strategy, budget=args.budget, pop_size=args.pop_size,
                      seed=args.seed, workers=args.workers, progress=progress)
-    out_dir = Path(args.out)
     json_path = res.save(out_dir / "result.json")
     front = res.front
     types = Counter(c.leg_classes for c in front)

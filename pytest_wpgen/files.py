@@ -14,7 +14,7 @@ import tempfile
 from pathlib import Path
 from typing import Any
 
-__all__ = ["atomic_write_text", "atomic_write_json", "TMP_SUFFIX"]
+__all__ = ["atomic_write_text", "atomic_write_json", "check_writable_folder", "TMP_SUFFIX"]
 
 #: Suffix of the temporary files of an unfinished write.
 TMP_SUFFIX = ".tmp"
@@ -44,3 +44,20 @@ def atomic_write_text(path: str | os.PathLike, text: str) -> Path:
 def atomic_write_json(path: str | os.PathLike, data: Any, indent: int | None = 1) -> Path:
     """:func:`atomic_write_text` of ``json.dumps(data, indent=indent)`` (NaN refused)."""
     return atomic_write_text(path, json.dumps(data, indent=indent, allow_nan=False) + "\n")
+
+
+def check_writable_folder(path: str | os.PathLike) -> Path:
+    """``path`` if files can be written into it (it may not exist yet); ``ValueError`` saying why not.
+
+    Checked before long work (a search, a session) so that its results are never
+    computed only to be lost: the folder, or its nearest existing parent, must be a
+    folder this process may write to.
+    """
+    path = Path(path)
+    probe = path
+    while not probe.exists() and probe != probe.parent:
+        probe = probe.parent
+    if not probe.is_dir() or not os.access(probe, os.W_OK | os.X_OK):
+        what = "is not a folder" if not probe.is_dir() else "is not writable"
+        raise ValueError(f"cannot write to {str(path)!r}: {str(probe)!r} {what}")
+    return path

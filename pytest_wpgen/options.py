@@ -22,6 +22,7 @@ from pathlib import Path
 from typing import Any
 
 from . import approaches
+from .files import check_writable_folder
 from .validation import integer
 from .workers import parse_workers
 
@@ -109,12 +110,10 @@ def _writable_dir(default: str, none_disables: bool = False) -> Parser:
         path = Path(value or default)
         if not path.is_absolute():
             path = rootdir / path
-        probe = path
-        while not probe.exists() and probe != probe.parent:
-            probe = probe.parent
-        if not probe.is_dir() or not os.access(probe, os.W_OK):
-            raise ValueError(f"{flag}: cannot write to {str(path)!r} ({str(probe)!r} is not a writable folder)")
-        return path
+        try:
+            return check_writable_folder(path)
+        except ValueError as exc:
+            raise ValueError(f"{flag}: {exc}") from None
     return parse
 
 

@@ -22,13 +22,13 @@ from typing import Any
 
 import pytest
 
-from . import vessels
-from .case import CaseUnderTest
-from .gating import SearchStatistics, compare_statistics, load_statistics, save_statistics
 from .marker import MARK_NAME, SearchSpec
 from .options import EffectiveSearch, Settings, effective_search, flag, options
 from .options import parse_settings as _parse_settings
-from .verdict import OracleRun, evaluate_waypoints, plan_unstable  # noqa: F401 - evaluate_waypoints: public
+
+# Nothing heavy at import: pytest loads this module in every session of an environment
+# where pytest-wpgen is installed.  The vessels (numba), the search (pymoo) and the
+# core's checking are imported when a test uses a vessel fixture or the marker.
 
 
 # ---- options: one table, pytest_wpgen.options.Settings --------------------------------
@@ -84,10 +84,13 @@ def pytest_configure(config: pytest.Config) -> None:
     config.stash[SETTINGS_KEY] = parse_settings(config)
     config.stash[STATE_KEY] = SessionState()
     config.pluginmanager.register(_SessionReporter(config), "wpgen-session-reporter")
-    config.pluginmanager.register(_vessel_fixtures(vessels.names()), "wpgen-vessel-fixtures")
+    if config.option.showfixtures or config.option.show_fixtures_per_test:
+        _register_vessel_fixtures(config)
     settings = config.stash[SETTINGS_KEY]
     if settings.compare:
         try:
+            from .gating import load_statistics
+
             load_statistics(settings.rootdir, settings.compare)
         except ValueError as exc:
             raise pytest.UsageError(f"{flag('compare')}: {exc}") from None
@@ -105,8 +108,10 @@ def wpgen_navigation():
     return None
 
 
-def apply_navigation(vessel: vessels.Vessel, navigation: Any) -> vessels.Vessel:
+def apply_navigation(vessel: Any, navigation: Any) -> Any:
     """``vessel`` with the navigation the ``wpgen_navigation`` fixture gives for it."""
+    from . import vessels
+
     if navigation is None:
         return vessel
     if isinstance(navigation, Mapping):
@@ -126,6 +131,8 @@ def apply_navigation(vessel: vessels.Vessel, navigation: Any) -> vessels.Vessel:
 
 def _vessel_fixture(name: str):
     def fixture(wpgen_navigation):
+        from . import vessels
+
         return apply_navigation(vessels.get(name), wpgen_navigation)
 
     fixture.__name__ = name
@@ -133,12 +140,36 @@ def _vessel_fixture(name: str):
     return pytest.fixture(name=name)(fixture)
 
 
-def _vessel_fixtures(names: tuple[str, ...]) -> types.ModuleType:
-    """A plugin module with one fixture per registered vessel (``mariner``, ``remus100``, ...)."""
+_VESSEL_FIXTURES = "wpgen-vessel-fixtures"
+
+
+def _register_vessel_fixtures(config: pytest.Config) -> None:
+    """Register one fixture per registered vessel (``mariner``, ``remus100``, ...), once.
+
+    A plugin module registered after collection still serves its fixtures: pytest
+    looks up a fixture it did not know at collection when the test is set up.
+    """
+    if config.pluginmanager.has_plugin(_VESSEL_FIXTURES):
+        return
+    from . import vessels
+
     module = types.ModuleType("pytest_wpgen.vessel_fixtures", "One fixture per registered vessel.")
-    for name in names:
+    for name in vessels.names():
         setattr(module, name, _vessel_fixture(name))
-    return module
+    config.pluginmanager.register(module, _VESSEL_FIXTURES)
+
+
+def _needs_vessel_fixtures(items: list) -> bool:
+    """Whether a collected test uses the marker or asks for a fixture pytest does not know (a vessel?)."""
+    for item in items:
+        if not isinstance(item, pytest.Function):
+            continue
+        if item.get_closest_marker(MARK_NAME) is not None:
+            return True
+        known = item._fixtureinfo.name2fixturedefs
+        if any(name not in known and name != "request" for name in item.fixturenames):
+            return True
+    return False
 
 
 @dataclass(frozen=True)
@@ -184,7 +215,9 @@ def _item_spec(item: pytest.Function) -> SearchSpec:
 
 @pytest.hookimpl(trylast=True)
 def pytest_collection_modifyitems(session: pytest.Session, config: pytest.Config, items: list) -> None:
-    """Marked tests that cannot run are usage errors at collection, not test failures."""
+    """Vessel fixtures when some test may use them; marked tests that cannot run are usage errors."""
+    if _needs_vessel_fixtures(items):
+        _register_vessel_fixtures(config)
     settings = config.stash[SETTINGS_KEY]
     problems = []
     for item in items:
@@ -279,8 +312,17 @@ def _search_result(config: pytest.Config, run: EffectiveSearch, vessel: Any, tes
     return state.searches[key]
 
 
+def evaluate_waypoints(vessel: Any, waypoints: Any):
+    """The search's summary (a :class:`~pytest_wpgen.search.Case`) of one waypoint set on the plan."""
+    from .verdict import evaluate_waypoints as evaluate
+
+    return evaluate(vessel, waypoints)
+
+
 def _reference_unstable(config: pytest.Config, vessel_name: str) -> float:
     """fit_unstable of the vessel's plan under MSS navigation, simulated once per session."""
+    from .verdict import plan_unstable
+
     cache = config.stash[STATE_KEY].reference_unstable
     if vessel_name not in cache:
         cache[vessel_name] = plan_unstable(vessel_name)
@@ -300,6 +342,9 @@ def pytest_pyfunc_call(pyfuncitem: pytest.Function):
     settings = config.stash[SETTINGS_KEY]
     spec = _item_spec(pyfuncitem)
     search = effective_search(spec, settings)        # its ValueError is a usage error at collection
+    from . import vessels
+    from .verdict import OracleRun
+
     slot: _CaseSlot = pyfuncitem.funcargs["case"]
     vessel = apply_navigation(vessels.get(search.vessel), slot.navigation)
 
@@ -308,7 +353,7 @@ def pytest_pyfunc_call(pyfuncitem: pytest.Function):
     result, wall = _search_result(config, search, vessel, pyfuncitem.nodeid)
     arguments = {name: pyfuncitem.funcargs[name] for name in pyfuncitem._fixtureinfo.argnames}
 
-    def oracle(case: CaseUnderTest) -> None:
+    def oracle(case: Any) -> None:
         pyfuncitem.obj(**{**arguments, "case": case})
 
     verdict = run.run(oracle, result, wall=wall, selection=spec.cases, max_cases=spec.max_cases)
@@ -333,10 +378,14 @@ class _SessionReporter:
             return
         for name, value in report.user_properties:
             if name == "wpgen":
+                from .gating import SearchStatistics
+
                 self.config.stash[STATE_KEY].statistics[report.nodeid] = SearchStatistics.from_dict(value)
 
     def _comparison(self):
         settings = self.config.stash[SETTINGS_KEY]
+        from .gating import compare_statistics, load_statistics
+
         return compare_statistics(load_statistics(settings.rootdir, settings.compare),
                                   self.config.stash[STATE_KEY].statistics, settings.compare_fail)
 
@@ -347,6 +396,8 @@ class _SessionReporter:
         settings = self.config.stash[SETTINGS_KEY]
         state = self.config.stash[STATE_KEY]
         if settings.save and state.statistics:
+            from .gating import save_statistics
+
             save_statistics(settings.rootdir, settings.save, state.statistics)
         if settings.compare and any(row.violations for row in self._comparison()):
             state.gate_failed = True

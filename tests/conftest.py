@@ -20,22 +20,31 @@ pytest_plugins = ["pytester"]
 
 
 @pytest.fixture(scope="session")
-def _compiled_code_loaded():
-    """Load every vessel's compiled code once, before the first inline pytest run.
+def _engine_loaded():
+    """Import the simulators and the search engine once, before the first inline pytest run.
 
-    ``pytester`` restores ``sys.modules`` after each inline run.  numba imports its
-    typing and lowering modules lazily, on the first call of a compiled function, and
-    registers them in process-wide tables: if they were first imported inside an
-    inline run, the next run would import them again ("duplicate registration").
+    ``pytester`` restores ``sys.modules`` after each inline run, and the plugin imports
+    its core lazily (a session without the marker pays nothing), so without this the
+    core would be imported afresh by every inline run.  numba registers the typing and
+    lowering modules it imports on a compiled function's first call in process-wide
+    tables ("duplicate registration" on a second import), and pymoo compares classes
+    across its modules (a re-imported ``Individual`` is another class): both must be
+    imported once, here.
     """
     from pytest_wpgen import vessels
+    from pytest_wpgen.search import run_search
+
+    import pytest_wpgen.analysis  # noqa: F401 - hypervolume, statistics
+    import pytest_wpgen.verdict  # noqa: F401 - the plugin's core
 
     for name in vessels.names():
         vessel = vessels.get(name)
         vessel.simulate(vessel.default_waypoints, t_final=2 * vessel.h)
+    for strategy in ("comb", "random"):
+        run_search("mariner", strategy=strategy, budget=4, pop_size=2, seed=0)
 
 
 @pytest.fixture
-def pytester(pytester, _compiled_code_loaded):
-    """pytest's ``pytester``, after the compiled code is loaded (see ``_compiled_code_loaded``)."""
+def pytester(pytester, _engine_loaded):
+    """pytest's ``pytester``, after the engine is loaded (see ``_engine_loaded``)."""
     return pytester

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import dataclasses
 import json
+import os
 import shutil
 import signal
 import subprocess
@@ -39,6 +40,25 @@ class Counting:
         if self.interrupt_at is not None and len(self.keys) == self.interrupt_at:
             raise KeyboardInterrupt
         self.keys.append(task.key)
+        return execute_task(task)
+
+
+class KilledWorker:
+    """An ``execute`` whose worker process is killed (as by ``kill -9`` or the OOM killer).
+
+    The ``comb`` task's worker dies on its first attempt only; the ``random`` task's
+    worker dies on every attempt.
+    """
+
+    def __init__(self, folder: Path):
+        self.folder = str(folder)
+
+    def __call__(self, task):
+        attempts = Path(self.folder) / task.key.replace("/", "_")
+        with attempts.open("a") as f:
+            f.write("x")
+        if task.approach == "random" or len(attempts.read_text()) == 1:
+            os.kill(os.getpid(), signal.SIGKILL)
         return execute_task(task)
 
 
@@ -175,6 +195,19 @@ def test_an_invalid_file_in_place_of_a_result_is_set_aside_and_rerun(tmp_path):
     assert (folder / (task.relpath + ".bad")).exists()
 
 
+def test_a_result_with_non_numeric_fields_is_not_taken_for_finished(campaign, tmp_path):
+    folder = tmp_path / "c"
+    shutil.copytree(campaign, folder)
+    task = CampaignSpec(runs=2, **TINY).tasks()[0]
+    data = json.loads((folder / task.relpath).read_text())
+    data["cases"][3]["dist"] = "far"                # the counts are right, a value is not a number
+    (folder / task.relpath).write_text(json.dumps(data))
+    assert not finished_result(task, folder / task.relpath)[0]
+    outcome = run_campaign(CampaignSpec(runs=2, **TINY), folder)
+    assert tuple(outcome.ran) == (task.key,) and "far" in outcome.replaced[task.key]
+    assert finished_result(task, folder / task.relpath)[0]
+
+
 def test_a_folder_of_another_campaign_is_refused(campaign):
     with pytest.raises(ValueError, match="budget 30 .the campaign has 20"):
         run_campaign(CampaignSpec(runs=1, **{**TINY, "budget": 30}), campaign)
@@ -194,6 +227,16 @@ def test_local_processes_give_the_same_results_as_in_process(campaign, tmp_path)
     for task in spec.tasks():
         assert SearchResult.load(tmp_path / "p" / task.relpath) == SearchResult.load(campaign / task.relpath)
     assert load_manifest(tmp_path / "p")["sessions"][0]["backend"] == "local processes (2)"
+
+
+@pytest.mark.timeout(240)
+def test_a_killed_worker_process_is_rerun_or_failed_clearly_never_a_hang(tmp_path):
+    spec = CampaignSpec(runs=1, **TINY)
+    outcome = run_campaign(spec, tmp_path / "c", backend=LocalBackend(2), execute=KilledWorker(tmp_path))
+    assert outcome.ran == ("remus100/comb/run-000",)                  # re-run after its worker was killed
+    assert finished_result(spec.tasks()[0], tmp_path / "c" / spec.tasks()[0].relpath)[0]
+    (error,) = outcome.failed.values()
+    assert "worker process died" in error and "3 times" in error
 
 
 def test_dask_local_cluster_backend_through_the_command_line(campaign, tmp_path, capsys):

@@ -110,3 +110,14 @@ def test_progress_bar_writes_a_plain_line_per_tenth_otherwise():
     lines = stream.getvalue().splitlines()
     assert len(lines) == 11                     # at 1 %, then every 10 %, the last at 100 %
     assert lines[-1].startswith("1000/1000 evaluations")
+
+
+def test_search_checks_that_out_is_writable_before_searching(tmp_path):
+    # a million simulations would run for hours: the error must come before the search
+    blocker = tmp_path / "a-file"
+    blocker.write_text("not a folder")
+    proc = subprocess.run([sys.executable, "-m", "pytest_wpgen", "search", "mariner", "--budget", "1000000",
+                           "--quiet", "--out", str(blocker / "run")], capture_output=True, text=True, timeout=60)
+    assert proc.returncode == 2
+    assert proc.stderr.strip() == (f"wpgen search: error: cannot write to '{blocker / 'run'}': "
+                                   f"'{blocker}' is not a folder")

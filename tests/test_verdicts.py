@@ -280,3 +280,37 @@ def test_the_junit_failure_message_carries_the_wpgen_report(pytester):
     assert "wpgen: 3 of 3 cases failed (vessel mariner, strategy comb, budget 10, seed 1)" in message
     assert "Waypoints([[" in message
     assert re.search(r"Recording: \S+-failed\.rrd", message)
+
+
+# ---- a plugin that costs nothing when unused --------------------------------------------------
+HEAVY = ("numba", "pymoo", "scipy", "numpy", "pytest_wpgen.vessels", "pytest_wpgen.search.runner", "pytest_wpgen.evaluate")
+
+PLAIN_SESSION = """
+import sys
+import pytest
+
+status = pytest.main(["-q", "-p", "no:cacheprovider", *sys.argv[1:]])
+heavy = sorted(name for name in {heavy!r} if name in sys.modules)
+print("wpgen-plugin-loaded", "pytest_wpgen.plugin" in sys.modules)
+print("heavy modules:", ",".join(heavy) or "none")
+sys.exit(status)
+"""
+
+
+def test_a_session_without_the_marker_imports_no_simulator(tmp_path):
+    import subprocess
+    import sys
+
+    (tmp_path / "test_plain.py").write_text("def test_arithmetic():\n    assert 1 + 1 == 2\n")
+    script = tmp_path / "session.py"
+    script.write_text(PLAIN_SESSION.format(heavy=HEAVY))
+    # other installed plugins may import numpy themselves: judge only what pytest-wpgen adds
+    baseline = subprocess.run([sys.executable, str(script), str(tmp_path / "test_plain.py"), "-p", "no:wpgen"],
+                              capture_output=True, text=True, cwd=tmp_path, timeout=120)
+    proc = subprocess.run([sys.executable, str(script), str(tmp_path / "test_plain.py")],
+                          capture_output=True, text=True, cwd=tmp_path, timeout=120)
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+    assert "wpgen-plugin-loaded True" in proc.stdout
+    before = baseline.stdout.split("heavy modules:")[1].strip()
+    after = proc.stdout.split("heavy modules:")[1].strip()
+    assert after == before, f"pytest-wpgen imported {after} (without it: {before})"

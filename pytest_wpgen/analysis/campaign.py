@@ -188,8 +188,10 @@ def finished_result(task: CampaignTask, path: str | os.PathLike) -> tuple[bool, 
     """Whether ``path`` holds the complete result of ``task``: ``(ok, reason if not)``.
 
     Complete means: a JSON search result of the same vessel, approach, seed,
-    budget and population size with ``budget`` cases.  Checked on the JSON
-    fields (cheap: a resumed 10,000-evaluation campaign checks hundreds of files).
+    budget and population size with ``budget`` cases, readable as ``wpgen report``
+    reads it (every objective a number; the same reader, so that a file the report
+    would skip is re-run on resume).  Checked on the JSON, without building every
+    case (cheap: a resumed 10,000-evaluation campaign checks hundreds of files).
     """
     from ..search.result import RESULT_FORMAT
 
@@ -211,6 +213,12 @@ def finished_result(task: CampaignTask, path: str | os.PathLike) -> tuple[bool, 
     if not isinstance(cases, list) or len(cases) != task.budget:
         n = len(cases) if isinstance(cases, list) else 0
         return False, f"incomplete: {n} of {task.budget} evaluations"
+    from .results import read_result_json
+
+    try:
+        read_result_json(data, str(path))
+    except ValueError as exc:
+        return False, str(exc)
     return True, ""
 
 
@@ -240,12 +248,19 @@ def _ignore_sigint() -> None:
 
 
 class LocalBackend:
-    """Tasks on this machine: in this process (``workers=1``) or a ``spawn`` process pool.
+    """Tasks on this machine: in this process (``workers=1``) or in ``workers`` spawned processes.
 
-    Results come back as tasks finish (not in submission order).  Leaving the
-    iteration early (an interrupt) terminates the pool at once: the running
-    tasks are lost (their files were never written), the finished ones are kept.
+    Results come back as tasks finish (not in submission order).  Each worker process
+    runs one task at a time in a lane of its own, so a worker that dies (``kill -9``,
+    the out-of-memory killer) takes down only its own task: that task is started
+    again in a fresh process, up to :attr:`attempts` times, and then reported failed
+    with a message saying so - never a hang.  Leaving the iteration early (an
+    interrupt) terminates the workers at once: the running tasks are lost (their
+    files were never written), the finished ones are kept.
     """
+
+    #: How many times a task is started before its dying worker counts as its failure.
+    attempts = 3
 
     def __init__(self, workers: int = 1):
         self.workers = integer("workers", workers, 1)
@@ -261,16 +276,58 @@ class LocalBackend:
             for task in tasks:
                 yield _guarded(fn, task)
             return
-        import functools
+        import collections
         import multiprocessing
+        from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+        from concurrent.futures.process import BrokenProcessPool
 
-        pool = multiprocessing.get_context("spawn").Pool(min(self.workers, len(tasks)), initializer=_ignore_sigint)
+        context = multiprocessing.get_context("spawn")
+        lanes: list[Any] = [None] * min(self.workers, len(tasks))     # one single-process pool per lane
+        running: dict[Any, tuple[CampaignTask, int]] = {}              # future -> (task, lane)
+        queue = collections.deque(tasks)
+        starts: dict[str, int] = {}
         try:
-            yield from pool.imap_unordered(functools.partial(_guarded, fn), tasks, chunksize=1)
-            pool.close()
+            while queue or running:
+                busy = {lane for _, lane in running.values()}
+                for lane in (i for i in range(len(lanes)) if i not in busy):
+                    if not queue:
+                        break
+                    if lanes[lane] is None:
+                        lanes[lane] = ProcessPoolExecutor(1, mp_context=context, initializer=_ignore_sigint)
+                    task = queue.popleft()
+                    starts[task.key] = starts.get(task.key, 0) + 1
+                    running[lanes[lane].submit(_guarded, fn, task)] = (task, lane)
+                done, _ = wait(running, return_when=FIRST_COMPLETED)
+                for future in done:
+                    task, lane = running.pop(future)
+                    try:
+                        completed = future.result()
+                    except BrokenProcessPool:           # this lane's worker died running this task
+                        _terminate(lanes[lane])
+                        lanes[lane] = None
+                        if starts[task.key] < self.attempts:
+                            queue.append(task)
+                            continue
+                        completed = (task, None, f"a worker process died while running this task, "
+                                                 f"{starts[task.key]} times (killed, e.g. by the out-of-memory "
+                                                 f"killer?); not retried")
+                    yield completed
         finally:
-            pool.terminate()
-            pool.join()
+            for pool in lanes:
+                if pool is not None:
+                    _terminate(pool)
+
+
+def _terminate(pool: Any) -> None:
+    """Stop a process pool now: cancel what has not started, end the worker processes."""
+    pool.shutdown(wait=False, cancel_futures=True)
+    if hasattr(pool, "terminate_workers"):          # Python >= 3.14
+        pool.terminate_workers()
+        return
+    for process in list((getattr(pool, "_processes", None) or {}).values()):
+        process.terminate()
+    for process in list((getattr(pool, "_processes", None) or {}).values()):
+        process.join(timeout=5)
 
 
 class DaskBackend:

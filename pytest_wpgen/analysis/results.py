@@ -34,7 +34,8 @@ from .. import approaches
 from ..files import TMP_SUFFIX
 from .campaign import MANIFEST_NAME, load_manifest
 
-__all__ = ["RunSummary", "Skipped", "CampaignData", "load_campaign", "summarise_result", "summarise_result_json"]
+__all__ = ["RunSummary", "Skipped", "CampaignData", "load_campaign", "summarise_result", "summarise_result_json",
+           "read_result_json"]
 
 #: Settings keys that legitimately differ between approaches (compared within an approach only).
 _PER_APPROACH_KEYS = ("algorithm", "operators")
@@ -180,6 +181,19 @@ def summarise_result_json(data: Mapping[str, Any], file: str) -> RunSummary:
                     settings=dict(data["settings"]), timing=dict(data.get("timing") or {}))
 
 
+def read_result_json(data: Mapping[str, Any], file: str) -> RunSummary:
+    """:func:`summarise_result_json`, any malformation a ``ValueError("malformed search result: ...")``.
+
+    The one validity check of a result file: ``wpgen report`` skips what fails it, and
+    ``wpgen experiment`` re-runs it on resume.
+    """
+    try:
+        return summarise_result_json(data, file)
+    except (KeyError, TypeError, ValueError, IndexError, AttributeError) as exc:
+        what = f"missing field {exc}" if isinstance(exc, KeyError) else (str(exc).splitlines() or [""])[0]
+        raise ValueError(f"malformed search result: {what}") from None
+
+
 def _read(path: Path, rel: str) -> RunSummary | Skipped:
     from ..search.result import RESULT_FORMAT
 
@@ -201,10 +215,9 @@ def _read(path: Path, rel: str) -> RunSummary | Skipped:
         return Skipped(rel, f"foreign file: not a pytest-wpgen search result (format {fmt!r}, "
                             f"expected {RESULT_FORMAT!r})")
     try:
-        summary = summarise_result_json(data, rel)
-    except (KeyError, TypeError, ValueError, IndexError) as exc:
-        what = f"missing field {exc}" if isinstance(exc, KeyError) else str(exc).splitlines()[0]
-        return Skipped(rel, f"malformed search result: {what}")
+        summary = read_result_json(data, rel)
+    except ValueError as exc:
+        return Skipped(rel, str(exc))
     if summary.n_cases != summary.budget:
         return Skipped(rel, f"incomplete run: {summary.n_cases} of {summary.budget} evaluations")
     if not summary.front:

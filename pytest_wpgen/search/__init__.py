@@ -1,15 +1,37 @@
 """WPgen's search: the space around a plan, seedings, operators, NSGA-II and random search.
 
 The entry point is :func:`run_search`; it returns a :class:`SearchResult` of
-:class:`Case` summaries.
+:class:`Case` summaries.  The names below are imported on first use (pymoo is heavy).
 """
 
 from __future__ import annotations
 
-from .result import Case, SearchResult, non_dominated
-from .runner import STRATEGIES, SearchProgress, run_search
-from .seeding import SEEDINGS
-from .space import SearchSpace
+import importlib
+from typing import Any
 
 __all__ = ["Case", "SearchResult", "SearchProgress", "SearchSpace", "STRATEGIES", "SEEDINGS",
            "non_dominated", "run_search"]
+
+#: Public name -> submodule it lives in.
+_LAZY = {
+    "Case": ".result",
+    "SearchResult": ".result",
+    "non_dominated": ".result",
+    "STRATEGIES": ".runner",
+    "SearchProgress": ".runner",
+    "run_search": ".runner",
+    "SEEDINGS": ".seeding",
+    "SearchSpace": ".space",
+}
+
+
+def __getattr__(name: str) -> Any:
+    if name not in _LAZY:
+        raise AttributeError(f"module 'pytest_wpgen.search' has no attribute {name!r}")
+    value = getattr(importlib.import_module(_LAZY[name], __name__), name)
+    globals()[name] = value
+    return value
+
+
+def __dir__() -> list[str]:
+    return sorted(set(globals()) | set(__all__))

@@ -21,9 +21,6 @@ import importlib
 
 from .adaptation import Adaptation, AdaptationError, Observation, ObservationWindow
 from .base import Trajectory, Vessel
-from .jit import refresh_stale_cache
-
-refresh_stale_cache()
 
 __all__ = ["Vessel", "Trajectory", "get", "names", "Adaptation", "AdaptationError", "Observation",
            "ObservationWindow"]

@@ -11,6 +11,7 @@
 
 from __future__ import annotations
 
+import functools
 import hashlib
 import os
 from pathlib import Path
@@ -22,11 +23,22 @@ __all__ = ["compiled", "refresh_stale_cache"]
 
 
 def compiled(function=None, **options):
-    """Decorator: compile ``function`` with the project's numba options."""
+    """Decorator: compile ``function`` with the project's numba options.
+
+    The first use in a process first refreshes a stale cache (:func:`refresh_stale_cache`),
+    before numba can load any cached machine code: the refresh happens when the
+    simulators are first needed, never when pytest merely loads the plugin.
+    """
+    _refresh_once()
     options = {"cache": True, "error_model": "numpy", **options}
     if function is None:
         return lambda f: njit(**options)(f)
     return njit(**options)(function)
+
+
+@functools.cache
+def _refresh_once() -> bool:
+    return refresh_stale_cache()
 
 
 def refresh_stale_cache(package_dir: str | os.PathLike | None = None) -> bool:
