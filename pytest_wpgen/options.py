@@ -96,11 +96,7 @@ def _choice(choices: Callable[[], tuple[str, ...]], default: str | None = None) 
 
 
 def _workers(flag: str, value: Any, rootdir: Path) -> int | str:
-    workers = parse_workers(value, name=flag)
-    if isinstance(workers, str) and workers != "auto":
-        raise ValueError(f"{flag}: a Dask scheduler address ({workers!r}) is not supported here; "
-                         f"give an integer or 'auto'")
-    return workers
+    return parse_workers(value, name=flag)
 
 
 def _writable_dir(default: str, none_disables: bool = False) -> Parser:
@@ -170,8 +166,9 @@ class Settings:
         "--wpgen-strategy", f"search strategy ({', '.join(approaches.names())}; overrides the marker)",
         "NAME", _choice(approaches.names))
     workers: int | str = option(
-        "--wpgen-workers", "simulation processes per search: an integer or 'auto' (cores // xdist workers)",
-        "N|auto", _workers)
+        "--wpgen-workers", "simulation processes per search: an integer, 'auto' (cores // xdist workers), "
+        "or a Dask scheduler address (tcp://host:8786) that runs every search of the session",
+        "N|auto|ADDRESS", _workers)
     record: str = option(
         "--wpgen-record", "write Rerun .rrd recordings of 'failures' (default), 'all' checked cases, or 'none'",
         "WHICH", _choice(lambda: RECORD_CHOICES, "failures"))

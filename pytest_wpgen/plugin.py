@@ -69,6 +69,7 @@ class SessionState:
     statistics: dict = field(default_factory=dict)      # test id -> SearchStatistics
     problems: list = field(default_factory=list)        # database/recording problems to report
     reference_unstable: dict = field(default_factory=dict)  # vessel name -> fit_unstable of its MSS plan
+    dask_client: Any = None                             # the session's distributed.Client (--wpgen-workers=ADDRESS)
     gate_failed: bool = False
 
 
@@ -232,9 +233,15 @@ def pytest_collection_modifyitems(session: pytest.Session, config: pytest.Config
             problems.append(f"{item.nodeid}: {exc}")
     if problems:
         raise pytest.UsageError("\n".join(problems))
+    if any(isinstance(i, pytest.Function) and i.get_closest_marker(MARK_NAME) for i in items):
+        _search_workers(config)                  # an unreachable Dask scheduler: a usage error before any test
 
 
 # ---- running a marked test ----------------------------------------------------------------
+#: Seconds to wait for the Dask scheduler of ``--wpgen-workers=ADDRESS``.
+DASK_CONNECT_TIMEOUT = 10.0
+
+
 def _inner_workers(workers: int | str) -> int:
     """Simulation processes per search, so that xdist workers x processes <= cores.
 
@@ -244,6 +251,39 @@ def _inner_workers(workers: int | str) -> int:
     xdist = max(1, int(os.environ.get("PYTEST_XDIST_WORKER_COUNT", "1") or 1))
     share = max(1, (os.cpu_count() or 1) // xdist)
     return share if workers == "auto" else min(int(workers), share)
+
+
+def _dask_client(config: pytest.Config, address: str) -> Any:
+    """The session's client of the Dask cluster at ``address`` (connected once; a usage error if unreachable)."""
+    state = config.stash[STATE_KEY]
+    if state.dask_client is None:
+        try:
+            from distributed import Client
+        except ImportError:
+            raise pytest.UsageError(f"{flag('workers')}={address} needs dask.distributed: "
+                                    f"pip install 'pytest-wpgen[dask]'") from None
+        try:
+            state.dask_client = Client(address, timeout=DASK_CONNECT_TIMEOUT, set_as_default=False)
+        except (OSError, TimeoutError, ValueError) as exc:
+            reason = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
+            raise pytest.UsageError(f"{flag('workers')}: cannot reach the Dask scheduler at {address} "
+                                    f"within {DASK_CONNECT_TIMEOUT:g} s: {reason}") from None
+    return state.dask_client
+
+
+def _search_workers(config: pytest.Config) -> Any:
+    """What ``run_search`` gets as ``workers``: a process count, or the session's Dask client."""
+    workers = config.stash[SETTINGS_KEY].workers
+    if isinstance(workers, str) and workers != "auto":
+        return _dask_client(config, workers)
+    return _inner_workers(workers)
+
+
+def pytest_unconfigure(config: pytest.Config) -> None:
+    state = config.stash.get(STATE_KEY, None)
+    if state is not None and state.dask_client is not None:
+        state.dask_client.close()
+        state.dask_client = None
 
 
 class _Progress:
@@ -304,7 +344,7 @@ def _search_result(config: pytest.Config, run: EffectiveSearch, vessel: Any, tes
         started = time.perf_counter()
         try:
             result = run_search(vessel, strategy=run.strategy, budget=run.budget, pop_size=run.pop_size,
-                                seed=run.seed, workers=_inner_workers(config.stash[SETTINGS_KEY].workers),
+                                seed=run.seed, workers=_search_workers(config),
                                 progress=progress)
         finally:
             progress.close()

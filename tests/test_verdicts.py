@@ -314,3 +314,34 @@ def test_a_session_without_the_marker_imports_no_simulator(tmp_path):
     before = baseline.stdout.split("heavy modules:")[1].strip()
     after = proc.stdout.split("heavy modules:")[1].strip()
     assert after == before, f"pytest-wpgen imported {after} (without it: {before})"
+
+
+# ---- scale-out from pytest --------------------------------------------------------------------
+def _saved_tests(pytester, name: str) -> dict:
+    tests = json.loads((pytester.path / ".wpgen" / "stats" / f"{name}.json").read_text())["tests"]
+    for entry in tests.values():
+        entry.pop("wall_time")
+    return tests
+
+
+def test_searches_run_on_a_dask_cluster_with_the_serial_results(pytester):
+    distributed = pytest.importorskip("distributed")
+    pytester.makepyfile(FAILING)
+    serial = _run(pytester, "--wpgen-no-shrink", "--wpgen-db=none", "--wpgen-save=serial")
+    serial.assert_outcomes(failed=1)
+    with distributed.LocalCluster(n_workers=1, threads_per_worker=2, processes=True, dashboard_address=None) \
+            as cluster:
+        on_dask = _run(pytester, "--wpgen-no-shrink", "--wpgen-db=none", "--wpgen-save=dask",
+                       f"--wpgen-workers={cluster.scheduler_address}")
+        on_dask.assert_outcomes(failed=1)
+        assert "evaluate_case" in cluster.scheduler.task_prefixes        # the simulations ran there
+    assert _saved_tests(pytester, "dask") == _saved_tests(pytester, "serial")
+
+
+def test_an_unreachable_dask_scheduler_is_a_usage_error(pytester):
+    pytest.importorskip("distributed")
+    pytester.makepyfile(FAILING)
+    result = _run(pytester, "--wpgen-workers=tcp://127.0.0.1:9")
+    assert result.ret == pytest.ExitCode.USAGE_ERROR
+    result.stderr.fnmatch_lines(["*--wpgen-workers: cannot reach the Dask scheduler at tcp://127.0.0.1:9 within*"])
+    assert "Traceback" not in result.stderr.str()
