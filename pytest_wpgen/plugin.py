@@ -14,6 +14,7 @@ from __future__ import annotations
 import dataclasses
 import inspect
 import os
+import sys
 import time
 import types
 from collections.abc import Mapping
@@ -68,12 +69,13 @@ class SessionState:
     searches: dict = field(default_factory=dict)        # search key -> (SearchResult, wall s)
     statistics: dict = field(default_factory=dict)      # test id -> SearchStatistics
     problems: list = field(default_factory=list)        # database/recording problems to report
-    reference_unstable: dict = field(default_factory=dict)  # vessel name -> fit_unstable of its MSS plan
+    reference_unstable: dict = field(default_factory=dict)  # repr(vessel) -> fit_unstable of its own plan
     dask_client: Any = None                             # the session's distributed.Client (--wpgen-workers=ADDRESS)
     gate_failed: bool = False
 
 
 SETTINGS_KEY = pytest.StashKey[Settings]()
+_REPORTER = "wpgen-session-reporter"
 STATE_KEY = pytest.StashKey[SessionState]()
 
 
@@ -84,9 +86,9 @@ def pytest_configure(config: pytest.Config) -> None:
     )
     config.stash[SETTINGS_KEY] = parse_settings(config)
     config.stash[STATE_KEY] = SessionState()
-    config.pluginmanager.register(_SessionReporter(config), "wpgen-session-reporter")
-    if config.option.showfixtures or config.option.show_fixtures_per_test:
-        _register_vessel_fixtures(config)
+    config.pluginmanager.register(_SessionReporter(config), _REPORTER)
+    if _vessels_imported() or config.option.showfixtures or config.option.show_fixtures_per_test:
+        _register_vessel_fixtures(config.pluginmanager)     # else at collection, when a test may use them
     settings = config.stash[SETTINGS_KEY]
     if settings.compare:
         try:
@@ -122,6 +124,8 @@ def apply_navigation(vessel: Any, navigation: Any) -> Any:
         if isinstance(navigation, Mapping):
             return vessel.with_navigation(**navigation)
     if isinstance(navigation, type(vessel.navigation)):
+        if isinstance(vessel, vessels.SimulatedVessel):
+            return vessel.replace_navigation(navigation)
         return dataclasses.replace(vessel, navigation=navigation)
     if any(isinstance(navigation, type(vessels.get(name).navigation)) for name in vessels.names()):
         return vessel          # the navigation of another vessel: not this one's business
@@ -141,23 +145,25 @@ def _vessel_fixture(name: str):
     return pytest.fixture(name=name)(fixture)
 
 
-_VESSEL_FIXTURES = "wpgen-vessel-fixtures"
+def _register_vessel_fixtures(manager: pytest.PytestPluginManager) -> None:
+    """One fixture per registered vessel (``mariner``, ``remus100``, ..., your own), each a small
+    plugin module named ``wpgen-vessel-<name>``; names that are no Python identifiers get none.
 
-
-def _register_vessel_fixtures(config: pytest.Config) -> None:
-    """Register one fixture per registered vessel (``mariner``, ``remus100``, ...), once.
-
-    A plugin module registered after collection still serves its fixtures: pytest
-    looks up a fixture it did not know at collection when the test is set up.
+    A plugin module registered after collection still serves its fixtures: pytest looks up a
+    fixture it did not know at collection when the test is set up.
     """
-    if config.pluginmanager.has_plugin(_VESSEL_FIXTURES):
-        return
     from . import vessels
 
-    module = types.ModuleType("pytest_wpgen.vessel_fixtures", "One fixture per registered vessel.")
     for name in vessels.names():
-        setattr(module, name, _vessel_fixture(name))
-    config.pluginmanager.register(module, _VESSEL_FIXTURES)
+        plugin_name = f"wpgen-vessel-{name}"
+        if name.isidentifier() and not manager.has_plugin(plugin_name):
+            module = types.ModuleType(f"pytest_wpgen.vessel_fixtures.{name}", f"The {name} vessel fixture.")
+            setattr(module, name, _vessel_fixture(name))
+            manager.register(module, plugin_name)
+
+
+def _vessels_imported() -> bool:
+    return "pytest_wpgen.vessels" in sys.modules
 
 
 def _needs_vessel_fixtures(items: list) -> bool:
@@ -171,6 +177,18 @@ def _needs_vessel_fixtures(items: list) -> bool:
         if any(name not in known and name != "request" for name in item.fixturenames):
             return True
     return False
+
+
+def pytest_plugin_registered(plugin: Any, manager: pytest.PytestPluginManager) -> None:
+    """A ``conftest.py`` may register vessels (``vessels.register``): give them fixtures too.
+
+    Only after ``pytest_configure``, and only when the conftest imported the vessels
+    (registering one does): no import on our side.
+    """
+    configured = manager.has_plugin(_REPORTER)
+    if configured and _vessels_imported() \
+            and str(getattr(plugin, "__file__", "") or "").endswith("conftest.py"):
+        _register_vessel_fixtures(manager)
 
 
 @dataclass(frozen=True)
@@ -218,7 +236,7 @@ def _item_spec(item: pytest.Function) -> SearchSpec:
 def pytest_collection_modifyitems(session: pytest.Session, config: pytest.Config, items: list) -> None:
     """Vessel fixtures when some test may use them; marked tests that cannot run are usage errors."""
     if _needs_vessel_fixtures(items):
-        _register_vessel_fixtures(config)
+        _register_vessel_fixtures(config.pluginmanager)
     settings = config.stash[SETTINGS_KEY]
     problems = []
     for item in items:
@@ -338,7 +356,7 @@ def _search_result(config: pytest.Config, run: EffectiveSearch, vessel: Any, tes
     from .search import run_search
 
     state = config.stash[STATE_KEY]
-    key = (run, repr(vessel.navigation))
+    key = (run, repr(vessel))          # the vessel with its parameters and its navigation
     if key not in state.searches:
         progress = _Progress(config, test_id, run.budget)
         started = time.perf_counter()
@@ -359,14 +377,16 @@ def evaluate_waypoints(vessel: Any, waypoints: Any):
     return evaluate(vessel, waypoints)
 
 
-def _reference_unstable(config: pytest.Config, vessel_name: str) -> float:
-    """fit_unstable of the vessel's plan under MSS navigation, simulated once per session."""
+def _reference_unstable(config: pytest.Config, reference: Any) -> float:
+    """fit_unstable of the plan under the vessel as registered or given (before ``wpgen_navigation``),
+    simulated once per session."""
     from .verdict import plan_unstable
 
     cache = config.stash[STATE_KEY].reference_unstable
-    if vessel_name not in cache:
-        cache[vessel_name] = plan_unstable(vessel_name)
-    return cache[vessel_name]
+    key = repr(reference)
+    if key not in cache:
+        cache[key] = plan_unstable(reference)
+    return cache[key]
 
 
 @pytest.hookimpl(tryfirst=True)
@@ -386,10 +406,11 @@ def pytest_pyfunc_call(pyfuncitem: pytest.Function):
     from .verdict import OracleRun
 
     slot: _CaseSlot = pyfuncitem.funcargs["case"]
-    vessel = apply_navigation(vessels.get(search.vessel), slot.navigation)
+    reference = spec.resolve_vessel()          # a registered name's vessel, or the instance given
+    vessel = apply_navigation(reference, slot.navigation)
 
     run = OracleRun(pyfuncitem.nodeid, vessel, search, settings, failure_types=(pytest.fail.Exception,),
-                    skip_types=(pytest.skip.Exception,), reference_unstable=_reference_unstable(config, vessel.name))
+                    skip_types=(pytest.skip.Exception,), reference_unstable=_reference_unstable(config, reference))
     result, wall = _search_result(config, search, vessel, pyfuncitem.nodeid)
     arguments = {name: pyfuncitem.funcargs[name] for name in pyfuncitem._fixtureinfo.argnames}
 

@@ -22,8 +22,8 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from .case import CaseUnderTest
 from . import timelimit
+from .case import CaseUnderTest
 from .checking import CaseFailure, CaseSkip, check_case, closest_failure, failure_note, select_cases
 from .database import ExampleDatabase, StoredExample
 from .gating import SearchStatistics
@@ -52,11 +52,16 @@ def evaluate_waypoints(vessel: Any, waypoints: Any):
     return evaluate_case(task, waypoints)
 
 
-def plan_unstable(vessel_name: str) -> float:
-    """fit_unstable of a vessel's own plan under its MSS navigation (the hypervolume's scale)."""
+def plan_unstable(vessel: Any) -> float:
+    """fit_unstable of a vessel's own plan under its own navigation (the hypervolume's scale).
+
+    ``vessel`` is a registered name (its registered navigation: MSS's for the MSS vessels)
+    or a vessel instance, taken as given.
+    """
     from . import vessels
 
-    vessel = vessels.get(vessel_name)
+    if isinstance(vessel, str):
+        vessel = vessels.get(vessel)
     return float(evaluate_waypoints(vessel, vessel.default_waypoints).unstable)
 
 
