@@ -22,6 +22,7 @@ from pathlib import Path
 from typing import Any
 
 from . import approaches
+from .files import check_writable_folder
 from .validation import integer
 from .workers import parse_workers
 
@@ -97,11 +98,7 @@ def _choice(choices: Callable[[], tuple[str, ...]], default: str | None = None) 
 
 
 def _workers(flag: str, value: Any, rootdir: Path) -> int | str:
-    workers = parse_workers(value, name=flag)
-    if isinstance(workers, str) and workers != "auto":
-        raise ValueError(f"{flag}: a Dask scheduler address ({workers!r}) is not supported here; "
-                         f"give an integer or 'auto'")
-    return workers
+    return parse_workers(value, name=flag)
 
 
 def _writable_dir(default: str, none_disables: bool = False) -> Parser:
@@ -111,12 +108,10 @@ def _writable_dir(default: str, none_disables: bool = False) -> Parser:
         path = Path(value or default)
         if not path.is_absolute():
             path = rootdir / path
-        probe = path
-        while not probe.exists() and probe != probe.parent:
-            probe = probe.parent
-        if not probe.is_dir() or not os.access(probe, os.W_OK):
-            raise ValueError(f"{flag}: cannot write to {str(path)!r} ({str(probe)!r} is not a writable folder)")
-        return path
+        try:
+            return check_writable_folder(path)
+        except ValueError as exc:
+            raise ValueError(f"{flag}: {exc}") from None
     return parse
 
 
@@ -173,8 +168,9 @@ class Settings:
         "--wpgen-strategy", f"search strategy ({', '.join(approaches.names())}; overrides the marker)",
         "NAME", _choice(approaches.names))
     workers: int | str = option(
-        "--wpgen-workers", "simulation processes per search: an integer or 'auto' (cores // xdist workers)",
-        "N|auto", _workers)
+        "--wpgen-workers", "simulation processes per search: an integer, 'auto' (cores // xdist workers), "
+        "or a Dask scheduler address (tcp://host:8786) that runs every search of the session",
+        "N|auto|ADDRESS", _workers)
     record: str = option(
         "--wpgen-record", "write Rerun .rrd recordings of the 'closest' failing case and its shrunk version "
         "(default; the previous run's recordings of the test are replaced), all 'failures', 'all' checked cases, "

@@ -23,15 +23,15 @@ from typing import Any
 
 import pytest
 
-from . import vessels
-from .case import CaseUnderTest
-from .gating import SearchStatistics, compare_statistics, load_statistics, save_statistics
 from .marker import MARK_NAME, SearchSpec
 from .options import EffectiveSearch, Settings, effective_search, flag, options
 from .options import parse_settings as _parse_settings
-from .progress import TestProgress
+
+# Nothing heavy at import: pytest loads this module in every session of an environment
+# where pytest-wpgen is installed.  The vessels (numba), the search (pymoo) and the
+# core's checking are imported when a test uses a vessel fixture or the marker.
+from .progress import TestProgress          # both light: pytest's own modules and the stdlib
 from .terminal import PROGRESS_WHEN, ProgressWriter, failure_representation
-from .verdict import OracleRun, evaluate_waypoints, plan_unstable  # noqa: F401 - evaluate_waypoints: public
 
 
 # ---- options: one table, pytest_wpgen.options.Settings --------------------------------
@@ -72,6 +72,7 @@ class SessionState:
     statistics: dict = field(default_factory=dict)      # test id -> SearchStatistics
     problems: list = field(default_factory=list)        # database/recording problems to report
     reference_unstable: dict = field(default_factory=dict)  # repr(vessel) -> fit_unstable of its own plan
+    dask_client: Any = None                             # the session's distributed.Client (--wpgen-workers=ADDRESS)
     gate_failed: bool = False
 
 
@@ -89,10 +90,13 @@ def pytest_configure(config: pytest.Config) -> None:
     config.stash[SETTINGS_KEY] = parse_settings(config)
     config.stash[STATE_KEY] = SessionState()
     config.pluginmanager.register(_SessionReporter(config), _REPORTER)
-    _register_vessel_fixtures(config.pluginmanager)
+    if _vessels_imported() or config.option.showfixtures or config.option.show_fixtures_per_test:
+        _register_vessel_fixtures(config.pluginmanager)     # else at collection, when a test may use them
     settings = config.stash[SETTINGS_KEY]
     if settings.compare:
         try:
+            from .gating import load_statistics
+
             load_statistics(settings.rootdir, settings.compare)
         except ValueError as exc:
             raise pytest.UsageError(f"{flag('compare')}: {exc}") from None
@@ -110,8 +114,10 @@ def wpgen_navigation():
     return None
 
 
-def apply_navigation(vessel: vessels.Vessel, navigation: Any) -> vessels.Vessel:
+def apply_navigation(vessel: Any, navigation: Any) -> Any:
     """``vessel`` with the navigation the ``wpgen_navigation`` fixture gives for it."""
+    from . import vessels
+
     if navigation is None:
         return vessel
     if isinstance(navigation, Mapping):
@@ -133,6 +139,8 @@ def apply_navigation(vessel: vessels.Vessel, navigation: Any) -> vessels.Vessel:
 
 def _vessel_fixture(name: str):
     def fixture(wpgen_navigation):
+        from . import vessels
+
         return apply_navigation(vessels.get(name), wpgen_navigation)
 
     fixture.__name__ = name
@@ -142,7 +150,13 @@ def _vessel_fixture(name: str):
 
 def _register_vessel_fixtures(manager: pytest.PytestPluginManager) -> None:
     """One fixture per registered vessel (``mariner``, ``remus100``, ..., your own), each a small
-    plugin module named ``wpgen-vessel-<name>``; names that are no Python identifiers get none."""
+    plugin module named ``wpgen-vessel-<name>``; names that are no Python identifiers get none.
+
+    A plugin module registered after collection still serves its fixtures: pytest looks up a
+    fixture it did not know at collection when the test is set up.
+    """
+    from . import vessels
+
     for name in vessels.names():
         plugin_name = f"wpgen-vessel-{name}"
         if name.isidentifier() and not manager.has_plugin(plugin_name):
@@ -151,14 +165,31 @@ def _register_vessel_fixtures(manager: pytest.PytestPluginManager) -> None:
             manager.register(module, plugin_name)
 
 
+def _vessels_imported() -> bool:
+    return "pytest_wpgen.vessels" in sys.modules
+
+
+def _needs_vessel_fixtures(items: list) -> bool:
+    """Whether a collected test uses the marker or asks for a fixture pytest does not know (a vessel?)."""
+    for item in items:
+        if not isinstance(item, pytest.Function):
+            continue
+        if item.get_closest_marker(MARK_NAME) is not None:
+            return True
+        known = item._fixtureinfo.name2fixturedefs
+        if any(name not in known and name != "request" for name in item.fixturenames):
+            return True
+    return False
+
+
 def pytest_plugin_registered(plugin: Any, manager: pytest.PytestPluginManager) -> None:
     """A ``conftest.py`` may register vessels (``vessels.register``): give them fixtures too.
 
-    Only after ``pytest_configure`` (which registers the fixtures of the vessels known then), and
-    only when the conftest imported the vessels (registering one does): no import on our side.
+    Only after ``pytest_configure``, and only when the conftest imported the vessels
+    (registering one does): no import on our side.
     """
     configured = manager.has_plugin(_REPORTER)
-    if configured and "pytest_wpgen.vessels" in sys.modules \
+    if configured and _vessels_imported() \
             and str(getattr(plugin, "__file__", "") or "").endswith("conftest.py"):
         _register_vessel_fixtures(manager)
 
@@ -206,7 +237,9 @@ def _item_spec(item: pytest.Function) -> SearchSpec:
 
 @pytest.hookimpl(trylast=True)
 def pytest_collection_modifyitems(session: pytest.Session, config: pytest.Config, items: list) -> None:
-    """Marked tests that cannot run are usage errors at collection, not test failures."""
+    """Vessel fixtures when some test may use them; marked tests that cannot run are usage errors."""
+    if _needs_vessel_fixtures(items):
+        _register_vessel_fixtures(config.pluginmanager)
     settings = config.stash[SETTINGS_KEY]
     problems = []
     for item in items:
@@ -221,9 +254,15 @@ def pytest_collection_modifyitems(session: pytest.Session, config: pytest.Config
             problems.append(f"{item.nodeid}: {exc}")
     if problems:
         raise pytest.UsageError("\n".join(problems))
+    if any(isinstance(i, pytest.Function) and i.get_closest_marker(MARK_NAME) for i in items):
+        _search_workers(config)                  # an unreachable Dask scheduler: a usage error before any test
 
 
 # ---- running a marked test ----------------------------------------------------------------
+#: Seconds to wait for the Dask scheduler of ``--wpgen-workers=ADDRESS``.
+DASK_CONNECT_TIMEOUT = 10.0
+
+
 def _inner_workers(workers: int | str) -> int:
     """Simulation processes per search, so that xdist workers x processes <= cores.
 
@@ -233,6 +272,39 @@ def _inner_workers(workers: int | str) -> int:
     xdist = max(1, int(os.environ.get("PYTEST_XDIST_WORKER_COUNT", "1") or 1))
     share = max(1, (os.cpu_count() or 1) // xdist)
     return share if workers == "auto" else min(int(workers), share)
+
+
+def _dask_client(config: pytest.Config, address: str) -> Any:
+    """The session's client of the Dask cluster at ``address`` (connected once; a usage error if unreachable)."""
+    state = config.stash[STATE_KEY]
+    if state.dask_client is None:
+        try:
+            from distributed import Client
+        except ImportError:
+            raise pytest.UsageError(f"{flag('workers')}={address} needs dask.distributed: "
+                                    f"pip install 'pytest-wpgen[dask]'") from None
+        try:
+            state.dask_client = Client(address, timeout=DASK_CONNECT_TIMEOUT, set_as_default=False)
+        except (OSError, TimeoutError, ValueError) as exc:
+            reason = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
+            raise pytest.UsageError(f"{flag('workers')}: cannot reach the Dask scheduler at {address} "
+                                    f"within {DASK_CONNECT_TIMEOUT:g} s: {reason}") from None
+    return state.dask_client
+
+
+def _search_workers(config: pytest.Config) -> Any:
+    """What ``run_search`` gets as ``workers``: a process count, or the session's Dask client."""
+    workers = config.stash[SETTINGS_KEY].workers
+    if isinstance(workers, str) and workers != "auto":
+        return _dask_client(config, workers)
+    return _inner_workers(workers)
+
+
+def pytest_unconfigure(config: pytest.Config) -> None:
+    state = config.stash.get(STATE_KEY, None)
+    if state is not None and state.dask_client is not None:
+        state.dask_client.close()
+        state.dask_client = None
 
 
 def _search_progress(writer: ProgressWriter, test_id: str, started: float):
@@ -258,7 +330,7 @@ def _search_result(config: pytest.Config, run: EffectiveSearch, vessel: Any, tes
         progress = None if writer is None else _search_progress(writer, test_id, began if started is None else started)
         try:
             result = run_search(vessel, strategy=run.strategy, budget=run.budget, pop_size=run.pop_size,
-                                seed=run.seed, workers=_inner_workers(config.stash[SETTINGS_KEY].workers),
+                                seed=run.seed, workers=_search_workers(config),
                                 progress=progress)
         finally:
             if writer is not None:
@@ -267,9 +339,18 @@ def _search_result(config: pytest.Config, run: EffectiveSearch, vessel: Any, tes
     return state.searches[key]
 
 
+def evaluate_waypoints(vessel: Any, waypoints: Any):
+    """The search's summary (a :class:`~pytest_wpgen.search.Case`) of one waypoint set on the plan."""
+    from .verdict import evaluate_waypoints as evaluate
+
+    return evaluate(vessel, waypoints)
+
+
 def _reference_unstable(config: pytest.Config, reference: Any) -> float:
     """fit_unstable of the plan under the vessel as registered or given (before ``wpgen_navigation``),
     simulated once per session."""
+    from .verdict import plan_unstable
+
     cache = config.stash[STATE_KEY].reference_unstable
     key = repr(reference)
     if key not in cache:
@@ -290,6 +371,9 @@ def pytest_pyfunc_call(pyfuncitem: pytest.Function):
     settings = config.stash[SETTINGS_KEY]
     spec = _item_spec(pyfuncitem)
     search = effective_search(spec, settings)        # its ValueError is a usage error at collection
+    from . import vessels
+    from .verdict import OracleRun
+
     slot: _CaseSlot = pyfuncitem.funcargs["case"]
     reference = spec.resolve_vessel()          # a registered name's vessel, or the instance given
     vessel = apply_navigation(reference, slot.navigation)
@@ -302,7 +386,7 @@ def pytest_pyfunc_call(pyfuncitem: pytest.Function):
     result, wall = _search_result(config, search, vessel, pyfuncitem.nodeid, writer, started)
     arguments = {name: pyfuncitem.funcargs[name] for name in pyfuncitem._fixtureinfo.argnames}
 
-    def oracle(case: CaseUnderTest) -> None:
+    def oracle(case: Any) -> None:
         pyfuncitem.obj(**{**arguments, "case": case})
 
     try:
@@ -355,10 +439,14 @@ class _SessionReporter:
             return
         for name, value in report.user_properties:
             if name == "wpgen":
+                from .gating import SearchStatistics
+
                 self.config.stash[STATE_KEY].statistics[report.nodeid] = SearchStatistics.from_dict(value)
 
     def _comparison(self):
         settings = self.config.stash[SETTINGS_KEY]
+        from .gating import compare_statistics, load_statistics
+
         return compare_statistics(load_statistics(settings.rootdir, settings.compare),
                                   self.config.stash[STATE_KEY].statistics, settings.compare_fail)
 
@@ -369,6 +457,8 @@ class _SessionReporter:
         settings = self.config.stash[SETTINGS_KEY]
         state = self.config.stash[STATE_KEY]
         if settings.save and state.statistics:
+            from .gating import save_statistics
+
             save_statistics(settings.rootdir, settings.save, state.statistics)
         if settings.compare and any(row.violations for row in self._comparison()):
             state.gate_failed = True

@@ -23,8 +23,8 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from .case import CaseUnderTest
 from . import timelimit
+from .case import CaseUnderTest
 from .checking import CaseFailure, CaseSkip, check_case, closest_failure, failure_note, select_cases
 from .database import ExampleDatabase, StoredExample
 from .gating import SearchStatistics

@@ -128,3 +128,14 @@ def test_a_search_reports_the_waypoint_its_most_unstable_case_missed():
     result = run_search(vessels.get("remus100"), strategy="rnd", budget=10, seed=1, progress=seen.append)
     most = max(result.front, key=lambda c: c.unstable)
     assert seen[-1].best_missed_waypoint == missed_waypoint(most.leg_classes)
+
+
+def test_search_checks_that_out_is_writable_before_searching(tmp_path):
+    # a million simulations would run for hours: the error must come before the search
+    blocker = tmp_path / "a-file"
+    blocker.write_text("not a folder")
+    proc = subprocess.run([sys.executable, "-m", "pytest_wpgen", "search", "mariner", "--budget", "1000000",
+                           "--quiet", "--out", str(blocker / "run")], capture_output=True, text=True, timeout=60)
+    assert proc.returncode == 2
+    assert proc.stderr.strip() == (f"wpgen search: error: cannot write to '{blocker / 'run'}': "
+                                   f"'{blocker}' is not a folder")

@@ -26,11 +26,8 @@ from typing import Any, Callable
 from .adaptation import Adaptation, AdaptationError, Observation, ObservationWindow
 from .base import Trajectory, Vessel
 from .contract import VesselContractError
-from .jit import refresh_stale_cache
 from .registry import ENTRY_POINT_GROUP, VesselRegistry, VesselRegistryError, is_vessel
 from .simulated import SimulatedVessel
-
-refresh_stale_cache()
 
 __all__ = ["Vessel", "SimulatedVessel", "Trajectory", "get", "names", "register", "is_vessel",
            "VesselContractError", "VesselRegistryError", "ENTRY_POINT_GROUP", "Adaptation", "AdaptationError",
