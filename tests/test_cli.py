@@ -14,7 +14,7 @@ import sys
 
 import pytest
 
-from pytest_wpgen import SearchResult
+from pytest_wpgen import SearchResult, vessels
 from pytest_wpgen.cli import ProgressBar, main
 from pytest_wpgen.search import SearchProgress
 
@@ -121,3 +121,21 @@ def test_search_checks_that_out_is_writable_before_searching(tmp_path):
     assert proc.returncode == 2
     assert proc.stderr.strip() == (f"wpgen search: error: cannot write to '{blocker / 'run'}': "
                                    f"'{blocker}' is not a folder")
+
+
+def test_progress_lines_say_when_the_most_unstable_case_missed_a_waypoint():
+    # fit_unstable of a case that lost WP 2 counts every sample on leg 1 (~139 on a Remus 100)
+    stream = io.StringIO()
+    ProgressBar(stream)(SearchProgress(n_evaluations=10, budget=10, front_size=3, best_dist=0.0, best_unstable=139.1,
+                                       n_diverged=0, elapsed=1.0, best_missed_waypoint=2))
+    assert "best unstable 139.1000 (missed WP 2)" in stream.getvalue()
+
+
+def test_a_search_reports_the_waypoint_its_most_unstable_case_missed():
+    from pytest_wpgen.describe import missed_waypoint
+    from pytest_wpgen.search import run_search
+
+    seen = []
+    result = run_search(vessels.get("remus100"), strategy="rnd", budget=10, seed=1, progress=seen.append)
+    most = max(result.front, key=lambda c: c.unstable)
+    assert seen[-1].best_missed_waypoint == missed_waypoint(most.leg_classes)
