@@ -7,14 +7,16 @@ failure of that case (the search is never re-run per case).
 
 from __future__ import annotations
 
+import inspect
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import Any
 
 from .case import CaseUnderTest, waypoints_literal
 from .describe import NUMBERING, missed_waypoint, waypoint_offsets
+from .timelimit import time_limit
 
-__all__ = ["CaseFailure", "check_cases", "select_cases", "closest_failure", "failure_note"]
+__all__ = ["CaseFailure", "CaseSkip", "check_case", "check_cases", "select_cases", "closest_failure", "failure_note"]
 
 
 @dataclass(frozen=True)
@@ -52,6 +54,40 @@ def select_cases(result: Any, selection: str, max_cases: int | None = None) -> l
     return unique
 
 
+@dataclass(frozen=True)
+class CaseSkip:
+    """A case on which the oracle skipped itself (``pytest.skip``): neither passed nor failed."""
+
+    case: CaseUnderTest
+    reason: str
+
+
+def check_case(oracle: Callable[[CaseUnderTest], Any], case: CaseUnderTest, *,
+               failure_types: tuple[type[BaseException], ...] = (),
+               skip_types: tuple[type[BaseException], ...] = (),
+               timeout: float | None = None, timeout_message: str = "") -> CaseFailure | CaseSkip | None:
+    """Call ``oracle`` on one case: None when it passed, else the failure or the skip.
+
+    A failure is any ``Exception`` or one of ``failure_types``; a skip one of
+    ``skip_types``.  An oracle that returns an awaitable (an ``async def`` test) has
+    not checked anything: that is a failure, never a pass.  ``timeout`` (s) fails a
+    case that runs longer with :class:`~pytest_wpgen.timelimit.CaseTimeout`.
+    """
+    try:
+        with time_limit(timeout, timeout_message):
+            outcome = oracle(case)
+        if inspect.isawaitable(outcome):
+            if hasattr(outcome, "close"):
+                outcome.close()                 # no "never awaited" warning: the failure says it
+            raise TypeError("the test returned an awaitable (an async def test?): it was never awaited, "
+                            "so nothing was checked; write a synchronous test")
+    except skip_types as skip:
+        return CaseSkip(case, str(getattr(skip, "msg", skip)))
+    except (Exception, *failure_types) as error:
+        return CaseFailure(case, error)
+    return None
+
+
 def check_cases(oracle: Callable[[CaseUnderTest], Any], cases: Sequence[CaseUnderTest],
                 failure_types: tuple[type[BaseException], ...] = (),
                 on_checked: Callable[[int, int], Any] | None = None) -> list[CaseFailure]:
@@ -60,12 +96,10 @@ def check_cases(oracle: Callable[[CaseUnderTest], Any], cases: Sequence[CaseUnde
     ``on_checked(i, n_failures)`` is called after the i-th case (1-based).
     """
     failures = []
-    catch = (Exception, *failure_types)
     for i, case in enumerate(cases, start=1):
-        try:
-            oracle(case)
-        except catch as error:       # noqa: PERF203 - one try per case is the point
-            failures.append(CaseFailure(case, error))
+        outcome = check_case(oracle, case, failure_types=failure_types)
+        if isinstance(outcome, CaseFailure):
+            failures.append(outcome)
         if on_checked is not None:
             on_checked(i, len(failures))
     return failures
@@ -78,19 +112,21 @@ def closest_failure(failures: Sequence[CaseFailure]) -> CaseFailure:
 
 def failure_note(failures: Sequence[CaseFailure], n_checked: int, *, test_id: str, settings: str,
                  recording: str | None, recording_problem: str | None = None,
-                 recordings: Sequence[tuple[str, str]] = (), shrinking: str | None = None) -> str:
+                 recordings: Sequence[tuple[str, str]] = (), shrinking: str | None = None, n_skipped: int = 0) -> str:
     """wpgen's report of a failed test: counts, the minimal failing change (or the closest failing
     case) with each moved waypoint's offset, the literal that rebuilds it, and where to look.
 
     ``recordings`` are (path, what it shows) pairs (paths as the tester should read them, e.g.
     relative to the rootdir), ``recording`` the closest case's when ``recordings`` is empty;
-    ``shrinking`` says why no minimal failing change is reported (could not shrink, switched off).
+    ``shrinking`` says why no minimal failing change is reported (could not shrink, switched off);
+    ``n_skipped`` counts the cases the oracle skipped.
     """
     worst = closest_failure(failures)
     case = worst.case
     shrunk = [f for f in failures if f.case.shrunk_from is not None]
     checked_failures = len(failures) - len(shrunk)
-    lines = [f"wpgen: {checked_failures} of {n_checked} checked cases failed ({settings})."]
+    skipped = f", {n_skipped} skipped" if n_skipped else ""
+    lines = [f"wpgen: {checked_failures} of {n_checked} checked cases failed{skipped} ({settings})."]
     if case.shrunk_from is not None:
         lines.append(f"Minimal failing change: {case.shrunk_from.label} shrunk from fit_distWPs = "
                      f"{case.shrunk_from.dist:.1f} m to {case.dist:.1f} m ({NUMBERING}):")
