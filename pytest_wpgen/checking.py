@@ -126,7 +126,7 @@ def failure_note(failures: Sequence[CaseFailure], n_checked: int, *, test_id: st
     shrunk = [f for f in failures if f.case.shrunk_from is not None]
     checked_failures = len(failures) - len(shrunk)
     skipped = f", {n_skipped} skipped" if n_skipped else ""
-    lines = [f"wpgen: {checked_failures} of {n_checked} checked cases failed{skipped} ({settings})."]
+    lines = [f"wpgen: {checked_failures} of {n_checked} cases failed{skipped} ({settings})."]
     if case.shrunk_from is not None:
         lines.append(f"Minimal failing change: {case.shrunk_from.label} shrunk from fit_distWPs = "
                      f"{case.shrunk_from.dist:.1f} m to {case.dist:.1f} m ({NUMBERING}):")

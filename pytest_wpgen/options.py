@@ -196,6 +196,9 @@ class Settings:
         "GATES", _gates)
     no_shrink: bool = option(
         "--wpgen-no-shrink", "do not shrink the closest failing case toward the plan", None)
+    no_progress: bool = option(
+        "--wpgen-no-progress", "no progress lines (search, checking, shrinking, recording) while a marked test runs",
+        None)
     shrink_budget: int = option(
         "--wpgen-shrink-budget", f"simulations spent shrinking a failing case (default {DEFAULT_SHRINK_BUDGET})",
         "N", _int_at_least(0))

@@ -295,7 +295,7 @@ def pytest_pyfunc_call(pyfuncitem: pytest.Function):
     vessel = apply_navigation(reference, slot.navigation)
 
     started = time.perf_counter()
-    writer = ProgressWriter(config, pyfuncitem)
+    writer = ProgressWriter(config, pyfuncitem, enabled=not settings.no_progress)
     run = OracleRun(pyfuncitem.nodeid, vessel, search, settings, failure_types=(pytest.fail.Exception,),
                     skip_types=(pytest.skip.Exception,), reference_unstable=_reference_unstable(config, reference),
                     progress=writer, started=started)

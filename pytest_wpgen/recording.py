@@ -243,7 +243,7 @@ def _blueprint(rrb, rre, *, t_end: float, focus: tuple[float, float] | None, thr
     if focus is not None:
         selection = rre.AbsoluteTimeRange(min=rre.TimeInt(seconds=focus[0]), max=rre.TimeInt(seconds=focus[1]))
     return rrb.Blueprint(
-        rrb.Horizontal(left, rrb.Vertical(*plots, rrb.Tabs(*tabs), row_shares=[1, 2, 2, *([2] if three_d else []), 3]),
+        rrb.Horizontal(left, rrb.Vertical(*plots, rrb.Tabs(*tabs), row_shares=[1.5, 2, 2, *([2] if three_d else []), 3]),
                        column_shares=[3, 2]),
         rrb.TimePanel(timeline="t", play_state="paused", time_selection=selection),
         rrb.SelectionPanel(state="collapsed"),

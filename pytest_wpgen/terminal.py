@@ -46,7 +46,7 @@ def failure_representation(report_text: str, longrepr: Any) -> Any:
 
     The result is an :class:`ExceptionChainRepr` (it travels from xdist workers as is): a
     first element holding the report, then the original chain, its entries cleaned of
-    numpy array reprs.  A ``longrepr`` of another kind is returned with the report prepended
+    numpy array reprs; the crash message (JUnit XML's failure message) gets the report too.  A ``longrepr`` of another kind is returned with the report prepended
     as text.
     """
     lines = [line + "\n" for line in report_text.splitlines()]
@@ -55,6 +55,9 @@ def failure_representation(report_text: str, longrepr: Any) -> Any:
     if isinstance(longrepr, ExceptionChainRepr):
         chain = [(dataclasses.replace(tb, reprentries=[_without_arrays(e) for e in tb.reprentries]), crash, descr)
                  for tb, crash, descr in longrepr.chain]
+        tb, crash, descr = chain[-1]
+        if crash is not None:       # the message JUnit XML and the short summary show: the report after it
+            chain[-1] = (tb, dataclasses.replace(crash, message=f"{crash.message}\n\n{report_text}"), descr)
         rebuilt = ExceptionChainRepr([header, *chain])
         for title, content, sep in longrepr.sections:
             rebuilt.addsection(title, content, sep)
@@ -70,9 +73,10 @@ class ProgressWriter:
     the controller as reports with ``when == PROGRESS_WHEN``.
     """
 
-    def __init__(self, config: pytest.Config, item: pytest.Item | None = None):
+    def __init__(self, config: pytest.Config, item: pytest.Item | None = None, *, enabled: bool = True):
         self.config = config
         self.item = item
+        self.enabled = enabled
         self.worker = config.workerinput.get("workerid", "gw") if hasattr(config, "workerinput") else ""
         self._throttle: Throttle | None = None
         self._redrawing = False
@@ -98,7 +102,7 @@ class ProgressWriter:
         return self._throttle
 
     def __call__(self, progress: TestProgress) -> None:
-        if not self.throttle(progress):
+        if not self.enabled or not self.throttle(progress):
             return
         if self.worker:
             self._send(dataclasses.replace(progress, worker=self.worker))

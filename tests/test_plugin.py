@@ -52,7 +52,7 @@ def test_a_failing_oracle_names_the_closest_case_as_a_literal(pytester):
     result.assert_outcomes(failed=1)
     stem = "test_a_failing_oracle_names_the_closest_case_as_a_literal.py_test_cross_track_error_is_small"
     result.stdout.fnmatch_lines([
-        "wpgen: * of * checked cases failed (vessel mariner, strategy comb, budget 20, seed 1).",
+        "wpgen: * of * cases failed (vessel mariner, strategy comb, budget 20, seed 1).",
         "Closest failing case: search case #*, fit_distWPs = * m (waypoints numbered from 1, WP1 = the start*",
         "  waypoints = Waypoints([[]*",
         f"Recording: .wpgen/recordings/{stem}__case*.rrd (search case #*)",   # relative to the rootdir
@@ -70,12 +70,12 @@ def test_the_failure_report_comes_first_without_numpy_reprs(pytester):
     out = result.stdout.str()
     section = out[out.index("_ test_cross_track_error_is_small _"):]
     first_lines = section.splitlines()[1:3]
-    assert first_lines[0].startswith("wpgen: ") and "checked cases failed" in first_lines[0], first_lines
+    assert first_lines[0].startswith("wpgen: ") and "cases failed" in first_lines[0], first_lines
     assert section.index("The oracle's failure on that case:") < section.index("AssertionError")
     assert "array(" not in out and "Trajectory(vessel=" not in out
     assert "introspection of numpy arrays left out" in out
     assert "<Trajectory mariner: " in out                  # the short repr pytest may still print
-    assert out.count("checked cases failed") == 1          # not repeated as exception notes
+    assert out.count("cases failed (vessel") == 1          # not repeated as exception notes
 
 
 def test_the_failing_case_is_recorded_as_a_readable_rrd(pytester):
@@ -135,7 +135,7 @@ def test_an_error_inside_the_oracle_counts_as_a_failure_of_that_case(pytester):
     """)
     result = _run(pytester)
     result.assert_outcomes(failed=1)
-    result.stdout.fnmatch_lines(["*wpgen: * of * checked cases failed*", "*KeyError*monitor state*"])
+    result.stdout.fnmatch_lines(["*wpgen: * of * cases failed*", "*KeyError*monitor state*"])
 
 
 def test_every_test_of_one_configuration_shares_one_search(pytester):

@@ -94,7 +94,7 @@ def test_stacked_markers_run_one_search_each(pytester):
         def test_both(case):
             print("checked", case.vessel.name)
     """)
-    result = _run(pytester, "-v", "-s")
+    result = _run(pytester, "-v", "-s", "--wpgen-no-progress")     # no progress line between id and print
     result.assert_outcomes(passed=2)
     result.stdout.fnmatch_lines(["*::test_both?remus100? checked remus100", "*::test_both?mariner? checked mariner"])
     assert "checked mariner" in result.stdout.str() and "checked remus100" in result.stdout.str()
@@ -162,7 +162,7 @@ def test_failing_cases_count_the_checked_cases_only(pytester):
     result = _run(pytester, "--wpgen-show-statistics", "--wpgen-save=s", "--wpgen-db=none",
                   "--wpgen-shrink-budget=8")
     result.assert_outcomes(failed=1)
-    result.stdout.fnmatch_lines(["*minimal failing change (shrunk)*"])
+    result.stdout.fnmatch_lines(["Minimal failing change: * shrunk from fit_distWPs = * m to * m*"])
     text = result.stdout.str()
     reported = re.search(r"wpgen: (\d+) of (\d+) cases failed", text).groups()
     summarised = re.search(r"(\d+) of (\d+) checked cases failed", text).groups()
@@ -242,8 +242,8 @@ def test_a_hanging_case_fails_after_the_case_timeout(pytester, how):
         args = ("--wpgen-case-timeout=0.5",)
     result = _run(pytester, "--wpgen-no-shrink", *args)
     result.assert_outcomes(failed=1)
-    result.stdout.fnmatch_lines(["*CaseTimeout: the oracle ran longer than 0.5 s on this case (--wpgen-case-timeout)*",
-                                 "*wpgen: 1 of 3 cases failed*"])
+    result.stdout.fnmatch_lines(["wpgen: 1 of 3 cases failed*",         # wpgen's report comes first
+                                 "*CaseTimeout: the oracle ran longer than 0.5 s on this case (--wpgen-case-timeout)*"])
 
 
 def test_pytest_timeout_stops_a_hanging_marked_test(pytester):
@@ -279,4 +279,4 @@ def test_the_junit_failure_message_carries_the_wpgen_report(pytester):
     assert "cross-track error above 1 m" in message
     assert "wpgen: 3 of 3 cases failed (vessel mariner, strategy comb, budget 10, seed 1)" in message
     assert "Waypoints([[" in message
-    assert re.search(r"Recording: \S+-failed\.rrd", message)
+    assert re.search(r"Recording: \.wpgen/recordings/\S+__case\d+\.rrd \(search case #\d+\)", message)
