@@ -13,8 +13,8 @@ from dataclasses import dataclass
 from typing import Any
 
 from .case import CaseUnderTest, waypoints_literal
-from .describe import NUMBERING, missed_waypoint, waypoint_offsets
 from .timelimit import time_limit
+from .describe import NUMBERING, missed_waypoint, waypoint_offsets
 
 __all__ = ["CaseFailure", "CaseSkip", "check_case", "check_cases", "select_cases", "closest_failure", "failure_note"]
 
@@ -112,21 +112,23 @@ def closest_failure(failures: Sequence[CaseFailure]) -> CaseFailure:
 
 def failure_note(failures: Sequence[CaseFailure], n_checked: int, *, test_id: str, settings: str,
                  recording: str | None, recording_problem: str | None = None,
-                 recordings: Sequence[tuple[str, str]] = (), shrinking: str | None = None, n_skipped: int = 0) -> str:
+                 recordings: Sequence[tuple[str, str]] = (), shrinking: str | None = None,
+                 n_skipped: int = 0) -> str:
     """wpgen's report of a failed test: counts, the minimal failing change (or the closest failing
     case) with each moved waypoint's offset, the literal that rebuilds it, and where to look.
 
+    ``failures`` are the checked cases' failures and the minimal failing change (if any);
     ``recordings`` are (path, what it shows) pairs (paths as the tester should read them, e.g.
     relative to the rootdir), ``recording`` the closest case's when ``recordings`` is empty;
     ``shrinking`` says why no minimal failing change is reported (could not shrink, switched off);
-    ``n_skipped`` counts the cases the oracle skipped.
+    ``n_skipped`` cases on which the oracle skipped itself.
     """
     worst = closest_failure(failures)
     case = worst.case
     shrunk = [f for f in failures if f.case.shrunk_from is not None]
     checked_failures = len(failures) - len(shrunk)
     skipped = f", {n_skipped} skipped" if n_skipped else ""
-    lines = [f"wpgen: {checked_failures} of {n_checked} cases failed{skipped} ({settings})."]
+    lines = [f"wpgen: {checked_failures} of {n_checked} checked cases failed{skipped} ({settings})."]
     if case.shrunk_from is not None:
         lines.append(f"Minimal failing change: {case.shrunk_from.label} shrunk from fit_distWPs = "
                      f"{case.shrunk_from.dist:.1f} m to {case.dist:.1f} m ({NUMBERING}):")

@@ -46,7 +46,8 @@ def failure_representation(report_text: str, longrepr: Any) -> Any:
 
     The result is an :class:`ExceptionChainRepr` (it travels from xdist workers as is): a
     first element holding the report, then the original chain, its entries cleaned of
-    numpy array reprs; the crash message (JUnit XML's failure message) gets the report too.  A ``longrepr`` of another kind is returned with the report prepended
+    numpy array reprs; the crash message (JUnit's failure ``message``; pytest's short summary
+    keeps its first line) gets the report appended.  A ``longrepr`` of another kind is returned with the report prepended
     as text.
     """
     lines = [line + "\n" for line in report_text.splitlines()]
@@ -56,7 +57,7 @@ def failure_representation(report_text: str, longrepr: Any) -> Any:
         chain = [(dataclasses.replace(tb, reprentries=[_without_arrays(e) for e in tb.reprentries]), crash, descr)
                  for tb, crash, descr in longrepr.chain]
         tb, crash, descr = chain[-1]
-        if crash is not None:       # the message JUnit XML and the short summary show: the report after it
+        if crash is not None:            # what JUnit XML and CI systems show as the failure message
             chain[-1] = (tb, dataclasses.replace(crash, message=f"{crash.message}\n\n{report_text}"), descr)
         rebuilt = ExceptionChainRepr([header, *chain])
         for title, content, sep in longrepr.sections:

@@ -123,8 +123,8 @@ class Verdict:
         """The wpgen report of a failed test: counts, the closest case as a literal, seed, recording."""
         return failure_note(self._all_failures, len(self.cases), test_id=self.test_id,
                             settings=self.search.describe(), recording=self.recording,
-                            recording_problem=self.recording_problem, n_skipped=len(self.skips),
-                            recordings=self.recordings, shrinking=self.shrinking)
+                            recording_problem=self.recording_problem, recordings=self.recordings,
+                            shrinking=self.shrinking, n_skipped=len(self.skips))
 
     def error(self, notes: bool = True) -> BaseException:
         """The closest failing case's exception; with ``notes``, the case and the report are added
@@ -240,15 +240,15 @@ class OracleRun:
 
     def check(self, oracle: Oracle, cases: Sequence[CaseUnderTest],
               on_failure: Callable[[list[CaseFailure]], Any] | None = None) -> tuple[list[CaseFailure], list[CaseSkip]]:
-        """The failures and skips of ``oracle`` on ``cases``; ``on_failure(failures so far)`` after each failure.
-        Each case checked is reported as the ``checking`` phase.
+        """The failures and skips of ``oracle`` on ``cases`` (reported as the ``checking`` phase);
+        ``on_failure(failures so far)`` after each failure.
 
         An outer time limit (pytest-timeout's) that runs out inside a case stops the
         check: its exception is raised, never taken for that case's failure.
         """
         failures, skips = [], []
         outer_limit = timelimit.timer_armed()
-        for number, case in enumerate(cases, start=1):
+        for i, case in enumerate(cases, start=1):
             outcome = self.check_one(oracle, case)
             if isinstance(outcome, CaseSkip):
                 skips.append(outcome)
@@ -259,7 +259,7 @@ class OracleRun:
                 if on_failure is not None:
                     on_failure(failures)
             self._failures_so_far = len(failures)
-            self._report("checking", number, len(cases))
+            self._report("checking", i, len(cases))
         return failures, skips
 
     def shrink(self, oracle: Oracle, failures: Sequence[CaseFailure]) -> CaseFailure | None:
@@ -427,4 +427,4 @@ class OracleRun:
         return Verdict(test_id=self.test_id, search=self.search, cases=tuple(cases), failures=tuple(failures),
                        statistics=statistics, skips=tuple(skips), shrunk=shrunk, recording=recording,
                        recording_problem=problem, problems=tuple(self.problems),
-                       recordings=recordings if failures else (), shrinking=self.shrinking)
+                       recordings=recordings if kept else (), shrinking=self.shrinking)

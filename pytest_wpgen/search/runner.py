@@ -23,7 +23,6 @@ from typing import Any
 import numpy as np
 
 from .. import approaches
-from ..describe import missed_waypoint
 from ..evaluate import EvaluationTask, make_evaluator
 from ..fitness import UNSTABLE_DENOMINATORS
 from ..oracles.classify import ClassifierSettings
@@ -31,6 +30,7 @@ from ..validation import integer
 from ..vessels import Vessel, is_vessel
 from ..vessels import get as get_vessel
 from ..vessels.contract import check_vessel
+from ..describe import missed_waypoint
 from .operators import PM_ETA, SBX_ETA, SBX_PROB, WaypointPM, WaypointSBX
 from .problem import WPgenProblem
 from .result import Case, SearchResult, non_dominated
