@@ -74,9 +74,10 @@ class ProgressWriter:
     the controller as reports with ``when == PROGRESS_WHEN``.
     """
 
-    def __init__(self, config: pytest.Config, item: pytest.Item | None = None):
+    def __init__(self, config: pytest.Config, item: pytest.Item | None = None, *, enabled: bool = True):
         self.config = config
         self.item = item
+        self.enabled = enabled
         self.worker = config.workerinput.get("workerid", "gw") if hasattr(config, "workerinput") else ""
         self._throttle: Throttle | None = None
         self._redrawing = False
@@ -102,7 +103,7 @@ class ProgressWriter:
         return self._throttle
 
     def __call__(self, progress: TestProgress) -> None:
-        if not self.throttle(progress):
+        if not self.enabled or not self.throttle(progress):
             return
         if self.worker:
             self._send(dataclasses.replace(progress, worker=self.worker))

@@ -420,3 +420,7 @@ def test_progress_in_a_pipe_is_plain_lines_for_every_phase(pytester):
         "wpgen *::test_slow_oracle: recording */* recordings*",
     ])
     assert "\r" not in result.stdout.str()
+
+    quiet = _run(pytester, "--wpgen-no-shrink", "--wpgen-db=none", "--wpgen-no-progress")
+    quiet.assert_outcomes(failed=1)
+    assert "wpgen test_progress_in_a_pipe" not in quiet.stdout.str()
