@@ -61,6 +61,12 @@ def test_from_samples_switches_and_reached_all_follow_from_the_legs():
     np.testing.assert_allclose(traj.cross_track[2:], [5.0, 0.0, 3.0, 0.0], atol=1e-12)
 
 
+def test_from_samples_counts_two_waypoints_passed_in_one_sample_as_two_switches():
+    t, position, attitude, _ = samples(k=3)
+    traj = Trajectory.from_samples("boat", PLAN, 0.5, t, position, attitude, [0, 0, -1])
+    assert traj.switch_times == (1.0, 1.0) and traj.reached_all
+
+
 def test_from_samples_vertical_track_of_a_3d_plan_matches_the_mss_auv_guidance():
     plan = Waypoints([[0.0, 0.0, 0.0], [100.0, 0.0, 100.0]])       # a 45 degree dive
     position = np.array([[50.0, 0.0, 50.0], [50.0, 0.0, 60.0]])

@@ -264,9 +264,8 @@ def trajectory_fields(vessel: Any, waypoints: Any, h: Any, t: Any, position: Any
     diverged = bool(diverged) or rows < k
     cut = slice(0, rows)
     t, leg_values = t[cut], leg_values[cut]
-    switched = np.flatnonzero(np.diff(np.where(leg_values < 0, n_legs, leg_values)))
-    jumps = np.diff(np.where(leg_values < 0, n_legs, leg_values))[switched] if switched.size else switched
-    switch_times = tuple(float(t[i + 1]) for i, step in zip(switched, jumps) for _ in range(int(step)))
+    # a switch is the first sample on the new leg; a sample that passes two waypoints counts twice
+    switch_times = tuple(np.repeat(t[1:], np.diff(active[cut])).tolist())
     return {
         "vessel": name,
         "waypoints": plan,
