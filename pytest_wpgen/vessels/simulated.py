@@ -128,8 +128,14 @@ class SimulatedVessel(abc.ABC):
                           max_depth=self.max_depth)
 
     def simulate_batch(self, waypoint_sets: Sequence[Any], t_final: float | None = None,
-                       stop_at_last_waypoint: bool = True) -> list:
-        """:meth:`simulate` over several waypoint sets, in order (one trajectory each)."""
+                       stop_at_last_waypoint: bool = True, log: str = "full") -> list:
+        """:meth:`simulate` over several waypoint sets, in order (one trajectory each).
+
+        ``log`` is accepted for the engine's sake (``"full"`` or ``"lean"``); a user's vessel
+        always returns full trajectories, which hold everything a lean log would.
+        """
+        if log not in ("full", "lean"):
+            raise ValueError(f"log must be 'full' or 'lean'; got {log!r}")
         return [self.simulate(w, t_final=t_final, stop_at_last_waypoint=stop_at_last_waypoint)
                 for w in waypoint_sets]
 
