@@ -18,7 +18,7 @@ import numpy as np
 import pytest
 from nomoto import NomotoNavigation, NomotoShip
 
-from pytest_wpgen import Waypoints, run_search, vessels
+from pytest_wpgen import Waypoints, approaches, run_search, vessels
 from pytest_wpgen.evaluate import EvaluationTask, evaluate_case
 from pytest_wpgen.search import SearchSpace
 from pytest_wpgen.vessels import SimulatedVessel, Trajectory, VesselContractError, VesselRegistryError
@@ -410,6 +410,13 @@ def test_an_entry_point_that_cannot_be_loaded_is_named(tmp_path):
 
 
 # ---- searching a user vessel: serial, processes, Dask ------------------------------------------------
+@pytest.mark.parametrize("strategy", approaches.names())
+def test_every_strategy_searches_a_user_vessel(strategy):
+    result = run_search("nomoto", strategy=strategy, budget=20, seed=7)
+    assert result.n_evaluations == 20 and result.front and not any(c.diverged for c in result.cases)
+    assert all(len(c.leg_classes) == 5 for c in result.cases)
+
+
 def test_a_user_vessel_searches_identically_serially_and_in_processes():
     serial = run_search("nomoto", budget=30, seed=4)
     boat = NomotoShip()
