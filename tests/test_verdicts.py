@@ -67,7 +67,7 @@ def test_a_skipped_case_does_not_hide_the_failures_of_the_others(pytester):
     """)
     result = _run(pytester, "--wpgen-no-shrink", "--wpgen-show-statistics")
     result.assert_outcomes(failed=1)
-    result.stdout.fnmatch_lines(["*wpgen: 2 of 3 cases failed*1 skipped*", "*2 of 3 checked cases failed*"])
+    result.stdout.fnmatch_lines(["*wpgen: 2 of 3 checked cases failed, 1 skipped*", "*2 of 3 checked cases failed*"])
     assert len(_examples(pytester)) == 2
 
 
@@ -162,9 +162,9 @@ def test_failing_cases_count_the_checked_cases_only(pytester):
     result = _run(pytester, "--wpgen-show-statistics", "--wpgen-save=s", "--wpgen-db=none",
                   "--wpgen-shrink-budget=8")
     result.assert_outcomes(failed=1)
-    result.stdout.fnmatch_lines(["*minimal failing change (shrunk)*"])
+    result.stdout.fnmatch_lines(["*Minimal failing change: * shrunk from*"])
     text = result.stdout.str()
-    reported = re.search(r"wpgen: (\d+) of (\d+) cases failed", text).groups()
+    reported = re.search(r"wpgen: (\d+) of (\d+) checked cases failed", text).groups()
     summarised = re.search(r"(\d+) of (\d+) checked cases failed", text).groups()
     assert reported == summarised == ("2", "3")
     (saved,) = json.loads((pytester.path / ".wpgen" / "stats" / "s.json").read_text())["tests"].values()
@@ -242,8 +242,8 @@ def test_a_hanging_case_fails_after_the_case_timeout(pytester, how):
         args = ("--wpgen-case-timeout=0.5",)
     result = _run(pytester, "--wpgen-no-shrink", *args)
     result.assert_outcomes(failed=1)
-    result.stdout.fnmatch_lines(["*CaseTimeout: the oracle ran longer than 0.5 s on this case (--wpgen-case-timeout)*",
-                                 "*wpgen: 1 of 3 cases failed*"])
+    result.stdout.fnmatch_lines(["*wpgen: 1 of 3 checked cases failed*",
+                                 "*CaseTimeout: the oracle ran longer than 0.5 s on this case (--wpgen-case-timeout)*"])
 
 
 def test_pytest_timeout_stops_a_hanging_marked_test(pytester):
@@ -277,6 +277,6 @@ def test_the_junit_failure_message_carries_the_wpgen_report(pytester):
     (failure,) = ET.parse(pytester.path / "junit.xml").getroot().iter("failure")
     message = failure.get("message")
     assert "cross-track error above 1 m" in message
-    assert "wpgen: 3 of 3 cases failed (vessel mariner, strategy comb, budget 10, seed 1)" in message
+    assert "wpgen: 3 of 3 checked cases failed (vessel mariner, strategy comb, budget 10, seed 1)" in message
     assert "Waypoints([[" in message
-    assert re.search(r"Recording: \S+-failed\.rrd", message)
+    assert re.search(r"Recording: \S+\.rrd", message)
