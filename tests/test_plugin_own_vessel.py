@@ -46,13 +46,14 @@ def test_a_user_vessel_is_searched_checked_recorded_and_replayed(pytester):
     pytester.makepyfile(FAILING)
     result = _run(pytester)
     result.assert_outcomes(failed=1)
-    result.stdout.fnmatch_lines(["*nomoto: minimal failing change*", "*waypoints = Waypoints(*",
-                                 "*vessel nomoto, strategy comb, budget 20, seed 1*"])
+    result.stdout.fnmatch_lines(["*checked cases failed (vessel nomoto, strategy comb, budget 20, seed 1)*",
+                                 "*waypoints = Waypoints(*", "*nomoto: minimal failing change*"])
 
-    recordings = sorted((pytester.path / ".wpgen" / "recordings").glob("*-failed.rrd"))
+    recordings = sorted((pytester.path / ".wpgen" / "recordings").glob("*.rrd"))
     assert recordings
     schema = str(RrdReader(str(recordings[0])).store().schema())
-    for entity in ("/world/plan", "/world/waypoints", "/world/path/leg_0", "/attitude/yaw", "/tracking/cross_track"):
+    for entity in ("/world/plan", "/world/waypoints", "/world/path/leg_1", "/world/vessel", "/attitude/yaw",
+                   "/tracking/cross_track"):
         assert entity in schema
 
     stored = list((pytester.path / ".wpgen" / "examples").glob("*.json"))
