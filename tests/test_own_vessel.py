@@ -18,7 +18,7 @@ import numpy as np
 import pytest
 from nomoto import NomotoNavigation, NomotoShip
 
-from pytest_wpgen import Waypoints, run_search, vessels
+from pytest_wpgen import Waypoints, approaches, run_search, vessels
 from pytest_wpgen.evaluate import EvaluationTask, evaluate_case
 from pytest_wpgen.search import SearchSpace
 from pytest_wpgen.vessels import SimulatedVessel, Trajectory, VesselContractError, VesselRegistryError
@@ -59,6 +59,12 @@ def test_from_samples_switches_and_reached_all_follow_from_the_legs():
     np.testing.assert_array_equal(traj.leg_counts(), [2, 2])
     # the second leg heads east: y_e is the distance south of it; after the end, along the last leg's line
     np.testing.assert_allclose(traj.cross_track[2:], [5.0, 0.0, 3.0, 0.0], atol=1e-12)
+
+
+def test_from_samples_counts_two_waypoints_passed_in_one_sample_as_two_switches():
+    t, position, attitude, _ = samples(k=3)
+    traj = Trajectory.from_samples("boat", PLAN, 0.5, t, position, attitude, [0, 0, -1])
+    assert traj.switch_times == (1.0, 1.0) and traj.reached_all
 
 
 def test_from_samples_vertical_track_of_a_3d_plan_matches_the_mss_auv_guidance():
@@ -404,6 +410,13 @@ def test_an_entry_point_that_cannot_be_loaded_is_named(tmp_path):
 
 
 # ---- searching a user vessel: serial, processes, Dask ------------------------------------------------
+@pytest.mark.parametrize("strategy", approaches.names())
+def test_every_strategy_searches_a_user_vessel(strategy):
+    result = run_search("nomoto", strategy=strategy, budget=20, seed=7)
+    assert result.n_evaluations == 20 and result.front and not any(c.diverged for c in result.cases)
+    assert all(len(c.leg_classes) == 5 for c in result.cases)
+
+
 def test_a_user_vessel_searches_identically_serially_and_in_processes():
     serial = run_search("nomoto", budget=30, seed=4)
     boat = NomotoShip()
