@@ -29,11 +29,18 @@ def sine(periods: float = 5.0, amplitude: float = 0.2, offset: float = 0.0) -> n
 
 
 # ---- the autocorrelation ---------------------------------------------------------------------
-def test_autocorrelation_is_matlab_xcorr_coeff():
-    x = np.random.default_rng(0).normal(size=257)
+def test_autocorrelation_without_mean_removal_is_matlab_xcorr_coeff():
+    x = np.random.default_rng(0).normal(size=257) + 0.3
     expected = correlate(x, x, mode="full") / np.dot(x, x)
-    np.testing.assert_allclose(normalised_autocorrelation(x), expected, atol=1e-12)
-    assert normalised_autocorrelation(x)[256] == pytest.approx(1.0)
+    np.testing.assert_allclose(normalised_autocorrelation(x, remove_mean=False), expected, atol=1e-12)
+    assert normalised_autocorrelation(x, remove_mean=False)[256] == pytest.approx(1.0)
+
+
+def test_autocorrelation_removes_the_mean_by_default_an_autocovariance():
+    x = np.random.default_rng(0).normal(size=257) + 0.3
+    c = x - x.mean()
+    np.testing.assert_allclose(normalised_autocorrelation(x), correlate(c, c, mode="full") / np.dot(c, c),
+                               atol=1e-12)
 
 
 def test_autocorrelation_of_an_all_zero_signal_is_undefined():
@@ -85,11 +92,25 @@ def test_a_quickly_damped_wobble_is_unstable_only_under_the_authors_lower_thresh
     assert signal_is_unstable(wobble, ClassifierSettings(threshold=0.01))      # authors' code
 
 
-def test_without_mean_removal_an_oscillation_around_a_large_value_is_hidden():
-    # xcorr(x, 'coeff') of 1 + 0.2 sin(...) is dominated by the constant: no secondary peak
-    x = sine(amplitude=0.2, offset=1.0)
-    assert not signal_is_unstable(x)
-    assert signal_is_unstable(x, ClassifierSettings(remove_mean=True))
+def test_an_oscillation_around_a_non_zero_mean_is_unstable():
+    # issue 13, item 1: 1.0 + 0.05 sin(2 pi t / 40) over 8000 samples read "stable" (1 peak) while the
+    # same oscillation around 0 read "unstable": yaw oscillates around the leg's course.  t in s at the
+    # Mariner's sample time h = 0.1 s: 20 periods of 400 samples
+    t = 0.1 * np.arange(8000)
+    around_one = 1.0 + 0.05 * np.sin(2 * np.pi * t / 40)
+    around_zero = 0.05 * np.sin(2 * np.pi * t / 40)
+    assert signal_is_unstable(around_one)
+    assert signal_is_unstable(around_zero)
+    assert classify_leg(around_one) == classify_leg(around_zero) == "unstable"
+    assert count_peaks(normalised_autocorrelation(around_one), 0.1, 80) > 1
+
+
+def test_the_authors_raw_autocorrelation_hides_that_oscillation_as_they_wrote_it():
+    t = 0.1 * np.arange(8000)
+    around_one = 1.0 + 0.05 * np.sin(2 * np.pi * t / 40)
+    raw = ClassifierSettings(remove_mean=False)
+    assert not signal_is_unstable(around_one, raw)
+    assert count_peaks(normalised_autocorrelation(around_one, remove_mean=False), 0.1, 80) == 1
 
 
 # ---- legs and paths -----------------------------------------------------------------------------
@@ -125,11 +146,18 @@ def test_path_type_is_the_tuple_of_leg_classes():
 def test_defaults_follow_the_paper():
     s = ClassifierSettings()
     assert s.threshold == 0.1 and s.signals == ("roll", "pitch", "yaw")
+    assert s.remove_mean and s.peak_rule == "paper" and s.leg_split == "guidance"
 
 
 def test_authors_code_settings():
-    assert ClassifierSettings.authors_code("mariner") == ClassifierSettings(threshold=0.01, signals=("surge", "sway"))
+    assert ClassifierSettings.authors_code("mariner") == ClassifierSettings(
+        threshold=0.01, signals=("surge", "sway"), remove_mean=False, peak_rule="authors-code", leg_split="r-switch")
     assert ClassifierSettings.authors_code("remus100").signals == ("roll", "pitch", "yaw")
+
+
+def test_settings_saved_before_mean_removal_was_a_choice_read_as_raw():
+    old = {"threshold": 0.1, "signals": ["roll", "pitch", "yaw"], "min_peak_distance": 0.01, "constant_tol": 1e-12}
+    assert ClassifierSettings.from_dict(old).remove_mean is False
 
 
 def test_settings_round_trip_through_a_dict():
@@ -137,7 +165,8 @@ def test_settings_round_trip_through_a_dict():
     assert ClassifierSettings.from_dict(s.to_dict()) == s
 
 
-@pytest.mark.parametrize("bad", [{"threshold": 0.0}, {"threshold": 1.5}, {"signals": ("heading",)}, {"signals": ()}])
+@pytest.mark.parametrize("bad", [{"threshold": 0.0}, {"threshold": 1.5}, {"signals": ("heading",)}, {"signals": ()},
+                                 {"peak_rule": "matlab"}, {"leg_split": "halfway"}, {"remove_mean": "yes"}])
 def test_bad_settings_are_refused(bad):
     with pytest.raises(ValueError):
         ClassifierSettings(**bad)

@@ -1,0 +1,195 @@
+"""Profiles: one named reading of the WPgen method, carried from the entry points into the results.
+
+The paper and its authors' MATLAB code differ in how they classify sub-paths,
+divide fit_unstable, bound the search and report the front (``NOTES`` §1 of the
+project).  A :class:`Profile` gathers every such choice in one frozen value;
+``run_search(profile=...)``, ``wpgen search/experiment/report --profile``, the
+plugin's ``--wpgen-profile`` (ini ``wpgen_profile``) all take a profile name,
+and every result file and campaign manifest records the profile it was made with.
+
+Two are registered:
+
+``"paper"`` (the default)
+    the paper's text: roll, pitch and yaw for every vessel, threshold 0.1,
+    the autocovariance (leg mean removed), legs as the guidance switches them,
+    fit_unstable over the original plan's leg lengths, the ±Δ box (depth
+    ``z ± Δ``, not above the surface, not clipped by a vessel's depth rating),
+    and PlatEMO's front (the non-dominated members of the final population),
+    which the paper's NSGA-II runs reported.
+
+``"authors-code"``
+    ``Karolinenylaender/MSSwaypointsSearch``: surge and sway for the Mariner,
+    threshold 0.01, the autocorrelation of the raw samples, their peak rule,
+    their leg split at the first sample within R_switch, fit_unstable over the
+    distance between the switch positions, depth in ``[0, z + Δ]``, PlatEMO's front.
+
+>>> from pytest_wpgen import profiles
+>>> profiles.names()
+('paper', 'authors-code')
+>>> profiles.get("authors-code").classifier_for("mariner").signals
+('surge', 'sway')
+
+A variant is a :meth:`Profile.replace` away, e.g. the paper's reading within the
+Remus 100's 100 m rating: ``profiles.get("paper").replace(name="paper-rated", depth_rating=True)``.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from types import MappingProxyType
+from typing import Any
+
+from .fitness import UNSTABLE_DENOMINATORS
+from .oracles.classify import LEG_SPLITS, PEAK_RULES, SIGNALS, ClassifierSettings
+
+__all__ = ["FRONTS", "DEPTH_BOUNDS", "DEFAULT", "Profile", "PAPER", "AUTHORS_CODE", "names", "get"]
+
+#: Which cases of a search are its Pareto front: the non-dominated members of the
+#: final population (PlatEMO's result) or of every evaluation (the archive).
+FRONTS = ("final-population", "archive")
+#: How the searched depth is bounded below: ``z - Δ`` at the surface at most (the
+#: paper's ±Δ box), or the surface itself (the authors' code: ``[0, z + Δ]``).
+DEPTH_BOUNDS = ("plan-delta", "surface")
+#: The profile used when none is named.
+DEFAULT = "paper"
+
+
+@dataclass(frozen=True)
+class Profile:
+    """Every choice that differs between readings of the method.
+
+    name, description : how the profile is called and what it is.
+    signals : classified signals of every vessel not in ``vessel_signals``.
+    vessel_signals : ``(vessel name, signals)`` pairs overriding ``signals``.
+    threshold, remove_mean, peak_rule, leg_split, min_peak_distance : the
+        classifier (:class:`~pytest_wpgen.oracles.classify.ClassifierSettings`).
+    unstable_denominator : fit_unstable's ``"plan"`` or ``"switch"`` (:mod:`pytest_wpgen.fitness`).
+    depth_bounds : one of :data:`DEPTH_BOUNDS`.
+    depth_rating : clip the searched depth to the vessel's rating (``max_depth``,
+        e.g. the Remus 100's 100 m) and refuse deeper plans; off: search the
+        profile's whole space and simulate deeper plans as MSS does.
+    front : one of :data:`FRONTS`; the front the report uses for this profile.
+    """
+
+    name: str
+    description: str = ""
+    signals: tuple[str, ...] = ("roll", "pitch", "yaw")
+    vessel_signals: tuple[tuple[str, tuple[str, ...]], ...] = ()
+    threshold: float = 0.1
+    remove_mean: bool = True
+    peak_rule: str = "paper"
+    leg_split: str = "guidance"
+    min_peak_distance: float = 0.01
+    unstable_denominator: str = "plan"
+    depth_bounds: str = "plan-delta"
+    depth_rating: bool = False
+    front: str = "final-population"
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.name, str) or not self.name.strip():
+            raise ValueError(f"a profile needs a name; got {self.name!r}")
+        object.__setattr__(self, "signals", tuple(self.signals))
+        pairs = self.vessel_signals.items() if isinstance(self.vessel_signals, Mapping) else self.vessel_signals
+        object.__setattr__(self, "vessel_signals", tuple((str(v), tuple(s)) for v, s in pairs))
+        for choice, known, what in ((self.unstable_denominator, UNSTABLE_DENOMINATORS, "fit_unstable denominator"),
+                                    (self.depth_bounds, DEPTH_BOUNDS, "depth bound"),
+                                    (self.front, FRONTS, "front"),
+                                    (self.peak_rule, PEAK_RULES, "peak rule"),
+                                    (self.leg_split, LEG_SPLITS, "leg split")):
+            if choice not in known:
+                raise ValueError(f"profile {self.name!r}: unknown {what} {choice!r}; known: {', '.join(known)}")
+        if not isinstance(self.depth_rating, bool):
+            raise ValueError(f"profile {self.name!r}: depth_rating must be True or False; got {self.depth_rating!r}")
+        for _, signals in ((None, self.signals), *self.vessel_signals):
+            bad = [s for s in signals if s not in SIGNALS]
+            if bad:
+                raise ValueError(f"profile {self.name!r}: unknown signal(s) {bad}; known: {', '.join(SIGNALS)}")
+        self.classifier_for("")                                   # validates threshold and the rest
+
+    # ---- what the rest of the package asks of a profile ------------------------------
+    def signals_for(self, vessel: str) -> tuple[str, ...]:
+        """The classified signals of the vessel named ``vessel``."""
+        return dict(self.vessel_signals).get(vessel, self.signals)
+
+    def classifier_for(self, vessel: str) -> ClassifierSettings:
+        """The classifier settings for the vessel named ``vessel``."""
+        return ClassifierSettings(threshold=self.threshold, signals=self.signals_for(vessel),
+                                  min_peak_distance=self.min_peak_distance, remove_mean=self.remove_mean,
+                                  peak_rule=self.peak_rule, leg_split=self.leg_split)
+
+    def vessel_for(self, vessel: Any) -> Any:
+        """``vessel`` as this profile simulates it: without its depth rating unless ``depth_rating``.
+
+        Only a rating that is a dataclass field (``Remus100.max_depth``) is lifted;
+        a class-level limit (the NPS AUV's 1000 m, MSS's own) stays.
+        """
+        if self.depth_rating or getattr(vessel, "max_depth", None) is None:
+            return vessel
+        if dataclasses.is_dataclass(vessel) and "max_depth" in {f.name for f in dataclasses.fields(vessel)}:
+            return dataclasses.replace(vessel, max_depth=None)
+        return vessel
+
+    def replace(self, **changes: Any) -> "Profile":
+        """A copy with some fields changed (validated); give it a new ``name``."""
+        return dataclasses.replace(self, **changes)
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-ready fields."""
+        d = dataclasses.asdict(self)
+        d["signals"] = list(self.signals)
+        d["vessel_signals"] = {v: list(s) for v, s in self.vessel_signals}
+        return d
+
+    @classmethod
+    def from_dict(cls, data: Mapping[str, Any]) -> "Profile":
+        """Inverse of :meth:`to_dict`."""
+        known = {f.name for f in dataclasses.fields(cls)}
+        unknown = sorted(set(data) - known)
+        if unknown:
+            raise ValueError(f"unknown profile field(s) {unknown}; known: {', '.join(sorted(known))}")
+        return cls(**{**data, "signals": tuple(data.get("signals", cls.signals)),
+                      "vessel_signals": dict(data.get("vessel_signals", {}))})
+
+
+PAPER = Profile(
+    name="paper",
+    description="the paper's text: roll/pitch/yaw, threshold 0.1, autocovariance, guidance legs, "
+                "plan-leg denominator, the ±Δ box without depth rating, PlatEMO's final-population front",
+)
+
+AUTHORS_CODE = Profile(
+    name="authors-code",
+    description="the authors' MATLAB code: Mariner surge/sway, threshold 0.01, raw xcorr, peaks minus lag 0, "
+                "legs ended by the first sample within R_switch, switch-position denominator, depth in [0, z+Δ], "
+                "PlatEMO's final-population front",
+    vessel_signals=(("mariner", ("surge", "sway")),),
+    threshold=0.01,
+    remove_mean=False,
+    peak_rule="authors-code",
+    leg_split="r-switch",
+    unstable_denominator="switch",
+    depth_bounds="surface",
+)
+
+_REGISTRY: Mapping[str, Profile] = MappingProxyType({p.name: p for p in (PAPER, AUTHORS_CODE)})
+
+
+def names() -> tuple[str, ...]:
+    """The registered profile names, the default first."""
+    return tuple(_REGISTRY)
+
+
+def get(profile: "str | Profile | None" = None) -> Profile:
+    """The :class:`Profile` named ``profile`` (None: the default; a Profile is returned as given).
+
+    Raises ``ValueError`` naming the known profiles for an unknown name.
+    """
+    if profile is None:
+        return _REGISTRY[DEFAULT]
+    if isinstance(profile, Profile):
+        return profile
+    if isinstance(profile, str) and profile in _REGISTRY:
+        return _REGISTRY[profile]
+    raise ValueError(f"unknown profile {profile!r}; known: {', '.join(_REGISTRY)}")
