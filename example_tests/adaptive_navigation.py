@@ -68,6 +68,12 @@ _SIGNALS_WATCHED = {"mariner": (2,), "remus100": (2, 1), "npsauv": (2,)}
 _RATE_COLUMN = {0: 3, 1: 4, 2: 5}      # attitude column -> body rate column (p, q, r)
 
 
+#: What the Monitor tests a predicted window with: tuned on the raw autocorrelation (the authors'
+#: xcorr, no mean removal); on a short window the autocovariance reads the settling of pitch after
+#: a depth change as an oscillation.
+MONITOR_CLASSIFIER = ClassifierSettings(remove_mean=False)
+
+
 @dataclass
 class AdaptiveNavigation:
     """A MAPE-K adaptation callback (see the module docstring).
@@ -88,7 +94,7 @@ class AdaptiveNavigation:
     bounds: dict[str, tuple[float, float]]
     look_ahead_factor: float = 1.5
     gain_factor: float = 0.8
-    classifier: ClassifierSettings = field(default_factory=ClassifierSettings)
+    classifier: ClassifierSettings = field(default_factory=lambda: MONITOR_CLASSIFIER)
     # Knowledge
     log: list[tuple[float, str]] = field(default_factory=list, repr=False)
     _adapted_legs: set[int] = field(default_factory=set, repr=False)

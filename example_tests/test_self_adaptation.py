@@ -21,9 +21,9 @@ import pytest_wpgen as wpgen
 from pytest_wpgen import vessels
 from pytest_wpgen.oracles import (Verdict, adaptation_fired_within, adaptation_legitimate, all_of, no_adaptation,
                                   reached_all_waypoints)
-from pytest_wpgen.oracles.classify import ClassifierSettings, classify_leg, trajectory_signals
+from pytest_wpgen.oracles.classify import classify_leg, classify_trajectory, trajectory_signals
 
-from adaptive_navigation import BOUNDS, AdaptiveNavigation
+from adaptive_navigation import BOUNDS, MONITOR_CLASSIFIER, AdaptiveNavigation
 
 #: How fast the navigation must react to an unstable leg (s): the ship turns in minutes.
 REACTION_TIME = {"mariner": 600.0, "remus100": 100.0, "npsauv": 100.0}
@@ -34,14 +34,19 @@ def simulate_adaptive(case):
     return case.vessel.simulate(case.waypoints, adaptation=AdaptiveNavigation.for_vessel(case.vessel.name))
 
 
+def static_classes(case):
+    """The case's legs under the static navigation, read as the Monitor reads oscillation."""
+    return classify_trajectory(case.trajectory, MONITOR_CLASSIFIER)
+
+
 def unstable_legs(case):
-    """(leg, start time) of the legs WPgen found unstable under the static navigation."""
+    """(leg, start time) of the legs unstable under the static navigation (the Monitor's reading)."""
     static = case.trajectory
-    return [(leg, float(static.t[static.leg == leg][0])) for leg, cls in enumerate(case.leg_classes)
+    return [(leg, float(static.t[static.leg == leg][0])) for leg, cls in enumerate(static_classes(case))
             if cls == "unstable"]
 
 
-def stable_after(trajectory, leg, t, settings=ClassifierSettings()):
+def stable_after(trajectory, leg, t, settings=MONITOR_CLASSIFIER):
     """Our own oracle: the samples of ``leg`` from ``t`` on pass WPgen's sub-path test."""
     rows = (trajectory.leg == leg) & (trajectory.t >= t)
     if rows.sum() < 3:
@@ -72,7 +77,7 @@ def check_legitimacy(case):
 
 
 def check_no_false_alarm(case):
-    if set(case.leg_classes) != {"stable"}:
+    if set(static_classes(case)) != {"stable"}:
         return                      # a case that should trigger an adaptation
     no_adaptation(simulate_adaptive(case)).check()
 

@@ -69,7 +69,7 @@ class _Parser(argparse.ArgumentParser):
 
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of ``wpgen``."""
-    from . import vessels
+    from . import profiles, vessels
     from .search import STRATEGIES
 
     parser = _Parser(prog="wpgen", description=__doc__.split("\n\n")[0])
@@ -91,6 +91,8 @@ def build_parser() -> argparse.ArgumentParser:
     search.add_argument("--workers", default="1",
                         help="1, a number of processes, 'auto', or a Dask scheduler address (default: 1)")
     search.add_argument("--out", required=True, metavar="DIR", help="directory for result.json and search.png")
+    search.add_argument("--profile", default=profiles.DEFAULT, choices=profiles.names(),
+                        help=f"the reading of the method (default: {profiles.DEFAULT}; see pytest_wpgen.profiles)")
     search.add_argument("--no-plot", action="store_true", help="skip the PNG")
     search.add_argument("--quiet", action="store_true", help="no progress output")
 
@@ -149,14 +151,14 @@ def _search(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
     vessel = vessels.get(args.vessel)
     progress = None if args.quiet else ProgressBar(err)
     res = run_search(vessel, strategy=args.strategy, budget=args.budget, pop_size=args.pop_size,
-                     seed=args.seed, workers=_workers(args.workers), progress=progress)
+                     seed=args.seed, workers=_workers(args.workers), progress=progress, profile=args.profile)
     out_dir = Path(args.out)
     json_path = res.save(out_dir / "result.json")
-    front = res.front
+    front = res.front_of()                  # the profile's front (PlatEMO's final population by default)
     types = Counter(c.leg_classes for c in front)
     common = ", ".join(f"{'/'.join(t)} x{n}" for t, n in types.most_common(3))
     out.write(
-        f"{res.vessel} {res.strategy}: {res.n_evaluations} evaluations in {res.timing['wall']:.1f} s "
+        f"{res.vessel} {res.strategy} ({args.profile} profile): {res.n_evaluations} evaluations in {res.timing['wall']:.1f} s "
         f"({res.timing['search']:.1f} s outside simulation), {sum(c.diverged for c in res.cases)} diverged; "
         f"front of {len(front)}, best unstable {max((c.unstable for c in front), default=float('nan')):.4f}; "
         f"front path types: {common or 'none'}\n"

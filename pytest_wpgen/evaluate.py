@@ -45,6 +45,8 @@ class EvaluationTask:
     worst_dist : fit_distWPs given to a diverged case (m; the space's largest).
     classifier : how legs are classified.
     unstable_denominator : ``"plan"`` (paper) or ``"switch"`` (authors' code).
+    classify : classify every case's legs (False: ``leg_classes`` stays empty; a
+        campaign classifies only the front members afterwards, by re-simulation).
     """
 
     vessel: Any
@@ -52,6 +54,7 @@ class EvaluationTask:
     worst_dist: float
     classifier: ClassifierSettings = field(default_factory=ClassifierSettings)
     unstable_denominator: str = "plan"
+    classify: bool = True
 
     def __post_init__(self) -> None:
         if self.unstable_denominator not in UNSTABLE_DENOMINATORS:
@@ -81,7 +84,7 @@ def summarise(task: EvaluationTask, trajectory: Any) -> Case:
         dist=fit_dist_wps(task.plan, waypoints),
         unstable=unstable,
         leg_counts=tuple(int(c) for c in counts),
-        leg_classes=classify_trajectory(trajectory, task.classifier),
+        leg_classes=classify_trajectory(trajectory, task.classifier, task.vessel.r_switch) if task.classify else (),
         switch_times=tuple(float(t) for t in trajectory.switch_times),
         switch_positions=tuple(tuple(float(v) for v in p) for p in switch_positions),
         reached_all=bool(trajectory.reached_all),
@@ -127,7 +130,9 @@ def evaluate_case(task: EvaluationTask, waypoints: Any) -> Case:
     """
     waypoints = Waypoints(waypoints)
     try:
-        trajectory = task.vessel.simulate(waypoints)
+        # the authors' leg split looks for the last waypoint within R_switch: run on past the switch
+        trajectory = task.vessel.simulate(
+            waypoints, stop_at_last_waypoint=not (task.classify and task.classifier.leg_split == "r-switch"))
     except Exception as exc:  # noqa: BLE001 -- a failing simulation must not kill the search
         return _diverged(task, waypoints, f"{type(exc).__name__}: {exc}")
     if trajectory.diverged:

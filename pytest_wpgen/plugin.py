@@ -41,6 +41,7 @@ OPT_COMPARE = "--wpgen-compare"
 OPT_COMPARE_FAIL = "--wpgen-compare-fail"
 OPT_NO_SHRINK = "--wpgen-no-shrink"
 OPT_SHRINK_BUDGET = "--wpgen-shrink-budget"
+OPT_PROFILE = "--wpgen-profile"
 
 DEFAULT_BUDGET = 200
 DEFAULT_SEED = 0
@@ -63,11 +64,13 @@ _OPTIONS = (
     (OPT_COMPARE_FAIL, "fail the session when navigation got worse, e.g. hv:5%,failures:0"),
     (OPT_NO_SHRINK, "do not shrink the closest failing case toward the plan"),
     (OPT_SHRINK_BUDGET, f"simulations spent shrinking a failing case (default {DEFAULT_SHRINK_BUDGET})"),
+    (OPT_PROFILE, "the reading of the method: 'paper' (default) or 'authors-code' (see pytest_wpgen.profiles)"),
 )
 _FLAGS = (OPT_STATISTICS, OPT_NO_SHRINK)
 _METAVARS = {OPT_BUDGET: "N", OPT_SEED: "N", OPT_STRATEGY: "NAME", OPT_WORKERS: "N|auto",
              OPT_RECORD: "WHICH", OPT_RECORD_DIR: "DIR", OPT_DB: "DIR|none", OPT_SAVE: "NAME",
-             OPT_COMPARE: "NAME", OPT_COMPARE_FAIL: "GATES", OPT_SHRINK_BUDGET: "N"}
+             OPT_COMPARE: "NAME", OPT_COMPARE_FAIL: "GATES", OPT_SHRINK_BUDGET: "N",
+             OPT_PROFILE: "NAME"}
 
 
 def _ini_name(option: str) -> str:
@@ -107,6 +110,7 @@ class Settings:
     compare: str | None
     compare_fail: tuple
     rootdir: Path
+    profile: str = "paper"
 
 
 def _raw(config: pytest.Config, option: str) -> tuple[Any, bool]:
@@ -180,6 +184,8 @@ def parse_settings(config: pytest.Config) -> Settings:
     if compare_fail and not compare:
         raise pytest.UsageError(f"{OPT_COMPARE_FAIL} needs {OPT_COMPARE}=NAME (the saved statistics to compare with)")
     save = _raw(config, OPT_SAVE)[0] or None
+    from . import profiles
+    profile = _choice(OPT_PROFILE, _raw(config, OPT_PROFILE)[0], profiles.names()) or profiles.DEFAULT
     for option, name in ((OPT_SAVE, save), (OPT_COMPARE, compare)):
         if name is not None and not all(ch.isalnum() or ch in "._-" for ch in name):
             raise pytest.UsageError(f"{option}: the name {name!r} may only contain letters, digits, '.', '_' and '-'")
@@ -200,6 +206,7 @@ def parse_settings(config: pytest.Config) -> Settings:
         compare=compare,
         compare_fail=compare_fail,
         rootdir=rootdir,
+        profile=profile,
     )
 
 
@@ -396,14 +403,15 @@ def _search_result(config: pytest.Config, run: EffectiveSearch, vessel: vessels.
     from .search import run_search
 
     state = config.stash[STATE_KEY]
-    key = (run, repr(vessel.navigation))
+    profile = config.stash[SETTINGS_KEY].profile
+    key = (run, repr(vessel.navigation), profile)
     if key not in state.searches:
         progress = _Progress(config, test_id, run.budget)
         started = time.perf_counter()
         try:
             result = run_search(vessel, strategy=run.strategy, budget=run.budget, pop_size=run.pop_size,
                                 seed=run.seed, workers=_inner_workers(config.stash[SETTINGS_KEY].workers),
-                                progress=progress)
+                                progress=progress, profile=profile)
         finally:
             progress.close()
         state.searches[key] = (result, time.perf_counter() - started)
@@ -414,14 +422,20 @@ def _database_configuration(vessel: vessels.Vessel) -> dict[str, Any]:
     return {"vessel": vessel.name, "plan": vessel.default_waypoints.tolist(), "navigation": repr(vessel.navigation)}
 
 
-def evaluate_waypoints(vessel: vessels.Vessel, waypoints: Any):
-    """The search's summary (a :class:`~pytest_wpgen.search.Case`) of one waypoint set on the plan."""
+def evaluate_waypoints(vessel: vessels.Vessel, waypoints: Any, profile: Any = None):
+    """The search's summary (a :class:`~pytest_wpgen.search.Case`) of one waypoint set on the plan,
+    under ``profile`` (a name; default the paper's)."""
+    from . import profiles
     from .evaluate import EvaluationTask, evaluate_case
     from .search import SearchSpace
 
+    profile = profiles.get(profile)
+    vessel = profile.vessel_for(vessel)
     vessel.validate_plan(waypoints)
-    space = SearchSpace.for_vessel(vessel)
-    task = EvaluationTask(vessel=vessel, plan=space.plan, worst_dist=space.max_distance)
+    space = SearchSpace.for_vessel(vessel, depth_bounds=profile.depth_bounds)
+    task = EvaluationTask(vessel=vessel, plan=space.plan, worst_dist=space.max_distance,
+                          classifier=profile.classifier_for(vessel.name),
+                          unstable_denominator=profile.unstable_denominator)
     return evaluate_case(task, waypoints)
 
 
@@ -435,7 +449,7 @@ def _replayed_cases(config, item, vessel, run) -> tuple[list[CaseUnderTest], lis
     cases, kept = [], []
     for example in examples:
         try:
-            evaluated = evaluate_waypoints(vessel, example.waypoints)
+            evaluated = evaluate_waypoints(vessel, example.waypoints, settings.profile)
         except ValueError as exc:  # no longer a valid plan for this vessel (e.g. navigation changed R_switch)
             config.stash[STATE_KEY].problems.append(f"{item.nodeid}: dropped stored example: {exc}")
             continue
@@ -516,6 +530,7 @@ def _statistics(item, run, vessel, result, wall, checked, failures, replayed) ->
 
 def _shrink(config, vessel, run, oracle, failures):
     """The closest failing case moved back toward the plan while the oracle still fails (or None)."""
+    from . import profiles
     from .search import SearchSpace
     from .shrinking import shrink
 
@@ -523,12 +538,13 @@ def _shrink(config, vessel, run, oracle, failures):
     if not failures or budget == 0:
         return None
     worst = closest_failure(failures)
-    space = SearchSpace.for_vessel(vessel)
+    profile = config.stash[SETTINGS_KEY].profile
+    space = SearchSpace.for_vessel(vessel, depth_bounds=profiles.get(profile).depth_bounds)
     error_type = type(worst.error)
     last_failure = {}
 
     def still_fails(waypoints):
-        candidate = CaseUnderTest(evaluate_waypoints(vessel, waypoints), vessel=vessel,
+        candidate = CaseUnderTest(evaluate_waypoints(vessel, waypoints, profile), vessel=vessel,
                                   plan=vessel.default_waypoints, seed=run.seed, shrunk_from=worst.case)
         found = check_cases(oracle, [candidate], failure_types=(pytest.fail.Exception,))
         if found and isinstance(found[0].error, error_type):
@@ -554,7 +570,9 @@ def pytest_pyfunc_call(pyfuncitem: pytest.Function):
     spec: SearchSpec = marker.args[0]
     run = effective_search(spec, config.stash[SETTINGS_KEY])
     slot: _CaseSlot = pyfuncitem.funcargs["case"]
-    vessel = apply_navigation(vessels.get(run.vessel), slot.navigation)
+    from . import profiles
+    vessel = profiles.get(config.stash[SETTINGS_KEY].profile).vessel_for(
+        apply_navigation(vessels.get(run.vessel), slot.navigation))
 
     replayed, stored = _replayed_cases(config, pyfuncitem, vessel, run)
     result, wall = _search_result(config, run, vessel, pyfuncitem.nodeid)

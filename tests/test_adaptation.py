@@ -397,11 +397,13 @@ def test_the_reference_navigation_leaves_the_mss_plan_alone(name):
 
 
 def test_the_reference_navigation_adapts_in_time_and_legitimately_on_an_unstable_leg():
-    from pytest_wpgen.oracles.classify import classify_trajectory
+    from pytest_wpgen.oracles.classify import ClassifierSettings, classify_trajectory
 
     ship = vessels.get("mariner")
     static = ship.simulate(UNSTABLE_CASE)
-    assert classify_trajectory(static)[4] == "unstable"
+    # unstable under the raw autocorrelation the reference navigation is tuned on (its overshoot
+    # after the turn); the autocovariance reads a single overshoot as stable
+    assert classify_trajectory(static, ClassifierSettings(remove_mean=False))[4] == "unstable"
     leg_start = float(static.t[static.leg == 4][0])
     navigation = reference.AdaptiveNavigation.for_vessel("mariner")
     traj = ship.simulate(UNSTABLE_CASE, adaptation=navigation)

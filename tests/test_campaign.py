@@ -21,7 +21,7 @@ from pytest_wpgen.analysis.commands import main
 from pytest_wpgen.analysis.report import write_report
 from pytest_wpgen.search import SearchResult, run_search
 
-TINY = dict(vessels=("remus100",), approaches=("comb", "random"), budget=20)
+TINY = dict(vessels=("remus100",), approaches=("comb", "random"), budget=20, result_form="full")
 
 
 def mtimes(folder: Path) -> dict[str, int]:
@@ -63,10 +63,11 @@ def test_task_seeds_are_derived_from_base_vessel_approach_and_run():
 def test_tasks_are_run_major_so_a_partial_campaign_stays_balanced():
     spec = CampaignSpec(vessels=("mariner", "remus100"), approaches=("seed", "random"), runs=2, budget=10)
     assert [t.key for t in spec.tasks()] == [
-        "mariner/seed/run-000", "mariner/random/run-000", "remus100/seed/run-000", "remus100/random/run-000",
-        "mariner/seed/run-001", "mariner/random/run-001", "remus100/seed/run-001", "remus100/random/run-001",
+        "paper/mariner/seed/run-000", "paper/mariner/random/run-000", "paper/remus100/seed/run-000",
+        "paper/remus100/random/run-000", "paper/mariner/seed/run-001", "paper/mariner/random/run-001",
+        "paper/remus100/seed/run-001", "paper/remus100/random/run-001",
     ]
-    assert spec.tasks()[0].relpath == "runs/mariner/seed/run-000.json"
+    assert spec.tasks()[0].relpath == "runs/paper/mariner/seed/run-000.json"
     assert spec.tasks()[0].seed == derive_seed(0, "mariner", "seed", 0)
 
 
@@ -77,6 +78,8 @@ def test_tasks_are_run_major_so_a_partial_campaign_stays_balanced():
     (dict(runs=0), "runs"),
     (dict(budget=5), "smaller than pop_size"),
     (dict(seed=-1), "seed"),
+    (dict(profiles=("matlab",)), "unknown profile"),
+    (dict(result_form="tiny"), "unknown result form"),
 ])
 def test_bad_specs_are_refused_naming_the_value(change, message):
     with pytest.raises(ValueError, match=message):
@@ -115,7 +118,7 @@ def test_more_runs_only_run_the_new_tasks(campaign, tmp_path):
     before = mtimes(folder)
     counting = Counting()
     run_campaign(CampaignSpec(runs=3, **TINY), folder, execute=counting)
-    assert counting.keys == ["remus100/comb/run-002", "remus100/random/run-002"]
+    assert counting.keys == ["paper/remus100/comb/run-002", "paper/remus100/random/run-002"]
     after = mtimes(folder)
     assert {k: after[k] for k in before} == before
 
@@ -124,13 +127,14 @@ def test_an_interrupted_campaign_keeps_finished_runs_and_resumes(tmp_path):
     folder = tmp_path / "c"
     spec = CampaignSpec(runs=1, **TINY)
     first = run_campaign(spec, folder, execute=Counting(interrupt_at=1))       # Ctrl-C during task 2
-    assert first.interrupted and first.ran == ("remus100/comb/run-000",)
-    assert list(mtimes(folder)) == ["runs/remus100/comb/run-000.json"]
+    assert first.interrupted and first.ran == ("paper/remus100/comb/run-000",)
+    assert list(mtimes(folder)) == ["runs/paper/remus100/comb/run-000.json"]
     before = mtimes(folder)
     counting = Counting()
     second = run_campaign(spec, folder, execute=counting)
-    assert counting.keys == ["remus100/random/run-000"] and second.complete
-    assert mtimes(folder)["runs/remus100/comb/run-000.json"] == before["runs/remus100/comb/run-000.json"]
+    assert counting.keys == ["paper/remus100/random/run-000"] and second.complete
+    assert mtimes(folder)["runs/paper/remus100/comb/run-000.json"] \
+        == before["runs/paper/remus100/comb/run-000.json"]
     sessions = load_manifest(folder)["sessions"]
     assert [s["interrupted"] for s in sessions] == [True, False]
     assert [s["skipped"] for s in sessions] == [0, 1]
@@ -139,7 +143,8 @@ def test_an_interrupted_campaign_keeps_finished_runs_and_resumes(tmp_path):
 def test_a_killed_campaign_process_resumes_without_rerunning_finished_tasks(tmp_path):
     folder = tmp_path / "c"
     cmd = [sys.executable, "-m", "pytest_wpgen.analysis", "experiment", "--vessels", "remus100",
-           "--approaches", "comb,random", "--runs", "2", "--budget", "20", "--workers", "1", "--out", str(folder)]
+           "--approaches", "comb,random", "--runs", "2", "--budget", "20", "--workers", "1",
+           "--result-form", "full", "--out", str(folder)]
     proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     try:
         deadline = time.monotonic() + 120
@@ -201,7 +206,7 @@ def test_dask_local_cluster_backend_through_the_command_line(campaign, tmp_path,
     with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) \
             as cluster:
         status = main(["experiment", "--vessels", "remus100", "--approaches", "comb,random", "--runs", "1",
-                       "--budget", "20", "--scheduler", cluster.scheduler_address, "--quiet",
+                       "--budget", "20", "--scheduler", cluster.scheduler_address, "--quiet", "--result-form", "full",
                        "--out", str(tmp_path / "d")])
     assert status == 0, capsys.readouterr().err
     for task in CampaignSpec(runs=1, **TINY).tasks():
@@ -245,7 +250,7 @@ def messy(campaign, tmp_path) -> Path:
     """The tiny campaign plus every kind of file a report must skip."""
     folder = tmp_path / "c"
     shutil.copytree(campaign, folder)
-    runs = folder / "runs" / "remus100"
+    runs = folder / "runs" / "paper" / "remus100"
     good = SearchResult.load(runs / "comb" / "run-000.json")
     (folder / "notes.txt").write_text("my notes")                                         # foreign
     (runs / "comb" / "run-000.json.x1y2.tmp").write_text('{"format": "pytest')            # partial write
@@ -269,21 +274,21 @@ def test_report_uses_the_valid_runs_and_says_what_it_skipped(messy):
     summary = write_report(messy, plots=False)
     assert summary.used == 4
     reasons = {s.file: s.reason for s in summary.skipped}
+    r = "runs/paper/remus100"
     assert set(reasons) == {
-        "notes.txt", "runs/remus100/comb/run-000.json.x1y2.tmp", "runs/remus100/comb/other.json",
-        "runs/remus100/random/run-007.json", "runs/remus100/random/run-001.json", "runs/remus100/comb/run-008.json",
-        "runs/remus100/comb/run-009.json", "runs/remus100/random/run-010.json", "runs/remus100/comb/run-011.json",
+        "notes.txt", f"{r}/comb/run-000.json.x1y2.tmp", f"{r}/comb/other.json",
+        f"{r}/random/run-007.json", f"{r}/random/run-001.json", f"{r}/comb/run-008.json",
+        f"{r}/comb/run-009.json", f"{r}/random/run-010.json", f"{r}/comb/run-011.json",
     }
     assert "foreign file" in reasons["notes.txt"]
-    assert "partial file" in reasons["runs/remus100/comb/run-000.json.x1y2.tmp"]
-    assert "not a pytest-wpgen search result" in reasons["runs/remus100/comb/other.json"]
-    assert "not valid JSON" in reasons["runs/remus100/random/run-007.json"]
-    assert "duplicate of runs/remus100/random/copy.json" in reasons["runs/remus100/random/run-001.json"]
-    assert "no feasible case" in reasons["runs/remus100/comb/run-008.json"]
-    assert "settings differ" in reasons["runs/remus100/comb/run-009.json"] \
-        and "delta" in reasons["runs/remus100/comb/run-009.json"]
-    assert "budget 10 (the manifest says 20)" in reasons["runs/remus100/random/run-010.json"]
-    assert "incomplete run: 15 of 20" in reasons["runs/remus100/comb/run-011.json"]
+    assert "partial file" in reasons[f"{r}/comb/run-000.json.x1y2.tmp"]
+    assert "not a pytest-wpgen search result" in reasons[f"{r}/comb/other.json"]
+    assert "not valid JSON" in reasons[f"{r}/random/run-007.json"]
+    assert f"duplicate of {r}/random/copy.json" in reasons[f"{r}/random/run-001.json"]
+    assert "no feasible case" in reasons[f"{r}/comb/run-008.json"]
+    assert "settings differ" in reasons[f"{r}/comb/run-009.json"] and "delta" in reasons[f"{r}/comb/run-009.json"]
+    assert "budget 10 (the manifest says 20)" in reasons[f"{r}/random/run-010.json"]
+    assert "incomplete run: 15 of 20" in reasons[f"{r}/comb/run-011.json"]
     page = (summary.out / "report.md").read_text()
     assert "Skipped 9 file(s)" in page and "no feasible case" in page
 
@@ -323,8 +328,12 @@ def test_report_of_a_folder_without_results_exits_2(tmp_path, capsys):
 def test_the_reports_fast_reader_agrees_with_search_result(campaign):
     from pytest_wpgen.analysis.results import summarise_result, summarise_result_json
 
-    path = campaign / "runs" / "remus100" / "comb" / "run-000.json"
+    path = campaign / "runs" / "paper" / "remus100" / "comb" / "run-000.json"
     fast = summarise_result_json(json.loads(path.read_text()), "x/run-000.json")
     full = summarise_result(SearchResult.load(path), "x/run-000.json")
-    assert fast == full
+    # the JSON also carries the front members' classes under every profile (a SearchResult does not)
+    assert dataclasses.replace(fast, classes={}) == dataclasses.replace(full, classes={})
+    assert {k: fast.classes[k] for k in full.classes} == full.classes
+    assert {("final-population", "authors-code"), ("archive", "paper")} <= set(fast.classes)
     assert fast.front == SearchResult.load(path).front and fast.run == 0
+    assert fast.final_front == SearchResult.load(path).final_front

@@ -6,8 +6,16 @@ one search each, with a seed derived deterministically from the base seed, the
 vessel, the approach and the run index (:func:`derive_seed`).  Layout of the
 output folder::
 
-    <out>/manifest.json                          the spec, every task and seed, sessions, versions
-    <out>/runs/<vessel>/<approach>/run-000.json  one SearchResult per finished task
+    <out>/manifest.json                                    the spec, every task and seed, sessions, versions
+    <out>/runs/<profile>/<vessel>/<approach>/run-000.json  one result per finished task
+
+A campaign runs under one or more profiles (:mod:`pytest_wpgen.profiles`; the
+same seeds under each).  Result files are compact by default
+(:mod:`~pytest_wpgen.analysis.compact`: the fronts, their classes under every
+profile, the convergence history; small enough to commit, so a campaign can be
+resumed from the repository); ``result_form="full"`` keeps every case.  The
+search itself classifies nothing: the front members are re-simulated and
+classified afterwards, under every profile.
 
 Each result file is written atomically by the coordinating process when its
 task finishes, so an interrupted campaign (Ctrl-C, ``kill``, a lost machine)
@@ -22,7 +30,7 @@ a search, a campaign has hundreds of independent searches).
 
 >>> spec = CampaignSpec(vessels=("remus100",), approaches=("comb", "random"), runs=2, budget=20)
 >>> [t.key for t in spec.tasks()]
-['remus100/comb/run-000', 'remus100/random/run-000', 'remus100/comb/run-001', 'remus100/random/run-001']
+['paper/remus100/comb/run-000', 'paper/remus100/random/run-000', 'paper/remus100/comb/run-001', 'paper/remus100/random/run-001']
 """
 
 from __future__ import annotations
@@ -77,8 +85,9 @@ class CampaignTask:
     """One search of a campaign.
 
     run : the run index (0-based) within (vessel, approach).
-    seed : the search seed (:func:`derive_seed`).
+    seed : the search seed (:func:`derive_seed`; the same under every profile).
     budget : simulations; pop_size : NSGA-II population / random-search batch.
+    profile : the profile the search runs under; result_form : ``"compact"`` or ``"full"``.
     """
 
     vessel: str
@@ -87,11 +96,13 @@ class CampaignTask:
     seed: int
     budget: int
     pop_size: int
+    profile: str = "paper"
+    result_form: str = "compact"
 
     @property
     def key(self) -> str:
-        """``"<vessel>/<approach>/run-<run:03d>"``."""
-        return f"{self.vessel}/{self.approach}/run-{self.run:03d}"
+        """``"<profile>/<vessel>/<approach>/run-<run:03d>"``."""
+        return f"{self.profile}/{self.vessel}/{self.approach}/run-{self.run:03d}"
 
     @property
     def relpath(self) -> str:
@@ -100,8 +111,9 @@ class CampaignTask:
 
     def to_dict(self) -> dict[str, Any]:
         """JSON-ready fields plus ``key`` and ``file``."""
-        return {"key": self.key, "vessel": self.vessel, "approach": self.approach, "run": self.run,
-                "seed": self.seed, "budget": self.budget, "pop_size": self.pop_size, "file": self.relpath}
+        return {"key": self.key, "profile": self.profile, "vessel": self.vessel, "approach": self.approach,
+                "run": self.run, "seed": self.seed, "budget": self.budget, "pop_size": self.pop_size,
+                "result_form": self.result_form, "file": self.relpath}
 
 
 def _names(kind: str, values: Iterable[str], known: Sequence[str]) -> tuple[str, ...]:
@@ -131,6 +143,8 @@ class CampaignSpec:
 
     approaches : run_search strategies (``"seed"``, ``"comb"``, ``"rnd"``, ``"random"``).
     seed : the base seed all task seeds derive from (:func:`derive_seed`).
+    profiles : the profiles every search runs under (registered names; default the paper's).
+    result_form : ``"compact"`` (default) or ``"full"`` result files.
     Raises ``ValueError`` naming the bad value.
     """
 
@@ -140,11 +154,18 @@ class CampaignSpec:
     budget: int
     pop_size: int = 10
     seed: int = 0
+    profiles: tuple[str, ...] = ("paper",)
+    result_form: str = "compact"
 
     def __post_init__(self) -> None:
+        from .. import profiles as _profiles
         from .. import vessels as _vessels
         from ..search import STRATEGIES
+        from .compact import RESULT_FORMS
 
+        object.__setattr__(self, "profiles", _names("profile", self.profiles, _profiles.names()))
+        if self.result_form not in RESULT_FORMS:
+            raise ValueError(f"unknown result form {self.result_form!r}; known: {', '.join(RESULT_FORMS)}")
         object.__setattr__(self, "vessels", _names("vessel", self.vessels, _vessels.names()))
         object.__setattr__(self, "approaches", _names("approach", self.approaches, STRATEGIES))
         object.__setattr__(self, "runs", _int("runs", self.runs, 1))
@@ -162,42 +183,56 @@ class CampaignSpec:
         """
         return tuple(
             CampaignTask(vessel=v, approach=a, run=r, seed=derive_seed(self.seed, v, a, r),
-                         budget=self.budget, pop_size=self.pop_size)
-            for r in range(self.runs) for v in self.vessels for a in self.approaches
+                         budget=self.budget, pop_size=self.pop_size, profile=p, result_form=self.result_form)
+            for r in range(self.runs) for p in self.profiles for v in self.vessels for a in self.approaches
         )
 
     def to_dict(self) -> dict[str, Any]:
         """JSON-ready fields."""
         return {"vessels": list(self.vessels), "approaches": list(self.approaches), "runs": self.runs,
-                "budget": self.budget, "pop_size": self.pop_size, "seed": self.seed}
+                "budget": self.budget, "pop_size": self.pop_size, "seed": self.seed,
+                "profiles": list(self.profiles), "result_form": self.result_form}
 
     @classmethod
     def from_dict(cls, data: Mapping[str, Any]) -> "CampaignSpec":
         """Inverse of :meth:`to_dict`."""
         return cls(vessels=tuple(data["vessels"]), approaches=tuple(data["approaches"]), runs=data["runs"],
-                   budget=data["budget"], pop_size=data.get("pop_size", 10), seed=data.get("seed", 0))
+                   budget=data["budget"], pop_size=data.get("pop_size", 10), seed=data.get("seed", 0),
+                   profiles=tuple(data.get("profiles", ("paper",))),
+                   result_form=data.get("result_form", "full"))
 
 
 # ---- one task --------------------------------------------------------------------------
 def execute_task(task: CampaignTask) -> Any:
-    """Run the task's search serially and return its :class:`~pytest_wpgen.SearchResult`.
+    """Run the task's search serially; returns its compact or full result (``.to_dict()``, ``.timing``).
 
+    The search classifies nothing (the objectives do not need it); the cases on
+    its fronts are re-simulated and classified afterwards under every profile.
     The unit of work shipped to a process or a Dask worker (importable there).
     """
+    from .. import profiles
+    from .. import vessels as _vessels
     from ..search import run_search
+    from .compact import compact_result, full_result
 
-    return run_search(task.vessel, strategy=task.approach, budget=task.budget, pop_size=task.pop_size,
-                      seed=task.seed, workers=1)
+    profile = profiles.get(task.profile)
+    vessel = profile.vessel_for(_vessels.get(task.vessel))
+    result = run_search(vessel, strategy=task.approach, budget=task.budget, pop_size=task.pop_size,
+                        seed=task.seed, workers=1, profile=profile, classify_cases=False)
+    compact = compact_result(result, vessel)
+    return compact if task.result_form == "compact" else full_result(result, compact)
 
 
 def finished_result(task: CampaignTask, path: str | os.PathLike) -> tuple[bool, str]:
     """Whether ``path`` holds the complete result of ``task``: ``(ok, reason if not)``.
 
-    Complete means: a JSON search result of the same vessel, approach, seed,
-    budget and population size with ``budget`` cases.  Checked on the JSON
-    fields (cheap: a resumed 10,000-evaluation campaign checks hundreds of files).
+    Complete means: a JSON search result (compact or full, as the task asks) of
+    the same profile, vessel, approach, seed, budget and population size with
+    ``budget`` evaluations.  Checked on the JSON fields (cheap: a resumed
+    10,000-evaluation campaign checks hundreds of files).
     """
     from ..search.result import RESULT_FORMAT
+    from .compact import COMPACT_FORMAT
 
     path = Path(path)
     if not path.exists():
@@ -206,16 +241,23 @@ def finished_result(task: CampaignTask, path: str | os.PathLike) -> tuple[bool, 
         data = json.loads(path.read_text(encoding="utf-8"))
     except (json.JSONDecodeError, UnicodeDecodeError, OSError) as exc:
         return False, f"unreadable ({str(exc).splitlines()[0] if str(exc) else type(exc).__name__})"
-    if not isinstance(data, dict) or data.get("format") != RESULT_FORMAT:
+    wanted = COMPACT_FORMAT if task.result_form == "compact" else RESULT_FORMAT
+    if not isinstance(data, dict) or data.get("format") not in (RESULT_FORMAT, COMPACT_FORMAT):
         return False, "not a pytest-wpgen search result"
+    if data.get("format") != wanted:
+        return False, f"a {data.get('format')} file where the campaign writes {wanted}"
     expected = {"vessel": task.vessel, "strategy": task.approach, "seed": task.seed, "budget": task.budget,
                 "pop_size": task.pop_size}
     wrong = [f"{k} {data.get(k)!r} (expected {v!r})" for k, v in expected.items() if data.get(k) != v]
+    profile = ((data.get("settings") or {}).get("profile") or {}).get("name", "paper")
+    if profile != task.profile:
+        wrong.append(f"profile {profile!r} (expected {task.profile!r})")
     if wrong:
         return False, "belongs to another task: " + ", ".join(wrong)
     cases = data.get("cases")
-    if not isinstance(cases, list) or len(cases) != task.budget:
-        n = len(cases) if isinstance(cases, list) else 0
+    n = data.get("n_evaluations") if data.get("format") == COMPACT_FORMAT else \
+        (len(cases) if isinstance(cases, list) else 0)
+    if n != task.budget:
         return False, f"incomplete: {n} of {task.budget} evaluations"
     return True, ""
 
@@ -387,12 +429,14 @@ def _check_compatible(folder: Path, manifest: Mapping[str, Any] | None, spec: Ca
             raise ValueError(f"{folder} is not empty and has no {MANIFEST_NAME}; use a new or empty folder")
         return
     old = manifest.get("spec", {})
-    fixed = [(k, old.get(k), getattr(spec, k)) for k in ("budget", "pop_size", "seed")
+    old = {"result_form": "full", **old}
+    fixed = [(k, old.get(k), getattr(spec, k)) for k in ("budget", "pop_size", "seed", "result_form")
              if old.get(k) != getattr(spec, k)]
     if fixed:
         diffs = ", ".join(f"{k} {new} (the campaign has {was})" for k, was, new in fixed)
         raise ValueError(f"{folder} holds a campaign with other settings: {diffs}; use another folder "
-                         f"(vessels, approaches and runs may change, budget, pop size and seed may not)")
+                         f"(vessels, approaches, profiles and runs may change, budget, pop size, seed and "
+                         f"result form may not)")
 
 
 @dataclass(frozen=True)
@@ -423,11 +467,15 @@ class CampaignOutcome:
 
 def _write_manifest(path: Path, spec: CampaignSpec, tasks: Sequence[CampaignTask], status: Mapping[str, dict],
                     sessions: list[dict]) -> None:
+    from .. import profiles
+
     atomic_write_json(path, {
         "format": CAMPAIGN_FORMAT,
         "spec": spec.to_dict(),
         "seed_rule": _SEED_RULE,
-        "layout": f"{RUNS_DIR}/<vessel>/<approach>/run-<run:03d>.json, one pytest-wpgen SearchResult each",
+        "layout": f"{RUNS_DIR}/<profile>/<vessel>/<approach>/run-<run:03d>.json, one pytest-wpgen "
+                  f"{spec.result_form} search result each",
+        "profiles": {name: profiles.get(name).to_dict() for name in spec.profiles},
         "tasks": [{**t.to_dict(), **status.get(t.key, {"status": "pending"})} for t in tasks],
         "sessions": sessions,
         "versions": _versions(),

@@ -4,7 +4,8 @@
 
     wpgen experiment --vessels mariner,remus100,npsauv --approaches seed,comb,rnd,random \\
                      --runs 30 --budget 10000 --out campaign/          [--scheduler tcp://host:8786]
-    wpgen report campaign/ [--out campaign/report]
+                     [--profile paper[,authors-code]] [--result-form compact|full]
+    wpgen report campaign/ [--out campaign/report] [--profile NAME]
 
 ``experiment`` runs (or resumes: run the same command again) a campaign and
 shows a progress bar with ETA on stderr; ``report`` rebuilds the tables and
@@ -67,6 +68,12 @@ def _name_list(kind: str, known_names):
     return parse
 
 
+def _profile_names() -> tuple[str, ...]:
+    from .. import profiles
+
+    return profiles.names()
+
+
 def _vessel_names() -> tuple[str, ...]:
     from .. import vessels
 
@@ -126,6 +133,12 @@ def add_subcommands(subparsers: Any) -> None:
                      help="local processes running tasks in parallel, or 'auto' (one per core; default)")
     exp.add_argument("--scheduler", type=_scheduler, default=None, metavar="ADDRESS",
                      help="run the tasks on this dask.distributed scheduler (tcp://host:8786) instead")
+    exp.add_argument("--profile", type=_name_list("profile", _profile_names), default=("paper",),
+                     metavar="NAME[,NAME]",
+                     help="the profile(s) every search runs under: paper (default), authors-code, or both")
+    exp.add_argument("--result-form", choices=("compact", "full"), default="compact",
+                     help="compact result files (the fronts, their classes under every profile, the convergence; "
+                          "small enough to commit; default) or full ones (every case)")
     exp.add_argument("--quiet", action="store_true", help="no progress output")
     exp.set_defaults(handler=experiment_command)
 
@@ -136,6 +149,9 @@ def add_subcommands(subparsers: Any) -> None:
     rep.add_argument("--out", metavar="DIR", default=None, help="output folder (default: CAMPAIGN/report)")
     rep.add_argument("--alpha", type=_alpha, default=0.05, help="significance level (default: 0.05)")
     rep.add_argument("--no-plots", action="store_true", help="tables only (plots re-simulate cases)")
+    rep.add_argument("--profile", choices=_profile_names(), default=None,
+                     help="the runs to report on first when the campaign has several profiles "
+                          "(default: the paper's when present)")
     rep.set_defaults(handler=report_command)
 
 
@@ -175,12 +191,14 @@ def experiment_command(args: argparse.Namespace, stdout: TextIO | None = None, s
     err = sys.stderr if stderr is None else stderr
     try:
         spec = CampaignSpec(vessels=tuple(args.vessels), approaches=tuple(args.approaches), runs=args.runs,
-                            budget=args.budget, pop_size=args.pop_size, seed=args.seed)
+                            budget=args.budget, pop_size=args.pop_size, seed=args.seed,
+                            profiles=tuple(args.profile), result_form=args.result_form)
         backend = make_backend(workers=args.workers, scheduler=args.scheduler)
         progress = None if args.quiet else CampaignProgressBar(err)
         command = ["wpgen", "experiment", "--vessels", ",".join(spec.vessels), "--approaches",
                    ",".join(spec.approaches), "--runs", str(spec.runs), "--budget", str(spec.budget),
-                   "--pop-size", str(spec.pop_size), "--seed", str(spec.seed), "--out", str(args.out)]
+                   "--pop-size", str(spec.pop_size), "--seed", str(spec.seed), "--profile",
+                   ",".join(spec.profiles), "--result-form", spec.result_form, "--out", str(args.out)]
         if args.scheduler:
             command += ["--scheduler", args.scheduler]
         with _TerminateAsInterrupt():
@@ -220,7 +238,8 @@ def report_command(args: argparse.Namespace, stdout: TextIO | None = None, stder
         err.write(f"wpgen report: error: {folder} is not a folder\n")
         return 2
     try:
-        summary = write_report(folder, args.out, alpha=args.alpha, plots=not args.no_plots)
+        summary = write_report(folder, args.out, alpha=args.alpha, plots=not args.no_plots,
+                               profile=getattr(args, "profile", None))
     except (ValueError, OSError, ImportError) as exc:
         err.write(f"wpgen report: error: {_one_line(exc)}\n")
         return 2

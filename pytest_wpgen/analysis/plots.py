@@ -76,8 +76,9 @@ def plot_example_fronts(vr: VesselResults, path: str | os.PathLike) -> Path:
     for k, a in enumerate(vr.approaches):
         run = vr.median_run(a)
         hv = vr.hv[a][list(vr.runs[a]).index(run)]
-        d = np.array([c.dist for c in run.front])
-        u = np.array([c.unstable for c in run.front])
+        front = run.front_of(vr.front)
+        d = np.array([c.dist for c in front])
+        u = np.array([c.unstable for c in front])
         label = f"{approach_label(a)} run {run.run if run.run is not None else '?'} (HV {hv:.3f}, {d.size} points)"
         ax.step(d, u, where="post", color=f"C{k}", lw=1.0, alpha=0.8)
         ax.plot(d, u, "o", color=f"C{k}", ms=4, label=label)
@@ -88,7 +89,7 @@ def plot_example_fronts(vr: VesselResults, path: str | os.PathLike) -> Path:
     ax.set_ylabel("fit_unstable (maximised)")
     ax.grid(True, alpha=0.3)
     ax.legend(loc="best", fontsize=8)
-    ax.set_title(f"{vessel_label(vr.vessel)}: Pareto front of the median-HV run of each approach")
+    ax.set_title(f"{vessel_label(vr.vessel)}: {vr.front} front of the median-HV run of each approach")
     fig.tight_layout()
     return _save(fig, path)
 

@@ -5,10 +5,20 @@ keeps what is usable and says what it skipped and why), computes the RQ1-RQ3
 numbers (:mod:`~pytest_wpgen.analysis.rq`) and writes::
 
     <out>/report.md                   everything below in one page, with the skipped files
-    <out>/tables/<name>.md, .csv      rq1_rq2, rq3_subpaths, rq3_unique_paths, hypervolume, runs
+    <out>/tables/<name>.md, .csv      paper_rq1_rq2, paper_rq3_subpaths, paper_rq3_unique_paths (the
+                                      paper's figures next to ours, with a reason per disagreement);
+                                      rq1_rq2, rq3_subpaths, rq3_unique_paths, hypervolume, runs (the
+                                      profile's front); the same with _archive / _final_population
+                                      for the other front; rq3_*__<profile> under other classifiers
     <out>/plots/hv_boxplots.png       HV per approach, a panel per vessel
     <out>/plots/front_<vessel>.png    the median-HV run's front of each approach
     <out>/plots/paths_<vessel>.png    a typical stable / unstable / missing case, re-simulated
+
+The campaign's profile (the first of its profiles with runs, the paper's when
+present) decides the primary front: PlatEMO's final population for the
+registered profiles.  RQ3 is given under every classifier the result files
+carry (a compact result re-classified its fronts under every profile), so one
+campaign answers RQ3 under the paper's and under the authors' reading.
 
 ``out`` defaults to ``<folder>/report`` (never read back as input).
 """
@@ -65,10 +75,11 @@ class ReportSummary:
 
 # ---- re-simulating cases ----------------------------------------------------------------
 def _vessel_for(name: str, settings: dict[str, Any]):
-    """The vessel with the navigation the runs used; raises ValueError when it cannot be rebuilt."""
+    """The vessel with the navigation (and profile) the runs used; ValueError when it cannot be rebuilt."""
     from .. import vessels
+    from .compact import _run_profile
 
-    vessel = vessels.get(name)
+    vessel = _run_profile(settings).vessel_for(vessels.get(name))
     saved = settings.get("navigation")
     if isinstance(saved, dict) and dataclasses.is_dataclass(vessel.navigation):
         current = json.loads(json.dumps(dataclasses.asdict(vessel.navigation), default=repr))
@@ -92,19 +103,20 @@ def _typical_paths(vr: VesselResults, path: Path) -> tuple[Path | None, list[str
     classifier_data = first.settings.get("classifier")
     classifier = ClassifierSettings.from_dict(classifier_data) if isinstance(classifier_data, dict) \
         else ClassifierSettings()
-    cases = [c for a in vr.approaches for run in vr.runs[a] for c in run.front]
+    cases = [c for a in vr.approaches for run in vr.runs[a] for c in run.front_of(vr.front)]
+    cases = [c for c in cases if c.leg_classes]
     chosen = {cat: typical_case(cases, cat) for cat in PATH_CATEGORIES}
     trajectories = {}
     for cat, case in chosen.items():
         if case is None:
-            notes.append(f"{vr.vessel}: no {cat} case on any Pareto front")
+            notes.append(f"{vr.vessel}: no {cat} case on any {vr.front} front")
             continue
         try:
-            traj = vessel.simulate(case.waypoints)
+            traj = vessel.simulate(case.waypoints, stop_at_last_waypoint=classifier.leg_split != "r-switch")
         except Exception as exc:  # noqa: BLE001 -- a picture must not stop the report
             notes.append(f"{vr.vessel}: re-simulating the {cat} case failed ({type(exc).__name__}: {exc})")
             continue
-        again = classify_trajectory(traj, classifier)
+        again = classify_trajectory(traj, classifier, vessel.r_switch)
         if tuple(again) != tuple(case.leg_classes):
             notes.append(f"{vr.vessel}: the re-simulated {cat} case classifies as {short_path_type(again)}, "
                          f"stored {short_path_type(case.leg_classes)} (the simulator changed since the run?)")
@@ -177,31 +189,42 @@ def _normalisation_lines(results: Sequence[VesselResults]) -> list[str]:
     return lines
 
 
-def _markdown(data: CampaignData, results: Sequence[VesselResults], tables: dict[str, Table],
-              plots: dict[str, Path], out: Path, notes: Sequence[str]) -> str:
+def _profile_lines(data: CampaignData, primary: str, front: str) -> list[str]:
+    from .. import profiles
+
+    lines = ["## Profiles", ""]
+    for name in data.profiles:
+        run = next(r for r in data.runs if r.profile == name)
+        saved = dict(run.settings.get("profile") or {})
+        description = saved.get("description") or (profiles.get(name).description if name in profiles.names() else "")
+        modified = saved.get("modified") or []
+        lines.append(f"- runs under **{name}**" + (f" ({description})" if description else "")
+                     + (f"; modified: {', '.join(modified)}" if modified else ""))
+    lines += ["", f"Primary reading: the runs under **{primary}**, on the **{front}** front "
+                  f"({'PlatEMO' + chr(39) + 's: the non-dominated members of the final population' if front == 'final-population' else 'the non-dominated cases of all evaluations'}). "
+                  "The other front and the other classifiers are reported below too.", ""]
+    return lines
+
+
+def _markdown(data: CampaignData, sections: Sequence[tuple[str, Sequence[str]]], tables: dict[str, Table],
+              plots: dict[str, Path], out: Path, notes: Sequence[str], head: Sequence[str]) -> str:
     def rel(p: Path) -> str:
         return os.path.relpath(p, out).replace(os.sep, "/")
 
     lines = ["# WPgen campaign report", "",
              f"Generated by `wpgen report` from the result files in `{data.folder}`.", ""]
     lines += _campaign_section(data)
-    lines += ["## Hypervolume", "",
-              "Each run's quality is the exact hypervolume of its Pareto front (non-diverged, non-dominated "
-              "cases) in the plane (fit_distWPs, −fit_unstable), both minimised. Objectives are min–max "
-              "normalised with one ideal and one nadir per vessel, taken over the fronts of all runs and all "
-              "approaches of that vessel, and scaled by 1.1 as PlatEMO does; the reference point is (1, 1) in "
-              "normalised space, so every front point counts and HV ∈ [0, 1]. Larger is better.", ""]
-    lines += _normalisation_lines(results)
-    lines.append(to_markdown(tables["hypervolume"]))
-    if "hv_boxplots" in plots:
-        lines += [f"![HV boxplots]({rel(plots['hv_boxplots'])})", ""]
-    lines += ["## RQ1 and RQ2", "", to_markdown(tables["rq1_rq2"])]
-    lines += ["## RQ3", "", to_markdown(tables["rq3_subpaths"]), to_markdown(tables["rq3_unique_paths"])]
-    for vr in results:
-        for kind, caption in (("front", "example fronts"), ("paths", "typical paths")):
-            key = f"{kind}_{vr.vessel}"
-            if key in plots:
-                lines += [f"![{vessel_label(vr.vessel)} {caption}]({rel(plots[key])})", ""]
+    lines += list(head)
+    for title, names in sections:
+        lines += [f"## {title}", ""]
+        for name in names:
+            if name in tables:
+                lines.append(to_markdown(tables[name]))
+            elif name.startswith("!"):
+                lines.append(name[1:])
+                lines.append("")
+            elif name in plots:
+                lines += [f"![{name}]({rel(plots[name])})", ""]
     if notes:
         lines += ["## Notes", ""] + [f"- {n}" for n in notes] + [""]
     lines += ["## Files", "", "Tables as Markdown and CSV in `tables/`: "
@@ -211,12 +234,18 @@ def _markdown(data: CampaignData, results: Sequence[VesselResults], tables: dict
 
 # ---- the entry point ----------------------------------------------------------------------
 def write_report(folder: str | os.PathLike, out: str | os.PathLike | None = None, alpha: float = ALPHA,
-                 plots: bool = True) -> ReportSummary:
+                 plots: bool = True, profile: str | None = None) -> ReportSummary:
     """Read ``folder``, write the tables (and plots) to ``out``; returns a :class:`ReportSummary`.
+
+    ``profile``: the runs to report on first (default: the paper profile's when
+    present, else the first profile with runs).
 
     Raises ``ValueError`` when the folder has no usable run at all (the message
     names the first skipped files and why).
     """
+    from .. import profiles
+    from .sidebyside import Reading, rq1_rq2_side_by_side, rq3_subpaths_side_by_side, rq3_unique_side_by_side
+
     folder = Path(folder)
     out = folder / DEFAULT_REPORT_DIR if out is None else Path(out)
     data = load_campaign(folder, exclude=[out])
@@ -224,19 +253,62 @@ def write_report(folder: str | os.PathLike, out: str | os.PathLike | None = None
         why = "; ".join(f"{s.file}: {s.reason}" for s in data.skipped[:3])
         raise ValueError(f"no usable search result in {folder}" + (f" ({why}{'; ...' if len(data.skipped) > 3 else ''})"
                                                                    if why else ""))
-    results = analyse(data, alpha)
+    if profile is not None and profile not in data.profiles:
+        raise ValueError(f"no usable runs under the profile {profile!r}; the campaign has "
+                         f"{', '.join(data.profiles)}")
+    primary = profile or data.profiles[0]
+    main = data.only(primary)
+    first = main.runs[0]
+    front = str((first.settings.get("profile") or {}).get("front", "archive"))
+    other_front = "archive" if front == "final-population" else "final-population"
+    results = analyse(main, alpha, front, "run", primary)
+    results_other = analyse(main, alpha, other_front, "run", primary)
     notes: list[str] = []
     for vr in results:
         small = [a for a in vr.approaches if len(vr.runs[a]) < 2]
         if small:
             notes.append(f"{vr.vessel}: fewer than 2 usable runs of {', '.join(small)}; "
                          f"its comparisons cannot be significant")
-        missing = [a for a in data.approaches() if a not in vr.approaches]
+        missing = [a for a in main.approaches() if a not in vr.approaches]
         if missing:
             notes.append(f"{vr.vessel}: no usable runs of {', '.join(missing)}; its comparisons are left out")
 
-    tables = {t.name: t for t in (rq1_rq2_table(results, alpha), rq3_subpath_table(results),
-                                   rq3_unique_table(results), hypervolume_table(results), runs_table(results))}
+    slug = other_front.replace("-", "_")
+    made = [rq1_rq2_table(results, alpha), rq3_subpath_table(results), rq3_unique_table(results),
+            hypervolume_table(results), runs_table(results)]
+    made += [dataclasses.replace(t, name=f"{t.name}_{slug}", title=f"{t.title} — {other_front} front")
+             for t in (rq1_rq2_table(results_other, alpha), hypervolume_table(results_other),
+                       rq3_subpath_table(results_other), rq3_unique_table(results_other))]
+    stored = sorted({c for r in main.runs for c in r.classifiers if c not in ("run", primary)})
+    reclassified = {}
+    for name in stored:
+        reclassified[name] = analyse(main, alpha, front, name, primary)
+        made += [dataclasses.replace(t, name=f"{t.name}__{name}",
+                                     title=f"{t.title} — {name} classifier on the {primary} runs' {front} fronts")
+                 for t in (rq3_subpath_table(reclassified[name]), rq3_unique_table(reclassified[name]))]
+
+    # the paper next to ours
+    readings = [Reading(f"ours: {primary}", results, f"runs under the {primary} profile, {front} front")]
+    rq3_readings = list(readings) + [Reading(f"ours: {primary}, archive" if front != "archive" else
+                                             f"ours: {primary}, final population", results_other,
+                                             f"the same runs, {other_front} front")]
+    for name in profiles.names():
+        if name == primary:
+            continue
+        if name in data.profiles:
+            own = data.only(name)
+            own_front = str((own.runs[0].settings.get("profile") or {}).get("front", "archive"))
+            reading = Reading(f"ours: {name}", analyse(own, alpha, own_front, "run", name),
+                              f"runs under the {name} profile, {own_front} front")
+            readings.append(reading)
+            rq3_readings.append(reading)
+        elif name in reclassified:
+            rq3_readings.append(Reading(f"ours: {name} classifier", reclassified[name],
+                                        f"the {primary} runs' {front} fronts re-simulated and classified as the "
+                                        f"{name} profile does"))
+    made += [rq1_rq2_side_by_side(readings), rq3_subpaths_side_by_side(rq3_readings),
+             rq3_unique_side_by_side(rq3_readings)]
+    tables = {t.name: t for t in made}
     written: list[Path] = []
     for t in tables.values():
         written.append(atomic_write_text(out / "tables" / f"{t.name}.md", to_markdown(t, heading_level=1)))
@@ -254,6 +326,26 @@ def write_report(folder: str | os.PathLike, out: str | os.PathLike | None = None
             if png is not None:
                 pictures[f"paths_{vr.vessel}"] = png
         written.extend(pictures.values())
-    written.append(atomic_write_text(out / "report.md", _markdown(data, results, tables, pictures, out, notes)))
+
+    hv_text = ("Each run's quality is the exact hypervolume of its front in the plane (fit_distWPs, −fit_unstable), "
+               "both minimised. Objectives are min–max normalised with one ideal and one nadir per vessel, taken "
+               "over the fronts of all runs and all approaches of that vessel, and scaled by 1.1 as PlatEMO does; "
+               "the reference point is (1, 1) in normalised space, so every front point counts and HV ∈ [0, 1]. "
+               "Larger is better.")
+    sections = [
+        ("The paper's figures and ours", ["paper_rq1_rq2", "paper_rq3_subpaths", "paper_rq3_unique_paths"]),
+        (f"Hypervolume ({front} front)", ["!" + hv_text, "!" + "\n".join(_normalisation_lines(results)),
+                                          "hypervolume", "hv_boxplots"]),
+        (f"RQ1 and RQ2 ({front} front)", ["rq1_rq2"]),
+        (f"RQ3 ({front} front, {primary} classifier)", ["rq3_subpaths", "rq3_unique_paths"]
+         + [k for vr in results for k in (f"front_{vr.vessel}", f"paths_{vr.vessel}")]),
+        (f"The other front: {other_front}", [f"hypervolume_{slug}", f"rq1_rq2_{slug}", f"rq3_subpaths_{slug}",
+                                             f"rq3_unique_paths_{slug}"]),
+    ]
+    if stored:
+        sections.append(("RQ3 under the other profiles' classifiers",
+                         [f"{t}__{name}" for name in stored for t in ("rq3_subpaths", "rq3_unique_paths")]))
+    head = _profile_lines(data, primary, front)
+    written.append(atomic_write_text(out / "report.md", _markdown(data, sections, tables, pictures, out, notes, head)))
     return ReportSummary(folder=folder, out=out, used=len(data.runs), skipped=data.skipped, notes=tuple(notes),
                          written=tuple(written))

@@ -49,7 +49,13 @@ class RunSummary:
 
     file : path relative to the campaign folder.
     run : run index parsed from ``run-NNN.json`` (None for other names).
-    front : the non-dominated, non-diverged cases (by increasing fit_distWPs).
+    profile : the profile the search ran under.
+    front : the archive front: the non-dominated, non-diverged cases of all
+        evaluations (by increasing fit_distWPs).
+    final_front : PlatEMO's front: the non-dominated members of the final population.
+    classes : ``(front kind, classifier)`` -> the path types of that front's cases, the
+        classifier being a profile name or ``"run"`` (the run's own); a compact
+        result has every registered profile's, a full one at least the run's.
     n_waypoints : N of the plan.
     n_cases / n_diverged : evaluations / of which diverged.
     wall : seconds the search took (nan when not recorded).
@@ -72,6 +78,37 @@ class RunSummary:
     settings: Mapping[str, Any] = field(repr=False, default_factory=dict)
     shared_settings: str = field(repr=False, default="")
     approach_settings: str = field(repr=False, default="")
+    profile: str = "paper"
+    final_front: tuple[Any, ...] = field(repr=False, default=())
+    classes: Mapping[tuple[str, str], tuple[tuple[str, ...], ...]] = field(repr=False, default_factory=dict)
+    history: Mapping[str, Any] = field(repr=False, default_factory=dict)
+    result_form: str = "full"
+
+    def front_of(self, kind: str) -> tuple[Any, ...]:
+        """The ``"archive"`` or ``"final-population"`` front."""
+        if kind == "archive":
+            return self.front
+        if kind == "final-population":
+            return self.final_front
+        raise ValueError(f"unknown front {kind!r}; known: final-population, archive")
+
+    def points_of(self, kind: str) -> np.ndarray:
+        """(k, 2) minimisation-form objectives of the ``kind`` front."""
+        from .hypervolume import minimisation_form
+
+        front = self.front_of(kind)
+        return minimisation_form([c.dist for c in front], [c.unstable for c in front])
+
+    def path_types(self, kind: str, classifier: str = "run") -> tuple[tuple[str, ...], ...] | None:
+        """The path types of the ``kind`` front under ``classifier`` (None when not stored)."""
+        if classifier == self.profile and (kind, classifier) not in self.classes:
+            classifier = "run"
+        return self.classes.get((kind, classifier))
+
+    @property
+    def classifiers(self) -> tuple[str, ...]:
+        """The classifiers whose classes are stored (profile names, ``"run"``)."""
+        return tuple(sorted({c for _, c in self.classes}))
 
     @property
     def front_points(self) -> np.ndarray:
@@ -108,15 +145,29 @@ class CampaignData:
         """Vessels with usable runs (manifest order first, then alphabetical)."""
         return _ordered({r.vessel for r in self.runs}, (self.manifest or {}).get("spec", {}).get("vessels", ()))
 
-    def approaches(self, vessel: str | None = None) -> tuple[str, ...]:
+    @property
+    def profiles(self) -> tuple[str, ...]:
+        """Profiles with usable runs (the registry's order first)."""
+        from .. import profiles as _profiles
+
+        return _ordered({r.profile for r in self.runs}, _profiles.names())
+
+    def approaches(self, vessel: str | None = None, profile: str | None = None) -> tuple[str, ...]:
         """Approaches with usable runs (of ``vessel``), in the paper's order seed, comb, rnd, random."""
-        present = {r.approach for r in self.runs if vessel is None or r.vessel == vessel}
+        present = {r.approach for r in self.runs if (vessel is None or r.vessel == vessel)
+                   and (profile is None or r.profile == profile)}
         return _ordered(present, ("seed", "comb", "rnd", "random"))
 
-    def runs_of(self, vessel: str, approach: str) -> tuple[RunSummary, ...]:
-        """The usable runs of one vessel and approach, by run index then file."""
-        runs = [r for r in self.runs if r.vessel == vessel and r.approach == approach]
+    def runs_of(self, vessel: str, approach: str, profile: str | None = None) -> tuple[RunSummary, ...]:
+        """The usable runs of one vessel and approach (under ``profile``), by run index then file."""
+        runs = [r for r in self.runs if r.vessel == vessel and r.approach == approach
+                and (profile is None or r.profile == profile)]
         return tuple(sorted(runs, key=lambda r: (r.run if r.run is not None else 1 << 30, r.file)))
+
+    def only(self, profile: str) -> "CampaignData":
+        """The same campaign restricted to the runs made under ``profile``."""
+        return CampaignData(folder=self.folder, runs=tuple(r for r in self.runs if r.profile == profile),
+                            skipped=self.skipped, manifest=self.manifest)
 
 
 def _ordered(present, preferred) -> tuple[str, ...]:
@@ -133,8 +184,16 @@ def _signature(settings: Mapping[str, Any], keys_in: Sequence[str] | None, keys_
 
 def _summary(file: str, *, vessel: str, approach: str, seed: int, budget: int, pop_size: int, plan: Any,
              front: tuple[Any, ...], n_cases: int, n_diverged: int, settings: Mapping[str, Any],
-             timing: Mapping[str, Any]) -> RunSummary:
+             timing: Mapping[str, Any], final_front: tuple[Any, ...] = (),
+             classes: Mapping[tuple[str, str], tuple] | None = None, history: Mapping[str, Any] | None = None,
+             result_form: str = "full") -> RunSummary:
     settings = dict(settings)
+    profile = str((settings.get("profile") or {}).get("name", "paper"))
+    if classes is None:
+        classes = {}
+    classes = {**{("archive", "run"): tuple(tuple(c.leg_classes) for c in front),
+                  ("final-population", "run"): tuple(tuple(c.leg_classes) for c in final_front)}, **classes}
+    classes = {k: v for k, v in classes.items() if all(len(t) for t in v)}       # unclassified cases: not stored
     shared = _signature({**settings, "budget": budget, "pop_size": pop_size, "plan": plan.tolist()},
                         None, _PER_APPROACH_KEYS + _IGNORED_KEYS)
     per_approach = _signature(settings, _PER_APPROACH_KEYS, ())
@@ -145,15 +204,29 @@ def _summary(file: str, *, vessel: str, approach: str, seed: int, budget: int, p
         run=int(match.group(1)) if match else None, n_waypoints=plan.n, front=front, n_cases=n_cases,
         n_diverged=n_diverged, wall=float(wall) if isinstance(wall, (int, float)) else float("nan"),
         plan=plan, settings=settings, shared_settings=shared, approach_settings=per_approach,
+        profile=profile, final_front=tuple(final_front), classes=classes, history=dict(history or {}),
+        result_form=result_form,
     )
 
 
 def summarise_result(result: Any, file: str) -> RunSummary:
     """A :class:`RunSummary` of a loaded :class:`~pytest_wpgen.SearchResult`."""
+    if hasattr(result, "members"):                                   # a CompactResult
+        return _compact_summary(result, file)
     return _summary(file, vessel=result.vessel, approach=result.strategy, seed=result.seed, budget=result.budget,
                     pop_size=result.pop_size, plan=result.plan, front=tuple(result.front),
                     n_cases=result.n_evaluations, n_diverged=sum(bool(c.diverged) for c in result.cases),
-                    settings=result.settings, timing=result.timing)
+                    settings=result.settings, timing=result.timing, final_front=tuple(result.final_front))
+
+
+def _compact_summary(result: Any, file: str) -> RunSummary:
+    classes = {(kind, name): result.classes_of(kind, name)
+               for kind in ("archive", "final-population") for name in result.classes}
+    return _summary(file, vessel=result.vessel, approach=result.strategy, seed=result.seed, budget=result.budget,
+                    pop_size=result.pop_size, plan=result.plan, front=result.front_of("archive"),
+                    n_cases=result.n_evaluations, n_diverged=result.n_diverged, settings=result.settings,
+                    timing=result.timing, final_front=result.front_of("final-population"), classes=classes,
+                    history=result.history, result_form="compact")
 
 
 def summarise_result_json(data: Mapping[str, Any], file: str) -> RunSummary:
@@ -166,21 +239,40 @@ def summarise_result_json(data: Mapping[str, Any], file: str) -> RunSummary:
     from ..search.result import Case, non_dominated
     from ..waypoints import Waypoints
 
+    from .compact import COMPACT_FORMAT, CompactResult
+
+    if data.get("format") == COMPACT_FORMAT:
+        return _compact_summary(CompactResult.from_dict(data), file)
     cases = data["cases"]
     if not isinstance(cases, list):
         raise TypeError("cases is not a list")
     dist = np.array([float(c["dist"]) for c in cases], dtype=float)
     unstable = np.array([float(c["unstable"]) for c in cases], dtype=float)
     diverged = np.array([bool(c["diverged"]) for c in cases], dtype=bool)
-    front = tuple(Case.from_dict(cases[int(i)]) for i in non_dominated(dist, unstable, ~diverged))
+    archive = [int(i) for i in non_dominated(dist, unstable, ~diverged)]
+    final_pop = np.array([int(i) for i in data.get("final_population", []) if 0 <= int(i) < len(cases)],
+                         dtype=np.int64)                   # an incomplete file is reported as such later
+    final = [int(final_pop[k]) for k in non_dominated(dist[final_pop], unstable[final_pop], ~diverged[final_pop])] \
+        if final_pop.size else []
+    classes: dict[tuple[str, str], tuple] = {}
+    stored = data.get("member_classes")
+    if isinstance(stored, dict):                        # written by a campaign: the members under every profile
+        letters = {"S": "stable", "U": "unstable", "M": "missing"}
+        where = {int(i): k for k, i in enumerate(data["member_index"])}
+        for name, types in stored.items():
+            for kind, indices in (("archive", archive), ("final-population", final)):
+                classes[(kind, name)] = tuple(tuple(letters[ch] for ch in types[where[i]]) for i in indices)
     return _summary(file, vessel=str(data["vessel"]), approach=str(data["strategy"]), seed=int(data["seed"]),
                     budget=int(data["budget"]), pop_size=int(data["pop_size"]), plan=Waypoints(data["plan"]),
-                    front=front, n_cases=len(cases), n_diverged=int(diverged.sum()),
-                    settings=dict(data["settings"]), timing=dict(data.get("timing") or {}))
+                    front=tuple(Case.from_dict(cases[i]) for i in archive), n_cases=len(cases),
+                    n_diverged=int(diverged.sum()), settings=dict(data["settings"]),
+                    timing=dict(data.get("timing") or {}), final_front=tuple(Case.from_dict(cases[i]) for i in final),
+                    classes=classes)
 
 
 def _read(path: Path, rel: str) -> RunSummary | Skipped:
     from ..search.result import RESULT_FORMAT
+    from .compact import COMPACT_FORMAT
 
     name = path.name
     if name.endswith(TMP_SUFFIX):
@@ -195,10 +287,10 @@ def _read(path: Path, rel: str) -> RunSummary | Skipped:
         return Skipped(rel, f"not valid JSON (truncated or corrupt): {str(exc).splitlines()[0]}")
     except OSError as exc:
         return Skipped(rel, f"unreadable: {exc}")
-    if not isinstance(data, dict) or data.get("format") != RESULT_FORMAT:
+    if not isinstance(data, dict) or data.get("format") not in (RESULT_FORMAT, COMPACT_FORMAT):
         fmt = data.get("format") if isinstance(data, dict) else None
         return Skipped(rel, f"foreign file: not a pytest-wpgen search result (format {fmt!r}, "
-                            f"expected {RESULT_FORMAT!r})")
+                            f"expected {RESULT_FORMAT!r} or {COMPACT_FORMAT!r})")
     try:
         summary = summarise_result_json(data, rel)
     except (KeyError, TypeError, ValueError, IndexError) as exc:
@@ -270,23 +362,23 @@ def load_campaign(folder: str | os.PathLike, exclude: Sequence[str | os.PathLike
             continue
         kept.append(item)
 
-    # duplicates: the same (vessel, approach, seed) twice
-    seen: dict[tuple[str, str, int], str] = {}
+    # duplicates: the same (profile, vessel, approach, seed) twice
+    seen: dict[tuple[str, str, str, int], str] = {}
     unique: list[RunSummary] = []
     for run in kept:
-        key = (run.vessel, run.approach, run.seed)
+        key = (run.profile, run.vessel, run.approach, run.seed)
         if key in seen:
-            skipped.append(Skipped(run.file, f"duplicate of {seen[key]} (same vessel, approach and seed)"))
+            skipped.append(Skipped(run.file, f"duplicate of {seen[key]} (same profile, vessel, approach and seed)"))
         else:
             seen[key] = run.file
             unique.append(run)
 
-    # settings must agree within a vessel (and operators within an approach)
-    by_vessel: dict[str, list[RunSummary]] = defaultdict(list)
+    # settings must agree within a profile and vessel (and operators within an approach)
+    by_vessel: dict[tuple[str, str], list[RunSummary]] = defaultdict(list)
     for run in unique:
-        by_vessel[run.vessel].append(run)
+        by_vessel[(run.profile, run.vessel)].append(run)
     consistent: list[RunSummary] = []
-    for vessel, runs in by_vessel.items():
+    for (_, vessel), runs in by_vessel.items():
         ref = _majority([r.shared_settings for r in runs])
         same = []
         for r in runs:

@@ -9,6 +9,10 @@ Per vessel (:class:`VesselResults`):
   restricted to the approaches present, A and B in the paper's order;
 * RQ3: the mean share of stable / unstable / missing sub-paths over the runs'
   fronts, and the mean percentage of unique path types.
+
+All of it for one front kind (``"final-population"``, PlatEMO's, or
+``"archive"``) and, for RQ3, under one classifier: a profile's (from the
+members' re-classification a compact result stores) or the run's own.
 """
 
 from __future__ import annotations
@@ -53,6 +57,9 @@ class VesselResults:
     shares: Mapping[str, SubpathShares]
     unique: Mapping[str, float]
     unique_counts: Mapping[str, float]
+    front: str = "archive"
+    classifier: str = "run"
+    profile: str = "paper"
 
     @property
     def max_types(self) -> int:
@@ -66,28 +73,52 @@ class VesselResults:
         return self.runs[approach][int(order[(len(order) - 1) // 2])]
 
 
-def analyse_vessel(data: CampaignData, vessel: str, alpha: float = ALPHA) -> VesselResults:
-    """The :class:`VesselResults` of ``vessel`` (which must have usable runs)."""
-    approaches = tuple(a for a in data.approaches(vessel))
-    runs = {a: data.runs_of(vessel, a) for a in approaches}
+def analyse_vessel(data: CampaignData, vessel: str, alpha: float = ALPHA, front: str = "archive",
+                   classifier: str = "run", profile: str | None = None) -> VesselResults:
+    """The :class:`VesselResults` of ``vessel`` (which must have usable runs).
+
+    front : ``"archive"`` or ``"final-population"``; classifier : the RQ3 classes
+    (a profile name or ``"run"``; approaches whose runs lack them get no RQ3
+    numbers); profile : the runs made under this profile (default: the only one).
+    """
+    profile = _one_profile(data, profile)
+    approaches = tuple(a for a in data.approaches(vessel, profile))
+    runs = {a: data.runs_of(vessel, a, profile) for a in approaches}
     all_runs = [r for a in approaches for r in runs[a]]
     if not all_runs:
         raise ValueError(f"no usable runs of {vessel}")
     sizes = {r.n_waypoints for r in all_runs}
     if len(sizes) != 1:  # pragma: no cover - excluded by the settings check (same plan)
         raise ValueError(f"the {vessel} runs have plans of different sizes: {sorted(sizes)}")
-    norm = campaign_normalisation([r.front_points for r in all_runs])
-    hv = {a: np.array([norm.hypervolume(r.front_points) for r in runs[a]]) for a in approaches}
+    norm = campaign_normalisation([r.points_of(front) for r in all_runs])
+    hv = {a: np.array([norm.hypervolume(r.points_of(front)) for r in runs[a]]) for a in approaches}
     comparisons = tuple(compare(a, hv[a], b, hv[b], alpha) for a, b in PAIRS if a in hv and b in hv)
     n = sizes.pop()
-    shares = {a: mean_shares([subpath_shares(r.front_path_types) for r in runs[a]]) for a in approaches}
-    unique = {a: float(np.mean([unique_path_percentage(r.front_path_types, n) for r in runs[a]]))
-              for a in approaches}
-    counts = {a: float(np.mean([len(set(r.front_path_types)) for r in runs[a]])) for a in approaches}
+    shares, unique, counts = {}, {}, {}
+    for a in approaches:
+        types = [r.path_types(front, classifier) for r in runs[a]]
+        if any(t is None or not t for t in types):
+            continue
+        shares[a] = mean_shares([subpath_shares(t) for t in types])
+        unique[a] = float(np.mean([unique_path_percentage(t, n) for t in types]))
+        counts[a] = float(np.mean([len(set(t)) for t in types]))
     return VesselResults(vessel=vessel, n_waypoints=n, normalisation=norm, approaches=approaches, runs=runs,
-                         hv=hv, comparisons=comparisons, shares=shares, unique=unique, unique_counts=counts)
+                         hv=hv, comparisons=comparisons, shares=shares, unique=unique, unique_counts=counts,
+                         front=front, classifier=classifier, profile=profile)
 
 
-def analyse(data: CampaignData, alpha: float = ALPHA) -> tuple[VesselResults, ...]:
-    """:func:`analyse_vessel` for every vessel with usable runs."""
-    return tuple(analyse_vessel(data, v, alpha) for v in data.vessels)
+def _one_profile(data: CampaignData, profile: str | None) -> str:
+    if profile is not None:
+        return profile
+    present = data.profiles
+    if len(present) > 1:
+        raise ValueError(f"the campaign has runs under several profiles ({', '.join(present)}); name one")
+    return present[0] if present else "paper"
+
+
+def analyse(data: CampaignData, alpha: float = ALPHA, front: str = "archive", classifier: str = "run",
+            profile: str | None = None) -> tuple[VesselResults, ...]:
+    """:func:`analyse_vessel` for every vessel with usable runs (under ``profile``)."""
+    profile = _one_profile(data, profile)
+    return tuple(analyse_vessel(data, v, alpha, front, classifier, profile)
+                 for v in data.vessels if data.approaches(v, profile))

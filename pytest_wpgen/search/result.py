@@ -160,8 +160,32 @@ class SearchResult:
 
     @property
     def front(self) -> tuple[Case, ...]:
-        """The non-dominated cases over the whole run (by increasing dist)."""
+        """The non-dominated cases over the whole run (by increasing dist): the archive front."""
         return tuple(self.cases[i] for i in self.front_indices)
+
+    @property
+    def final_front_indices(self) -> tuple[int, ...]:
+        """Indices into ``cases`` of the non-dominated, non-diverged members of the final population
+        (PlatEMO's front, which the paper's NSGA-II runs reported), by increasing dist."""
+        members = list(self.final_population)
+        keep = non_dominated([self.cases[i].dist for i in members], [self.cases[i].unstable for i in members],
+                             [not self.cases[i].diverged for i in members])
+        return tuple(int(members[k]) for k in keep)
+
+    @property
+    def final_front(self) -> tuple[Case, ...]:
+        """PlatEMO's front: the non-dominated members of the final population (random search: the archive's)."""
+        return tuple(self.cases[i] for i in self.final_front_indices)
+
+    def front_of(self, kind: str | None = None) -> tuple[Case, ...]:
+        """The front of ``kind`` — ``"final-population"`` or ``"archive"`` (None: the profile's choice)."""
+        if kind is None:
+            kind = (self.settings.get("profile") or {}).get("front", "archive")
+        if kind == "archive":
+            return self.front
+        if kind == "final-population":
+            return self.final_front
+        raise ValueError(f"unknown front {kind!r}; known: final-population, archive")
 
     # ---- JSON ------------------------------------------------------------------
     def to_dict(self) -> dict[str, Any]:

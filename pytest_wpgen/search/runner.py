@@ -24,6 +24,7 @@ import numpy as np
 
 from ..evaluate import EvaluationTask, make_evaluator
 from ..fitness import UNSTABLE_DENOMINATORS
+from .. import profiles
 from ..oracles.classify import ClassifierSettings
 from ..vessels import Vessel
 from ..vessels import get as get_vessel
@@ -172,7 +173,8 @@ def run_search(vessel: Any, strategy: str = "comb", budget: int = 10_000, pop_si
                progress: Callable[[SearchProgress], Any] | None = None, *,
                plan: Any = None, delta: float | None = None,
                classifier: ClassifierSettings | None = None,
-               unstable_denominator: str = "plan") -> SearchResult:
+               unstable_denominator: str | None = None,
+               profile: Any = None, classify_cases: bool = True) -> SearchResult:
     """Search for waypoint sets near ``plan`` that make ``vessel`` navigate unstably.
 
     Parameters
@@ -189,9 +191,16 @@ def run_search(vessel: Any, strategy: str = "comb", budget: int = 10_000, pop_si
     progress : called with a :class:`SearchProgress` after every batch.
     plan : the original waypoints (default: the vessel's MSS plan).
     delta : search half-width Δ (m; default ``vessel.delta``).
-    classifier : leg-classification settings (default: the paper's).
+    profile : the reading of the method, a name from :func:`pytest_wpgen.profiles.names`
+        (``"paper"``, the default, or ``"authors-code"``) or a
+        :class:`~pytest_wpgen.profiles.Profile`: classifier, fit_unstable
+        denominator, search-space depth bounds and depth rating.  Recorded in
+        ``settings["profile"]``.
+    classifier : leg-classification settings (default: the profile's for this vessel).
     unstable_denominator : ``"plan"`` (paper) or ``"switch"`` (authors' code), see
-        :mod:`pytest_wpgen.fitness`.
+        :mod:`pytest_wpgen.fitness` (default: the profile's).
+    classify_cases : classify every case's legs (default); False leaves
+        ``leg_classes`` empty (campaigns classify their fronts afterwards).
 
     Raises ``ValueError`` naming the value for bad arguments (unknown strategy or
     vessel, budget <= 0 or < pop_size, pop_size < 2, Δ <= 0, an infeasible plan).
@@ -205,18 +214,24 @@ def run_search(vessel: Any, strategy: str = "comb", budget: int = 10_000, pop_si
     seed = _resolve_seed(seed)
     if progress is not None and not callable(progress):
         raise ValueError(f"progress must be a callable or None; got {progress!r}")
+    profile = profiles.get(profile)
+    modified = [name for name, value in (("classifier", classifier), ("unstable_denominator", unstable_denominator))
+                if value is not None]
+    if unstable_denominator is None:
+        unstable_denominator = profile.unstable_denominator
     if unstable_denominator not in UNSTABLE_DENOMINATORS:
         raise ValueError(f"unknown unstable_denominator {unstable_denominator!r}; "
                          f"known: {', '.join(UNSTABLE_DENOMINATORS)}")
-    if classifier is None:
-        classifier = ClassifierSettings()
-    elif not isinstance(classifier, ClassifierSettings):
+    if classifier is not None and not isinstance(classifier, ClassifierSettings):
         raise ValueError(f"classifier must be a ClassifierSettings; got {classifier!r}")
-    vessel = _resolve_vessel(vessel)
-    space = SearchSpace.for_vessel(vessel, plan=plan, delta=delta)
+    vessel = profile.vessel_for(_resolve_vessel(vessel))
+    if classifier is None:
+        classifier = profile.classifier_for(vessel.name)
+    space = SearchSpace.for_vessel(vessel, plan=plan, delta=delta, depth_bounds=profile.depth_bounds)
     vessel.validate_plan(space.plan)
     task = EvaluationTask(vessel=vessel, plan=space.plan, worst_dist=space.max_distance,
-                          classifier=classifier, unstable_denominator=unstable_denominator)
+                          classifier=classifier, unstable_denominator=unstable_denominator,
+                          classify=bool(classify_cases))
 
     evaluator, owned = make_evaluator(workers)
     recorder = _Recorder(task, evaluator, budget, progress)
@@ -241,7 +256,8 @@ def run_search(vessel: Any, strategy: str = "comb", budget: int = 10_000, pop_si
         plan=space.plan,
         cases=tuple(recorder.cases),
         final_population=final,
-        settings=_settings(vessel, space, strategy, classifier, unstable_denominator),
+        settings=_settings(vessel, space, strategy, classifier, unstable_denominator, profile, modified,
+                           bool(classify_cases)),
         timing={"wall": wall, "evaluate": recorder.evaluate_seconds, "search": wall - recorder.evaluate_seconds,
                 "backend": backend, "workers": n_workers},
     )
@@ -264,7 +280,7 @@ def _jsonable(value: Any) -> Any:
 
 
 def _settings(vessel: Vessel, space: SearchSpace, strategy: str, classifier: ClassifierSettings,
-              unstable_denominator: str) -> dict[str, Any]:
+              unstable_denominator: str, profile: Any, modified: list[str], classified: bool) -> dict[str, Any]:
     import pymoo
 
     from .. import __version__
@@ -275,6 +291,9 @@ def _settings(vessel: Vessel, space: SearchSpace, strategy: str, classifier: Cla
         "delta": space.delta,
         "min_wp_distance": space.min_wp_distance,
         "max_depth": space.max_depth,
+        "depth_bounds": space.depth_bounds,
+        "profile": {**profile.to_dict(), "modified": modified},
+        "classified": "every case" if classified else "front members only (re-simulated after the search)",
         "n_var": space.n_var,
         "encoding": "waypoint-major [x2, y2, (z2), ..., xN, yN, (zN)]; waypoint 1 fixed",
         "operators": None if strategy == "random" else {

@@ -11,7 +11,8 @@ so ``x.reshape(N - 1, D)`` gives the searched waypoints and the coordinates of
 one waypoint are contiguous (the crossover moves them together).
 
 Bounds are ``W_o[i] +- delta`` per coordinate; depth is additionally clipped to
-``[0, max_depth]`` (m, z down).  An individual is *feasible* when it is within
+``[0, max_depth]`` (m, z down), or spans ``[0, z + delta]`` with
+``depth_bounds="surface"`` (the authors' code).  An individual is *feasible* when it is within
 the bounds and every pair of consecutive waypoints (the fixed first one
 included) is at least ``min_wp_distance`` apart (m, Euclidean over all D
 coordinates).  The search follows a death penalty: infeasible individuals are
@@ -52,6 +53,9 @@ class SearchSpace:
     min_wp_distance : smallest allowed distance between consecutive waypoints (m, >= 0).
     max_depth : deepest allowed z (m, down) for a 3-D plan; None for no limit.
         Depth is always kept >= 0.
+    depth_bounds : ``"plan-delta"`` (``z - delta`` at the surface at most, the
+        paper's box) or ``"surface"`` (down from the surface: ``[0, z + delta]``,
+        the authors' code).
 
     Raises ``ValueError`` naming the value for a non-positive Δ, a negative
     spacing, or a plan that is itself infeasible (too close waypoints, depth
@@ -62,6 +66,7 @@ class SearchSpace:
     delta: float
     min_wp_distance: float
     max_depth: float | None = None
+    depth_bounds: str = "plan-delta"
     lower: np.ndarray = field(init=False, repr=False)
     upper: np.ndarray = field(init=False, repr=False)
 
@@ -93,7 +98,9 @@ class SearchSpace:
             j = int(np.argmin(depth))
             if depth[j] < 0.0:
                 raise ValueError(f"the plan itself is infeasible: waypoint {j} has negative depth z = {depth[j]} m")
-            lower[:, 2] = np.maximum(lower[:, 2], 0.0)
+            if self.depth_bounds not in ("plan-delta", "surface"):
+                raise ValueError(f"unknown depth_bounds {self.depth_bounds!r}; known: plan-delta, surface")
+            lower[:, 2] = 0.0 if self.depth_bounds == "surface" else np.maximum(lower[:, 2], 0.0)
             if self.max_depth is not None:
                 j = int(np.argmax(depth))
                 if depth[j] > self.max_depth:
@@ -108,9 +115,10 @@ class SearchSpace:
     # ---- construction ----------------------------------------------------------
     @classmethod
     def for_vessel(cls, vessel: Any, plan: Any = None, delta: float | None = None,
-                   min_wp_distance: float | None = None) -> "SearchSpace":
+                   min_wp_distance: float | None = None, depth_bounds: str = "plan-delta") -> "SearchSpace":
         """The space a vessel's search uses: ``vessel.delta``, ``vessel.min_wp_distance``,
-        ``vessel.max_depth`` and (by default) ``vessel.default_waypoints``."""
+        ``vessel.max_depth`` and (by default) ``vessel.default_waypoints``.  A profile
+        lifts a depth rating by handing in ``profile.vessel_for(vessel)``."""
         if plan is None:
             plan = vessel.default_waypoints
         plan = Waypoints(plan)
@@ -123,6 +131,7 @@ class SearchSpace:
             delta=vessel.delta if delta is None else delta,
             min_wp_distance=vessel.min_wp_distance if min_wp_distance is None else min_wp_distance,
             max_depth=getattr(vessel, "max_depth", None) if plan.dim == 3 else None,
+            depth_bounds=depth_bounds,
         )
 
     # ---- shape -------------------------------------------------------------------

@@ -1,0 +1,176 @@
+"""The paper's figures next to ours, per research question, with a one-line reason per disagreement.
+
+A :class:`Reading` is one set of our numbers: the RQ results of the runs made
+under a profile, on that profile's front, classified under a profile's
+classifier (the runs' own, or their fronts re-simulated and re-classified
+under another profile's).  The tables put the paper's figure first, then each
+reading, then the reason when a reading disagrees.  Reasons are written here
+from the numbers (p-values, run counts, budgets, the other reading's figure),
+so every figure in them comes from the campaign's files.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+from . import paper
+from .pathtypes import LEG_CLASSES
+from .rq import VesselResults
+from .statistics import NO_DIFFERENCE
+from .tables import Table, approach_label, vessel_label
+
+__all__ = ["Reading", "AGREEMENT_POINTS", "rq1_rq2_side_by_side", "rq3_subpaths_side_by_side",
+           "rq3_unique_side_by_side"]
+
+#: Percentage points within which an RQ3 share counts as agreeing with the paper.
+AGREEMENT_POINTS = 5.0
+#: The reason cell of a row the campaign has no runs for.
+NOT_RUN = "not in this campaign"
+
+
+def _agrees(values) -> str:
+    return f"agrees (within {AGREEMENT_POINTS:g} points)" if any(v is not None for _, v in values) else NOT_RUN
+
+
+@dataclass(frozen=True)
+class Reading:
+    """Our numbers under one reading: ``label`` (a column), ``results`` (per vessel), ``how`` (one line)."""
+
+    label: str
+    results: tuple[VesselResults, ...]
+    how: str
+
+    def vessel(self, name: str) -> VesselResults | None:
+        return next((vr for vr in self.results if vr.vessel == name), None)
+
+
+def _design(vr: VesselResults) -> str:
+    runs = [r for a in vr.approaches for r in vr.runs[a]]
+    per = min(len(vr.runs[a]) for a in vr.approaches)
+    budget = runs[0].budget if runs else 0
+    return f"{per} runs × {budget:,} evaluations (paper {paper.RUNS} × {paper.BUDGET:,})"
+
+
+def _verdict(best: str | None, strength: str | None) -> str:
+    return NO_DIFFERENCE if best is None else f"{approach_label(best)}, {strength}"
+
+
+def _pct(value: float | None) -> str:
+    return "–" if value is None else f"{value:.2f}%"
+
+
+# ---- RQ1 / RQ2 ----------------------------------------------------------------------------------------
+def rq1_rq2_side_by_side(readings: Sequence[Reading]) -> Table:
+    """Per vessel and pair: the paper's verdict, ours under each reading, the reason for a disagreement."""
+    rows, csv_rows = [], []
+    for (vessel, a, b), (p_best, p_strength) in paper.RQ1_RQ2.items():
+        cells, reasons, raw = [], [], []
+        for reading in readings:
+            vr = reading.vessel(vessel)
+            c = None if vr is None else next((c for c in vr.comparisons if (c.a, c.b) == (a, b)), None)
+            if c is None:
+                cells.append("–")
+                raw.extend(["", "", ""])
+                continue
+            cells.append(_verdict(c.best, c.strength))
+            raw.extend([c.best or NO_DIFFERENCE, c.strength or NO_DIFFERENCE, c.p_value])
+            if (c.best, c.strength) == (p_best, p_strength):
+                continue
+            if c.best is None:
+                why = f"not significant here (p = {c.p_value:.2g}; {_design(vr)})"
+            elif p_best is None:
+                why = (f"significant here (p = {c.p_value:.2g}, Â12 = {c.a12:.2f}) where the paper found no "
+                       f"difference; {_design(vr)}")
+            elif c.best != p_best:
+                why = (f"the other approach wins here (median HV {c.median_a:.3f} vs {c.median_b:.3f}, "
+                       f"p = {c.p_value:.2g})")
+            else:
+                why = f"same winner, strength {c.strength} (Â12 = {c.a12:.2f})"
+            reasons.append(f"{reading.label}: {why}")
+        verdict = "; ".join(reasons) or ("agrees" if any(c != "–" for c in cells) else NOT_RUN)
+        rows.append((vessel_label(vessel), approach_label(a), approach_label(b), _verdict(p_best, p_strength),
+                     *cells, verdict))
+        csv_rows.append((vessel, a, b, p_best or NO_DIFFERENCE, p_strength or NO_DIFFERENCE, *raw,
+                         "; ".join(reasons)))
+    return Table(
+        name="paper_rq1_rq2",
+        title="RQ1 and RQ2 side by side: the paper's verdicts and ours",
+        columns=("AV", "A", "B", "Paper", *(r.label for r in readings), "Reason for a disagreement"),
+        rows=tuple(rows),
+        csv_columns=("vessel", "a", "b", "paper_best", "paper_strength",
+                     *(f"{r.label} {k}" for r in readings for k in ("best", "strength", "p_value")), "reason"),
+        csv_rows=tuple(csv_rows),
+        notes=tuple(f"{r.label}: {r.how}." for r in readings),
+    )
+
+
+# ---- RQ3 ----------------------------------------------------------------------------------------------
+def _share(vr: VesselResults | None, approach: str, cls: str) -> float | None:
+    if vr is None or approach not in vr.shares:
+        return None
+    return float(getattr(vr.shares[approach], cls))
+
+
+def _rq3_reason(values: Sequence[tuple[Reading, float | None]], target: float, vr_of, unit: str) -> str:
+    reasons = []
+    for reading, value in values:
+        if value is None or abs(value - target) <= AGREEMENT_POINTS:
+            continue
+        closer = [(r, v) for r, v in values if r is not reading and v is not None
+                  and abs(v - target) <= AGREEMENT_POINTS]
+        if closer:
+            other, v = closer[0]
+            why = f"{value:.1f}{unit}; the classifier explains it: {other.label} gives {v:.1f}{unit}"
+        else:
+            why = f"{value:.1f}{unit} vs {target:.1f}{unit}; {_design(vr_of(reading))}"
+        reasons.append(f"{reading.label}: {why}")
+    return "; ".join(reasons)
+
+
+def rq3_subpaths_side_by_side(readings: Sequence[Reading]) -> Table:
+    """Per vessel, approach and class: the paper's % of sub-paths on the fronts, ours, the reason."""
+    rows, csv_rows = [], []
+    for (vessel, approach, cls), target in paper.RQ3_SUBPATHS.items():
+        values = [(r, _share(r.vessel(vessel), approach, cls)) for r in readings]
+        reason = _rq3_reason(values, target, lambda r: r.vessel(vessel), "%")
+        first = cls == LEG_CLASSES[0]
+        rows.append((vessel_label(vessel) if first and approach == "seed" else "",
+                     approach_label(approach) if first else "", cls.capitalize(), _pct(target),
+                     *(_pct(v) for _, v in values), reason or _agrees(values)))
+        csv_rows.append((vessel, approach, cls, target, *("" if v is None else v for _, v in values), reason))
+    return Table(
+        name="paper_rq3_subpaths",
+        title="RQ3 side by side: % of stable, unstable and missing sub-paths on the Pareto fronts",
+        columns=("AV", "Approach", "Type", "Paper", *(r.label for r in readings), "Reason for a disagreement"),
+        rows=tuple(rows),
+        csv_columns=("vessel", "approach", "type", "paper", *(r.label for r in readings), "reason"),
+        csv_rows=tuple(csv_rows),
+        notes=(f"A share agrees when it is within {AGREEMENT_POINTS:g} percentage points of the paper's.",
+               *(f"{r.label}: {r.how}." for r in readings)),
+    )
+
+
+def rq3_unique_side_by_side(readings: Sequence[Reading]) -> Table:
+    """Per vessel and approach: the paper's mean % of unique path types on a front, ours, the reason."""
+    rows, csv_rows = [], []
+    for (vessel, approach), target in paper.RQ3_UNIQUE.items():
+        values = []
+        for r in readings:
+            vr = r.vessel(vessel)
+            values.append((r, None if vr is None or approach not in vr.unique else float(vr.unique[approach])))
+        reason = _rq3_reason(values, target, lambda r: r.vessel(vessel), "%")
+        rows.append((vessel_label(vessel) if approach == "seed" else "", approach_label(approach), _pct(target),
+                     *(_pct(v) for _, v in values), reason or _agrees(values)))
+        csv_rows.append((vessel, approach, target, *("" if v is None else v for _, v in values), reason))
+    return Table(
+        name="paper_rq3_unique_paths",
+        title="RQ3 side by side: mean % of unique path types on a Pareto front",
+        columns=("AV", "Approach", "Paper", *(r.label for r in readings), "Reason for a disagreement"),
+        rows=tuple(rows),
+        csv_columns=("vessel", "approach", "paper", *(r.label for r in readings), "reason"),
+        csv_rows=tuple(csv_rows),
+        notes=("A population of 10 holds at most 10 path types: PlatEMO's final-population front can show at "
+               "most 10 of the 40 (N = 6) or 74 (N = 7) possible types.",
+               *(f"{r.label}: {r.how}." for r in readings)),
+    )

@@ -1,0 +1,129 @@
+"""The compact result form: small, complete for the report, resumable, both profiles' RQ3 from one campaign."""
+
+from __future__ import annotations
+
+import json
+import shutil
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from pytest_wpgen import profiles, run_search, vessels
+from pytest_wpgen.analysis.campaign import CampaignSpec, execute_task, finished_result, load_manifest, run_campaign
+from pytest_wpgen.analysis.compact import COMPACT_FORMAT, CompactResult, compact_result
+from pytest_wpgen.analysis.report import write_report
+from pytest_wpgen.oracles.classify import classify_trajectory
+
+SPEC = dict(vessels=("remus100",), approaches=("comb", "random"), budget=30)
+
+
+@pytest.fixture(scope="module")
+def searched():
+    res = run_search("remus100", strategy="comb", budget=40, seed=5, classify_cases=False)
+    return res, compact_result(res)
+
+
+def test_a_compact_result_keeps_both_fronts_and_round_trips(searched):
+    res, compact = searched
+    assert [c.waypoints for c in compact.front_of("archive")] == [c.waypoints for c in res.front]
+    assert [c.waypoints for c in compact.front_of("final-population")] == [c.waypoints for c in res.final_front]
+    assert [res.cases[i].objectives for i in compact.member_index] == [c.objectives for c in compact.members]
+    again = CompactResult.from_dict(json.loads(json.dumps(compact.to_dict())))
+    for a, b in zip(again.members, compact.members):      # switch times and positions are left out
+        assert (a.dist, a.unstable, a.leg_counts, a.leg_classes, a.diverged) == \
+            (b.dist, b.unstable, b.leg_counts, b.leg_classes, b.diverged)
+        np.testing.assert_allclose(a.waypoints.array, b.waypoints.array, rtol=1e-9)
+    assert again.classes == compact.classes and again.history == compact.history
+    assert len(json.dumps(compact.to_dict())) < len(json.dumps(res.to_dict())) / 2
+
+
+def test_the_members_are_classified_under_every_profile_by_re_simulation(searched):
+    res, compact = searched
+    remus = profiles.get("paper").vessel_for(vessels.get("remus100"))
+    assert set(compact.classes) == {"paper", "authors-code", "run"}
+    for k, case in enumerate(compact.members):
+        traj = remus.simulate(case.waypoints, stop_at_last_waypoint=False)
+        for name in profiles.names():
+            settings = profiles.get(name).classifier_for("remus100")
+            assert compact.classes[name][k] == classify_trajectory(traj, settings, remus.r_switch)
+        assert case.leg_classes == compact.classes["run"][k] == compact.classes["paper"][k]
+
+
+def test_the_history_has_one_row_per_generation_and_a_hypervolume_that_never_drops(searched):
+    res, compact = searched
+    h = compact.history
+    assert h["evaluations"] == list(range(10, 41, 10))
+    assert all(b >= a for a, b in zip(h["hv"], h["hv"][1:]))
+    assert h["front_size"][-1] == len(res.front)
+    assert compact.history_frame["reference"] == [1.0, 0.0]
+
+
+# ---- campaigns -------------------------------------------------------------------------------------
+@pytest.fixture(scope="module")
+def compact_campaign(tmp_path_factory) -> Path:
+    folder = tmp_path_factory.mktemp("compact") / "c"
+    outcome = run_campaign(CampaignSpec(runs=2, **SPEC), folder)
+    assert outcome.complete and len(outcome.ran) == 4
+    return folder
+
+
+def test_a_campaign_writes_compact_files_with_the_profile_in_each_and_in_the_manifest(compact_campaign):
+    manifest = load_manifest(compact_campaign)
+    assert manifest["spec"]["profiles"] == ["paper"] and manifest["spec"]["result_form"] == "compact"
+    assert manifest["profiles"]["paper"] == profiles.get("paper").to_dict()
+    for task in CampaignSpec(runs=2, **SPEC).tasks():
+        data = json.loads((compact_campaign / task.relpath).read_text())
+        assert data["format"] == COMPACT_FORMAT and data["settings"]["profile"]["name"] == "paper"
+        assert data["n_evaluations"] == 30 and data["settings"]["classified"].startswith("front members only")
+
+
+def test_a_compact_campaign_resumes_from_a_copy_of_its_files(compact_campaign, tmp_path):
+    clone = tmp_path / "clone"                            # as a checkout of the committed folder
+    shutil.copytree(compact_campaign, clone)
+    ran = []
+    outcome = run_campaign(CampaignSpec(runs=3, **SPEC), clone, execute=lambda t: ran.append(t.key) or execute_task(t))
+    assert ran == ["paper/remus100/comb/run-002", "paper/remus100/random/run-002"]
+    assert len(outcome.skipped) == 4
+
+
+def test_a_file_of_another_profile_is_not_taken_for_the_task(compact_campaign, tmp_path):
+    task = CampaignSpec(runs=1, **SPEC).tasks()[0]
+    data = json.loads((compact_campaign / task.relpath).read_text())
+    data["settings"]["profile"]["name"] = "authors-code"
+    path = tmp_path / "x.json"
+    path.write_text(json.dumps(data))
+    ok, why = finished_result(task, path)
+    assert not ok and "profile 'authors-code' (expected 'paper')" in why
+
+
+def test_the_report_builds_from_compact_files_with_both_profiles_rq3_and_both_fronts(compact_campaign, tmp_path):
+    summary = write_report(compact_campaign, tmp_path / "r", plots=False)
+    names = {p.relative_to(summary.out).as_posix() for p in summary.written}
+    for table in ("paper_rq1_rq2", "paper_rq3_subpaths", "paper_rq3_unique_paths", "rq1_rq2", "hypervolume",
+                  "rq1_rq2_archive", "hypervolume_archive", "rq3_subpaths__authors-code"):
+        assert f"tables/{table}.md" in names and f"tables/{table}.csv" in names
+    side = (summary.out / "tables" / "paper_rq3_subpaths.md").read_text()
+    assert "| ours: paper | ours: paper, archive | ours: authors-code classifier |" in side
+    assert "| Remus100 | WPgen_comb | Stable | 68.98% |" not in side          # comb is not the first row
+    page = (summary.out / "report.md").read_text()
+    assert "runs under **paper**" in page and "final-population" in page
+    csv = (summary.out / "tables" / "paper_rq1_rq2.csv").read_text().splitlines()
+    assert csv[0].startswith("vessel,a,b,paper_best,paper_strength")
+
+
+def test_two_profiles_in_one_campaign_share_seeds_and_both_appear_side_by_side(tmp_path):
+    spec = CampaignSpec(vessels=("remus100",), approaches=("comb",), runs=2, budget=20,
+                        profiles=("paper", "authors-code"))
+    assert run_campaign(spec, tmp_path / "c").complete
+    seeds = {t.profile: [] for t in spec.tasks()}
+    for t in spec.tasks():
+        seeds[t.profile].append(t.seed)
+    assert seeds["paper"] == seeds["authors-code"]
+    summary = write_report(tmp_path / "c", tmp_path / "r", plots=False)
+    side = (summary.out / "tables" / "paper_rq1_rq2.md").read_text()
+    assert "| ours: paper | ours: authors-code |" in side
+    with pytest.raises(ValueError, match="no usable runs under the profile"):
+        write_report(tmp_path / "c", tmp_path / "r2", plots=False, profile="nope")
+    other = write_report(tmp_path / "c", tmp_path / "r3", plots=False, profile="authors-code")
+    assert "Primary reading: the runs under **authors-code**" in (other.out / "report.md").read_text()
