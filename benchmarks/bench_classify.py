@@ -13,7 +13,9 @@ other load hits both alike), the lanes are classified
   test vectorised, a leg found unstable not looked at again).
 
 Both must give the same classes (checked).  Printed: ms per evaluation
-(median over the rounds) of A and B, their ratio, and each profile's classifier.
+(median over the rounds) of A and B, their ratio, and — measured in the same
+rounds — the simulation of the same lanes (S), so that classification can be
+read as a share of an evaluation on this machine at this load.
 """
 
 from __future__ import annotations
@@ -50,16 +52,19 @@ def main(argv=None) -> int:
     parser.add_argument("--rounds", type=int, default=5)
     parser.add_argument("--seed", type=int, default=0)
     args = parser.parse_args(argv)
-    print(f"{'vessel':9} {'profile':13} {'A ms/eval':>10} {'B ms/eval':>10} {'A/B':>6}  classes equal")
+    print(f"{'vessel':9} {'profile':13} {'S ms/eval':>10} {'A ms/eval':>10} {'B ms/eval':>10} {'A/B':>6} "
+          f"{'A/S':>6} {'B/S':>6}  classes equal")
     for name in args.vessels.split(","):
         vessel = vessels.get(name)
         space = SearchSpace.for_vessel(vessel)
         rng = np.random.default_rng(args.seed)
-        runs = [vessel.simulate(w) for w in space.points(space.sample_uniform(rng, args.lanes))]
-        runs = [t for t in runs if not t.diverged]
+        plans = space.points(space.sample_uniform(rng, args.lanes))
+        runs = [vessel.simulate(w) for w in plans]
+        keep = [i for i, t in enumerate(runs) if not t.diverged]
+        runs, plans = [runs[i] for i in keep], [plans[i] for i in keep]
         for profile_name in profiles.names():
             settings = profiles.get(profile_name).classifier_for(name).replace(leg_split="guidance")
-            a_times, b_times = [], []
+            a_times, b_times, s_times = [], [], []
             same = True
             for _ in range(args.rounds):
                 t0 = time.perf_counter()
@@ -67,11 +72,16 @@ def main(argv=None) -> int:
                 t1 = time.perf_counter()
                 b = batched(runs, settings)
                 t2 = time.perf_counter()
+                for w in plans:
+                    vessel.simulate(w)
+                t3 = time.perf_counter()
                 a_times.append((t1 - t0) / len(runs))
                 b_times.append((t2 - t1) / len(runs))
+                s_times.append((t3 - t2) / len(runs))
                 same &= a == b
-            a_ms, b_ms = 1e3 * statistics.median(a_times), 1e3 * statistics.median(b_times)
-            print(f"{name:9} {profile_name:13} {a_ms:10.3f} {b_ms:10.3f} {a_ms / b_ms:6.1f}  {same}")
+            a_ms, b_ms, s_ms = (1e3 * statistics.median(x) for x in (a_times, b_times, s_times))
+            print(f"{name:9} {profile_name:13} {s_ms:10.3f} {a_ms:10.3f} {b_ms:10.3f} {a_ms / b_ms:6.1f} "
+                  f"{a_ms / s_ms:6.2f} {b_ms / s_ms:6.2f}  {same}")
     return 0
 
 

@@ -1,7 +1,8 @@
 """Oracles on a self-adaptive navigation: the MAPE-K loop of ``adaptive_navigation.py`` under test.
 
 WPgen's cases are waypoint sets that *should trigger adaptations*: those with a leg that
-is unstable under the vessel's static MSS navigation (``case.leg_classes``).  A tester
+is unstable under the vessel's static MSS navigation, read as the navigation's Monitor reads
+oscillation (``MONITOR_CLASSIFIER``: the raw autocorrelation it is tuned on).  A tester
 simulates each case again with the self-adaptive navigation in the loop and checks that
 
 1. it adapts within T seconds of such a leg starting (Monitor and Analyse see it in time);

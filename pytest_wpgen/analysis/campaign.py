@@ -49,7 +49,10 @@ from typing import Any
 
 import numpy as np
 
+from .. import approaches
 from ..files import atomic_write_json
+from ..validation import integer
+from ..workers import parse_workers
 from .progress import CampaignProgress
 
 __all__ = [
@@ -129,14 +132,6 @@ def _names(kind: str, values: Iterable[str], known: Sequence[str]) -> tuple[str,
     return values
 
 
-def _int(name: str, value: Any, minimum: int) -> int:
-    if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
-        raise ValueError(f"{name} must be an integer; got {value!r}")
-    if value < minimum:
-        raise ValueError(f"{name} must be >= {minimum}; got {value}")
-    return int(value)
-
-
 @dataclass(frozen=True)
 class CampaignSpec:
     """What a campaign runs: ``vessels x approaches x range(runs)`` searches of ``budget`` simulations.
@@ -160,18 +155,17 @@ class CampaignSpec:
     def __post_init__(self) -> None:
         from .. import profiles as _profiles
         from .. import vessels as _vessels
-        from ..search import STRATEGIES
         from .compact import RESULT_FORMS
 
         object.__setattr__(self, "profiles", _names("profile", self.profiles, _profiles.names()))
         if self.result_form not in RESULT_FORMS:
             raise ValueError(f"unknown result form {self.result_form!r}; known: {', '.join(RESULT_FORMS)}")
         object.__setattr__(self, "vessels", _names("vessel", self.vessels, _vessels.names()))
-        object.__setattr__(self, "approaches", _names("approach", self.approaches, STRATEGIES))
-        object.__setattr__(self, "runs", _int("runs", self.runs, 1))
-        object.__setattr__(self, "pop_size", _int("pop_size", self.pop_size, 2))
-        object.__setattr__(self, "budget", _int("budget", self.budget, 1))
-        object.__setattr__(self, "seed", _int("seed", self.seed, 0))
+        object.__setattr__(self, "approaches", _names("approach", self.approaches, approaches.names()))
+        object.__setattr__(self, "runs", integer("runs", self.runs, 1))
+        object.__setattr__(self, "pop_size", integer("pop_size", self.pop_size, 2))
+        object.__setattr__(self, "budget", integer("budget", self.budget, 1))
+        object.__setattr__(self, "seed", integer("seed", self.seed, 0))
         if self.budget < self.pop_size:
             raise ValueError(f"budget = {self.budget} is smaller than pop_size = {self.pop_size}")
 
@@ -296,7 +290,7 @@ class LocalBackend:
     """
 
     def __init__(self, workers: int = 1):
-        self.workers = _int("workers", workers, 1)
+        self.workers = integer("workers", workers, 1)
 
     @property
     def description(self) -> str:
@@ -383,10 +377,13 @@ def make_backend(workers: Any = "auto", scheduler: Any = None) -> LocalBackend |
         if isinstance(scheduler, str) and ":" not in scheduler:
             raise ValueError(f"scheduler must be an address like tcp://host:8786; got {scheduler!r}")
         return DaskBackend(scheduler)
+    workers = parse_workers(workers)
     if workers == "auto":
-        from ..evaluate import available_cores
+        from ..workers import available_cores
 
         workers = available_cores()
+    elif isinstance(workers, str):
+        raise ValueError(f"{workers!r} is a scheduler address: give it as scheduler=, not workers=")
     return LocalBackend(workers)
 
 

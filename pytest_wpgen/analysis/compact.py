@@ -208,10 +208,13 @@ class CompactResult:
             raise ValueError(f"not a compact pytest-wpgen result (format {data.get('format')!r}, "
                              f"expected {COMPACT_FORMAT!r})")
         names = {"S": "stable", "U": "unstable", "M": "missing"}
+        run = data["classes"]["run"]
         return cls(
             vessel=str(data["vessel"]), strategy=str(data["strategy"]), budget=int(data["budget"]),
             pop_size=int(data["pop_size"]), seed=int(data["seed"]), plan=Waypoints(data["plan"]),
-            members=tuple(Case.from_dict({"switch_times": [], "switch_positions": [], **c}) for c in data["members"]),
+            members=tuple(Case.from_dict({"switch_times": [], "switch_positions": [], **c,
+                                          "leg_classes": [names[ch] for ch in run[k]]})
+                          for k, c in enumerate(data["members"])),
             member_index=tuple(int(i) for i in data["member_index"]),
             archive_front=tuple(int(i) for i in data["archive_front"]),
             final_population=tuple(int(i) for i in data["final_population"]),
@@ -233,11 +236,14 @@ class CompactResult:
 
 
 def _lean_case(case: Any) -> dict[str, Any]:
-    """A case's summary without its switch times and positions (re-simulation gives them back)."""
+    """A case's summary without its switch times and positions (re-simulation gives them back) and
+    without its leg classes (they are the ``"run"`` entry of ``classes``); coordinates to 10 digits."""
     d = case.to_dict()
-    d.pop("switch_times")
-    d.pop("switch_positions")
+    for key in ("switch_times", "switch_positions", "leg_classes"):
+        d.pop(key)
     d["waypoints"] = [[float(f"{v:.10g}") for v in p] for p in d["waypoints"]]
+    if not d["error"]:
+        d.pop("error")
     return d
 
 

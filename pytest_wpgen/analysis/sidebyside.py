@@ -113,19 +113,17 @@ def _share(vr: VesselResults | None, approach: str, cls: str) -> float | None:
 
 
 def _rq3_reason(values: Sequence[tuple[Reading, float | None]], target: float, vr_of, unit: str) -> str:
-    reasons = []
-    for reading, value in values:
-        if value is None or abs(value - target) <= AGREEMENT_POINTS:
-            continue
-        closer = [(r, v) for r, v in values if r is not reading and v is not None
-                  and abs(v - target) <= AGREEMENT_POINTS]
-        if closer:
-            other, v = closer[0]
-            why = f"{value:.1f}{unit}; the classifier explains it: {other.label} gives {v:.1f}{unit}"
-        else:
-            why = f"{value:.1f}{unit} vs {target:.1f}{unit}; {_design(vr_of(reading))}"
-        reasons.append(f"{reading.label}: {why}")
-    return "; ".join(reasons)
+    """One line: which readings are off by more than AGREEMENT_POINTS and what tells them apart."""
+    present = [(r, v) for r, v in values if v is not None]
+    off = [(r, v) for r, v in present if abs(v - target) > AGREEMENT_POINTS]
+    if not off:
+        return ""
+    close = [r for r, v in present if abs(v - target) <= AGREEMENT_POINTS]
+    shown = ", ".join(f"{r.label} {v:.1f}{unit}" for r, v in off)
+    if close:
+        return (f"{shown} vs {target:.1f}{unit}; {', '.join(r.label for r in close)} agrees: the reading "
+                f"({close[0].how}) explains the difference")
+    return f"{shown} vs {target:.1f}{unit}; no reading agrees; {_design(vr_of(off[0][0]))}"
 
 
 def rq3_subpaths_side_by_side(readings: Sequence[Reading]) -> Table:
