@@ -116,7 +116,7 @@ def _simulate(args: argparse.Namespace, out: TextIO) -> int:
 
     vessel = vessels.get(args.vessel)
     plan = vessel.default_waypoints
-    source = "the MSS plan"
+    source = "the MSS plan" if isinstance(vessel, vessels.Vessel) else "its default plan"
     if args.waypoints:
         path = Path(args.waypoints)
         text = path.read_text(encoding="utf-8") if path.exists() else args.waypoints
@@ -131,7 +131,8 @@ def _simulate(args: argparse.Namespace, out: TextIO) -> int:
     switches = ", ".join(f"{t:.1f}" for t in traj.switch_times) or "none"
     y_e = float(np.max(np.abs(traj.cross_track))) if traj.cross_track.size else 0.0
     out.write(
-        f"{vessel.name}: simulated {traj.duration:.1f} s of {vessel.t_final:.0f} s ({traj.t.size} samples at "
+        f"{vessel.name}: simulated {traj.duration:.1f} s of "
+        f"{'its own stop time' if vessel.t_final is None else f'{vessel.t_final:.0f} s'} ({traj.t.size} samples at "
         f"h = {vessel.h} s) over {source} of {plan.n} waypoints; switched waypoint {len(traj.switch_times)} "
         f"times (at {switches} s); reached all waypoints: {'yes' if traj.reached_all else 'no'}; "
         f"diverged: {'yes' if traj.diverged else 'no'}; max |y_e| = {y_e:.1f} m; legs: "
@@ -159,10 +160,11 @@ def _search(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
     types = Counter(c.leg_classes for c in front)
     common = ", ".join(f"{'/'.join(t)} x{n}" for t, n in types.most_common(3))
     out.write(
-        f"{res.vessel} {res.strategy} ({args.profile} profile): {res.n_evaluations} evaluations in {res.timing['wall']:.1f} s "
+        f"{res.vessel} {res.strategy}: {res.n_evaluations} evaluations in {res.timing['wall']:.1f} s "
         f"({res.timing['search']:.1f} s outside simulation), {sum(c.diverged for c in res.cases)} diverged; "
-        f"front of {len(front)}, best unstable {max((c.unstable for c in front), default=float('nan')):.4f}; "
-        f"front path types: {common or 'none'}\n"
+        f"{res.settings['profile']['front']} front of {len(front)}, best unstable "
+        f"{max((c.unstable for c in front), default=float('nan')):.4f}; front path types: {common or 'none'}; "
+        f"profile {args.profile}\n"
     )
     out.write(f"wrote {json_path}\n")
     if not args.no_plot:

@@ -12,7 +12,9 @@ kept in ``config.stash``, never in module globals.
 from __future__ import annotations
 
 import dataclasses
+import inspect
 import os
+import sys
 import time
 import types
 from collections.abc import Mapping
@@ -67,11 +69,12 @@ class SessionState:
     searches: dict = field(default_factory=dict)        # search key -> (SearchResult, wall s)
     statistics: dict = field(default_factory=dict)      # test id -> SearchStatistics
     problems: list = field(default_factory=list)        # database/recording problems to report
-    reference_unstable: dict = field(default_factory=dict)  # vessel name -> fit_unstable of its MSS plan
+    reference_unstable: dict = field(default_factory=dict)  # repr(vessel) -> fit_unstable of its own plan
     gate_failed: bool = False
 
 
 SETTINGS_KEY = pytest.StashKey[Settings]()
+_REPORTER = "wpgen-session-reporter"
 STATE_KEY = pytest.StashKey[SessionState]()
 
 
@@ -82,8 +85,8 @@ def pytest_configure(config: pytest.Config) -> None:
     )
     config.stash[SETTINGS_KEY] = parse_settings(config)
     config.stash[STATE_KEY] = SessionState()
-    config.pluginmanager.register(_SessionReporter(config), "wpgen-session-reporter")
-    config.pluginmanager.register(_vessel_fixtures(vessels.names()), "wpgen-vessel-fixtures")
+    config.pluginmanager.register(_SessionReporter(config), _REPORTER)
+    _register_vessel_fixtures(config.pluginmanager)
     settings = config.stash[SETTINGS_KEY]
     if settings.compare:
         try:
@@ -115,6 +118,8 @@ def apply_navigation(vessel: vessels.Vessel, navigation: Any) -> vessels.Vessel:
         if isinstance(navigation, Mapping):
             return vessel.with_navigation(**navigation)
     if isinstance(navigation, type(vessel.navigation)):
+        if isinstance(vessel, vessels.SimulatedVessel):
+            return vessel.replace_navigation(navigation)
         return dataclasses.replace(vessel, navigation=navigation)
     if any(isinstance(navigation, type(vessels.get(name).navigation)) for name in vessels.names()):
         return vessel          # the navigation of another vessel: not this one's business
@@ -132,12 +137,27 @@ def _vessel_fixture(name: str):
     return pytest.fixture(name=name)(fixture)
 
 
-def _vessel_fixtures(names: tuple[str, ...]) -> types.ModuleType:
-    """A plugin module with one fixture per registered vessel (``mariner``, ``remus100``, ...)."""
-    module = types.ModuleType("pytest_wpgen.vessel_fixtures", "One fixture per registered vessel.")
-    for name in names:
-        setattr(module, name, _vessel_fixture(name))
-    return module
+def _register_vessel_fixtures(manager: pytest.PytestPluginManager) -> None:
+    """One fixture per registered vessel (``mariner``, ``remus100``, ..., your own), each a small
+    plugin module named ``wpgen-vessel-<name>``; names that are no Python identifiers get none."""
+    for name in vessels.names():
+        plugin_name = f"wpgen-vessel-{name}"
+        if name.isidentifier() and not manager.has_plugin(plugin_name):
+            module = types.ModuleType(f"pytest_wpgen.vessel_fixtures.{name}", f"The {name} vessel fixture.")
+            setattr(module, name, _vessel_fixture(name))
+            manager.register(module, plugin_name)
+
+
+def pytest_plugin_registered(plugin: Any, manager: pytest.PytestPluginManager) -> None:
+    """A ``conftest.py`` may register vessels (``vessels.register``): give them fixtures too.
+
+    Only after ``pytest_configure`` (which registers the fixtures of the vessels known then), and
+    only when the conftest imported the vessels (registering one does): no import on our side.
+    """
+    configured = manager.has_plugin(_REPORTER)
+    if configured and "pytest_wpgen.vessels" in sys.modules \
+            and str(getattr(plugin, "__file__", "") or "").endswith("conftest.py"):
+        _register_vessel_fixtures(manager)
 
 
 @dataclass(frozen=True)
@@ -145,6 +165,7 @@ class _CaseSlot:
     """What the ``case`` fixture provides before the plugin hands in each real case."""
 
     navigation: Any
+    spec: SearchSpec | None = None       # the marker of this item when several are stacked
 
 
 @pytest.fixture
@@ -153,7 +174,50 @@ def case(request: pytest.FixtureRequest, wpgen_navigation) -> Any:
     if request.node.get_closest_marker(MARK_NAME) is None:
         raise pytest.UsageError(
             f"{request.node.nodeid}: the 'case' fixture is only available in tests decorated with @wpgen.search(...)")
-    return _CaseSlot(wpgen_navigation)
+    return _CaseSlot(wpgen_navigation, getattr(request, "param", None))
+
+
+# ---- collection: stacked markers, usage errors ----------------------------------------------
+def _specs(item: Any) -> list[SearchSpec]:
+    return [mark.args[0] for mark in item.iter_markers(MARK_NAME)]
+
+
+def _spec_ids(specs: list[SearchSpec]) -> list[str]:
+    names = [spec.vessel for spec in specs]
+    return [name if names.count(name) == 1 else f"{name}-{i}" for i, name in enumerate(names)]
+
+
+def pytest_generate_tests(metafunc: pytest.Metafunc) -> None:
+    """Stacked ``@wpgen.search`` markers: one set of cases per marker, like stacked parametrize."""
+    specs = _specs(metafunc.definition)
+    if len(specs) > 1 and "case" in metafunc.fixturenames:
+        metafunc.parametrize("case", specs, indirect=True, ids=_spec_ids(specs))
+
+
+def _item_spec(item: pytest.Function) -> SearchSpec:
+    callspec = getattr(item, "callspec", None)
+    if callspec is not None and isinstance(callspec.params.get("case"), SearchSpec):
+        return callspec.params["case"]
+    return item.get_closest_marker(MARK_NAME).args[0]
+
+
+@pytest.hookimpl(trylast=True)
+def pytest_collection_modifyitems(session: pytest.Session, config: pytest.Config, items: list) -> None:
+    """Marked tests that cannot run are usage errors at collection, not test failures."""
+    settings = config.stash[SETTINGS_KEY]
+    problems = []
+    for item in items:
+        if not isinstance(item, pytest.Function) or item.get_closest_marker(MARK_NAME) is None:
+            continue
+        if "case" not in item.fixturenames:
+            problems.append(f"{item.nodeid}: a test decorated with @wpgen.search must take a 'case' argument")
+            continue
+        try:
+            effective_search(_item_spec(item), settings)
+        except ValueError as exc:
+            problems.append(f"{item.nodeid}: {exc}")
+    if problems:
+        raise pytest.UsageError("\n".join(problems))
 
 
 # ---- running a marked test ----------------------------------------------------------------
@@ -221,7 +285,7 @@ def _search_result(config: pytest.Config, run: EffectiveSearch, vessel: Any, tes
 
     state = config.stash[STATE_KEY]
     profile = config.stash[SETTINGS_KEY].profile
-    key = (run, repr(vessel.navigation), profile)
+    key = (run, repr(vessel), profile)          # the vessel with its parameters and its navigation
     if key not in state.searches:
         progress = _Progress(config, test_id, run.budget)
         started = time.perf_counter()
@@ -235,13 +299,15 @@ def _search_result(config: pytest.Config, run: EffectiveSearch, vessel: Any, tes
     return state.searches[key]
 
 
-def _reference_unstable(config: pytest.Config, vessel_name: str) -> float:
-    """fit_unstable of the vessel's plan under MSS navigation, simulated once per session."""
+def _reference_unstable(config: pytest.Config, reference: Any) -> float:
+    """fit_unstable of the plan under the vessel as registered or given (before ``wpgen_navigation``),
+    simulated once per session."""
     cache = config.stash[STATE_KEY].reference_unstable
     profile = config.stash[SETTINGS_KEY].profile
-    if (vessel_name, profile) not in cache:
-        cache[(vessel_name, profile)] = plan_unstable(vessel_name, profile)
-    return cache[(vessel_name, profile)]
+    key = (repr(reference), profile)
+    if key not in cache:
+        cache[key] = plan_unstable(reference, profile)
+    return cache[key]
 
 
 @pytest.hookimpl(tryfirst=True)
@@ -250,22 +316,22 @@ def pytest_pyfunc_call(pyfuncitem: pytest.Function):
     if marker is None:
         return None
     config = pyfuncitem.config
-    if "case" not in pyfuncitem.fixturenames:
-        raise pytest.UsageError(f"{pyfuncitem.nodeid}: a test decorated with @wpgen.search must take a 'case' argument")
-    spec: SearchSpec = marker.args[0]
+    if inspect.iscoroutinefunction(pyfuncitem.obj) or inspect.isasyncgenfunction(pyfuncitem.obj):
+        pytest.fail(f"{pyfuncitem.nodeid}: async def functions are not supported by @wpgen.search (nothing would "
+                    f"be awaited, nothing checked); write a synchronous test and run your coroutine inside it "
+                    f"with asyncio.run(...)", pytrace=False)
     settings = config.stash[SETTINGS_KEY]
-    try:
-        search = effective_search(spec, settings)
-    except ValueError as exc:
-        raise pytest.UsageError(str(exc)) from None
+    spec = _item_spec(pyfuncitem)
+    search = effective_search(spec, settings)        # its ValueError is a usage error at collection
     slot: _CaseSlot = pyfuncitem.funcargs["case"]
     from . import profiles
 
+    reference = spec.resolve_vessel()          # a registered name's vessel, or the instance given
     # the profile's vessel: the paper's reading searches (and so simulates) beyond a depth rating
-    vessel = profiles.get(settings.profile).vessel_for(apply_navigation(vessels.get(search.vessel), slot.navigation))
+    vessel = profiles.get(settings.profile).vessel_for(apply_navigation(reference, slot.navigation))
 
     run = OracleRun(pyfuncitem.nodeid, vessel, search, settings, failure_types=(pytest.fail.Exception,),
-                    reference_unstable=_reference_unstable(config, vessel.name))
+                    skip_types=(pytest.skip.Exception,), reference_unstable=_reference_unstable(config, reference))
     result, wall = _search_result(config, search, vessel, pyfuncitem.nodeid)
     arguments = {name: pyfuncitem.funcargs[name] for name in pyfuncitem._fixtureinfo.argnames}
 
@@ -277,6 +343,8 @@ def pytest_pyfunc_call(pyfuncitem: pytest.Function):
     pyfuncitem.user_properties.append(("wpgen", verdict.statistics.to_dict()))
     if verdict.failed:
         raise verdict.error()
+    if verdict.skipped:
+        pytest.skip(verdict.skip_reason)
     return True
 
 
@@ -330,7 +398,7 @@ class _SessionReporter:
                 write(f"  - front of {s.front_size} cases, hypervolume {s.hypervolume:.4f}; front legs "
                       + ", ".join(f"{pct.get(k, 0):.0f}% {k}" for k in ("stable", "unstable", "missing")))
                 write(f"  - {s.failing_cases} of {s.cases_checked} checked cases failed; "
-                      f"{s.replayed_cases} replayed")
+                      f"{s.replayed_cases} replayed" + (f"; {s.skipped_cases} skipped" if s.skipped_cases else ""))
         if settings.save and state.statistics:
             write(f"wpgen: saved statistics of {len(state.statistics)} tests as {settings.save!r}")
         if settings.compare:

@@ -122,10 +122,12 @@ class Profile:
     def vessel_for(self, vessel: Any) -> Any:
         """``vessel`` as this profile simulates it: without its depth rating unless ``depth_rating``.
 
-        Only a rating that is a dataclass field (``Remus100.max_depth``) is lifted;
-        a class-level limit (the NPS AUV's 1000 m, MSS's own) stays.
+        Only a vessel's declared *rating* is lifted: a ``max_depth`` dataclass field
+        equal to the class's ``depth_rating`` (the Remus 100's 100 m).  Other limits
+        stay (the NPS AUV's 1000 m, MSS's own range check; a user vessel's ``max_depth``).
         """
-        if self.depth_rating or getattr(vessel, "max_depth", None) is None:
+        rating = getattr(type(vessel), "depth_rating", None)
+        if self.depth_rating or rating is None or getattr(vessel, "max_depth", None) != rating:
             return vessel
         if dataclasses.is_dataclass(vessel) and "max_depth" in {f.name for f in dataclasses.fields(vessel)}:
             return dataclasses.replace(vessel, max_depth=None)

@@ -103,7 +103,7 @@ def test_both_fronts_are_offered():
 def test_wpgen_search_takes_a_profile(tmp_path, capsys):
     assert wpgen_main(["search", "remus100", "--budget", "10", "--profile", "authors-code", "--no-plot", "--quiet",
                        "--out", str(tmp_path)]) == 0
-    assert "(authors-code profile)" in capsys.readouterr().out
+    assert "; profile authors-code" in capsys.readouterr().out
     assert wpgen.SearchResult.load(tmp_path / "result.json").settings["profile"]["name"] == "authors-code"
 
 
