@@ -127,3 +127,11 @@ def test_two_profiles_in_one_campaign_share_seeds_and_both_appear_side_by_side(t
         write_report(tmp_path / "c", tmp_path / "r2", plots=False, profile="nope")
     other = write_report(tmp_path / "c", tmp_path / "r3", plots=False, profile="authors-code")
     assert "Primary reading: the runs under **authors-code**" in (other.out / "report.md").read_text()
+
+
+def test_a_report_elsewhere_does_not_read_the_folders_own_report(compact_campaign, tmp_path):
+    folder = tmp_path / "c"
+    shutil.copytree(compact_campaign, folder)
+    write_report(folder, plots=False)                             # into folder/report
+    again = write_report(folder, tmp_path / "elsewhere", plots=False)
+    assert again.skipped == ()

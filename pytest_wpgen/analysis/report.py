@@ -248,7 +248,7 @@ def write_report(folder: str | os.PathLike, out: str | os.PathLike | None = None
 
     folder = Path(folder)
     out = folder / DEFAULT_REPORT_DIR if out is None else Path(out)
-    data = load_campaign(folder, exclude=[out])
+    data = load_campaign(folder, exclude=[out, folder / DEFAULT_REPORT_DIR])   # never read a report as input
     if not data.runs:
         why = "; ".join(f"{s.file}: {s.reason}" for s in data.skipped[:3])
         raise ValueError(f"no usable search result in {folder}" + (f" ({why}{'; ...' if len(data.skipped) > 3 else ''})"
