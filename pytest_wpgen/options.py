@@ -201,6 +201,9 @@ class Settings:
     case_timeout: float | None = option(
         "--wpgen-case-timeout", "fail a case whose oracle runs longer than S seconds (default: no limit)",
         "S", _seconds)
+    profile: str = option(
+        "--wpgen-profile", "the reading of the method: 'paper' (default) or 'authors-code' (pytest_wpgen.profiles)",
+        "NAME", _choice(lambda: _profiles().names(), "paper"))
     rootdir: Path = Path(".")
     from_cli: frozenset = frozenset()
 
@@ -210,6 +213,12 @@ class Settings:
         if self.no_shrink:
             return 0
         return DEFAULT_SHRINK_BUDGET if self.shrink_budget is None else self.shrink_budget
+
+
+def _profiles():
+    from . import profiles
+
+    return profiles
 
 
 def flag(name: str) -> str:

@@ -324,14 +324,15 @@ def _search_result(config: pytest.Config, run: EffectiveSearch, vessel: Any, tes
     from .search import run_search
 
     state = config.stash[STATE_KEY]
-    key = (run, repr(vessel))          # the vessel with its parameters and its navigation
+    profile = config.stash[SETTINGS_KEY].profile
+    key = (run, repr(vessel), profile)          # the vessel with its parameters and its navigation
     if key not in state.searches:
         began = time.perf_counter()
         progress = None if writer is None else _search_progress(writer, test_id, began if started is None else started)
         try:
             result = run_search(vessel, strategy=run.strategy, budget=run.budget, pop_size=run.pop_size,
                                 seed=run.seed, workers=_search_workers(config),
-                                progress=progress)
+                                progress=progress, profile=profile)
         finally:
             if writer is not None:
                 writer.close()
@@ -352,9 +353,10 @@ def _reference_unstable(config: pytest.Config, reference: Any) -> float:
     from .verdict import plan_unstable
 
     cache = config.stash[STATE_KEY].reference_unstable
-    key = repr(reference)
+    profile = config.stash[SETTINGS_KEY].profile
+    key = (repr(reference), profile)
     if key not in cache:
-        cache[key] = plan_unstable(reference)
+        cache[key] = plan_unstable(reference, profile)
     return cache[key]
 
 
@@ -375,8 +377,11 @@ def pytest_pyfunc_call(pyfuncitem: pytest.Function):
     from .verdict import OracleRun
 
     slot: _CaseSlot = pyfuncitem.funcargs["case"]
+    from . import profiles
+
     reference = spec.resolve_vessel()          # a registered name's vessel, or the instance given
-    vessel = apply_navigation(reference, slot.navigation)
+    # the profile's vessel: the paper's reading searches (and so simulates) beyond a depth rating
+    vessel = profiles.get(settings.profile).vessel_for(apply_navigation(reference, slot.navigation))
 
     started = time.perf_counter()
     writer = ProgressWriter(config, pyfuncitem, enabled=not settings.no_progress)

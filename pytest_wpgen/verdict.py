@@ -42,25 +42,34 @@ Oracle = Callable[[CaseUnderTest], Any]
 MIN_SHRINK = 0.05
 
 
-def _evaluation_task(vessel: Any):
+def _evaluation_task(vessel: Any, profile: Any = None):
+    """The search space and evaluation task of ``vessel`` under ``profile`` (a name; default the paper's):
+    its depth bounds and rating, its classifier and fit_unstable denominator."""
+    from . import profiles
     from .evaluate import EvaluationTask
     from .search import SearchSpace
 
-    space = SearchSpace.for_vessel(vessel)
-    return space, EvaluationTask(vessel=vessel, plan=space.plan, worst_dist=space.max_distance)
+    profile = profiles.get(profile)
+    vessel = profile.vessel_for(vessel)
+    space = SearchSpace.for_vessel(vessel, depth_bounds=profile.depth_bounds)
+    return space, EvaluationTask(vessel=vessel, plan=space.plan, worst_dist=space.max_distance,
+                                 classifier=profile.classifier_for(vessel.name),
+                                 unstable_denominator=profile.unstable_denominator)
 
 
-def evaluate_waypoints(vessel: Any, waypoints: Any):
-    """The search's summary (a :class:`~pytest_wpgen.search.Case`) of one waypoint set on the plan."""
+def evaluate_waypoints(vessel: Any, waypoints: Any, profile: Any = None):
+    """The search's summary (a :class:`~pytest_wpgen.search.Case`) of one waypoint set on the plan,
+    under ``profile`` (default the paper's)."""
     from .evaluate import evaluate_case
 
-    vessel.validate_plan(waypoints)
-    _, task = _evaluation_task(vessel)
+    _, task = _evaluation_task(vessel, profile)
+    task.vessel.validate_plan(waypoints)
     return evaluate_case(task, waypoints)
 
 
-def plan_unstable(vessel: Any) -> float:
-    """fit_unstable of a vessel's own plan under its own navigation (the hypervolume's scale).
+def plan_unstable(vessel: Any, profile: Any = None) -> float:
+    """fit_unstable of a vessel's own plan under its own navigation (the hypervolume's scale), under
+    ``profile`` (default the paper's).
 
     ``vessel`` is a registered name (its registered navigation: MSS's for the MSS vessels)
     or a vessel instance, taken as given.
@@ -69,7 +78,7 @@ def plan_unstable(vessel: Any) -> float:
 
     if isinstance(vessel, str):
         vessel = vessels.get(vessel)
-    return float(evaluate_waypoints(vessel, vessel.default_waypoints).unstable)
+    return float(evaluate_waypoints(vessel, vessel.default_waypoints, profile).unstable)
 
 
 @dataclass(frozen=True)
@@ -167,7 +176,7 @@ class OracleRun:
         self.failure_types = tuple(failure_types)
         self.skip_types = tuple(skip_types)
         self.reference_unstable = float(reference_unstable)
-        self.space, self.task = _evaluation_task(vessel)
+        self.space, self.task = _evaluation_task(vessel, getattr(settings, "profile", None))
         self.problems: list[str] = []
         self.shrinking: str | None = None        # why shrinking gave no minimal failing change
 
