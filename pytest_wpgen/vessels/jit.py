@@ -35,15 +35,18 @@ def refresh_stale_cache(package_dir: str | os.PathLike | None = None) -> bool:
     numba invalidates a cached function only when *its own* source file changes, not
     when a compiled function it calls (in another module) does: after editing, say,
     ``guidance.py``, a cached closed loop in ``mariner.py`` would silently keep the old
-    guidance.  This keeps a digest of every ``vessels/*.py`` source (and the numba
-    version) next to the in-tree cache and clears the cache when it differs.  Returns
-    True when the cache was cleared.  Nothing is done under ``NUMBA_CACHE_DIR`` (a
+    guidance.  This keeps a digest of every ``vessels/*.py`` source (with the numba
+    version and the vector path of :mod:`.vecmath`) next to the in-tree cache and
+    clears the cache when it differs.  Returns True when the cache was cleared.  Nothing is done under ``NUMBA_CACHE_DIR`` (a
     cache you manage yourself) or when the folder is not writable.
     """
     if os.environ.get("NUMBA_CACHE_DIR"):
         return False
+    from .vecmath import vector_path
+
     folder = Path(package_dir) if package_dir is not None else Path(__file__).resolve().parent
     digest = hashlib.sha256(numba.__version__.encode())
+    digest.update(f"vecmath={vector_path()}".encode())     # kernels differ per vector path
     for source in sorted(folder.glob("*.py")):
         digest.update(source.name.encode())
         digest.update(source.read_bytes())
