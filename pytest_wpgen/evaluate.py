@@ -1,17 +1,23 @@
-"""Evaluating waypoint sets: one simulation -> one :class:`~pytest_wpgen.search.Case`.
+"""Evaluating waypoint sets: a batch of simulations -> one :class:`~pytest_wpgen.search.Case` each.
 
-:func:`evaluate_case` is the pure unit of work (simulate, then summarise).
-An :class:`Evaluator` maps it over a batch, in order, on one of three backends:
+:func:`evaluate_batch` is the unit of work: the vessel simulates the whole
+batch in lockstep (:meth:`~pytest_wpgen.vessels.Vessel.simulate_batch`, lean
+log: only what the objectives and the classification read), then
+:func:`summarise_lanes` turns the lanes into cases.  An :class:`Evaluator` runs
+it on one of three backends:
 
-* :class:`SerialEvaluator` — in this process;
-* :class:`ProcessEvaluator` — a ``spawn`` process pool (safe with numba and on
-  every OS; scripts that use it need the usual ``if __name__ == "__main__":`` guard);
-* :class:`DaskEvaluator` — a ``dask.distributed`` cluster (a ``Client``, or a
-  scheduler address; the workers must be able to import ``pytest_wpgen``).
+* :class:`SerialEvaluator` — the whole batch in this process;
+* :class:`ProcessEvaluator` — a ``spawn`` process pool, each worker one
+  contiguous share of the batch (safe with numba and on every OS; scripts that
+  use it need the usual ``if __name__ == "__main__":`` guard);
+* :class:`DaskEvaluator` — a ``dask.distributed`` cluster, one share per worker
+  thread (a ``Client``, or a scheduler address; the workers must be able to
+  import ``pytest_wpgen``).
 
-Simulations are deterministic and results come back in submission order, so a
-search gives identical results on every backend.  :func:`make_evaluator` turns
-the ``workers=`` argument of :func:`~pytest_wpgen.run_search` into a backend.
+A lane's result depends only on its own waypoints (never on the batch size or
+its neighbours) and results come back in submission order, so a search gives
+identical results on every backend and worker count.  :func:`make_evaluator`
+turns the ``workers=`` argument of :func:`~pytest_wpgen.run_search` into a backend.
 """
 
 from __future__ import annotations
@@ -26,14 +32,17 @@ from typing import Any, Protocol, runtime_checkable
 import numpy as np
 
 from .fitness import UNSTABLE_DENOMINATORS, fit_dist_wps, fit_unstable
-from .oracles.classify import ClassifierSettings, classify_trajectory
+from .oracles.classify import SIGNALS, ClassifierSettings, leg_classes
 from .search.result import Case
 from .waypoints import Waypoints
 
 __all__ = [
-    "EvaluationTask", "evaluate_case", "evaluate_batch", "summarise",
+    "EvaluationTask", "evaluate_case", "evaluate_batch", "summarise", "summarise_lanes", "shares",
     "Evaluator", "SerialEvaluator", "ProcessEvaluator", "DaskEvaluator", "make_evaluator", "available_cores",
 ]
+
+#: Signals a lean log holds, by name (``LeanTrajectory`` fields); the others need the full log.
+LEAN_SIGNALS = ("roll", "pitch", "yaw", "surge", "sway")
 
 
 @dataclass(frozen=True)
@@ -60,84 +69,148 @@ class EvaluationTask:
                 f"known: {', '.join(UNSTABLE_DENOMINATORS)}"
             )
 
+    @property
+    def log(self) -> str:
+        """The simulation log the evaluation needs: ``"lean"`` unless the classifier reads a signal it lacks."""
+        return "lean" if set(self.classifier.signals) <= set(LEAN_SIGNALS) else "full"
 
-def summarise(task: EvaluationTask, trajectory: Any) -> Case:
-    """The :class:`Case` of a finished (non-diverged) simulation."""
-    waypoints = trajectory.waypoints
-    counts = trajectory.leg_counts()
-    dim = waypoints.dim
-    position = np.asarray(trajectory.position)[:, :dim]
-    switch_positions = _switch_positions(trajectory, dim)
+
+# ---- lanes -> cases -----------------------------------------------------------------------
+def lane_signal(lane: Any, name: str) -> np.ndarray:
+    """The classification signal ``name`` (:data:`~pytest_wpgen.oracles.classify.SIGNALS`) of a lane, (K,).
+
+    A lean lane holds it as a field of that name; a full
+    :class:`~pytest_wpgen.vessels.Trajectory` in a column of ``attitude`` / ``velocity``.
+    """
+    if hasattr(lane, name):
+        return np.asarray(getattr(lane, name), dtype=np.float64)
+    attribute, column, _ = SIGNALS[name]
+    return np.asarray(getattr(lane, attribute)[:, column], dtype=np.float64)
+
+
+def _classify_lanes(lanes: Sequence[Any], settings: ClassifierSettings) -> list[tuple[str, ...]]:
+    """The leg classes of each (finished, non-diverged) lane: the search's one call into the classifier."""
+    out = []
+    for lane in lanes:
+        columns = []
+        for name in settings.signals:
+            x = lane_signal(lane, name)
+            # angles unwrapped along the run (a 2*pi wrap needs a range > pi: skip the pass otherwise)
+            columns.append(np.unwrap(x) if SIGNALS[name][2] and x.size and np.ptp(x) > np.pi else x)
+        n_legs = lane.waypoints.n - 1
+        n_completed = min(len(lane.switch_times), n_legs)
+        out.append(leg_classes(np.stack(columns, axis=1), lane.leg, n_legs, n_completed, settings))
+    return out
+
+
+def _switch_positions(lane: Any, dim: int) -> np.ndarray:
+    """(S, dim) vessel positions (m) at the rows where the guidance switched waypoint."""
+    rows = np.searchsorted(np.asarray(lane.t), np.asarray(lane.switch_times, dtype=np.float64))
+    return np.asarray(lane.position)[rows, :dim]
+
+
+def _unstable(task: EvaluationTask, lane: Any, counts: np.ndarray, switch_positions: np.ndarray) -> float:
     if task.unstable_denominator == "switch":
+        position = np.asarray(lane.position)[:, :lane.waypoints.dim]
         n_used = int(np.count_nonzero(counts))
         ends = [position[0], *switch_positions]
         if len(ends) < n_used + 1:                            # the run ended on an unfinished leg
             ends.append(position[-1])
-        unstable = fit_unstable(counts, task.plan, "switch", np.asarray(ends[: n_used + 1]))
-    else:
-        unstable = fit_unstable(counts, task.plan, "plan")
-    return Case(
-        waypoints=waypoints,
-        dist=fit_dist_wps(task.plan, waypoints),
-        unstable=unstable,
-        leg_counts=tuple(int(c) for c in counts),
-        leg_classes=classify_trajectory(trajectory, task.classifier),
-        switch_times=tuple(float(t) for t in trajectory.switch_times),
-        switch_positions=tuple(tuple(float(v) for v in p) for p in switch_positions),
-        reached_all=bool(trajectory.reached_all),
-        diverged=False,
-    )
+        return fit_unstable(counts, task.plan, "switch", np.asarray(ends[: n_used + 1]))
+    return fit_unstable(counts, task.plan, "plan")
 
 
-def _switch_positions(trajectory: Any, dim: int) -> np.ndarray:
-    """(S, dim) vessel positions (m) at the rows where the guidance switched waypoint."""
-    rows = np.searchsorted(np.asarray(trajectory.t), np.asarray(trajectory.switch_times, dtype=np.float64))
-    return np.asarray(trajectory.position)[rows, :dim]
+def summarise_lanes(task: EvaluationTask, lanes: Sequence[Any]) -> list[Case]:
+    """The :class:`Case` of each simulated lane (a ``LeanTrajectory`` or a full ``Trajectory``).
 
-
-def _diverged(task: EvaluationTask, waypoints: Waypoints, error: str = "", trajectory: Any = None) -> Case:
-    """A diverged case: the worst objectives; what the run did before it blew up, if it ran."""
-    n_legs = waypoints.n - 1
-    if trajectory is None:
-        counts, switches, positions = (0,) * n_legs, (), ()
-    else:
-        counts = tuple(int(c) for c in trajectory.leg_counts())
-        switches = tuple(float(t) for t in trajectory.switch_times)
-        positions = tuple(tuple(float(v) for v in p) for p in _switch_positions(trajectory, waypoints.dim))
-    return Case(
-        waypoints=waypoints,
-        dist=float(task.worst_dist),
-        unstable=0.0,
-        leg_counts=counts,
-        leg_classes=("missing",) * n_legs,
-        switch_times=switches,
-        switch_positions=positions,
-        reached_all=False,
-        diverged=True,
-        error=error,
-    )
-
-
-def evaluate_case(task: EvaluationTask, waypoints: Any) -> Case:
-    """Simulate ``waypoints`` with ``task.vessel`` and summarise the run.
-
-    Never raises for a bad simulation: a run whose state became non-finite, or
-    whose simulator raised, gives a case marked ``diverged`` with the worst
-    objectives (and the exception message in ``error``).
+    A diverged lane gets the worst objectives and every leg ``"missing"``, with
+    the counts and switches logged before it blew up.
     """
-    waypoints = Waypoints(waypoints)
-    try:
-        trajectory = task.vessel.simulate(waypoints)
-    except Exception as exc:  # noqa: BLE001 -- a failing simulation must not kill the search
-        return _diverged(task, waypoints, f"{type(exc).__name__}: {exc}")
-    if trajectory.diverged:
-        return _diverged(task, waypoints, trajectory=trajectory)
-    return summarise(task, trajectory)
+    finished = [lane for lane in lanes if not lane.diverged]
+    classes = iter(_classify_lanes(finished, task.classifier))
+    cases = []
+    for lane in lanes:
+        waypoints = lane.waypoints
+        counts = np.asarray(lane.leg_counts())
+        switch_positions = _switch_positions(lane, waypoints.dim)
+        summary = {
+            "waypoints": waypoints,
+            "leg_counts": tuple(int(c) for c in counts),
+            "switch_times": tuple(float(t) for t in lane.switch_times),
+            "switch_positions": tuple(tuple(float(v) for v in p) for p in switch_positions),
+        }
+        if lane.diverged:
+            cases.append(Case(dist=float(task.worst_dist), unstable=0.0, leg_classes=("missing",) * (waypoints.n - 1),
+                              reached_all=False, diverged=True, **summary))
+        else:
+            cases.append(Case(dist=fit_dist_wps(task.plan, waypoints),
+                              unstable=_unstable(task, lane, counts, switch_positions),
+                              leg_classes=next(classes), reached_all=bool(lane.reached_all), diverged=False,
+                              **summary))
+    return cases
+
+
+def summarise(task: EvaluationTask, trajectory: Any) -> Case:
+    """The :class:`Case` of one simulated run (see :func:`summarise_lanes`)."""
+    return summarise_lanes(task, [trajectory])[0]
+
+
+def _failed(task: EvaluationTask, waypoints: Waypoints, exc: BaseException) -> Case:
+    """The case of a waypoint set whose simulation raised: the worst objectives and the message."""
+    n_legs = waypoints.n - 1
+    return Case(waypoints=waypoints, dist=float(task.worst_dist), unstable=0.0, leg_counts=(0,) * n_legs,
+                leg_classes=("missing",) * n_legs, switch_times=(), switch_positions=(), reached_all=False,
+                diverged=True, error=f"{type(exc).__name__}: {exc}")
+
+
+def _simulate(task: EvaluationTask, waypoints: Sequence[Waypoints]) -> list[Any]:
+    vessel = task.vessel
+    if not hasattr(vessel, "simulate_batch"):  # TEMPORARY: until base.Vessel.simulate_batch is in
+        return [vessel.simulate(w) for w in waypoints]
+    return list(vessel.simulate_batch(list(waypoints), log=task.log))
 
 
 def evaluate_batch(task: EvaluationTask, points: Sequence[Any]) -> list[Case]:
-    """:func:`evaluate_case` over a batch, in order (the unit of work shipped to a worker)."""
-    return [evaluate_case(task, p) for p in points]
+    """Simulate the waypoint sets ``points`` as one batch and summarise each; cases in input order.
+
+    Never raises for a bad simulation: a lane whose state became non-finite, or
+    whose simulation raised, gives a case marked ``diverged`` with the worst
+    objectives (and the exception message in ``error``).  When the batch raises,
+    its waypoint sets are simulated one by one, so that only the culprits fail.
+    """
+    waypoints = [Waypoints(p) for p in points]
+    if not waypoints:
+        return []
+    try:
+        lanes = _simulate(task, waypoints)
+    except Exception as exc:  # noqa: BLE001 -- a failing simulation must not kill the search
+        if len(waypoints) == 1:
+            return [_failed(task, waypoints[0], exc)]
+        return [case for w in waypoints for case in evaluate_batch(task, [w])]
+    if len(lanes) != len(waypoints):
+        raise RuntimeError(f"{task.vessel.name}.simulate_batch returned {len(lanes)} runs for "
+                           f"{len(waypoints)} waypoint sets")
+    return summarise_lanes(task, lanes)
+
+
+def evaluate_case(task: EvaluationTask, waypoints: Any) -> Case:
+    """The :class:`Case` of one waypoint set (a batch of one, see :func:`evaluate_batch`)."""
+    return evaluate_batch(task, [waypoints])[0]
+
+
+def shares(n: int, parts: int) -> list[slice]:
+    """Split ``range(n)`` into at most ``parts`` contiguous, non-empty slices whose sizes differ by at most 1.
+
+    The larger shares come first; a batch of ``n`` items goes to ``min(n, parts)`` workers.
+    """
+    if n < 0 or parts < 1:
+        raise ValueError(f"cannot split {n} items into {parts} shares")
+    parts = min(parts, n)
+    if parts == 0:
+        return []
+    size, extra = divmod(n, parts)
+    bounds = np.cumsum([0] + [size + (i < extra) for i in range(parts)])
+    return [slice(int(a), int(b)) for a, b in zip(bounds[:-1], bounds[1:])]
 
 
 @runtime_checkable
@@ -169,7 +242,7 @@ class _ContextManager:
 
 
 class SerialEvaluator(_ContextManager):
-    """Evaluate in the calling process."""
+    """Evaluate in the calling process (the whole batch at once)."""
 
     backend = "serial"
     n_workers = 1
@@ -179,7 +252,7 @@ class SerialEvaluator(_ContextManager):
 
 
 class ProcessEvaluator(_ContextManager):
-    """Evaluate in a pool of ``workers`` spawned processes (one case per task, in order)."""
+    """Evaluate in a pool of ``workers`` spawned processes, each a contiguous share of the batch (:func:`shares`)."""
 
     backend = "processes"
 
@@ -190,20 +263,22 @@ class ProcessEvaluator(_ContextManager):
         self._pool = ProcessPoolExecutor(max_workers=workers, mp_context=multiprocessing.get_context("spawn"))
 
     def evaluate(self, task: EvaluationTask, points: Sequence[Any]) -> list[Case]:
-        futures = [self._pool.submit(evaluate_case, task, np.asarray(p)) for p in points]
-        return [f.result() for f in futures]
+        points = [np.asarray(p) for p in points]
+        futures = [self._pool.submit(evaluate_batch, task, points[share])
+                   for share in shares(len(points), self.n_workers)]
+        return [case for f in futures for case in f.result()]
 
     def close(self) -> None:
         self._pool.shutdown(wait=True, cancel_futures=True)
 
 
 class DaskEvaluator(_ContextManager):
-    """Evaluate on a ``dask.distributed`` cluster.
+    """Evaluate on a ``dask.distributed`` cluster, one contiguous share of the batch per worker thread.
 
     ``client`` is a ``distributed.Client`` (left open by :meth:`close`) or a
     scheduler address such as ``"tcp://10.0.0.5:8786"`` (connected here, giving
-    up after ``timeout`` seconds, and closed by :meth:`close`).  The task is
-    scattered to the workers once per search.
+    up after ``timeout`` seconds, and closed by :meth:`close`).  Each task is
+    scattered to the workers once.
     """
 
     backend = "dask"
@@ -224,24 +299,29 @@ class DaskEvaluator(_ContextManager):
             self._owned = False
         else:
             raise ValueError(f"expected a distributed.Client or a scheduler address; got {client!r}")
-        self._scattered: tuple[EvaluationTask, Any] | None = None
+        self._scattered: list[tuple[EvaluationTask, Any]] = []
 
     @property
     def n_workers(self) -> int:
         return max(1, sum(w.get("nthreads", 1) for w in self._client.scheduler_info()["workers"].values()))
 
     def _task_future(self, task: EvaluationTask):
-        if self._scattered is None or self._scattered[0] is not task:
-            self._scattered = (task, self._client.scatter(task, broadcast=True, hash=False))
-        return self._scattered[1]
+        for known, future in self._scattered:
+            if known is task:
+                return future
+        future = self._client.scatter(task, broadcast=True, hash=False)
+        self._scattered.append((task, future))
+        return future
 
     def evaluate(self, task: EvaluationTask, points: Sequence[Any]) -> list[Case]:
         shared = self._task_future(task)
-        futures = [self._client.submit(evaluate_case, shared, np.asarray(p), pure=False) for p in points]
-        return self._client.gather(futures)
+        points = [np.asarray(p) for p in points]
+        futures = [self._client.submit(evaluate_batch, shared, points[share], pure=False)
+                   for share in shares(len(points), self.n_workers)]
+        return [case for cases in self._client.gather(futures) for case in cases]
 
     def close(self) -> None:
-        self._scattered = None
+        self._scattered = []
         if self._owned:
             self._client.close()
 

@@ -16,7 +16,7 @@ from __future__ import annotations
 
 import dataclasses
 import time
-from collections.abc import Callable, Mapping
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any
 
@@ -33,7 +33,7 @@ from .result import Case, SearchResult, non_dominated
 from .seeding import SEEDINGS, WaypointSampling
 from .space import SearchSpace
 
-__all__ = ["STRATEGIES", "SearchProgress", "run_search"]
+__all__ = ["STRATEGIES", "SearchProgress", "run_search", "run_searches"]
 
 #: Strategies ``run_search`` knows: the three WPgen seedings and the random-search baseline.
 STRATEGIES = (*SEEDINGS, "random")
@@ -61,26 +61,22 @@ class SearchProgress:
 
 
 class _Recorder:
-    """Evaluates batches for one run and keeps every case (state local to the run)."""
+    """Every case of one search, its running front and its progress reports (state local to the run)."""
 
-    def __init__(self, task: EvaluationTask, evaluator: Any, budget: int,
-                 progress: Callable[[SearchProgress], Any] | None):
-        self.task = task
-        self.evaluator = evaluator
+    def __init__(self, budget: int, progress: Callable[[SearchProgress], Any] | None, start: float):
         self.budget = budget
         self.progress = progress
+        self.start = start
         self.cases: list[Case] = []
         self.front: list[int] = []
         self.n_diverged = 0
         self.evaluate_seconds = 0.0
-        self.start = time.perf_counter()
 
-    def __call__(self, points: np.ndarray) -> list[Case]:
-        t0 = time.perf_counter()
-        cases = list(self.evaluator.evaluate(self.task, list(points)))
-        self.evaluate_seconds += time.perf_counter() - t0
-        if len(cases) != len(points):
-            raise RuntimeError(f"the evaluator returned {len(cases)} cases for {len(points)} waypoint sets")
+    @property
+    def remaining(self) -> int:
+        return self.budget - len(self.cases)
+
+    def record(self, cases: Sequence[Case]) -> None:
         if not self.cases and cases and all(c.error for c in cases):
             raise RuntimeError(f"every simulation of the first batch failed; first error: {cases[0].error}")
         offset = len(self.cases)
@@ -101,7 +97,168 @@ class _Recorder:
                 n_diverged=self.n_diverged,
                 elapsed=time.perf_counter() - self.start,
             ))
-        return cases
+
+
+# ---- the two algorithms, as proposers -----------------------------------------------------
+# A proposer is driven from outside: ``propose(n)`` gives the decision vectors (<= n rows) it
+# wants evaluated next, ``tell(cases, first)`` hands back their cases (``first``: the index of
+# the first one in the search's evaluation order).  Evaluation happens between the two calls,
+# so several searches can have their populations evaluated as one batch.
+class _NSGA2Proposer:
+    """pymoo's NSGA-II through ask/tell, so that exactly ``budget`` evaluations run."""
+
+    def __init__(self, space: SearchSpace, strategy: str, pop_size: int, seed: int):
+        from pymoo.algorithms.moo.nsga2 import NSGA2
+        from pymoo.core.termination import NoTermination
+
+        self.space = space
+        self.pop_size = pop_size
+        self._told: Sequence[Case] = ()
+        self._infills = None
+        self._problem = WPgenProblem(space, self._cases_told)
+        self._algorithm = NSGA2(
+            pop_size=pop_size,
+            sampling=WaypointSampling(space, strategy),
+            crossover=WaypointSBX(space),
+            mutation=WaypointPM(space),
+            eliminate_duplicates=True,
+        )
+        self._algorithm.setup(self._problem, termination=NoTermination(), seed=seed, verbose=False)
+
+    def _cases_told(self, points: np.ndarray) -> Sequence[Case]:
+        if len(self._told) != len(points):   # pragma: no cover - the driver's invariant
+            raise RuntimeError(f"internal error: {len(self._told)} cases told for {len(points)} infills")
+        return self._told
+
+    def propose(self, n: int) -> np.ndarray:
+        from pymoo.core.population import Population
+
+        algorithm = self._algorithm
+        infills = algorithm.ask()
+        if infills is None or len(infills) == 0:
+            # mating produced only duplicates (a collapsed population): inject fresh random individuals
+            algorithm.termination.force_termination = False
+            infills = Population.new("X", self.space.sample_uniform(algorithm.random_state, min(self.pop_size, n)))
+        self._infills = infills[:n]
+        return self._infills.get("X")
+
+    def tell(self, cases: Sequence[Case], first: int) -> None:
+        infills, self._infills = self._infills, None
+        self._told = cases
+        try:
+            self._algorithm.evaluator.eval(self._problem, infills)    # F (and feasibility) from the cases told
+        finally:
+            self._told = ()
+        infills.set("case", np.arange(first, first + len(infills)))
+        self._algorithm.tell(infills=infills)
+
+    def final_population(self, recorder: _Recorder) -> tuple[int, ...]:
+        return tuple(int(i) for i in self._algorithm.pop.get("case"))
+
+
+class _RandomProposer:
+    """The random-search baseline: a fresh uniform population of ``pop_size`` every generation."""
+
+    def __init__(self, space: SearchSpace, pop_size: int, seed: int):
+        self.space = space
+        self.pop_size = pop_size
+        self._rng = np.random.default_rng(seed)
+
+    def propose(self, n: int) -> np.ndarray:
+        return self.space.sample_uniform(self._rng, min(self.pop_size, n))
+
+    def tell(self, cases: Sequence[Case], first: int) -> None:
+        pass
+
+    def final_population(self, recorder: _Recorder) -> tuple[int, ...]:
+        return tuple(recorder.front)
+
+
+class _Run:
+    """One search being driven: its settings, its evaluation task, its proposer and its cases."""
+
+    def __init__(self, vessel: Vessel, space: SearchSpace, strategy: str, budget: int, pop_size: int, seed: int,
+                 task: EvaluationTask, progress: Callable[[SearchProgress], Any] | None, start: float):
+        self.vessel, self.space, self.strategy = vessel, space, strategy
+        self.budget, self.pop_size, self.seed = budget, pop_size, seed
+        self.task = task
+        self.recorder = _Recorder(budget, progress, start)
+        self.proposer = (_RandomProposer(space, pop_size, seed) if strategy == "random"
+                         else _NSGA2Proposer(space, strategy, pop_size, seed))
+        self._pending: np.ndarray | None = None
+
+    @property
+    def done(self) -> bool:
+        return self.recorder.remaining <= 0
+
+    def propose(self) -> np.ndarray:
+        """The (P, N, D) waypoint sets of this search's next batch."""
+        X = np.atleast_2d(self.proposer.propose(self.recorder.remaining))
+        bad = np.flatnonzero(~self.space.feasible(X))
+        if bad.size:
+            raise RuntimeError(f"internal error: infeasible individual {X[bad[0]].tolist()} reached evaluation")
+        self._pending = X
+        return self.space.points(X)
+
+    def tell(self, cases: Sequence[Case], seconds: float) -> None:
+        if len(cases) != len(self._pending):
+            raise RuntimeError(f"the evaluator returned {len(cases)} cases for {len(self._pending)} waypoint sets")
+        self._pending = None
+        first = len(self.recorder.cases)
+        self.recorder.evaluate_seconds += seconds
+        self.recorder.record(cases)
+        self.proposer.tell(cases, first)
+
+    def result(self, classifier: ClassifierSettings, unstable_denominator: str, timing: Mapping[str, Any]
+               ) -> SearchResult:
+        recorder = self.recorder
+        return SearchResult(
+            vessel=self.vessel.name,
+            strategy=self.strategy,
+            budget=self.budget,
+            pop_size=self.pop_size,
+            seed=self.seed,
+            plan=self.space.plan,
+            cases=tuple(recorder.cases),
+            final_population=self.proposer.final_population(recorder),
+            settings=_settings(self.vessel, self.space, self.strategy, classifier, unstable_denominator),
+            timing=timing,
+        )
+
+
+def _drive(runs: Sequence[_Run], evaluator: Any) -> None:
+    """Run ``runs`` to their budgets in lockstep.
+
+    Every round, each unfinished search proposes its next population; the
+    populations of searches with equal evaluation tasks (same vessel and
+    navigation, plan, classifier and fitness variant) go to the evaluator as one
+    batch, in the searches' order, and each search gets its own slice back.
+    A case depends only on its waypoints and its task, never on its neighbours
+    in a batch, so each search is the one it would be alone.
+    """
+    active = [run for run in runs if not run.done]
+    while active:
+        groups: list[tuple[EvaluationTask, list[tuple[_Run, np.ndarray]]]] = []
+        for run in active:
+            points = run.propose()
+            for task, members in groups:
+                if task == run.task:
+                    members.append((run, points))
+                    break
+            else:
+                groups.append((run.task, [(run, points)]))
+        for task, members in groups:
+            batch = [p for _, points in members for p in points]
+            t0 = time.perf_counter()
+            cases = list(evaluator.evaluate(task, batch))
+            seconds = time.perf_counter() - t0
+            if len(cases) != len(batch):
+                raise RuntimeError(f"the evaluator returned {len(cases)} cases for {len(batch)} waypoint sets")
+            offset = 0
+            for run, points in members:
+                run.tell(cases[offset:offset + len(points)], seconds)
+                offset += len(points)
+        active = [run for run in active if not run.done]
 
 
 # ---- validation -------------------------------------------------------------------------
@@ -127,75 +284,30 @@ def _resolve_seed(seed: Any) -> int:
     return _integer("seed", seed, 0)
 
 
-# ---- the two algorithms ----------------------------------------------------------------
-def _run_nsga2(space: SearchSpace, strategy: str, budget: int, pop_size: int, seed: int,
-               recorder: _Recorder) -> tuple[int, ...]:
-    from pymoo.algorithms.moo.nsga2 import NSGA2
-    from pymoo.core.population import Population
-    from pymoo.core.termination import NoTermination
+@dataclass(frozen=True)
+class _Request:
+    """One search's validated settings."""
 
-    problem = WPgenProblem(space, recorder)
-    algorithm = NSGA2(
-        pop_size=pop_size,
-        sampling=WaypointSampling(space, strategy),
-        crossover=WaypointSBX(space),
-        mutation=WaypointPM(space),
-        eliminate_duplicates=True,
-    )
-    algorithm.setup(problem, termination=NoTermination(), seed=seed, verbose=False)
-    while len(recorder.cases) < budget:
-        remaining = budget - len(recorder.cases)
-        infills = algorithm.ask()
-        if infills is None or len(infills) == 0:
-            # mating produced only duplicates (a collapsed population): inject fresh random individuals
-            algorithm.termination.force_termination = False
-            infills = Population.new("X", space.sample_uniform(algorithm.random_state, min(pop_size, remaining)))
-        infills = infills[:remaining]
-        first = len(recorder.cases)
-        algorithm.evaluator.eval(problem, infills)
-        infills.set("case", np.arange(first, first + len(infills)))
-        algorithm.tell(infills=infills)
-    return tuple(int(i) for i in algorithm.pop.get("case"))
+    vessel: Vessel
+    space: SearchSpace
+    strategy: str
+    budget: int
+    pop_size: int
+    seed: int
+    progress: Callable[[SearchProgress], Any] | None
+    classifier: ClassifierSettings
+    unstable_denominator: str
+
+    def task(self) -> EvaluationTask:
+        return EvaluationTask(vessel=self.vessel, plan=self.space.plan, worst_dist=self.space.max_distance,
+                              classifier=self.classifier, unstable_denominator=self.unstable_denominator)
 
 
-def _run_random(space: SearchSpace, budget: int, pop_size: int, seed: int, recorder: _Recorder) -> tuple[int, ...]:
-    rng = np.random.default_rng(seed)
-    while len(recorder.cases) < budget:
-        n = min(pop_size, budget - len(recorder.cases))
-        recorder(space.points(space.sample_uniform(rng, n)))
-    return tuple(recorder.front)
-
-
-# ---- the public entry point ------------------------------------------------------------
-def run_search(vessel: Any, strategy: str = "comb", budget: int = 10_000, pop_size: int = 10,
-               seed: int | None = 0, workers: Any = 1,
-               progress: Callable[[SearchProgress], Any] | None = None, *,
-               plan: Any = None, delta: float | None = None,
-               classifier: ClassifierSettings | None = None,
-               unstable_denominator: str = "plan") -> SearchResult:
-    """Search for waypoint sets near ``plan`` that make ``vessel`` navigate unstably.
-
-    Parameters
-    ----------
-    vessel : a :class:`~pytest_wpgen.vessels.Vessel` or a registered name ("mariner", ...).
-    strategy : ``"seed"``, ``"comb"``, ``"rnd"`` (NSGA-II with that seeding) or
-        ``"random"`` (random search).
-    budget : number of simulations (exactly; >= pop_size).
-    pop_size : NSGA-II population size / random-search batch size (>= 2; paper 10).
-    seed : seeds everything random (a non-negative int; None draws one, recorded in the result).
-    workers : 1 (serial), k > 1 processes, ``"auto"``, a ``distributed.Client``, a
-        Dask scheduler address, or an :class:`~pytest_wpgen.evaluate.Evaluator`.
-        Results do not depend on it.
-    progress : called with a :class:`SearchProgress` after every batch.
-    plan : the original waypoints (default: the vessel's MSS plan).
-    delta : search half-width Δ (m; default ``vessel.delta``).
-    classifier : leg-classification settings (default: the paper's).
-    unstable_denominator : ``"plan"`` (paper) or ``"switch"`` (authors' code), see
-        :mod:`pytest_wpgen.fitness`.
-
-    Raises ``ValueError`` naming the value for bad arguments (unknown strategy or
-    vessel, budget <= 0 or < pop_size, pop_size < 2, Δ <= 0, an infeasible plan).
-    """
+def _request(vessel: Any, strategy: str = "comb", budget: int = 10_000, pop_size: int = 10,
+             seed: int | None = 0, progress: Callable[[SearchProgress], Any] | None = None, *,
+             plan: Any = None, delta: float | None = None, classifier: ClassifierSettings | None = None,
+             unstable_denominator: str = "plan") -> _Request:
+    """Validate one search's arguments (``run_search``'s, but ``workers``)."""
     if strategy not in STRATEGIES:
         raise ValueError(f"unknown strategy {strategy!r}; known: {', '.join(STRATEGIES)}")
     pop_size = _integer("pop_size", pop_size, 2)
@@ -215,36 +327,106 @@ def run_search(vessel: Any, strategy: str = "comb", budget: int = 10_000, pop_si
     vessel = _resolve_vessel(vessel)
     space = SearchSpace.for_vessel(vessel, plan=plan, delta=delta)
     vessel.validate_plan(space.plan)
-    task = EvaluationTask(vessel=vessel, plan=space.plan, worst_dist=space.max_distance,
-                          classifier=classifier, unstable_denominator=unstable_denominator)
+    return _Request(vessel, space, strategy, budget, pop_size, seed, progress, classifier, unstable_denominator)
 
+
+#: The keyword arguments of one search (``run_search``'s, but ``workers``).
+_REQUEST_ARGUMENTS = ("vessel", "strategy", "budget", "pop_size", "seed", "progress", "plan", "delta", "classifier",
+                      "unstable_denominator")
+
+
+def _run_requests(requests: Sequence[_Request], workers: Any) -> list[SearchResult]:
+    """The searches of ``requests``, driven in lockstep on one evaluator."""
     evaluator, owned = make_evaluator(workers)
-    recorder = _Recorder(task, evaluator, budget, progress)
+    start = time.perf_counter()
     try:
-        if strategy == "random":
-            final = _run_random(space, budget, pop_size, seed, recorder)
-        else:
-            final = _run_nsga2(space, strategy, budget, pop_size, seed, recorder)
+        runs = [_Run(r.vessel, r.space, r.strategy, r.budget, r.pop_size, r.seed, r.task(), r.progress, start)
+                for r in requests]
+        _drive(runs, evaluator)
         backend = getattr(evaluator, "backend", type(evaluator).__name__)
         n_workers = getattr(evaluator, "n_workers", None)
     finally:
         if owned:
             evaluator.close()
-    wall = time.perf_counter() - recorder.start
+    wall = time.perf_counter() - start
+    results = []
+    for request, run in zip(requests, runs):
+        evaluate = run.recorder.evaluate_seconds
+        timing = {"wall": wall, "evaluate": evaluate, "search": wall - evaluate, "backend": backend,
+                  "workers": n_workers, "searches": len(runs)}
+        results.append(run.result(request.classifier, request.unstable_denominator, timing))
+    return results
 
-    return SearchResult(
-        vessel=vessel.name,
-        strategy=strategy,
-        budget=budget,
-        pop_size=pop_size,
-        seed=seed,
-        plan=space.plan,
-        cases=tuple(recorder.cases),
-        final_population=final,
-        settings=_settings(vessel, space, strategy, classifier, unstable_denominator),
-        timing={"wall": wall, "evaluate": recorder.evaluate_seconds, "search": wall - recorder.evaluate_seconds,
-                "backend": backend, "workers": n_workers},
-    )
+
+# ---- the public entry points -----------------------------------------------------------
+def run_search(vessel: Any, strategy: str = "comb", budget: int = 10_000, pop_size: int = 10,
+               seed: int | None = 0, workers: Any = 1,
+               progress: Callable[[SearchProgress], Any] | None = None, *,
+               plan: Any = None, delta: float | None = None,
+               classifier: ClassifierSettings | None = None,
+               unstable_denominator: str = "plan") -> SearchResult:
+    """Search for waypoint sets near ``plan`` that make ``vessel`` navigate unstably.
+
+    Parameters
+    ----------
+    vessel : a :class:`~pytest_wpgen.vessels.Vessel` or a registered name ("mariner", ...).
+    strategy : ``"seed"``, ``"comb"``, ``"rnd"`` (NSGA-II with that seeding) or
+        ``"random"`` (random search).
+    budget : number of simulations (exactly; >= pop_size).
+    pop_size : NSGA-II population size / random-search batch size (>= 2; paper 10).
+    seed : seeds everything random (a non-negative int; None draws one, recorded in the result).
+    workers : 1 (serial), k > 1 processes, ``"auto"``, a ``distributed.Client``, a
+        Dask scheduler address, or an :class:`~pytest_wpgen.evaluate.Evaluator`.
+        Each population is evaluated as one batch, split into one contiguous
+        share per worker.  Results do not depend on it.
+    progress : called with a :class:`SearchProgress` after every batch.
+    plan : the original waypoints (default: the vessel's MSS plan).
+    delta : search half-width Δ (m; default ``vessel.delta``).
+    classifier : leg-classification settings (default: the paper's).
+    unstable_denominator : ``"plan"`` (paper) or ``"switch"`` (authors' code), see
+        :mod:`pytest_wpgen.fitness`.
+
+    Raises ``ValueError`` naming the value for bad arguments (unknown strategy or
+    vessel, budget <= 0 or < pop_size, pop_size < 2, Δ <= 0, an infeasible plan).
+    """
+    request = _request(vessel, strategy, budget, pop_size, seed, progress, plan=plan, delta=delta,
+                       classifier=classifier, unstable_denominator=unstable_denominator)
+    return _run_requests([request], workers)[0]
+
+
+def run_searches(searches: Sequence[Mapping[str, Any]], workers: Any = 1) -> list[SearchResult]:
+    """Several searches at once, their populations evaluated together; one result each, in order.
+
+    ``searches`` holds one mapping of :func:`run_search` keyword arguments per
+    search (``vessel`` required; everything but ``workers``).  Every round, each
+    search proposes its next population, and the populations of searches on the
+    same vessel, plan and settings are simulated as one batch, so the vessel's
+    lockstep loop runs more lanes at once and workers get larger shares.  Each
+    result equals the ``run_search`` of its arguments (cases, fronts, final
+    populations; only ``timing`` differs: its ``wall`` is the whole call's, and
+    ``searches`` says how many searches ran together).
+
+    Raises ``ValueError`` naming the search (``searches[i]``) and the value for bad arguments.
+    """
+    if isinstance(searches, Mapping) or not isinstance(searches, Sequence):
+        raise ValueError(f"searches must be a sequence of run_search keyword mappings; got {searches!r}")
+    requests = []
+    for i, kwargs in enumerate(searches):
+        if not isinstance(kwargs, Mapping):
+            raise ValueError(f"searches[{i}] must be a mapping of run_search keyword arguments; got {kwargs!r}")
+        if "vessel" not in kwargs:
+            raise ValueError(f"searches[{i}] has no 'vessel'")
+        if "workers" in kwargs:
+            raise ValueError(f"searches[{i}]: workers are given to run_searches, not to each search")
+        unknown = sorted(set(kwargs) - set(_REQUEST_ARGUMENTS))
+        if unknown:
+            raise ValueError(f"searches[{i}]: unknown argument(s) {', '.join(map(repr, unknown))}; "
+                             f"run_search takes {', '.join(_REQUEST_ARGUMENTS)}")
+        try:
+            requests.append(_request(**kwargs))
+        except ValueError as exc:
+            raise ValueError(f"searches[{i}]: {exc}") from None
+    return _run_requests(requests, workers) if requests else []
 
 
 def _jsonable(value: Any) -> Any:

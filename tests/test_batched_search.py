@@ -1,0 +1,206 @@
+"""The search evaluates populations: whole batches, shared batches, shares per worker, the same cases everywhere.
+
+Specification: a search hands its whole population to the vessel as one batch
+(``Vessel.simulate_batch``); process and Dask backends give each worker one
+contiguous share of a batch, never one case per task; several searches run
+together (``run_searches``) share batches and each gives exactly the result it
+gives alone; and one seed gives identical cases on every backend, batch size
+and worker count.
+"""
+
+from __future__ import annotations
+
+
+import numpy as np
+import pytest
+from hypothesis import given
+from hypothesis import strategies as st
+
+import pytest_wpgen as wpgen
+from pytest_wpgen import SearchSpace, vessels
+from pytest_wpgen.evaluate import (
+    DaskEvaluator,
+    EvaluationTask,
+    ProcessEvaluator,
+    SerialEvaluator,
+    evaluate_batch,
+    evaluate_case,
+    shares,
+)
+from pytest_wpgen.search import run_searches
+
+VESSEL = "remus100"          # the cheapest simulation
+
+
+@pytest.fixture(scope="module")
+def auv():
+    return vessels.get(VESSEL)
+
+
+@pytest.fixture(scope="module")
+def space(auv):
+    return SearchSpace.for_vessel(auv)
+
+
+@pytest.fixture(scope="module")
+def task(auv, space):
+    return EvaluationTask(vessel=auv, plan=space.plan, worst_dist=space.max_distance)
+
+
+def some_waypoints(space: SearchSpace, n: int, seed: int = 0) -> np.ndarray:
+    return space.points(space.sample_uniform(np.random.default_rng(seed), n))
+
+
+@pytest.fixture(scope="module")
+def two_processes():
+    with ProcessEvaluator(2) as pool:
+        yield pool
+
+
+@pytest.fixture(scope="module")
+def three_processes():
+    with ProcessEvaluator(3) as pool:
+        yield pool
+
+
+@pytest.fixture(scope="module")
+def dask_client():
+    distributed = pytest.importorskip("distributed")
+    cluster = distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+                                       dashboard_address=":0", silence_logs=40)
+    client = distributed.Client(cluster)
+    yield client
+    client.close()
+    cluster.close()
+
+
+class OneByOne:
+    """An evaluator simulating every waypoint set as a batch of one (today's engine's unit of work)."""
+
+    backend = "one-by-one"
+    n_workers = 1
+
+    def evaluate(self, task, points):
+        return [case for p in points for case in evaluate_batch(task, [p])]
+
+    def close(self):
+        pass
+
+
+# ---- shares ---------------------------------------------------------------------------------
+@given(n=st.integers(0, 200), parts=st.integers(1, 16))
+def test_shares_split_a_batch_into_contiguous_balanced_non_empty_pieces(n, parts):
+    pieces = shares(n, parts)
+    assert len(pieces) == min(n, parts)
+    assert [i for s in pieces for i in range(n)[s]] == list(range(n))          # contiguous, in order, all
+    sizes = [s.stop - s.start for s in pieces]
+    assert all(size >= 1 for size in sizes)
+    assert not sizes or max(sizes) - min(sizes) <= 1
+    assert sizes == sorted(sizes, reverse=True)
+
+
+@pytest.mark.parametrize("n, parts", [(-1, 2), (3, 0)])
+def test_shares_refuse_impossible_splits(n, parts):
+    with pytest.raises(ValueError, match="cannot split"):
+        shares(n, parts)
+
+
+# ---- whole populations as batches -------------------------------------------------------------
+def test_a_process_pool_ships_one_contiguous_share_per_worker(task, space, three_processes, monkeypatch):
+    submitted = []
+    submit = three_processes._pool.submit
+
+    def spy(fn, task_, points):
+        submitted.append([np.asarray(p).tolist() for p in points])
+        return submit(fn, task_, points)
+
+    monkeypatch.setattr(three_processes._pool, "submit", spy)
+    points = some_waypoints(space, 7, seed=3)
+    cases = three_processes.evaluate(task, points)
+    assert [len(s) for s in submitted] == [3, 2, 2]
+    assert [p for s in submitted for p in s] == points.tolist()
+    assert cases == SerialEvaluator().evaluate(task, points)
+
+
+def test_dask_ships_one_contiguous_share_per_worker_thread(task, space, dask_client, monkeypatch):
+    submitted = []
+    submit = dask_client.submit
+
+    def spy(fn, task_, points, **kwargs):
+        submitted.append(len(points))
+        return submit(fn, task_, points, **kwargs)
+
+    monkeypatch.setattr(dask_client, "submit", spy)
+    points = some_waypoints(space, 5, seed=4)
+    with DaskEvaluator(dask_client) as dask:
+        cases = dask.evaluate(task, points)
+    assert submitted == [3, 2]
+    assert cases == SerialEvaluator().evaluate(task, points)
+
+
+# ---- a lane does not depend on its batch -------------------------------------------------------
+def test_a_batch_gives_each_waypoint_set_the_case_it_gets_alone(task, space):
+    points = some_waypoints(space, 6, seed=5)
+    batch = evaluate_batch(task, points)
+    assert batch == [evaluate_case(task, p) for p in points]
+    assert batch[2:4] == evaluate_batch(task, points[2:4])
+    assert evaluate_batch(task, []) == []
+
+
+# ---- seeds in, identical cases out -----------------------------------------------------------------
+SEARCH = {"vessel": VESSEL, "strategy": "comb", "budget": 12, "pop_size": 4, "seed": 3}
+
+
+@pytest.fixture(scope="module")
+def serial_search():
+    return wpgen.run_search(**SEARCH)
+
+
+@pytest.mark.parametrize("backend", ["one-by-one", "2 processes", "3 processes", "dask"])
+def test_the_same_seed_gives_the_same_search_on_every_backend_and_worker_count(
+        serial_search, backend, two_processes, three_processes, dask_client):
+    workers = {"one-by-one": OneByOne(), "2 processes": two_processes, "3 processes": three_processes,
+               "dask": dask_client}[backend]
+    kwargs = {k: v for k, v in SEARCH.items() if k != "vessel"}
+    assert wpgen.run_search(SEARCH["vessel"], workers=workers, **kwargs) == serial_search
+
+
+def test_the_same_seed_gives_the_same_search_in_a_shared_batch(serial_search, two_processes):
+    others = [{**SEARCH, "seed": 11}, {**SEARCH, "strategy": "random", "pop_size": 5, "budget": 10}]
+    together = run_searches([others[0], SEARCH, others[1]], workers=two_processes)
+    assert together[1] == serial_search
+    assert together[0] == wpgen.run_search(**others[0])
+    assert together[2] == wpgen.run_search(**others[1])
+    assert {r.timing["searches"] for r in together} == {3}
+
+
+# ---- run_searches -------------------------------------------------------------------------------------
+def test_run_searches_gives_each_search_its_own_result():
+    searches = [
+        {"vessel": VESSEL, "strategy": "seed", "budget": 9, "pop_size": 4, "seed": 5},
+        {"vessel": VESSEL, "strategy": "rnd", "budget": 6, "pop_size": 3, "seed": 5},      # finishes first
+        {"vessel": VESSEL, "strategy": "comb", "budget": 8, "pop_size": 4, "seed": 0,
+         "unstable_denominator": "switch"},                                                # another task
+        {"vessel": "mariner", "strategy": "random", "budget": 4, "pop_size": 2, "seed": 1},  # another vessel
+    ]
+    reported = []
+    searches[0]["progress"] = reported.append
+    results = run_searches(searches)
+    assert [r.n_evaluations for r in results] == [9, 6, 8, 4]
+    alone = [wpgen.run_search(**s) for s in searches]
+    assert results == alone
+    assert [p.n_evaluations for p in reported] == [4, 8, 9] * 2      # the same reports as alone
+    assert run_searches([]) == []
+
+
+@pytest.mark.parametrize("searches, message", [
+    ({"vessel": VESSEL}, "a sequence of run_search keyword mappings"),
+    ([{"vessel": VESSEL, "budget": 10}, {"strategy": "comb"}], r"searches\[1\] has no 'vessel'"),
+    ([{"vessel": VESSEL, "budget": 3, "pop_size": 4}], r"searches\[0\]: budget = 3 is smaller than pop_size = 4"),
+    ([{"vessel": VESSEL, "workers": 2}], r"searches\[0\]: workers are given to run_searches"),
+    ([{"vessel": VESSEL, "colour": "red"}], r"searches\[0\]: unknown argument\(s\) 'colour'"),
+    (["mariner"], r"searches\[0\] must be a mapping"),
+])
+def test_run_searches_names_the_bad_search(searches, message):
+    with pytest.raises(ValueError, match=message):
+        run_searches(searches)
