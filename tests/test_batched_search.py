@@ -27,7 +27,6 @@ from pytest_wpgen.evaluate import (
     evaluate_case,
     shares,
 )
-from pytest_wpgen.search import run_searches
 
 VESSEL = "remus100"          # the cheapest simulation
 
@@ -167,7 +166,7 @@ def test_the_same_seed_gives_the_same_search_on_every_backend_and_worker_count(
 
 def test_the_same_seed_gives_the_same_search_in_a_shared_batch(serial_search, two_processes):
     others = [{**SEARCH, "seed": 11}, {**SEARCH, "strategy": "random", "pop_size": 5, "budget": 10}]
-    together = run_searches([others[0], SEARCH, others[1]], workers=two_processes)
+    together = wpgen.run_searches([others[0], SEARCH, others[1]], workers=two_processes)
     assert together[1] == serial_search
     assert together[0] == wpgen.run_search(**others[0])
     assert together[2] == wpgen.run_search(**others[1])
@@ -185,12 +184,12 @@ def test_run_searches_gives_each_search_its_own_result():
     ]
     reported = []
     searches[0]["progress"] = reported.append
-    results = run_searches(searches)
+    results = wpgen.run_searches(searches)
     assert [r.n_evaluations for r in results] == [9, 6, 8, 4]
     alone = [wpgen.run_search(**s) for s in searches]
     assert results == alone
     assert [p.n_evaluations for p in reported] == [4, 8, 9] * 2      # the same reports as alone
-    assert run_searches([]) == []
+    assert wpgen.run_searches([]) == []
 
 
 @pytest.mark.parametrize("searches, message", [
@@ -203,4 +202,4 @@ def test_run_searches_gives_each_search_its_own_result():
 ])
 def test_run_searches_names_the_bad_search(searches, message):
     with pytest.raises(ValueError, match=message):
-        run_searches(searches)
+        wpgen.run_searches(searches)
