@@ -19,6 +19,7 @@ from pytest_wpgen.oracles import adaptation_fired_within, adaptation_legitimate,
 from pytest_wpgen.recording import write_recording
 from pytest_wpgen.vessels import Adaptation, AdaptationError, Observation
 from pytest_wpgen.vessels.adaptation import NO_HOOK, RAN
+from pytest_wpgen.vessels.lockstep import RUNNING
 from pytest_wpgen.vessels.mariner import Mariner, MarinerNavigation
 from pytest_wpgen.vessels.npsauv import NPSAUVNavigation
 from pytest_wpgen.vessels.remus100 import Remus100Navigation
@@ -78,7 +79,7 @@ def test_the_compiled_loop_resumes_bit_for_bit_from_its_carried_state(vessel):
     plan = np.ascontiguousarray(vessel.default_waypoints.array)
     n = int(round(T_SHORT[vessel.name] / vessel.h)) + 1
 
-    def run(chunk):
+    def run_one_plan_loop(chunk):
         log = np.empty((vessel._n_rows, n))
         k_used = np.empty(n, dtype=np.int64)
         k_after = np.empty(n, dtype=np.int64)
@@ -92,6 +93,25 @@ def test_the_compiled_loop_resumes_bit_for_bit_from_its_carried_state(vessel):
                 return log[:, :rows], k_used[:rows], k_after[:rows], carry.copy()
             start = rows
 
+    def run_lockstep(chunk):
+        wpt, n_wpt = plan[None].copy(), np.array([len(plan)])
+        noise = np.zeros((1, 4 if vessel.dim == 2 else vessel._noise(np.random.default_rng(0), 1).shape[1], 1))
+        log = np.empty((vessel._n_rows, n, 1))
+        legs = np.empty((n, 1), dtype=np.int16)
+        carry = np.empty((vessel._n_carry, 1))
+        status = np.full(1, RUNNING)
+        rows, k_end = np.zeros(1, dtype=np.int64), np.zeros(1, dtype=np.int64)
+        vessel._initial_lanes(wpt, n_wpt, vessel.navigation, carry)
+        loop, args = vessel._lockstep(False, wpt, n_wpt, noise, vessel.navigation)
+        start = 0
+        while True:
+            loop(start, min(n, start + chunk), 0, NO_HOOK, carry, log, legs, n_wpt, True, False, status, rows,
+                 k_end, args)
+            if status[0] != RUNNING or rows[0] == n:
+                return log[:, :rows[0], 0], legs[:rows[0], 0], k_end.copy(), carry.copy()
+            start = int(rows[0])
+
+    run = run_lockstep if vessel._batched else run_one_plan_loop
     whole = run(n)
     pieces = run(7)
     for a, b in zip(whole, pieces):

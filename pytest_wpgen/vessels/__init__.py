@@ -20,12 +20,12 @@ from __future__ import annotations
 import importlib
 
 from .adaptation import Adaptation, AdaptationError, Observation, ObservationWindow
-from .base import Trajectory, Vessel
+from .base import LeanTrajectory, Trajectory, Vessel
 from .jit import refresh_stale_cache
 
 refresh_stale_cache()
 
-__all__ = ["Vessel", "Trajectory", "get", "names", "Adaptation", "AdaptationError", "Observation",
+__all__ = ["Vessel", "Trajectory", "LeanTrajectory", "get", "names", "Adaptation", "AdaptationError", "Observation",
            "ObservationWindow"]
 
 #: name -> (module, class); modules are imported on first use.

@@ -40,6 +40,7 @@ from typing import Any, NamedTuple
 import numpy as np
 
 from .jit import compiled
+from .logs import ROW_ATTITUDE, ROW_POSITION, ROW_VELOCITY, ROW_Y_E, ROW_Z_E
 
 __all__ = ["AdaptationError", "Adaptation", "Observation", "ObservationWindow", "adaptation_steps",
            "callback_name"]
@@ -184,23 +185,23 @@ class ObservationWindow:
 
     @property
     def position(self) -> np.ndarray:
-        return self._rows(0, 3)
+        return self._rows(ROW_POSITION, 3)
 
     @property
     def attitude(self) -> np.ndarray:
-        return self._rows(3, 3)
+        return self._rows(ROW_ATTITUDE, 3)
 
     @property
     def velocity(self) -> np.ndarray:
-        return self._rows(6, 6)
+        return self._rows(ROW_VELOCITY, 6)
 
     @property
     def cross_track(self) -> np.ndarray:
-        return self._rows(12, 1)
+        return self._rows(ROW_Y_E, 1)
 
     @property
     def vertical_track(self) -> np.ndarray:
-        return self._rows(13, 1)
+        return self._rows(ROW_Z_E, 1)
 
     @property
     def leg(self) -> np.ndarray:
@@ -257,7 +258,7 @@ class Observation(tuple):
     @property
     def waypoint_index(self) -> int:
         """Index of the active waypoint (0-based; the active leg runs from it to the next)."""
-        return int(self._run.k_after[self.step - 1]) if self.step > 0 else 0
+        return self._run.waypoint_index_after(self.step)
 
     @property
     def leg(self) -> int:
@@ -277,12 +278,12 @@ class Observation(tuple):
     @property
     def cross_track(self) -> float:
         """Horizontal cross-track error y_e (m) of the latest sample (time t - h)."""
-        return float(self._run.log[12, self.step - 1]) if self.step > 0 else 0.0
+        return float(self._run.log[ROW_Y_E, self.step - 1]) if self.step > 0 else 0.0
 
     @property
     def vertical_track(self) -> float:
         """Vertical-track error z_e (m) of the latest sample (time t - h); 0 for a ship."""
-        return float(self._run.log[13, self.step - 1]) if self.step > 0 else 0.0
+        return float(self._run.log[ROW_Z_E, self.step - 1]) if self.step > 0 else 0.0
 
     # -- vessel state at t --------------------------------------------------------------
     @property
@@ -341,7 +342,7 @@ class Supervisor:
     failure is kept in :attr:`error` and the loop is told to stop.
     """
 
-    def __init__(self, callback, vessel, plan, navigation, log, k_used, k_after, carry, t):
+    def __init__(self, callback, vessel, plan, navigation, log, k_used, k_after, carry, t, k_row=None):
         self.callback = callback
         self.vessel = vessel
         self.plan = plan
@@ -352,7 +353,8 @@ class Supervisor:
         self.k_used = k_used
         self.k_after = k_after
         self.carry = carry
-        self.t = t
+        self.k_row = k_row           # row of the active waypoint index in ``carry`` (lockstep kernels,
+        self.t = t                   # which log no ``k_after``: it is the next row's ``k_used``)
         self.adaptations: list[Adaptation] = []
         self.pending = None
         self.error: tuple[int, str, BaseException] | None = None
@@ -361,6 +363,16 @@ class Supervisor:
         self.rows_done = 0           # rows of the log written so far
 
     # -- read access for observations ---------------------------------------------------
+    def waypoint_index_after(self, step: int) -> int:
+        """The active waypoint index after ``step`` steps (0 before the first)."""
+        if step <= 0:
+            return 0
+        if self.k_after is not None:
+            return int(self.k_after[step - 1])
+        if step == self.live_step or step >= self.rows_done:
+            return int(self.carry[self.k_row])
+        return int(self.k_used[step])
+
     def state_at(self, step: int) -> np.ndarray:
         if step != self.live_step:
             raise RuntimeError(
@@ -376,7 +388,8 @@ class Supervisor:
                            for a in self.vessel._state_fields(self.carry[:self.vessel._n_state].copy()))
         elif step < self.rows_done:       # later on, the row of that time holds the same values
             column = self.log[:, step]
-            fields = tuple(_readonly(column[a:b].copy()) for a, b in ((0, 3), (3, 6), (6, 12)))
+            fields = tuple(_readonly(column[a:a + n].copy())
+                           for a, n in ((ROW_POSITION, 3), (ROW_ATTITUDE, 3), (ROW_VELOCITY, 6)))
         else:
             raise RuntimeError(f"the state at t = {format_time(step * self.h)} s was never reached")
         self._fields_cache = (step, fields)

@@ -38,8 +38,11 @@ import numpy as np
 from ..waypoints import Waypoints
 from .adaptation import (DIVERGED, HOOK_STOP, HOOK_TYPE, NO_HOOK, Adaptation, AdaptationError, Supervisor,
                          adaptation_steps, release_hook)
+from .lockstep import RUNNING
+from .logs import (LEAN_NAMES, LEG_DTYPE, ROW_ATTITUDE, ROW_POSITION, ROW_SIGNALS, ROW_VELOCITY, ROW_Y_E, ROW_Z_E,
+                   lean_rows)
 
-__all__ = ["Vessel", "Trajectory", "ClosedLoopLog", "record_type", "to_record", "check_parameters",
+__all__ = ["Vessel", "Trajectory", "LeanTrajectory", "ClosedLoopLog", "record_type", "to_record", "check_parameters",
            "ROW_POSITION", "ROW_ATTITUDE", "ROW_VELOCITY", "ROW_Y_E", "ROW_Z_E", "ROW_SIGNALS",
            "AdaptationError", "Adaptation"]
 
@@ -58,17 +61,6 @@ def record_type(cls: type, name: str) -> type:
 def to_record(record: type, value: Any):
     """The values of dataclass ``value`` as an instance of ``record`` (floats)."""
     return record(*(float(getattr(value, f)) for f in record._fields))
-
-
-# The log every compiled loop writes: one column per sample (the state before the
-# step, the commands of the step).  Its first 14 rows are laid out as the Trajectory
-# fields, so that packing a run costs no copy; vessel-specific signals follow.
-ROW_POSITION = 0       # x, y, z (m, NED)
-ROW_ATTITUDE = 3       # roll, pitch, yaw (rad)
-ROW_VELOCITY = 6       # u, v, w (m/s), p, q, r (rad/s)
-ROW_Y_E = 12           # cross-track error (m)
-ROW_Z_E = 13           # vertical-track error (m)
-ROW_SIGNALS = 14       # first vessel-specific row
 
 
 def check_parameters(value: Any, positive: tuple[str, ...] = (), non_negative: tuple[str, ...] = ()) -> None:
@@ -155,6 +147,80 @@ class Trajectory:
         return float(self.t[-1]) if self.t.size else 0.0
 
 
+@dataclass(frozen=True, eq=False)
+class LeanTrajectory:
+    """What the search reads of one run (``simulate_batch(..., log="lean")``): a few signals per sample.
+
+    The same values as the :class:`Trajectory` of the same run, for the fields the
+    objectives and the sub-path classification read.  Attributes (K samples at ``h`` s;
+    read-only arrays):
+
+    leg : (K,) active leg 0..N-2 of each sample, -1 once the last waypoint is active.
+    x, y, z : (K,) NED position (m); z = 0 for a ship.
+    roll, pitch, yaw : (K,) rad (zeros where the model has no such state).
+    surge, sway : (K,) body speeds u, v (m/s); for the Mariner u is the full speed U0 + u'.
+    switch_times, reached_all, diverged : as :class:`Trajectory`.
+    """
+
+    vessel: str
+    waypoints: Waypoints
+    h: float
+    leg: np.ndarray
+    x: np.ndarray
+    y: np.ndarray
+    z: np.ndarray
+    roll: np.ndarray
+    pitch: np.ndarray
+    yaw: np.ndarray
+    surge: np.ndarray
+    sway: np.ndarray
+    switch_times: tuple[float, ...]
+    reached_all: bool
+    diverged: bool
+
+    @classmethod
+    def from_trajectory(cls, trajectory: "Trajectory") -> "LeanTrajectory":
+        """The lean record of a full trajectory (views, no copies)."""
+        tr = trajectory
+        return cls(vessel=tr.vessel, waypoints=tr.waypoints, h=tr.h, leg=tr.leg,
+                   x=tr.position[:, 0], y=tr.position[:, 1], z=tr.position[:, 2],
+                   roll=tr.attitude[:, 0], pitch=tr.attitude[:, 1], yaw=tr.attitude[:, 2],
+                   surge=tr.velocity[:, 0], sway=tr.velocity[:, 1], switch_times=tr.switch_times,
+                   reached_all=tr.reached_all, diverged=tr.diverged)
+
+    @property
+    def n_samples(self) -> int:
+        return int(self.leg.shape[0])
+
+    @property
+    def t(self) -> np.ndarray:
+        """(K,) s."""
+        return _readonly(np.arange(self.n_samples) * self.h)
+
+    @property
+    def position(self) -> np.ndarray:
+        """(K, 3) NED position (m) (a new array)."""
+        return _readonly(np.column_stack((self.x, self.y, self.z)))
+
+    @property
+    def attitude(self) -> np.ndarray:
+        """(K, 3) roll, pitch, yaw (rad) (a new array)."""
+        return _readonly(np.column_stack((self.roll, self.pitch, self.yaw)))
+
+    @property
+    def n_legs(self) -> int:
+        return self.waypoints.n - 1
+
+    def leg_counts(self) -> np.ndarray:
+        """(N-1,) number of samples on each leg (the paper's |sp_i|); 0 for a leg never reached."""
+        legs = self.leg[self.leg >= 0]
+        return np.bincount(legs, minlength=self.n_legs).astype(np.int64)
+
+    @property
+    def duration(self) -> float:
+        return float((self.n_samples - 1) * self.h) if self.n_samples else 0.0
+
+
 @dataclass(frozen=True)
 class ClosedLoopLog:
     """What a compiled closed loop hands back to Python, before packing."""
@@ -193,15 +259,33 @@ class Vessel(abc.ABC):
     def default_waypoints(self) -> Waypoints:
         """The MSS script's default plan."""
 
-    @abc.abstractmethod
-    def _initial_state(self, wpt: np.ndarray, navigation: Any, carry: np.ndarray) -> None:
-        """Fill ``carry`` (``_n_carry``,) with the state of step 0."""
+    #: the vessel has a lockstep kernel (:mod:`.lockstep`): ``_initial_lanes`` and ``_lockstep``
+    #: below; otherwise the older one-plan loop (``_initial_state``, ``_loop``)
+    _batched: ClassVar[bool] = False
+    #: row of the active waypoint index in a lockstep kernel's carried state
+    _row_k: ClassVar[int] = -1
+    #: rows of the lean log (a sub-sequence of :data:`.logs.LEAN_NAMES`)
+    _lean: ClassVar[tuple[str, ...]] = ()
 
-    @abc.abstractmethod
+    def _initial_lanes(self, wpt: np.ndarray, n_wpt: np.ndarray, navigation: Any, carry: np.ndarray) -> None:
+        """Fill ``carry`` (``_n_carry``, B) with the state of step 0 of each lane (lockstep kernels)."""
+        raise NotImplementedError
+
+    def _lockstep(self, lean: bool, wpt: np.ndarray, n_wpt: np.ndarray, noise: np.ndarray,
+                  navigation: Any) -> tuple[Callable, tuple]:
+        """``(closed_loop, args)``: the compiled :func:`.lockstep.make_closed_loop` loop writing the
+        full (or ``lean``) log, and its ``args`` for ``navigation`` (lockstep kernels)."""
+        raise NotImplementedError
+
+    def _initial_state(self, wpt: np.ndarray, navigation: Any, carry: np.ndarray) -> None:
+        """Fill ``carry`` (``_n_carry``,) with the state of step 0 (one-plan loops)."""
+        raise NotImplementedError
+
     def _loop(self, wpt: np.ndarray, stop_at_last_waypoint: bool, noise: np.ndarray, navigation: Any,
               log: np.ndarray, k_used: np.ndarray, k_after: np.ndarray,
               carry: np.ndarray) -> Callable[[int, int, int, Any], tuple[int, int]]:
-        """``run(start, stop, period, hook) -> (rows, status)``: the compiled loop with ``navigation``."""
+        """``run(start, stop, period, hook) -> (rows, status)``: the one-plan compiled loop with ``navigation``."""
+        raise NotImplementedError
 
     @abc.abstractmethod
     def _state_fields(self, state: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -292,23 +376,12 @@ class Vessel(abc.ABC):
         """
         if waypoints is None:
             waypoints = self.default_waypoints
-        nav = self.navigation if navigation is None else navigation
-        if not isinstance(nav, type(self.navigation)):
-            raise TypeError(
-                f"navigation for {self.name} must be a {type(self.navigation).__name__}, "
-                f"got {type(nav).__name__}"
-            )
-        if adaptation is not None and not callable(adaptation):
-            raise TypeError(f"adaptation must be a callable (observation -> navigation or None); "
-                            f"got {type(adaptation).__name__}")
-        period = adaptation_steps(adaptation_period, self.h)
+        nav, period, t_final = self._check_run(navigation, adaptation, adaptation_period, t_final)
         plan = self.validate_plan(waypoints, nav)
-        if t_final is None:
-            t_final = self.t_final
-        t_final = float(t_final)
-        if not math.isfinite(t_final) or t_final <= 0.0:
-            raise ValueError(f"t_final must be a positive number of seconds; got {t_final}")
         n_steps = int(round(t_final / self.h)) + 1
+        if self._batched:
+            return self._run_lanes([plan], n_steps, stop_at_last_waypoint, [noise_seed], nav, False,
+                                   adaptation, period)[0]
         if noise_seed is None:
             noise = np.zeros((0, 0))
         else:
@@ -348,6 +421,186 @@ class Vessel(abc.ABC):
             release_hook(hook)
         return self._trajectory(plan, log, k_used, k_after, rows, status == DIVERGED,
                                 tuple(supervisor.adaptations), t)
+
+    def _check_run(self, navigation: Any, adaptation: Any, adaptation_period: Any, t_final: Any):
+        """``(navigation, adaptation period in steps, t_final)`` checked, or the error naming the bad one."""
+        nav = self.navigation if navigation is None else navigation
+        if not isinstance(nav, type(self.navigation)):
+            raise TypeError(
+                f"navigation for {self.name} must be a {type(self.navigation).__name__}, "
+                f"got {type(nav).__name__}"
+            )
+        if adaptation is not None and not callable(adaptation):
+            raise TypeError(f"adaptation must be a callable (observation -> navigation or None); "
+                            f"got {type(adaptation).__name__}")
+        period = adaptation_steps(adaptation_period, self.h)
+        if t_final is None:
+            t_final = self.t_final
+        try:
+            t_final = float(t_final)
+        except (TypeError, ValueError):
+            raise ValueError(f"t_final must be a positive number of seconds; got {t_final!r}") from None
+        if not math.isfinite(t_final) or t_final <= 0.0:
+            raise ValueError(f"t_final must be a positive number of seconds; got {t_final}")
+        return nav, period, t_final
+
+    def simulate_batch(self, plans: Any, t_final: float | None = None, stop_at_last_waypoint: bool = True,
+                       noise_seeds: Any = None, navigation: Any = None,
+                       adaptation: Callable[[Any], Any] | None = None, adaptation_period: float = 1.0,
+                       log: str = "full") -> list:
+        """Simulate several plans (a sequence of waypoint sets) with one navigation.
+
+        Returns one result per plan, in order: a :class:`Trajectory` (``log="full"``),
+        exactly what :meth:`simulate` gives for that plan, or a :class:`LeanTrajectory`
+        (``log="lean"``: only what the search reads, a fraction of the memory).
+        ``noise_seeds`` is None or one seed (int or None) per plan.  Vessels with a
+        lockstep kernel run the plans side by side on the vector units; a lane's
+        result never depends on the other plans of the batch.  With an ``adaptation``
+        callback the plans run one after the other (B = 1; the callback sees one run
+        at a time), as they do for a vessel whose class overrides :meth:`simulate` (the
+        batch then means what its ``simulate`` means).  Other arguments as :meth:`simulate`.
+        """
+        if log not in ("full", "lean"):
+            raise ValueError(f"log must be 'full' or 'lean'; got {log!r}")
+        if isinstance(plans, (str, bytes)) or not hasattr(plans, "__len__"):
+            raise TypeError(f"simulate_batch needs a sequence of waypoint sets; got {type(plans).__name__}")
+        plans = list(plans)
+        if noise_seeds is None:
+            noise_seeds = [None] * len(plans)
+        else:
+            noise_seeds = list(noise_seeds)
+            if len(noise_seeds) != len(plans):
+                raise ValueError(f"noise_seeds has {len(noise_seeds)} entries for {len(plans)} plans")
+        given_t_final = t_final
+        nav, period, t_final = self._check_run(navigation, adaptation, adaptation_period, t_final)
+        checked = []
+        for j, plan in enumerate(plans):
+            try:
+                checked.append(self.validate_plan(plan, nav))
+            except (ValueError, TypeError) as exc:
+                raise type(exc)(f"plan {j}: {exc}") from exc
+        lean = log == "lean"
+        if not checked:
+            return []
+        own_simulate = type(self).simulate is not Vessel.simulate      # a subclass's simulate() keeps its meaning
+        if not self._batched or adaptation is not None or own_simulate:
+            options = dict(t_final=given_t_final, stop_at_last_waypoint=stop_at_last_waypoint, navigation=navigation)
+            if adaptation is not None:
+                options.update(adaptation=adaptation, adaptation_period=adaptation_period)
+            results = [self.simulate(plan, noise_seed=seed, **options) for plan, seed in zip(checked, noise_seeds)]
+            return [LeanTrajectory.from_trajectory(r) for r in results] if lean else results
+        n_steps = int(round(t_final / self.h)) + 1
+        return self._run_lanes(checked, n_steps, stop_at_last_waypoint, noise_seeds, nav, lean, None, 0)
+
+    def _run_lanes(self, plans: list, n_steps: int, stop_at_last_waypoint: bool, noise_seeds: list,
+                   nav: Any, lean: bool, adaptation: Callable | None, period: int) -> list:
+        """Run validated ``plans`` in lockstep (one lane each) and pack one result per lane."""
+        n_lanes = len(plans)
+        n_max = max(plan.n for plan in plans)
+        wpt = np.empty((n_lanes, n_max, self.dim))
+        n_wpt = np.empty(n_lanes, dtype=np.int64)
+        for b, plan in enumerate(plans):
+            wpt[b, :plan.n] = plan.array
+            wpt[b, plan.n:] = plan.array[-1]          # padding, never read
+            n_wpt[b] = plan.n
+        has_noise = any(seed is not None for seed in noise_seeds)
+        if has_noise:
+            first = self._noise(np.random.default_rng(0), 1)
+            noise = np.zeros((n_steps, first.shape[1], n_lanes))
+            for b, seed in enumerate(noise_seeds):
+                if seed is not None:
+                    noise[:, :, b] = self._noise(np.random.default_rng(seed), n_steps)
+        else:
+            noise = np.zeros((1, self._noise(np.random.default_rng(0), 1).shape[1], n_lanes))
+        n_rows = len(self._lean) if lean else self._n_rows
+        log = np.empty((n_rows, n_steps, n_lanes))
+        legs = np.empty((n_steps, n_lanes), dtype=LEG_DTYPE)
+        carry = np.empty((self._n_carry, n_lanes))
+        status = np.full(n_lanes, RUNNING, dtype=np.int64)
+        rows = np.zeros(n_lanes, dtype=np.int64)
+        k_end = np.zeros(n_lanes, dtype=np.int64)
+        self._initial_lanes(wpt, n_wpt, nav, carry)
+        loop, args = self._lockstep(lean, wpt, n_wpt, noise, nav)
+        stop_early = bool(stop_at_last_waypoint)
+
+        def run(start, period, hook, args):
+            loop(start, n_steps, period, hook, carry, log, legs, n_wpt, stop_early, has_noise, status, rows,
+                 k_end, args)
+
+        adaptations: tuple = ()
+        if adaptation is None:
+            run(0, 0, NO_HOOK, args)
+        else:
+            adaptations = self._run_adapted(plans[0], nav, adaptation, period, log, legs, carry, status, rows,
+                                            k_end, run, wpt, n_wpt, noise)
+        results = []
+        for b, plan in enumerate(plans):
+            r = int(rows[b])
+            lane_legs = legs[:r, b]
+            switched = np.flatnonzero(np.diff(lane_legs.astype(np.int64)) > 0)
+            t_switch = [float(i) * self.h for i in switched]
+            if r > 0 and k_end[b] > lane_legs[-1]:
+                t_switch.append((r - 1) * self.h)
+            leg = np.where(lane_legs < plan.n - 1, lane_legs, -1).astype(np.int64)
+            common = dict(vessel=self.name, waypoints=plan, h=self.h, leg=_readonly(leg),
+                          switch_times=tuple(t_switch), reached_all=bool(r > 0 and k_end[b] == plan.n - 1),
+                          diverged=bool(status[b] == DIVERGED))
+            if lean:
+                index = lean_rows(self._lean)
+                zeros = _readonly(np.zeros(r))
+                fields = {name: (_readonly(log[index[name], :r, b]) if name in index else zeros)
+                          for name in LEAN_NAMES}
+                results.append(LeanTrajectory(**common, **fields))
+            else:
+                lane = log[:, :r, b]
+                closed = ClosedLoopLog(lane, lane_legs, lane_legs, common["diverged"])
+                t = np.arange(r) * self.h
+                packed = self._pack(plan, closed, t)
+                signals = packed.pop("signals", {})
+                results.append(Trajectory(
+                    t=_readonly(t), adaptations=adaptations,
+                    signals=MappingProxyType({key: _readonly(v) for key, v in signals.items()}),
+                    **common, **{key: _readonly(v) for key, v in packed.items()}))
+        return results
+
+    def _run_adapted(self, plan, nav, adaptation, period, log, legs, carry, status, rows, k_end, run,
+                     wpt, n_wpt, noise) -> tuple:
+        """One lane (B = 1) under an adaptation callback: resume the loop after every change."""
+        n_steps = log.shape[1]
+        t = np.arange(n_steps) * self.h
+        supervisor = Supervisor(adaptation, self, plan, nav, log[:, :, 0], legs[:, 0], None, carry[:, 0], t,
+                                k_row=self._row_k)
+        hook = HOOK_TYPE(supervisor)
+        start = 0
+        args = None
+        try:
+            while True:
+                if args is None:
+                    args = self._lockstep(False, wpt, n_wpt, noise, supervisor.navigation)[1]
+                run(start, period, hook, args)
+                done = int(rows[0])
+                supervisor.rows_done = done
+                if status[0] != HOOK_STOP:
+                    break
+                if supervisor.error is not None:
+                    partial = self._lane_trajectory_for_error(plan, log, legs, carry, done, supervisor)
+                    raise supervisor.failure(partial)
+                after = supervisor.pending
+                supervisor.adaptations.append(Adaptation(done * self.h, supervisor.navigation, after))
+                supervisor.navigation, supervisor.pending = after, None
+                args = None
+                status[0] = RUNNING
+                start = done
+        finally:
+            release_hook(hook)
+        return tuple(supervisor.adaptations)
+
+    def _lane_trajectory_for_error(self, plan, log, legs, carry, rows, supervisor) -> Trajectory:
+        """The run so far of an adapted lane whose callback failed (for ``AdaptationError.trajectory``)."""
+        lane_legs = legs[:rows, 0]
+        k_after = np.append(lane_legs[1:], int(carry[self._row_k, 0])).astype(np.int64) if rows else lane_legs
+        return self._trajectory(plan, log[:, :, 0], lane_legs.astype(np.int64), k_after, rows, False,
+                                tuple(supervisor.adaptations))
 
     def _trajectory(self, plan: Waypoints, log: np.ndarray, k_used: np.ndarray, k_after: np.ndarray,
                     rows: int, diverged: bool, adaptations: tuple = (), t: np.ndarray | None = None) -> Trajectory:

@@ -26,6 +26,21 @@ def ssa(angle: float) -> float:
     return (angle + math.pi) % _TWO_PI - math.pi
 
 
+_INV_TWO_PI = 1.0 / _TWO_PI
+
+
+@compiled(inline="always")
+def ssa_lanes(angle: float) -> float:
+    """:func:`ssa` written with ``floor`` instead of the float modulo (rad, to [-pi, pi)).
+
+    The same map up to rounding (a few ulp of ``angle``), but branch-free and
+    vectorisable: the batched kernels' lane loops use it (the modulo is a libm
+    ``fmod`` call per lane and a sign fix-up).
+    """
+    shifted = angle + math.pi
+    return shifted - _TWO_PI * math.floor(shifted * _INV_TWO_PI) - math.pi
+
+
 @compiled
 def sat(x: float, x_max: float) -> float:
     """Saturate ``x`` to [-x_max, x_max] (MSS ``sat``; ``x_max`` > 0)."""

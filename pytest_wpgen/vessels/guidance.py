@@ -146,3 +146,26 @@ def los_observer(angle, rate, command, h, k_f):
     phi = math.exp(-h / t_f)
     xi = phi * xi + (1.0 - phi) * angle_k
     return angle_next, angle_next - xi
+
+
+@compiled
+def los_leg_geometry(wpt, n, k):
+    """The active leg of :func:`los_chi` once per switch: what its every step reads.
+
+    ``wpt`` (>= n, >= 2) waypoints (only the first ``n`` are the plan), ``k`` the active
+    index.  Returns ``(x_k, y_k, cos pi_h, sin pi_h, leg length, pi_h)``: the leg's
+    start (m, NED), the cosine and sine of its course ``pi_h`` (rad) and its length (m)
+    to the point it heads for (waypoint k+1, or far along the last leg when ``k = n - 1``).
+    """
+    xk = wpt[k, 0]
+    yk = wpt[k, 1]
+    if k < n - 1:
+        x_next = wpt[k + 1, 0]
+        y_next = wpt[k + 1, 1]
+    else:
+        bearing = math.atan2(wpt[n - 1, 1] - wpt[n - 2, 1], wpt[n - 1, 0] - wpt[n - 2, 0])
+        x_next = wpt[n - 1, 0] + _BEYOND * math.cos(bearing)
+        y_next = wpt[n - 1, 1] + _BEYOND * math.sin(bearing)
+    pi_h = math.atan2(y_next - yk, x_next - xk)
+    length = math.sqrt((x_next - xk) ** 2 + (y_next - yk) ** 2)
+    return xk, yk, math.cos(pi_h), math.sin(pi_h), length, pi_h

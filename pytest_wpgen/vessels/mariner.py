@@ -27,13 +27,13 @@ import numpy as np
 from .jit import compiled
 
 from ..waypoints import Waypoints
-from .autopilot import ekf5_ned, pid_course
-from .adaptation import HOOK_STOP, RAN, step_status
-from .base import (ROW_ATTITUDE, ROW_POSITION, ROW_SIGNALS, ROW_VELOCITY, ROW_Y_E, ROW_Z_E, Vessel,
-                   check_parameters, record_type, to_record)
-from .gnc import all_finite, sat, sign
-from .guidance import los_chi, los_observer
-from .integrate import make_rk4_step
+from . import vecmath as vm
+from .base import Vessel, check_parameters, record_type, to_record
+from .gnc import ssa_lanes
+from .guidance import los_leg_geometry
+from .integrate import make_rk4_tuple_step
+from .lockstep import make_closed_loop
+from .logs import ROW_ATTITUDE, ROW_POSITION, ROW_SIGNALS, ROW_VELOCITY, ROW_Y_E, ROW_Z_E
 
 __all__ = ["Mariner", "MarinerNavigation", "MarinerParameters"]
 
@@ -178,7 +178,7 @@ _SIGNALS = ("u_perturbation", "rudder", "rudder_command", "chi_ref", "chi_d", "o
 _N_ROWS = ROW_SIGNALS + len(_SIGNALS)
 _N_STATE = 7
 
-# Carried state of the resumable loop (see the module docstring).
+# Carried state, one column per lane (see the module docstring and :mod:`.lockstep`).
 _C_X = 0
 _C_X_PRD = _C_X + _N_STATE
 _C_P_PRD = _C_X_PRD + 5
@@ -189,7 +189,20 @@ _C_CHI_D = _C_K + 2
 _C_OMEGA_CHI_D = _C_K + 3
 _C_E_INT = _C_K + 4
 _C_DELTA_C = _C_K + 5
-_N_CARRY = _C_K + 6
+_C_LEG_K = _C_K + 6             # the active leg's geometry, cached at each switch
+_C_LEG_X = _C_LEG_K + 1
+_C_LEG_Y = _C_LEG_K + 2
+_C_LEG_COS = _C_LEG_K + 3
+_C_LEG_SIN = _C_LEG_K + 4
+_C_LEG_LENGTH = _C_LEG_K + 5
+_C_LEG_ANGLE = _C_LEG_K + 6
+_C_GAIN = _C_LEG_K + 7          # EKF scratch: gain (5x2), Ad P_hat / Joseph term (5x5), P_hat (5x5)
+_C_TMP = _C_GAIN + 10
+_C_P_HAT = _C_TMP + 25
+_N_CARRY = _C_P_HAT + 25
+
+#: rows of the lean log (:data:`.logs.LEAN_NAMES`)
+_LEAN = ("x", "y", "yaw", "surge", "sway")
 
 
 @dataclass(frozen=True)
@@ -218,18 +231,20 @@ _MassRecord = record_type(_MassTerms, "_MassRecord")
 
 
 @compiled(inline="always")
-def mariner_derivatives(x, delta_command, model, xdot):
-    """State derivative of the Mariner (MSS ``mariner.m``), written into ``xdot`` (7,).
+def mariner_derivatives(x, delta_command, model):
+    """State derivative of the Mariner (MSS ``mariner.m``): ``xdot`` as a 7-tuple.
 
+    ``x`` is the state 7-tuple ``(u, v, r, x_n, y_e, psi, delta)`` (module docstring),
     ``model`` is ``(parameters, mass terms)``.  ``delta_command`` is the commanded
     rudder (rad); the model's internal command is its negative, saturated at
     ``delta_max``, and the rudder follows it with a 1 s time constant limited to
     ``ddelta_max`` (rad/s).  Non-dimensional states: ``u' = u/U``, ``v' = v/U``,
-    ``r' = r L/U`` with ``U = sqrt((U0 + u)^2 + v^2)``.
+    ``r' = r L/U`` with ``U = sqrt((U0 + u)^2 + v^2)``.  Branch-free (the lane loops
+    of the batched kernel vectorise it).
     """
     p, mass = model
     L = p.L
-    U = math.sqrt((p.U0 + x[0]) ** 2 + x[1] ** 2)
+    U = vm.sqrt((p.U0 + x[0]) ** 2 + x[1] ** 2)
     inv_U = 1.0 / U
     u = x[0] * inv_U
     v = x[1] * inv_U
@@ -237,12 +252,8 @@ def mariner_derivatives(x, delta_command, model, xdot):
     psi = x[5]
     delta = x[6]
 
-    delta_c = -delta_command
-    if abs(delta_c) >= p.delta_max:
-        delta_c = sign(delta_c) * p.delta_max
-    delta_dot = delta_c - delta
-    if abs(delta_dot) >= p.ddelta_max:
-        delta_dot = sign(delta_dot) * p.ddelta_max
+    delta_c = min(max(-delta_command, -p.delta_max), p.delta_max)
+    delta_dot = min(max(delta_c - delta, -p.ddelta_max), p.ddelta_max)
 
     X = (p.Xu * u + p.Xuu * u ** 2 + p.Xuuu * u ** 3 + p.Xvv * v ** 2 + p.Xrr * r ** 2
          + p.Xrv * r * v + p.Xdd * delta ** 2 + p.Xudd * u * delta ** 2 + p.Xvd * v * delta
@@ -257,173 +268,258 @@ def mariner_derivatives(x, delta_command, model, xdot):
          + (p.N0 + p.N0u * u + p.N0uu * u ** 2))
 
     u2_over_l = U * U * mass.inv_L
-    cpsi = math.cos(psi)
-    spsi = math.sin(psi)
-    xdot[0] = X * u2_over_l * mass.inv_m11
-    xdot[1] = -(-mass.m33 * Y + mass.m23 * N) * u2_over_l * mass.inv_det
-    xdot[2] = (-mass.m32 * Y + mass.m22 * N) * u2_over_l * mass.inv_L * mass.inv_det
-    xdot[3] = (cpsi * (p.U0 * inv_U + u) - spsi * v) * U
-    xdot[4] = (spsi * (p.U0 * inv_U + u) + cpsi * v) * U
-    xdot[5] = r * U * mass.inv_L
-    xdot[6] = delta_dot
+    cpsi = vm.cos(psi)
+    spsi = vm.sin(psi)
+    return (X * u2_over_l * mass.inv_m11,
+            -(-mass.m33 * Y + mass.m23 * N) * u2_over_l * mass.inv_det,
+            (-mass.m32 * Y + mass.m22 * N) * u2_over_l * mass.inv_L * mass.inv_det,
+            (cpsi * (p.U0 * inv_U + u) - spsi * v) * U,
+            (spsi * (p.U0 * inv_U + u) + cpsi * v) * U,
+            r * U * mass.inv_L,
+            delta_dot)
 
 
-_rk4_step = make_rk4_step(mariner_derivatives)
-
-
-@compiled
-def _initial_state(wpt, u0, carry):
-    """The carried state of step 0: at the first waypoint, heading for the second, at speed ``u0``."""
-    psi0 = math.atan2(wpt[1, 1] - wpt[0, 1], wpt[1, 0] - wpt[0, 0])
-    carry[:] = 0.0
-    carry[_C_X + 5] = psi0
-    # EKF: x = [x, y, U, chi, omega_chi], P = I
-    carry[_C_X_PRD + 2] = u0
-    carry[_C_X_PRD + 3] = psi0
-    for j in range(5):
-        carry[_C_P_PRD + 6 * j] = 1.0
-        carry[_C_X_HAT + j] = carry[_C_X_PRD + j]
-    carry[_C_COUNT] = 1.0
-    carry[_C_CHI_D] = psi0
-
-
-@compiled(inline="always")
-def _copy_arrays(carry, x, x_prd, p_prd, x_hat, to_carry):
-    """Copy the carried arrays between ``carry`` and the loop's own (``to_carry``: into ``carry``)."""
-    for j in range(_N_STATE):
-        if to_carry:
-            carry[_C_X + j] = x[j]
-        else:
-            x[j] = carry[_C_X + j]
-    for j in range(5):
-        if to_carry:
-            carry[_C_X_PRD + j] = x_prd[j]
-            carry[_C_X_HAT + j] = x_hat[j]
-        else:
-            x_prd[j] = carry[_C_X_PRD + j]
-            x_hat[j] = carry[_C_X_HAT + j]
-        for m in range(5):
-            if to_carry:
-                carry[_C_P_PRD + 5 * j + m] = p_prd[j, m]
-            else:
-                p_prd[j, m] = carry[_C_P_PRD + 5 * j + m]
-
-
-@compiled(inline="always")
-def _save_scalars(carry, k, count, chi_d, omega_chi_d, e_int, delta_c):
-    carry[_C_K] = k
-    carry[_C_COUNT] = count
-    carry[_C_CHI_D] = chi_d
-    carry[_C_OMEGA_CHI_D] = omega_chi_d
-    carry[_C_E_INT] = e_int
-    carry[_C_DELTA_C] = delta_c
+_rk4_step = make_rk4_tuple_step(mariner_derivatives)
 
 
 @compiled
-def _closed_loop(wpt, start, stop, stop_at_last_waypoint, noise, model, nav, h, carry, log, k_used, k_after,
-                 period, hook):
-    """The SIMmariner LOS loop (ControlFlag 2), steps ``start .. stop - 1`` from the state in ``carry``.
+def _initial_state(wpt, n_wpt, u0, carry):
+    """The carried state of step 0 of every lane: at its first waypoint, heading for the second, at ``u0``."""
+    for b in range(carry.shape[1]):
+        psi0 = math.atan2(wpt[b, 1, 1] - wpt[b, 0, 1], wpt[b, 1, 0] - wpt[b, 0, 0])
+        for j in range(carry.shape[0]):
+            carry[j, b] = 0.0
+        carry[_C_X + 5, b] = psi0
+        # EKF: x = [x, y, U, chi, omega_chi], P = I
+        carry[_C_X_PRD + 2, b] = u0
+        carry[_C_X_PRD + 3, b] = psi0
+        for j in range(5):
+            carry[_C_P_PRD + 6 * j, b] = 1.0
+            carry[_C_X_HAT + j, b] = carry[_C_X_PRD + j, b]
+        carry[_C_COUNT, b] = 1.0
+        carry[_C_CHI_D, b] = psi0
+        _refresh_leg(wpt, n_wpt, carry, b)
 
-    Column ``i`` of ``log`` (rows as ``_ROW_*``) receives sample ``i``; ``carry``
-    (``_C_*``) holds the state after the last step run.  Every ``period`` steps
-    (0: never) ``hook(steps done)`` is called with the state saved; a non-zero
-    answer stops the loop.  Returns ``(rows, status)``: the number of samples now
-    in the log and ``RAN``, ``LAST_WAYPOINT``, ``DIVERGED`` or ``HOOK_STOP``.
-    ``noise`` is (n_steps, 4) measurement noise on (r, x, y, psi) or empty for a
-    noise-free run.  Nothing is allocated per step.
+
+@compiled(inline="always")
+def _refresh_leg(wpt, n_wpt, carry, b):
+    """Cache lane ``b``'s active-leg geometry (``_C_LEG*``) for its waypoint index ``k``."""
+    k = int(carry[_C_K, b])
+    xk, yk, cos_h, sin_h, length, pi_h = los_leg_geometry(wpt[b], n_wpt[b], k)
+    carry[_C_LEG_K, b] = k
+    carry[_C_LEG_X, b] = xk
+    carry[_C_LEG_Y, b] = yk
+    carry[_C_LEG_COS, b] = cos_h
+    carry[_C_LEG_SIN, b] = sin_h
+    carry[_C_LEG_LENGTH, b] = length
+    carry[_C_LEG_ANGLE, b] = pi_h
+
+
+@compiled(inline="always")
+def _ekf_lane(carry, b, pos_x, pos_y, h, q, r, alpha_1, alpha_2, correct):
+    """One step of the SOG/COG EKF (:func:`~.autopilot.ekf5_ned`, MSS ``EKF_5states``) on lane ``b``.
+
+    The prediction ``x_prd``, ``P_prd`` (rows ``_C_X_PRD``, ``_C_P_PRD``, row-major) moves
+    to the next one in place; the estimate of this step goes to ``_C_X_HAT``;
+    ``_C_GAIN``/``_C_TMP``/``_C_P_HAT`` are scratch rows.  ``correct`` (the same for every
+    lane) runs the corrector with the GNSS fix ``(pos_x, pos_y)``; ``Qd = q I2``,
+    ``Rd = r I2``.  The same operations as ``ekf5_ned``.
     """
+    if correct:
+        s00 = carry[_C_P_PRD + 0, b] + r
+        s01 = carry[_C_P_PRD + 1, b]
+        s10 = carry[_C_P_PRD + 5, b]
+        s11 = carry[_C_P_PRD + 6, b] + r
+        det = s00 * s11 - s01 * s10
+        i00 = s11 / det
+        i01 = -s01 / det
+        i10 = -s10 / det
+        i11 = s00 / det
+        for i in range(5):
+            pi0 = carry[_C_P_PRD + 5 * i, b]
+            pi1 = carry[_C_P_PRD + 5 * i + 1, b]
+            carry[_C_GAIN + 2 * i, b] = pi0 * i00 + pi1 * i10
+            carry[_C_GAIN + 2 * i + 1, b] = pi0 * i01 + pi1 * i11
+        for i in range(5):
+            g0 = carry[_C_GAIN + 2 * i, b]
+            g1 = carry[_C_GAIN + 2 * i + 1, b]
+            for j in range(5):
+                carry[_C_TMP + 5 * i + j, b] = (carry[_C_P_PRD + 5 * i + j, b] - g0 * carry[_C_P_PRD + j, b]
+                                               - g1 * carry[_C_P_PRD + 5 + j, b])
+        for i in range(5):
+            gi0 = carry[_C_GAIN + 2 * i, b]
+            gi1 = carry[_C_GAIN + 2 * i + 1, b]
+            ti0 = carry[_C_TMP + 5 * i, b]
+            ti1 = carry[_C_TMP + 5 * i + 1, b]
+            for j in range(5):
+                gj0 = carry[_C_GAIN + 2 * j, b]
+                gj1 = carry[_C_GAIN + 2 * j + 1, b]
+                krk = gi0 * (r * gj0 + 0.0 * gj1) + gi1 * (0.0 * gj0 + r * gj1)
+                carry[_C_P_HAT + 5 * i + j, b] = (carry[_C_TMP + 5 * i + j, b] - gj0 * ti0 - gj1 * ti1) + krk
+        eps_x = pos_x - carry[_C_X_PRD, b]
+        eps_y = pos_y - carry[_C_X_PRD + 1, b]
+        for i in range(5):
+            carry[_C_X_HAT + i, b] = (carry[_C_X_PRD + i, b] + carry[_C_GAIN + 2 * i, b] * eps_x
+                                      + carry[_C_GAIN + 2 * i + 1, b] * eps_y)
+        src = _C_P_HAT
+    else:
+        for i in range(5):
+            carry[_C_X_HAT + i, b] = carry[_C_X_PRD + i, b]
+        src = _C_P_PRD          # P_hat = P_prd: read it in place
+
+    u_sog = carry[_C_X_HAT + 2, b]
+    chi = carry[_C_X_HAT + 3, b]
+    omega = carry[_C_X_HAT + 4, b]
+    cchi = vm.cos(chi)
+    schi = vm.sin(chi)
+    carry[_C_X_PRD, b] = carry[_C_X_HAT, b] + h * u_sog * cchi
+    carry[_C_X_PRD + 1, b] = carry[_C_X_HAT + 1, b] + h * u_sog * schi
+    carry[_C_X_PRD + 2, b] = u_sog + h * (-alpha_1 * u_sog)
+    carry[_C_X_PRD + 3, b] = chi + h * omega
+    carry[_C_X_PRD + 4, b] = omega + h * (-alpha_2 * omega)
+    a02 = h * cchi
+    a03 = -h * u_sog * schi
+    a12 = h * schi
+    a13 = h * u_sog * cchi
+    a22 = 1.0 - h * alpha_1
+    a34 = h
+    a44 = 1.0 - h * alpha_2
+    for j in range(5):          # Ad P_hat
+        p0 = carry[src + j, b]
+        p1 = carry[src + 5 + j, b]
+        p2 = carry[src + 10 + j, b]
+        p3 = carry[src + 15 + j, b]
+        p4 = carry[src + 20 + j, b]
+        carry[_C_TMP + j, b] = p0 + a02 * p2 + a03 * p3
+        carry[_C_TMP + 5 + j, b] = p1 + a12 * p2 + a13 * p3
+        carry[_C_TMP + 10 + j, b] = a22 * p2
+        carry[_C_TMP + 15 + j, b] = p3 + a34 * p4
+        carry[_C_TMP + 20 + j, b] = a44 * p4
+    for i in range(5):          # (Ad P_hat) Ad'
+        t0 = carry[_C_TMP + 5 * i, b]
+        t1 = carry[_C_TMP + 5 * i + 1, b]
+        t2 = carry[_C_TMP + 5 * i + 2, b]
+        t3 = carry[_C_TMP + 5 * i + 3, b]
+        t4 = carry[_C_TMP + 5 * i + 4, b]
+        carry[_C_P_PRD + 5 * i, b] = t0 + a02 * t2 + a03 * t3
+        carry[_C_P_PRD + 5 * i + 1, b] = t1 + a12 * t2 + a13 * t3
+        carry[_C_P_PRD + 5 * i + 2, b] = a22 * t2
+        carry[_C_P_PRD + 5 * i + 3, b] = t3 + a34 * t4
+        carry[_C_P_PRD + 5 * i + 4, b] = a44 * t4
+    h2 = h * h              # + Ed Qd Ed', Ed = h [0 0; 0 0; 1 0; 0 0; 0 1]
+    carry[_C_P_PRD + 12, b] += h2 * q
+    carry[_C_P_PRD + 14, b] += h2 * 0.0
+    carry[_C_P_PRD + 22, b] += h2 * 0.0
+    carry[_C_P_PRD + 24, b] += h2 * q
+
+
+@compiled(inline="always")
+def _lane(i, noise_row, b, carry, log, wpt, n_wpt, noise, model, nav, h, phi, correct, lean):
+    """Step ``i`` of lane ``b`` (SIMmariner, ControlFlag 2), in MSS's order (see ``_closed_loop``)."""
     p = model[0]
-    n_wpt = wpt.shape[0]
-    x = np.empty(_N_STATE)
-    x_prd = np.empty(5)
-    p_prd = np.empty((5, 5))
-    x_hat = np.empty(5)
-    _copy_arrays(carry, x, x_prd, p_prd, x_hat, False)
-    k = int(carry[_C_K])
-    count = int(carry[_C_COUNT])
-    chi_d = carry[_C_CHI_D]
-    omega_chi_d = carry[_C_OMEGA_CHI_D]
-    e_int = carry[_C_E_INT]
-    delta_c = carry[_C_DELTA_C]
+    x = (carry[0, b], carry[1, b], carry[2, b], carry[3, b], carry[4, b], carry[5, b], carry[6, b])
+    xpos = x[3] + noise[noise_row, 1, b]
+    ypos = x[4] + noise[noise_row, 2, b]
+    u_hat = carry[_C_X_HAT + 2, b]
+    chi_hat = carry[_C_X_HAT + 3, b]
+    omega_chi_hat = carry[_C_X_HAT + 4, b]
 
-    work = np.empty((5, _N_STATE))
-    has_noise = noise.shape[0] > 0
-    p_hat = np.empty((5, 5))          # written before it is read in every step
-    ekf_work = np.empty((2, 5, 5))
-    q_d = np.eye(2) * nav.ekf_q
-    r_d = np.eye(2) * nav.ekf_r
-    z_decim = int(nav.gnss_decimation)
-    next_hook = (start // period + 1) * period if period > 0 else -1
+    # LOS guidance (guidance.los_chi on the cached leg geometry)
+    k = carry[_C_K, b]
+    dx = xpos - carry[_C_LEG_X, b]
+    dy = ypos - carry[_C_LEG_Y, b]
+    cos_h = carry[_C_LEG_COS, b]
+    sin_h = carry[_C_LEG_SIN, b]
+    x_e = dx * cos_h + dy * sin_h
+    y_e = -dx * sin_h + dy * cos_h
+    switch = (carry[_C_LEG_LENGTH, b] - x_e < nav.r_switch) & (k < n_wpt[b] - 1)     # no branch
+    chi_ref = carry[_C_LEG_ANGLE, b] - vm.atan(y_e / nav.delta_h)
 
-    rows = stop
-    status = RAN
-    for i in range(start, stop):
-        xpos = x[3]
-        ypos = x[4]
-        if has_noise:
-            xpos += noise[i, 1]
-            ypos += noise[i, 2]
-        u_hat = x_hat[2]
-        chi_hat = x_hat[3]
-        omega_chi_hat = x_hat[4]
+    # LOS observer (guidance.los_observer), course-rate limit, PID course autopilot
+    chi_d = carry[_C_CHI_D, b]
+    omega_chi_d = carry[_C_OMEGA_CHI_D, b]
+    xi = chi_d - omega_chi_d
+    chi_d_next = chi_d + h * (omega_chi_d + nav.k_f * ssa_lanes(chi_ref - chi_d))
+    xi = phi * xi + (1.0 - phi) * chi_d
+    omega_chi_d = min(max(chi_d_next - xi, -nav.omega_chi_max), nav.omega_chi_max)
+    chi_d = chi_d_next
+    e = ssa_lanes(chi_hat - chi_d)
+    e_int = carry[_C_E_INT, b]
+    delta_pid = omega_chi_d / nav.k_nomoto - nav.kp * (e + nav.td * (omega_chi_hat - omega_chi_d) + e_int / nav.ti)
+    delta_c = min(max(carry[_C_DELTA_C, b], -nav.rudder_max), nav.rudder_max)
 
-        chi_ref, y_e, k_next = los_chi(xpos, ypos, wpt, k, nav.delta_h, nav.r_switch)
-        chi_d, omega_chi_d = los_observer(chi_d, omega_chi_d, chi_ref, h, nav.k_f)
-        omega_chi_d = sat(omega_chi_d, nav.omega_chi_max)
-        delta_pid, e = pid_course(chi_hat, omega_chi_hat, chi_d, omega_chi_d, e_int,
-                                  nav.k_nomoto, nav.kp, nav.td, nav.ti)
-        delta_c = sat(delta_c, nav.rudder_max)
+    if lean:
+        log[0, i, b] = x[3]
+        log[1, i, b] = x[4]
+        log[2, i, b] = x[5]
+        log[3, i, b] = p.U0 + x[0]
+        log[4, i, b] = x[1]
+    else:
+        log[ROW_POSITION, i, b] = x[3]
+        log[ROW_POSITION + 1, i, b] = x[4]
+        log[ROW_POSITION + 2, i, b] = 0.0
+        log[ROW_ATTITUDE, i, b] = 0.0
+        log[ROW_ATTITUDE + 1, i, b] = 0.0
+        log[ROW_ATTITUDE + 2, i, b] = x[5]
+        log[ROW_VELOCITY, i, b] = p.U0 + x[0]
+        log[ROW_VELOCITY + 1, i, b] = x[1]
+        log[ROW_VELOCITY + 2, i, b] = 0.0
+        log[ROW_VELOCITY + 3, i, b] = 0.0
+        log[ROW_VELOCITY + 4, i, b] = 0.0
+        log[ROW_VELOCITY + 5, i, b] = x[2]
+        log[ROW_Y_E, i, b] = y_e
+        log[ROW_Z_E, i, b] = 0.0
+        log[ROW_SIGNALS, i, b] = x[0]
+        log[ROW_SIGNALS + 1, i, b] = -x[6]
+        log[ROW_SIGNALS + 2, i, b] = delta_c
+        log[ROW_SIGNALS + 3, i, b] = chi_ref
+        log[ROW_SIGNALS + 4, i, b] = chi_d
+        log[ROW_SIGNALS + 5, i, b] = omega_chi_d
+        log[ROW_SIGNALS + 6, i, b] = u_hat
+        log[ROW_SIGNALS + 7, i, b] = chi_hat
+        log[ROW_SIGNALS + 8, i, b] = omega_chi_hat
 
-        u_surge = p.U0 + x[0]
-        log[ROW_POSITION, i] = x[3]
-        log[ROW_POSITION + 1, i] = x[4]
-        log[ROW_POSITION + 2, i] = 0.0
-        log[ROW_ATTITUDE, i] = 0.0
-        log[ROW_ATTITUDE + 1, i] = 0.0
-        log[ROW_ATTITUDE + 2, i] = x[5]
-        log[ROW_VELOCITY, i] = u_surge
-        log[ROW_VELOCITY + 1, i] = x[1]
-        log[ROW_VELOCITY + 2, i] = 0.0
-        log[ROW_VELOCITY + 3, i] = 0.0
-        log[ROW_VELOCITY + 4, i] = 0.0
-        log[ROW_VELOCITY + 5, i] = x[2]
-        log[ROW_Y_E, i] = y_e
-        log[ROW_Z_E, i] = 0.0
-        log[ROW_SIGNALS, i] = x[0]
-        log[ROW_SIGNALS + 1, i] = -x[6]
-        log[ROW_SIGNALS + 2, i] = delta_c
-        log[ROW_SIGNALS + 3, i] = chi_ref
-        log[ROW_SIGNALS + 4, i] = chi_d
-        log[ROW_SIGNALS + 5, i] = omega_chi_d
-        log[ROW_SIGNALS + 6, i] = u_hat
-        log[ROW_SIGNALS + 7, i] = chi_hat
-        log[ROW_SIGNALS + 8, i] = omega_chi_hat
-        k_used[i] = k
-        k_after[i] = k_next
-        k = k_next
+    x = _rk4_step(x, delta_c, model, h)
+    for j in range(_N_STATE):
+        carry[_C_X + j, b] = x[j]
+    carry[_C_K, b] = k + 1.0 if switch else k
+    carry[_C_CHI_D, b] = chi_d
+    carry[_C_OMEGA_CHI_D, b] = omega_chi_d
+    carry[_C_E_INT, b] = e_int + h * e
+    carry[_C_DELTA_C, b] = delta_c + h * (delta_pid - delta_c) / nav.t_rudder
+    _ekf_lane(carry, b, xpos, ypos, h, nav.ekf_q, nav.ekf_r, nav.ekf_alpha_speed, nav.ekf_alpha_course_rate,
+              correct)
 
-        _rk4_step(x, delta_c, model, h, work)
-        e_int += h * e
-        delta_c += h * (delta_pid - delta_c) / nav.t_rudder
-        count = ekf5_ned(x_prd, p_prd, count, xpos, ypos, h, z_decim, q_d, r_d,
-                         nav.ekf_alpha_speed, nav.ekf_alpha_course_rate, x_hat, p_hat, ekf_work)
 
-        status = step_status(all_finite(x), k, n_wpt, stop_at_last_waypoint)
-        if status != RAN:
-            rows = i + 1
-            break
-        if i + 1 == next_hook:
-            next_hook += period
-            if i + 1 < stop:
-                _save_scalars(carry, k, count, chi_d, omega_chi_d, e_int, delta_c)
-                _copy_arrays(carry, x, x_prd, p_prd, x_hat, True)
-                if hook(i + 1) != 0:
-                    status = HOOK_STOP
-                    rows = i + 1
-                    break
-    _save_scalars(carry, k, count, chi_d, omega_chi_d, e_int, delta_c)
-    _copy_arrays(carry, x, x_prd, p_prd, x_hat, True)
-    return rows, status
+def _make_step(lean: bool):
+    """The lockstep step of the Mariner, writing the full log or (``lean``) the lean one."""
+
+    @compiled
+    def step(i, noise_row, carry, log, args):
+        wpt, n_wpt, noise, model, nav, h = args
+        n_lanes = carry.shape[1]
+        t_f = 1.0 / (nav.k_f + 2.0 * math.sqrt(nav.k_f) + 1.0)       # LOS observer (guidance.los_observer)
+        phi = math.exp(-h / t_f)
+        # the EKF decimation counter is the same in every lane: decide once per step
+        count = int(carry[_C_COUNT, 0])
+        if count == 1:
+            for b in range(n_lanes):
+                _lane(i, noise_row, b, carry, log, wpt, n_wpt, noise, model, nav, h, phi, True, lean)
+            count = int(nav.gnss_decimation)
+        else:
+            for b in range(n_lanes):
+                _lane(i, noise_row, b, carry, log, wpt, n_wpt, noise, model, nav, h, phi, False, lean)
+            count -= 1
+        for b in range(n_lanes):
+            carry[_C_COUNT, b] = count
+            if carry[_C_K, b] != carry[_C_LEG_K, b]:       # switched: the next step follows the new leg
+                _refresh_leg(wpt, n_wpt, carry, b)
+
+    return step
+
+
+_closed_loop = make_closed_loop(_make_step(False), _N_STATE, _C_K)
+_closed_loop_lean = make_closed_loop(_make_step(True), _N_STATE, _C_K)
 
 
 _MSS_WAYPOINTS = Waypoints(np.column_stack((
@@ -463,22 +559,20 @@ class Mariner(Vessel):
     _signals = _SIGNALS
     _n_carry = _N_CARRY
     _n_state = _N_STATE
+    _batched = True
+    _row_k = _C_K
 
-    def _initial_state(self, wpt, navigation, carry) -> None:
-        _initial_state(wpt, float(self.parameters.U0), carry)
+    _lean = _LEAN
 
-    def _loop(self, wpt, stop_at_last_waypoint, noise, navigation, log, k_used, k_after, carry):
-        gains = _NavigationGains(
-            **{f: getattr(navigation, f) for f in _NavigationRecord._fields})
+    def _initial_lanes(self, wpt, n_wpt, navigation, carry) -> None:
+        _initial_state(wpt, n_wpt, float(self.parameters.U0), carry)
+
+    def _lockstep(self, lean, wpt, n_wpt, noise, navigation):
+        gains = _NavigationGains(**{f: getattr(navigation, f) for f in _NavigationRecord._fields})
         model = (to_record(_ParameterRecord, self.parameters),
                  to_record(_MassRecord, _MassTerms.of(self.parameters)))
-        nav = to_record(_NavigationRecord, gains)
-        h = self.h
-
-        def run(start, stop, period, hook):
-            return _closed_loop(wpt, start, stop, stop_at_last_waypoint, noise, model, nav, h,
-                                carry, log, k_used, k_after, period, hook)
-        return run
+        args = (wpt, n_wpt, noise, model, to_record(_NavigationRecord, gains), float(self.h))
+        return (_closed_loop_lean if lean else _closed_loop), args
 
     def _state_fields(self, state):
         u, v, r, x_n, y_e, psi, _ = state

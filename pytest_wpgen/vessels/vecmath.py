@@ -49,7 +49,7 @@ from numba import types
 from numba.core import cgutils, config
 from numba.extending import intrinsic
 
-__all__ = ["sin", "cos", "tan", "asin", "acos", "atan", "atan2", "exp", "log", "sinh", "cosh", "tanh",
+__all__ = ["sqrt", "sin", "cos", "tan", "asin", "acos", "atan", "atan2", "exp", "log", "sinh", "cosh", "tanh",
            "pow", "hypot", "vector_path", "vector_width", "PATHS"]
 
 #: the vector paths, widest first: (name, libmvec ISA letter, doubles per vector, CPU feature needed)
@@ -191,6 +191,26 @@ def _binary(name: str):
     function.__name__ = function.__qualname__ = name
     function.__doc__ = f"``math.{name}(x, y)``, vectorisable with libmvec (float64)."
     return function
+
+
+@intrinsic
+def sqrt(typingctx, x):
+    """``math.sqrt(x)`` as LLVM's ``llvm.sqrt`` (IEEE, the same bits as libm): vectorisable.
+
+    numba calls libm's ``sqrt`` (which may set ``errno``), and LLVM does not widen that call.
+    """
+    if not isinstance(x, (types.Float, types.Integer)):
+        return None
+
+    def codegen(context, builder, signature, args):
+        (value,) = args
+        value = context.cast(builder, value, signature.args[0], types.float64)
+        double = ir.DoubleType()
+        function = cgutils.get_or_insert_function(builder.module, ir.FunctionType(double, [double]),
+                                                  "llvm.sqrt.f64")
+        return builder.call(function, [value])
+
+    return types.float64(x), codegen
 
 
 sin = _unary("sin")

@@ -1,0 +1,49 @@
+"""The layouts of what the compiled closed loops log, written once for every vessel.
+
+Full log (``simulate()``, recordings, oracles): a float64 array ``(n_rows, K, B)`` — row
+``r``, sample ``i``, lane ``b`` — whose first 14 rows are the :class:`~.base.Trajectory`
+fields (``ROW_*`` below); a vessel's own signals follow from :data:`ROW_SIGNALS` in the
+order of its ``_signals``.  Sample ``i`` is the state *before* step ``i`` with the
+commands of that step (the MSS logging convention).
+
+Lean log (the search): a float64 array ``(n_lean, K, B)`` holding only what the
+objectives and the path classification read, rows named by the vessel's ``_lean``, a
+sub-sequence of :data:`LEAN_NAMES` (a ship has no depth, roll or pitch; those read as
+zeros).
+
+Both come with ``legs`` ``(K, B)`` int16: the active waypoint index used for the
+sample's command (``k``; the leg is ``k`` while ``k < N - 1``).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+__all__ = ["ROW_POSITION", "ROW_ATTITUDE", "ROW_VELOCITY", "ROW_Y_E", "ROW_Z_E", "ROW_SIGNALS", "N_TRAJECTORY_ROWS",
+           "LEAN_NAMES", "LEG_DTYPE", "lean_rows"]
+
+ROW_POSITION = 0       # x, y, z (m, NED)
+ROW_ATTITUDE = 3       # roll, pitch, yaw (rad)
+ROW_VELOCITY = 6       # u, v, w (m/s), p, q, r (rad/s)
+ROW_Y_E = 12           # cross-track error (m)
+ROW_Z_E = 13           # vertical-track error (m)
+ROW_SIGNALS = 14       # first vessel-specific row
+N_TRAJECTORY_ROWS = ROW_SIGNALS
+
+#: What a lean log may hold, in this order: NED position (m), roll, pitch, yaw (rad),
+#: full surge and sway speeds (m/s).
+LEAN_NAMES = ("x", "y", "z", "roll", "pitch", "yaw", "surge", "sway")
+
+#: dtype of the per-sample active waypoint index
+LEG_DTYPE = np.int16
+
+
+def lean_rows(names: tuple[str, ...]) -> dict[str, int]:
+    """``{name: row}`` of a vessel's lean layout; ``ValueError`` for a name not in :data:`LEAN_NAMES`
+    or out of order."""
+    unknown = [n for n in names if n not in LEAN_NAMES]
+    if unknown:
+        raise ValueError(f"unknown lean-log rows {unknown}; known: {LEAN_NAMES}")
+    if list(names) != sorted(names, key=LEAN_NAMES.index):
+        raise ValueError(f"lean-log rows must follow the order of LEAN_NAMES; got {names}")
+    return {name: j for j, name in enumerate(names)}
