@@ -14,8 +14,8 @@ from pathlib import Path
 import pytest
 
 from pytest_wpgen.analysis.campaign import (
-    MANIFEST_NAME, CampaignSpec, LocalBackend, derive_seed, execute_task, finished_result, load_manifest,
-    run_campaign,
+    MANIFEST_NAME, CampaignSpec, LocalBackend, derive_seed, execute_task, finished_result, group_tasks,
+    load_manifest, run_campaign,
 )
 from pytest_wpgen.analysis.commands import main
 from pytest_wpgen.analysis.report import write_report
@@ -194,6 +194,34 @@ def test_local_processes_give_the_same_results_as_in_process(campaign, tmp_path)
     for task in spec.tasks():
         assert SearchResult.load(tmp_path / "p" / task.relpath) == SearchResult.load(campaign / task.relpath)
     assert load_manifest(tmp_path / "p")["sessions"][0]["backend"] == "local processes (2)"
+
+
+# ---- searches sharing batches -------------------------------------------------------------------
+def test_tasks_are_grouped_by_vessel_in_campaign_order():
+    spec = CampaignSpec(vessels=("remus100", "npsauv"), approaches=("comb", "rnd", "random"), runs=2, budget=10)
+    tasks = spec.tasks()
+    groups = group_tasks(tasks, 4)
+    assert [t for g in groups for t in g.tasks] != list(tasks)        # regrouped ...
+    assert sorted(t.key for g in groups for t in g.tasks) == sorted(t.key for t in tasks)   # ... every task once
+    assert all(len({t.vessel for t in g.tasks}) == 1 and 1 <= len(g.tasks) <= 4 for g in groups)
+    assert [len(g.tasks) for g in groups] == [4, 4, 2, 2]
+    assert [g.key for g in groups][:2] == ["remus100/comb/run-000 (+3)", "npsauv/comb/run-000 (+3)"]
+    assert [g.tasks[0] for g in group_tasks(tasks, 1)] == list(tasks)
+
+
+def test_searches_run_together_give_the_results_they_give_alone(campaign, tmp_path):
+    spec = CampaignSpec(runs=2, **TINY)
+    outcome = run_campaign(spec, tmp_path / "s", share=3)
+    assert outcome.complete and sorted(outcome.ran) == sorted(t.key for t in spec.tasks())
+    for task in spec.tasks():
+        assert SearchResult.load(tmp_path / "s" / task.relpath) == SearchResult.load(campaign / task.relpath)
+
+
+def test_sharing_needs_the_default_searches(tmp_path):
+    with pytest.raises(ValueError, match="a custom execute runs one task at a time"):
+        run_campaign(CampaignSpec(runs=1, **TINY), tmp_path / "x", execute=Counting(), share=2)
+    with pytest.raises(ValueError, match="share must be >= 1"):
+        run_campaign(CampaignSpec(runs=1, **TINY), tmp_path / "y", share=0)
 
 
 def test_dask_local_cluster_backend_through_the_command_line(campaign, tmp_path, capsys):

@@ -18,7 +18,10 @@ per-task status is a convenience for people.
 
 Backends (:class:`LocalBackend`, :class:`DaskBackend`) parallelise *tasks*, each
 running one serial search (a population of 10 gives little parallelism inside
-a search, a campaign has hundreds of independent searches).
+a search, a campaign has hundreds of independent searches).  With ``share=k``
+a unit of work is a group of up to k searches on one vessel run in lockstep
+in one process, their populations simulated as one batch (the vessels'
+lockstep loops run more lanes at once); the results are the same.
 
 >>> spec = CampaignSpec(vessels=("remus100",), approaches=("comb", "random"), runs=2, budget=20)
 >>> [t.key for t in spec.tasks()]
@@ -46,7 +49,8 @@ from .progress import CampaignProgress
 
 __all__ = [
     "CAMPAIGN_FORMAT", "MANIFEST_NAME", "RUNS_DIR",
-    "CampaignSpec", "CampaignTask", "CampaignOutcome", "derive_seed", "execute_task",
+    "CampaignSpec", "CampaignTask", "CampaignOutcome", "TaskGroup", "derive_seed", "execute_task", "execute_tasks",
+    "group_tasks",
     "LocalBackend", "DaskBackend", "make_backend", "run_campaign", "finished_result", "load_manifest",
 ]
 
@@ -188,6 +192,55 @@ def execute_task(task: CampaignTask) -> Any:
 
     return run_search(task.vessel, strategy=task.approach, budget=task.budget, pop_size=task.pop_size,
                       seed=task.seed, workers=1)
+
+
+def execute_tasks(tasks: Sequence[CampaignTask]) -> list[Any]:
+    """Run the tasks' searches together in this process; their results, in order.
+
+    The searches advance in lockstep and the populations of those on the same
+    vessel are simulated as one batch (:func:`~pytest_wpgen.run_searches`); each
+    result equals :func:`execute_task`'s (but for its ``timing``).
+    """
+    from ..search import run_searches
+
+    return run_searches([{"vessel": t.vessel, "strategy": t.approach, "budget": t.budget, "pop_size": t.pop_size,
+                          "seed": t.seed} for t in tasks], workers=1)
+
+
+@dataclass(frozen=True)
+class TaskGroup:
+    """Tasks of one vessel run together in one process (:func:`execute_tasks`)."""
+
+    tasks: tuple[CampaignTask, ...]
+
+    @property
+    def key(self) -> str:
+        """The first task's key, and how many more there are."""
+        first = self.tasks[0].key
+        return first if len(self.tasks) == 1 else f"{first} (+{len(self.tasks) - 1})"
+
+
+def group_tasks(tasks: Sequence[CampaignTask], share: int) -> list[TaskGroup]:
+    """``tasks`` in groups of at most ``share`` tasks on the same vessel, in the order of their first tasks."""
+    share = _int("share", share, 1)
+    buckets: dict[str, list[CampaignTask]] = {}
+    for task in tasks:
+        buckets.setdefault(task.vessel, []).append(task)
+    groups = [TaskGroup(tuple(bucket[i:i + share])) for bucket in buckets.values()
+              for i in range(0, len(bucket), share)]
+    position = {task.key: i for i, task in enumerate(tasks)}
+    return sorted(groups, key=lambda g: position[g.tasks[0].key])
+
+
+def _execute_group(group: TaskGroup) -> list[Any]:
+    return execute_tasks(group.tasks)
+
+
+def _ungrouped(stream: Iterable[tuple[TaskGroup, Any, str]]) -> Iterator[Completed]:
+    """Per-task triples from a backend's per-group ones (a failed group fails each of its tasks)."""
+    for group, results, error in stream:
+        for i, task in enumerate(group.tasks):
+            yield task, (None if error else results[i]), error
 
 
 def finished_result(task: CampaignTask, path: str | os.PathLike) -> tuple[bool, str]:
@@ -438,7 +491,7 @@ def _write_manifest(path: Path, spec: CampaignSpec, tasks: Sequence[CampaignTask
 def run_campaign(spec: CampaignSpec, folder: str | os.PathLike, backend: Any = None,
                  progress: Callable[[CampaignProgress], Any] | None = None,
                  command: Sequence[str] | None = None,
-                 execute: Callable[[CampaignTask], Any] = execute_task) -> CampaignOutcome:
+                 execute: Callable[[CampaignTask], Any] = execute_task, share: int = 1) -> CampaignOutcome:
     """Run every task of ``spec`` whose result is not yet in ``folder``; resumable.
 
     backend : a :class:`LocalBackend` / :class:`DaskBackend` (default: in-process).
@@ -446,6 +499,11 @@ def run_campaign(spec: CampaignSpec, folder: str | os.PathLike, backend: Any = N
     command : the command line, recorded in the manifest.
     execute : the task function (default :func:`execute_task`; must pickle for
         process and Dask backends).
+    share : with more than 1, pending tasks of one vessel run in groups of up to
+        ``share`` searches in one process (:func:`group_tasks`, :func:`execute_tasks`),
+        their populations simulated together; the results are the same, a
+        group's files are written when the group finishes, and an interrupt
+        loses the groups that were running.  Needs the default ``execute``.
 
     A KeyboardInterrupt stops the session cleanly (finished results are kept,
     the manifest is updated) and is reported as ``interrupted``.  Raises
@@ -454,6 +512,10 @@ def run_campaign(spec: CampaignSpec, folder: str | os.PathLike, backend: Any = N
     """
     if not isinstance(spec, CampaignSpec):
         raise ValueError(f"spec must be a CampaignSpec; got {spec!r}")
+    share = _int("share", share, 1)
+    if share > 1 and execute is not execute_task:
+        raise ValueError("share > 1 runs the default searches together (execute_tasks); "
+                         "a custom execute runs one task at a time: use share=1")
     backend = LocalBackend(1) if backend is None else backend
     folder = Path(folder)
     manifest = load_manifest(folder)
@@ -497,9 +559,15 @@ def run_campaign(spec: CampaignSpec, folder: str | os.PathLike, backend: Any = N
                                       last_wall=wall))
 
     report()
-    stream = backend.run(execute, pending) if pending else iter(())
+    if not pending:
+        stream = completed = iter(())
+    elif share == 1:
+        stream = completed = backend.run(execute, pending)
+    else:
+        stream = backend.run(_execute_group, group_tasks(pending, share))
+        completed = _ungrouped(stream)
     try:
-        for task, result, error in stream:
+        for task, result, error in completed:
             if error:
                 failed[task.key] = error
                 status[task.key] = {"status": "failed", "error": error, "finished": _now()}
