@@ -163,13 +163,6 @@ def _failed(task: EvaluationTask, waypoints: Waypoints, exc: BaseException) -> C
                 diverged=True, error=f"{type(exc).__name__}: {exc}")
 
 
-def _simulate(task: EvaluationTask, waypoints: Sequence[Waypoints]) -> list[Any]:
-    vessel = task.vessel
-    if not hasattr(vessel, "simulate_batch"):  # TEMPORARY: until base.Vessel.simulate_batch is in
-        return [vessel.simulate(w) for w in waypoints]
-    return list(vessel.simulate_batch(list(waypoints), log=task.log))
-
-
 def evaluate_batch(task: EvaluationTask, points: Sequence[Any]) -> list[Case]:
     """Simulate the waypoint sets ``points`` as one batch and summarise each; cases in input order.
 
@@ -182,7 +175,7 @@ def evaluate_batch(task: EvaluationTask, points: Sequence[Any]) -> list[Case]:
     if not waypoints:
         return []
     try:
-        lanes = _simulate(task, waypoints)
+        lanes = list(task.vessel.simulate_batch(waypoints, log=task.log))
     except Exception as exc:  # noqa: BLE001 -- a failing simulation must not kill the search
         if len(waypoints) == 1:
             return [_failed(task, waypoints[0], exc)]

@@ -10,6 +10,7 @@ and worker count.
 
 from __future__ import annotations
 
+import dataclasses
 
 import numpy as np
 import pytest
@@ -27,6 +28,7 @@ from pytest_wpgen.evaluate import (
     evaluate_case,
     shares,
 )
+from pytest_wpgen.vessels.remus100 import Remus100
 
 VESSEL = "remus100"          # the cheapest simulation
 
@@ -105,6 +107,31 @@ def test_shares_refuse_impossible_splits(n, parts):
 
 
 # ---- whole populations as batches -------------------------------------------------------------
+@dataclasses.dataclass(frozen=True)
+class CountingRemus(Remus100):
+    """Remus 100 that remembers the size of every batch it was asked to simulate (this process only)."""
+
+    batches: list = dataclasses.field(default_factory=list, compare=False, hash=False, repr=False)
+
+    def simulate_batch(self, waypoints, *args, **kwargs):
+        self.batches.append(len(waypoints))
+        return super().simulate_batch(waypoints, *args, **kwargs)
+
+
+def test_a_search_simulates_each_population_as_one_batch():
+    auv = CountingRemus()
+    res = wpgen.run_search(auv, strategy="comb", budget=25, pop_size=10, seed=0)
+    assert res.n_evaluations == 25
+    assert auv.batches == [10, 10, 5]
+
+
+def test_searches_run_together_share_their_batches():
+    auv = CountingRemus()
+    wpgen.run_searches([{"vessel": auv, "strategy": "comb", "budget": 8, "pop_size": 4, "seed": 1},
+                  {"vessel": auv, "strategy": "random", "budget": 6, "pop_size": 3, "seed": 2}])
+    assert auv.batches == [7, 7]
+
+
 def test_a_process_pool_ships_one_contiguous_share_per_worker(task, space, three_processes, monkeypatch):
     submitted = []
     submit = three_processes._pool.submit
@@ -144,6 +171,28 @@ def test_a_batch_gives_each_waypoint_set_the_case_it_gets_alone(task, space):
     assert batch == [evaluate_case(task, p) for p in points]
     assert batch[2:4] == evaluate_batch(task, points[2:4])
     assert evaluate_batch(task, []) == []
+
+
+@dataclasses.dataclass(frozen=True)
+class RemusRefusing(Remus100):
+    """A simulator that raises for any batch containing one particular waypoint set."""
+
+    refused: tuple = ()
+
+    def simulate_batch(self, waypoints, *args, **kwargs):
+        if any(np.asarray(w).tolist() == [list(p) for p in self.refused] for w in waypoints):
+            raise FloatingPointError("overflow in the thruster model")
+        return super().simulate_batch(waypoints, *args, **kwargs)
+
+
+def test_a_raising_lane_fails_alone_and_the_rest_of_its_batch_is_evaluated(task, space):
+    points = some_waypoints(space, 4, seed=6)
+    refusing = RemusRefusing(refused=tuple(map(tuple, points[1].tolist())))
+    cases = evaluate_batch(dataclasses.replace(task, vessel=refusing), points)
+    assert [c.diverged for c in cases] == [False, True, False, False]
+    assert "FloatingPointError: overflow in the thruster model" in cases[1].error
+    assert (cases[1].dist, cases[1].unstable) == (space.max_distance, 0.0)
+    assert [cases[i] for i in (0, 2, 3)] == [evaluate_case(task, points[i]) for i in (0, 2, 3)]
 
 
 # ---- seeds in, identical cases out -----------------------------------------------------------------

@@ -86,14 +86,14 @@ def test_authors_code_denominator_divides_by_the_distance_between_switches(ship,
 # ---- failing simulations never raise -----------------------------------------------------------
 @dataclasses.dataclass(frozen=True)
 class RaisingMariner(Mariner):
-    def simulate(self, *args, **kwargs):
+    def simulate_batch(self, *args, **kwargs):
         raise FloatingPointError("overflow in the hull model")
 
 
 @dataclasses.dataclass(frozen=True)
 class DivergingMariner(Mariner):
-    def simulate(self, *args, **kwargs):
-        return dataclasses.replace(super().simulate(*args, **kwargs), diverged=True)
+    def simulate_batch(self, *args, **kwargs):
+        return [dataclasses.replace(run, diverged=True) for run in super().simulate_batch(*args, **kwargs)]
 
 
 def test_a_raising_simulator_gives_a_diverged_case_with_the_worst_objectives(space):
