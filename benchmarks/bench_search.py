@@ -2,6 +2,7 @@
 
     python benchmarks/bench_search.py                        # every vessel, today vs batch, 1000 evaluations
     python benchmarks/bench_search.py --budget 300 --vessels remus100 --engines today per-case batch
+    python benchmarks/bench_search.py --workers 0 --engines batch --share 4  # do shared batches pay?
 
 Engines (each measurement runs in a fresh interpreter, so that none inherits
 another's caches or memory; engines alternate per vessel, A/B/A/B with
@@ -33,6 +34,11 @@ serial run's wall rate, and the same two "if idle": what the CPU times say a
 search would take with two free cores (the coordinator's CPU, which is serial,
 plus the workers' CPU shared by two).  Targets (issue 10): >= 6x today's
 evaluations/s per core, 10,000 evaluations in <= 30 s on 2 cores, scaling >= 1.8.
+
+``--share K`` also measures whether searches sharing batches pays: K searches
+(of different approaches and seeds) one after the other, then the same K
+together (``run_searches``: one batch of 10 K lanes per generation), serial,
+alternating; it checks that the results are identical.
 """
 
 from __future__ import annotations
@@ -178,6 +184,28 @@ def measure(vessel_name: str, engine: str, workers: int, budget: int, strategy: 
     return out
 
 
+def measure_share(vessel_name: str, share: int, budget: int, seed: int, repeats: int) -> dict:
+    """CPU seconds per evaluation of ``share`` searches run one after the other vs together (``run_searches``)."""
+    from pytest_wpgen import run_search, run_searches
+
+    approaches = ("comb", "seed", "rnd", "random")
+    searches = [{"vessel": vessel_name, "strategy": approaches[i % 4], "budget": budget, "pop_size": POP_SIZE,
+                 "seed": seed + i} for i in range(share)]
+    run_search(vessel_name, budget=POP_SIZE, pop_size=POP_SIZE, seed=seed)          # load the compiled code
+    alone, together = [], []
+    for _ in range(repeats):                                                        # A/B/A/B
+        cpu0 = time.process_time()
+        results = [run_search(**s) for s in searches]
+        alone.append((time.process_time() - cpu0) / (share * budget))
+        cpu0 = time.process_time()
+        shared = run_searches(searches)
+        together.append((time.process_time() - cpu0) / (share * budget))
+        if shared != results:
+            raise AssertionError("searches run together differ from the same searches alone")
+    return {"vessel": vessel_name, "share": share, "alone": alone, "together": together,
+            "vector_path": _vector_path()}
+
+
 # ---- the orchestrating process -----------------------------------------------------------
 def _snapshot(ref: str) -> Path:
     """A directory holding ``pytest_wpgen`` as it was at ``ref`` (kept between runs: its numba cache too)."""
@@ -192,18 +220,23 @@ def _snapshot(ref: str) -> Path:
     return folder
 
 
-def _run(engine: str, snapshot: Path | None, args, vessel: str, workers: int) -> dict:
+def _subprocess(what: str, arguments: dict, snapshot: Path | None = None) -> dict:
+    """``measure`` / ``measure_share`` with ``arguments`` in a fresh interpreter (of ``snapshot``'s package)."""
     env = dict(os.environ)
-    if engine == "today":
+    if snapshot is not None:
         env[_PACKAGE_ENV] = str(snapshot)
         env["PYTHONPATH"] = os.pathsep.join([str(snapshot), *filter(None, [env.get("PYTHONPATH")])])
-    call = [sys.executable, __file__, "--measure", json.dumps({
-        "vessel_name": vessel, "engine": engine, "workers": workers, "budget": args.budget,
-        "strategy": args.strategy, "seed": args.seed, "sample": args.sample})]
+    call = [sys.executable, __file__, f"--{what}", json.dumps(arguments)]
     done = subprocess.run(call, env=env, capture_output=True, text=True, cwd=str(ROOT))
     if done.returncode != 0:
-        raise RuntimeError(f"{engine} on {vessel} with {workers} worker(s) failed:\n{done.stderr[-2000:]}")
+        raise RuntimeError(f"{what} {arguments} failed:\n{done.stderr[-2000:]}")
     return json.loads(done.stdout.strip().splitlines()[-1])
+
+
+def _run(engine: str, snapshot: Path | None, args, vessel: str, workers: int) -> dict:
+    return _subprocess("measure", {"vessel_name": vessel, "engine": engine, "workers": workers,
+                                   "budget": args.budget, "strategy": args.strategy, "seed": args.seed,
+                                   "sample": args.sample}, snapshot if engine == "today" else None)
 
 
 def _row(serial: list[dict], pooled: dict | None, today: dict | None) -> dict:
@@ -243,10 +276,16 @@ def main(argv=None) -> int:
     parser.add_argument("--strategy", default="comb")
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--json", default=None, help="also write every measurement to this file")
+    parser.add_argument("--share", type=int, default=0, metavar="K",
+                        help="also measure K searches run together (run_searches) against the same K alone")
     parser.add_argument("--measure", default=None, help=argparse.SUPPRESS)     # internal: one measurement
+    parser.add_argument("--measure-share", default=None, help=argparse.SUPPRESS)
     args = parser.parse_args(argv)
     if args.measure is not None:
         print(json.dumps(measure(**json.loads(args.measure))))
+        return 0
+    if args.measure_share is not None:
+        print(json.dumps(measure_share(**json.loads(args.measure_share))))
         return 0
 
     from pytest_wpgen import vessels
@@ -283,7 +322,17 @@ def main(argv=None) -> int:
                   f"{row['per_core']:>12.1f} {_fmt(row['ratio'], '.1f', 6)}{verdict:<1} | {pool_text} | "
                   f"{row['vector_path']}", flush=True)
     print(f"targets: x today >= {TARGET_RATIO:g}, 10k s <= {TARGET_10K_S:g} on 2 cores, scaling >= {TARGET_SCALING:g}; "
-          f"load average at end {os.getloadavg()[0]:.1f}")
+          f"load average {os.getloadavg()[0]:.1f}")
+    if args.share > 1:
+        print(f"\n{args.share} searches of {args.budget} evaluations together (one batch of {args.share * POP_SIZE} "
+              f"lanes per generation) vs one after the other, serial, CPU ms per evaluation, A/B x {args.repeats}:")
+        for name in names:
+            shared = _subprocess("measure-share", {"vessel_name": name, "share": args.share, "budget": args.budget,
+                                                   "seed": args.seed, "repeats": args.repeats})
+            records.append(shared)
+            alone, together = (statistics.median(shared[k]) for k in ("alone", "together"))
+            print(f"{name:<9} alone {1e3 * alone:6.2f}  together {1e3 * together:6.2f}  "
+                  f"together / alone {together / alone:.2f}  ({shared['vector_path']}; identical results)", flush=True)
     if args.json:
         Path(args.json).write_text(json.dumps(records, indent=1))
     return 0
