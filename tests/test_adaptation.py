@@ -95,8 +95,8 @@ def test_the_compiled_loop_resumes_bit_for_bit_from_its_carried_state(vessel):
 
     def run_lockstep(chunk):
         wpt, n_wpt = plan[None].copy(), np.array([len(plan)])
-        noise = np.zeros((1, 4 if vessel.dim == 2 else vessel._noise(np.random.default_rng(0), 1).shape[1], 1))
-        log = np.empty((vessel._n_rows, n, 1))
+        noise = np.zeros((1, vessel._noise(np.random.default_rng(0), 1).shape[1], 1))
+        log = np.empty((n, vessel._n_rows, 1))
         legs = np.empty((n, 1), dtype=np.int16)
         carry = np.empty((vessel._n_carry, 1))
         status = np.full(1, RUNNING)
@@ -105,10 +105,10 @@ def test_the_compiled_loop_resumes_bit_for_bit_from_its_carried_state(vessel):
         loop, args = vessel._lockstep(False, wpt, n_wpt, noise, vessel.navigation)
         start = 0
         while True:
-            loop(start, min(n, start + chunk), 0, NO_HOOK, carry, log, legs, n_wpt, True, False, status, rows,
+            loop(start, min(n, start + chunk), 0, NO_HOOK, 1, carry, log, legs, n_wpt, True, False, status, rows,
                  k_end, args)
             if status[0] != RUNNING or rows[0] == n:
-                return log[:, :rows[0], 0], legs[:rows[0], 0], k_end.copy(), carry.copy()
+                return log[:rows[0], :, 0], legs[:rows[0], 0], k_end.copy(), carry.copy()
             start = int(rows[0])
 
     run = run_lockstep if vessel._batched else run_one_plan_loop

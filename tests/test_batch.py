@@ -131,25 +131,36 @@ def test_a_diverging_lane_stops_alone():
     ship = vessels.get("mariner")
     plan = ship.default_waypoints
     n = int(round(600.0 / ship.h)) + 1
-    wpt = np.stack([plan.array] * 3)
-    n_wpt = np.full(3, plan.n)
-    noise = np.zeros((1, 4, 3))
-    log = np.empty((ship._n_rows, n, 3))
-    legs = np.empty((n, 3), dtype=np.int16)
-    carry = np.empty((ship._n_carry, 3))
-    status = np.full(3, RUNNING)
-    rows, k_end = np.zeros(3, dtype=np.int64), np.zeros(3, dtype=np.int64)
+    lanes = 4                                # capacity 4, three lanes used
+    wpt = np.stack([plan.array] * lanes)
+    n_wpt = np.full(lanes, plan.n)
+    noise = np.zeros((1, 4, lanes))
+    log = np.empty((n, ship._n_rows, lanes))
+    legs = np.empty((n, lanes), dtype=np.int16)
+    carry = np.empty((ship._n_carry, lanes))
+    status = np.full(lanes, RUNNING)
+    rows, k_end = np.zeros(lanes, dtype=np.int64), np.zeros(lanes, dtype=np.int64)
     ship._initial_lanes(wpt, n_wpt, ship.navigation, carry)
     loop, args = ship._lockstep(False, wpt, n_wpt, noise, ship.navigation)
-    loop(0, 100, 0, NO_HOOK, carry, log, legs, n_wpt, True, False, status, rows, k_end, args)
-    assert list(status) == [RUNNING] * 3 and list(rows) == [100] * 3
+    loop(0, 100, 0, NO_HOOK, 3, carry, log, legs, n_wpt, True, False, status, rows, k_end, args)
+    assert list(status[:3]) == [RUNNING] * 3 and list(rows[:3]) == [100] * 3
     carry[1, 1] = np.nan                    # lane 1's sway speed
-    loop(100, n, 0, NO_HOOK, carry, log, legs, n_wpt, True, False, status, rows, k_end, args)
-    assert list(status) == [RUNNING, DIVERGED, RUNNING]
-    assert list(rows) == [n, 101, n]
+    loop(100, n, 0, NO_HOOK, 3, carry, log, legs, n_wpt, True, False, status, rows, k_end, args)
+    assert list(status[:3]) == [RUNNING, DIVERGED, RUNNING]
+    assert list(rows[:3]) == [n, 101, n]
     np.testing.assert_array_equal(log[:, :, 0], log[:, :, 2])
     single = ship.simulate(plan, t_final=600.0)
-    np.testing.assert_array_equal(log[:3, :, 0].T, single.position)
+    np.testing.assert_array_equal(log[:, :3, 0], single.position)
+
+
+def test_batches_beyond_one_kernel_run_in_chunks(monkeypatch):
+    ship = vessels.get("mariner")
+    plans = perturbed(ship, 4, 5)
+    monkeypatch.setattr("pytest_wpgen.vessels.base.MAX_LANES", 2)
+    lanes = ship.simulate_batch(plans, t_final=200.0)
+    assert len(lanes) == 5
+    for plan, lane in zip(plans, lanes):
+        assert_same_run(lane, ship.simulate(plan, t_final=200.0))
 
 
 def test_bad_input_names_the_plan():

@@ -38,7 +38,7 @@ import numpy as np
 from ..waypoints import Waypoints
 from .adaptation import (DIVERGED, HOOK_STOP, HOOK_TYPE, NO_HOOK, Adaptation, AdaptationError, Supervisor,
                          adaptation_steps, release_hook)
-from .lockstep import RUNNING
+from .lockstep import MAX_LANES, RUNNING, lane_capacity
 from .logs import (LEAN_NAMES, LEG_DTYPE, ROW_ATTITUDE, ROW_POSITION, ROW_SIGNALS, ROW_VELOCITY, ROW_Y_E, ROW_Z_E,
                    lean_rows)
 
@@ -494,38 +494,41 @@ class Vessel(abc.ABC):
 
     def _run_lanes(self, plans: list, n_steps: int, stop_at_last_waypoint: bool, noise_seeds: list,
                    nav: Any, lean: bool, adaptation: Callable | None, period: int) -> list:
-        """Run validated ``plans`` in lockstep (one lane each) and pack one result per lane."""
+        """Run validated ``plans`` in lockstep (one lane each, chunks of ``MAX_LANES``); one result per lane."""
+        if len(plans) > MAX_LANES:
+            return [result for j in range(0, len(plans), MAX_LANES)
+                    for result in self._run_lanes(plans[j:j + MAX_LANES], n_steps, stop_at_last_waypoint,
+                                                  noise_seeds[j:j + MAX_LANES], nav, lean, adaptation, period)]
         n_lanes = len(plans)
+        capacity = lane_capacity(n_lanes)
         n_max = max(plan.n for plan in plans)
-        wpt = np.empty((n_lanes, n_max, self.dim))
-        n_wpt = np.empty(n_lanes, dtype=np.int64)
-        for b, plan in enumerate(plans):
+        wpt = np.empty((capacity, n_max, self.dim))
+        n_wpt = np.empty(capacity, dtype=np.int64)
+        for b in range(capacity):
+            plan = plans[b] if b < n_lanes else plans[0]     # spare lanes hold a valid plan, never run
             wpt[b, :plan.n] = plan.array
-            wpt[b, plan.n:] = plan.array[-1]          # padding, never read
+            wpt[b, plan.n:] = plan.array[-1]                # padding, never read
             n_wpt[b] = plan.n
         has_noise = any(seed is not None for seed in noise_seeds)
-        if has_noise:
-            first = self._noise(np.random.default_rng(0), 1)
-            noise = np.zeros((n_steps, first.shape[1], n_lanes))
-            for b, seed in enumerate(noise_seeds):
-                if seed is not None:
-                    noise[:, :, b] = self._noise(np.random.default_rng(seed), n_steps)
-        else:
-            noise = np.zeros((1, self._noise(np.random.default_rng(0), 1).shape[1], n_lanes))
+        n_noise = self._noise(np.random.default_rng(0), 1).shape[1]
+        noise = np.zeros((n_steps if has_noise else 1, n_noise, capacity))
+        for b, seed in enumerate(noise_seeds):
+            if seed is not None:
+                noise[:, :, b] = self._noise(np.random.default_rng(seed), n_steps)
         n_rows = len(self._lean) if lean else self._n_rows
-        log = np.empty((n_rows, n_steps, n_lanes))
-        legs = np.empty((n_steps, n_lanes), dtype=LEG_DTYPE)
-        carry = np.empty((self._n_carry, n_lanes))
-        status = np.full(n_lanes, RUNNING, dtype=np.int64)
-        rows = np.zeros(n_lanes, dtype=np.int64)
-        k_end = np.zeros(n_lanes, dtype=np.int64)
+        log = np.empty((n_steps, n_rows, capacity))
+        legs = np.empty((n_steps, capacity), dtype=LEG_DTYPE)
+        carry = np.empty((self._n_carry, capacity))
+        status = np.full(capacity, RUNNING, dtype=np.int64)
+        rows = np.zeros(capacity, dtype=np.int64)
+        k_end = np.zeros(capacity, dtype=np.int64)
         self._initial_lanes(wpt, n_wpt, nav, carry)
         loop, args = self._lockstep(lean, wpt, n_wpt, noise, nav)
         stop_early = bool(stop_at_last_waypoint)
 
         def run(start, period, hook, args):
-            loop(start, n_steps, period, hook, carry, log, legs, n_wpt, stop_early, has_noise, status, rows,
-                 k_end, args)
+            loop(start, n_steps, period, hook, n_lanes, carry, log, legs, n_wpt, stop_early, has_noise, status,
+                 rows, k_end, args)
 
         adaptations: tuple = ()
         if adaptation is None:
@@ -545,14 +548,13 @@ class Vessel(abc.ABC):
             common = dict(vessel=self.name, waypoints=plan, h=self.h, leg=_readonly(leg),
                           switch_times=tuple(t_switch), reached_all=bool(r > 0 and k_end[b] == plan.n - 1),
                           diverged=bool(status[b] == DIVERGED))
+            lane = log[:r, :, b].T                       # (rows, samples) views
             if lean:
                 index = lean_rows(self._lean)
                 zeros = _readonly(np.zeros(r))
-                fields = {name: (_readonly(log[index[name], :r, b]) if name in index else zeros)
-                          for name in LEAN_NAMES}
+                fields = {name: (_readonly(lane[index[name]]) if name in index else zeros) for name in LEAN_NAMES}
                 results.append(LeanTrajectory(**common, **fields))
             else:
-                lane = log[:, :r, b]
                 closed = ClosedLoopLog(lane, lane_legs, lane_legs, common["diverged"])
                 t = np.arange(r) * self.h
                 packed = self._pack(plan, closed, t)
@@ -566,9 +568,9 @@ class Vessel(abc.ABC):
     def _run_adapted(self, plan, nav, adaptation, period, log, legs, carry, status, rows, k_end, run,
                      wpt, n_wpt, noise) -> tuple:
         """One lane (B = 1) under an adaptation callback: resume the loop after every change."""
-        n_steps = log.shape[1]
+        n_steps = log.shape[0]
         t = np.arange(n_steps) * self.h
-        supervisor = Supervisor(adaptation, self, plan, nav, log[:, :, 0], legs[:, 0], None, carry[:, 0], t,
+        supervisor = Supervisor(adaptation, self, plan, nav, log[:, :, 0].T, legs[:, 0], None, carry[:, 0], t,
                                 k_row=self._row_k)
         hook = HOOK_TYPE(supervisor)
         start = 0
@@ -599,7 +601,7 @@ class Vessel(abc.ABC):
         """The run so far of an adapted lane whose callback failed (for ``AdaptationError.trajectory``)."""
         lane_legs = legs[:rows, 0]
         k_after = np.append(lane_legs[1:], int(carry[self._row_k, 0])).astype(np.int64) if rows else lane_legs
-        return self._trajectory(plan, log[:, :, 0], lane_legs.astype(np.int64), k_after, rows, False,
+        return self._trajectory(plan, log[:, :, 0].T, lane_legs.astype(np.int64), k_after, rows, False,
                                 tuple(supervisor.adaptations))
 
     def _trajectory(self, plan: Waypoints, log: np.ndarray, k_used: np.ndarray, k_after: np.ndarray,

@@ -41,6 +41,17 @@ def ssa_lanes(angle: float) -> float:
     return shifted - _TWO_PI * math.floor(shifted * _INV_TWO_PI) - math.pi
 
 
+@compiled(inline="always")
+def clamp(x: float, low: float, high: float) -> float:
+    """``x`` limited to [low, high], branch-free (NaN stays NaN); ``sat(x, a) == clamp(x, -a, a)``.
+
+    For the lane loops of the batched kernels: numba's ``min``/``max`` are small loops
+    over their arguments, which keep the lane loop from being the innermost one.
+    """
+    y = low if x < low else x
+    return high if y > high else y
+
+
 @compiled
 def sat(x: float, x_max: float) -> float:
     """Saturate ``x`` to [-x_max, x_max] (MSS ``sat``; ``x_max`` > 0)."""

@@ -1,17 +1,17 @@
 """The layouts of what the compiled closed loops log, written once for every vessel.
 
-Full log (``simulate()``, recordings, oracles): a float64 array ``(n_rows, K, B)`` — row
-``r``, sample ``i``, lane ``b`` — whose first 14 rows are the :class:`~.base.Trajectory`
+Full log (``simulate()``, recordings, oracles): a float64 array ``(K, n_rows, L)`` — sample
+``i``, row ``r``, lane ``b`` (``L`` the kernel's lane capacity, :mod:`.lockstep`) — whose first 14 rows are the :class:`~.base.Trajectory`
 fields (``ROW_*`` below); a vessel's own signals follow from :data:`ROW_SIGNALS` in the
 order of its ``_signals``.  Sample ``i`` is the state *before* step ``i`` with the
 commands of that step (the MSS logging convention).
 
-Lean log (the search): a float64 array ``(n_lean, K, B)`` holding only what the
+Lean log (the search): a float64 array ``(K, n_lean, L)`` holding only what the
 objectives and the path classification read, rows named by the vessel's ``_lean``, a
 sub-sequence of :data:`LEAN_NAMES` (a ship has no depth, roll or pitch; those read as
 zeros).
 
-Both come with ``legs`` ``(K, B)`` int16: the active waypoint index used for the
+Both come with ``legs`` ``(K, L)`` int16: the active waypoint index used for the
 sample's command (``k``; the leg is ``k`` while ``k < N - 1``).
 """
 

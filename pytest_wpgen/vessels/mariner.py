@@ -20,6 +20,7 @@ integral) and ``delta_c`` (low-passed rudder command).
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass, field
 
@@ -29,10 +30,10 @@ from .jit import compiled
 from ..waypoints import Waypoints
 from . import vecmath as vm
 from .base import Vessel, check_parameters, record_type, to_record
-from .gnc import ssa_lanes
+from .gnc import clamp, ssa_lanes
 from .guidance import los_leg_geometry
 from .integrate import make_rk4_tuple_step
-from .lockstep import make_closed_loop
+from .lockstep import fixed_shape, lane_function, make_closed_loop
 from .logs import ROW_ATTITUDE, ROW_POSITION, ROW_SIGNALS, ROW_VELOCITY, ROW_Y_E, ROW_Z_E
 
 __all__ = ["Mariner", "MarinerNavigation", "MarinerParameters"]
@@ -196,7 +197,9 @@ _C_LEG_COS = _C_LEG_K + 3
 _C_LEG_SIN = _C_LEG_K + 4
 _C_LEG_LENGTH = _C_LEG_K + 5
 _C_LEG_ANGLE = _C_LEG_K + 6
-_C_GAIN = _C_LEG_K + 7          # EKF scratch: gain (5x2), Ad P_hat / Joseph term (5x5), P_hat (5x5)
+_C_MEAS_X = _C_LEG_K + 7        # the GNSS fix of the step, for the EKF
+_C_MEAS_Y = _C_MEAS_X + 1
+_C_GAIN = _C_MEAS_X + 2         # EKF scratch: gain (5x2), Ad P_hat (5x5), P_hat (5x5)
 _C_TMP = _C_GAIN + 10
 _C_P_HAT = _C_TMP + 25
 _N_CARRY = _C_P_HAT + 25
@@ -252,8 +255,8 @@ def mariner_derivatives(x, delta_command, model):
     psi = x[5]
     delta = x[6]
 
-    delta_c = min(max(-delta_command, -p.delta_max), p.delta_max)
-    delta_dot = min(max(delta_c - delta, -p.ddelta_max), p.ddelta_max)
+    delta_c = clamp(-delta_command, -p.delta_max, p.delta_max)
+    delta_dot = clamp(delta_c - delta, -p.ddelta_max, p.ddelta_max)
 
     X = (p.Xu * u + p.Xuu * u ** 2 + p.Xuuu * u ** 3 + p.Xvv * v ** 2 + p.Xrr * r ** 2
          + p.Xrv * r * v + p.Xdd * delta ** 2 + p.Xudd * u * delta ** 2 + p.Xvd * v * delta
@@ -315,58 +318,57 @@ def _refresh_leg(wpt, n_wpt, carry, b):
     carry[_C_LEG_ANGLE, b] = pi_h
 
 
-@compiled(inline="always")
-def _ekf_lane(carry, b, pos_x, pos_y, h, q, r, alpha_1, alpha_2, correct):
-    """One step of the SOG/COG EKF (:func:`~.autopilot.ekf5_ned`, MSS ``EKF_5states``) on lane ``b``.
+@compiled
+def _ekf_gain(carry, b, r):
+    """EKF corrector, part 1 (:func:`~.autopilot.ekf5_ned`, MSS ``EKF_5states``) on lane ``b``:
+    the Kalman gain (rows ``_C_GAIN``, 5x2) and the corrected estimate ``x_hat`` from the GNSS
+    fix saved in ``_C_MEAS_X``/``_C_MEAS_Y``; ``Rd = r I2``."""
+    lane_function()
+    s00 = carry[_C_P_PRD + 0, b] + r
+    s01 = carry[_C_P_PRD + 1, b]
+    s10 = carry[_C_P_PRD + 5, b]
+    s11 = carry[_C_P_PRD + 6, b] + r
+    det = s00 * s11 - s01 * s10
+    i00 = s11 / det
+    i01 = -s01 / det
+    i10 = -s10 / det
+    i11 = s00 / det
+    eps_x = carry[_C_MEAS_X, b] - carry[_C_X_PRD, b]
+    eps_y = carry[_C_MEAS_Y, b] - carry[_C_X_PRD + 1, b]
+    for i in range(5):
+        pi0 = carry[_C_P_PRD + 5 * i, b]
+        pi1 = carry[_C_P_PRD + 5 * i + 1, b]
+        g0 = pi0 * i00 + pi1 * i10
+        g1 = pi0 * i01 + pi1 * i11
+        carry[_C_GAIN + 2 * i, b] = g0
+        carry[_C_GAIN + 2 * i + 1, b] = g1
+        carry[_C_X_HAT + i, b] = carry[_C_X_PRD + i, b] + g0 * eps_x + g1 * eps_y
 
-    The prediction ``x_prd``, ``P_prd`` (rows ``_C_X_PRD``, ``_C_P_PRD``, row-major) moves
-    to the next one in place; the estimate of this step goes to ``_C_X_HAT``;
-    ``_C_GAIN``/``_C_TMP``/``_C_P_HAT`` are scratch rows.  ``correct`` (the same for every
-    lane) runs the corrector with the GNSS fix ``(pos_x, pos_y)``; ``Qd = q I2``,
-    ``Rd = r I2``.  The same operations as ``ekf5_ned``.
-    """
-    if correct:
-        s00 = carry[_C_P_PRD + 0, b] + r
-        s01 = carry[_C_P_PRD + 1, b]
-        s10 = carry[_C_P_PRD + 5, b]
-        s11 = carry[_C_P_PRD + 6, b] + r
-        det = s00 * s11 - s01 * s10
-        i00 = s11 / det
-        i01 = -s01 / det
-        i10 = -s10 / det
-        i11 = s00 / det
-        for i in range(5):
-            pi0 = carry[_C_P_PRD + 5 * i, b]
-            pi1 = carry[_C_P_PRD + 5 * i + 1, b]
-            carry[_C_GAIN + 2 * i, b] = pi0 * i00 + pi1 * i10
-            carry[_C_GAIN + 2 * i + 1, b] = pi0 * i01 + pi1 * i11
-        for i in range(5):
-            g0 = carry[_C_GAIN + 2 * i, b]
-            g1 = carry[_C_GAIN + 2 * i + 1, b]
-            for j in range(5):
-                carry[_C_TMP + 5 * i + j, b] = (carry[_C_P_PRD + 5 * i + j, b] - g0 * carry[_C_P_PRD + j, b]
-                                               - g1 * carry[_C_P_PRD + 5 + j, b])
-        for i in range(5):
-            gi0 = carry[_C_GAIN + 2 * i, b]
-            gi1 = carry[_C_GAIN + 2 * i + 1, b]
-            ti0 = carry[_C_TMP + 5 * i, b]
-            ti1 = carry[_C_TMP + 5 * i + 1, b]
-            for j in range(5):
-                gj0 = carry[_C_GAIN + 2 * j, b]
-                gj1 = carry[_C_GAIN + 2 * j + 1, b]
-                krk = gi0 * (r * gj0 + 0.0 * gj1) + gi1 * (0.0 * gj0 + r * gj1)
-                carry[_C_P_HAT + 5 * i + j, b] = (carry[_C_TMP + 5 * i + j, b] - gj0 * ti0 - gj1 * ti1) + krk
-        eps_x = pos_x - carry[_C_X_PRD, b]
-        eps_y = pos_y - carry[_C_X_PRD + 1, b]
-        for i in range(5):
-            carry[_C_X_HAT + i, b] = (carry[_C_X_PRD + i, b] + carry[_C_GAIN + 2 * i, b] * eps_x
-                                      + carry[_C_GAIN + 2 * i + 1, b] * eps_y)
-        src = _C_P_HAT
-    else:
-        for i in range(5):
-            carry[_C_X_HAT + i, b] = carry[_C_X_PRD + i, b]
-        src = _C_P_PRD          # P_hat = P_prd: read it in place
 
+@compiled
+def _ekf_joseph_row(carry, b, i, r):
+    """EKF corrector, part 2, on lane ``b``: row ``i`` of the Joseph-form covariance
+    ``P_hat = (I - K C) P (I - K C)' + K Rd K'`` (rows ``_C_P_HAT``), ``C = [I2 0]``."""
+    lane_function()
+    gi0 = carry[_C_GAIN + 2 * i, b]
+    gi1 = carry[_C_GAIN + 2 * i + 1, b]
+    # row i of (I - K C) P: P[i] - K[i, 0] P[0] - K[i, 1] P[1]
+    ti0 = carry[_C_P_PRD + 5 * i, b] - gi0 * carry[_C_P_PRD, b] - gi1 * carry[_C_P_PRD + 5, b]
+    ti1 = carry[_C_P_PRD + 5 * i + 1, b] - gi0 * carry[_C_P_PRD + 1, b] - gi1 * carry[_C_P_PRD + 6, b]
+    for j in range(5):
+        tij = carry[_C_P_PRD + 5 * i + j, b] - gi0 * carry[_C_P_PRD + j, b] - gi1 * carry[_C_P_PRD + 5 + j, b]
+        gj0 = carry[_C_GAIN + 2 * j, b]
+        gj1 = carry[_C_GAIN + 2 * j + 1, b]
+        krk = gi0 * (r * gj0 + 0.0 * gj1) + gi1 * (0.0 * gj0 + r * gj1)
+        carry[_C_P_HAT + 5 * i + j, b] = (tij - gj0 * ti0 - gj1 * ti1) + krk
+
+
+@compiled
+def _ekf_predict(carry, b, src, h, q, alpha_1, alpha_2):
+    """EKF predictor on lane ``b``: ``x_prd = x_hat + h f(x_hat)``, ``P_prd = Ad P Ad' + Ed Qd Ed'``
+    with ``P`` the rows from ``src`` (``_C_P_HAT`` after a correction, else ``_C_P_PRD`` itself,
+    which equals P_hat then); ``Qd = q I2``; ``_C_TMP`` rows are scratch."""
+    lane_function()
     u_sog = carry[_C_X_HAT + 2, b]
     chi = carry[_C_X_HAT + 3, b]
     omega = carry[_C_X_HAT + 4, b]
@@ -413,9 +415,12 @@ def _ekf_lane(carry, b, pos_x, pos_y, h, q, r, alpha_1, alpha_2, correct):
     carry[_C_P_PRD + 24, b] += h2 * q
 
 
-@compiled(inline="always")
-def _lane(i, noise_row, b, carry, log, wpt, n_wpt, noise, model, nav, h, phi, correct, lean):
-    """Step ``i`` of lane ``b`` (SIMmariner, ControlFlag 2), in MSS's order (see ``_closed_loop``)."""
+@compiled
+def _lane(i, noise_row, b, carry, log, n_wpt, noise, model, nav, h, phi, lean):
+    """Step ``i`` of lane ``b`` (SIMmariner, ControlFlag 2) up to the EKF, in MSS's order: measure,
+    LOS guidance, LOS observer, course autopilot, log, RK4.  The GNSS fix is kept in
+    ``_C_MEAS_X``/``_C_MEAS_Y`` for the EKF, which runs after it (it reads nothing this writes)."""
+    lane_function()
     p = model[0]
     x = (carry[0, b], carry[1, b], carry[2, b], carry[3, b], carry[4, b], carry[5, b], carry[6, b])
     xpos = x[3] + noise[noise_row, 1, b]
@@ -441,43 +446,43 @@ def _lane(i, noise_row, b, carry, log, wpt, n_wpt, noise, model, nav, h, phi, co
     xi = chi_d - omega_chi_d
     chi_d_next = chi_d + h * (omega_chi_d + nav.k_f * ssa_lanes(chi_ref - chi_d))
     xi = phi * xi + (1.0 - phi) * chi_d
-    omega_chi_d = min(max(chi_d_next - xi, -nav.omega_chi_max), nav.omega_chi_max)
+    omega_chi_d = clamp(chi_d_next - xi, -nav.omega_chi_max, nav.omega_chi_max)
     chi_d = chi_d_next
     e = ssa_lanes(chi_hat - chi_d)
     e_int = carry[_C_E_INT, b]
     delta_pid = omega_chi_d / nav.k_nomoto - nav.kp * (e + nav.td * (omega_chi_hat - omega_chi_d) + e_int / nav.ti)
-    delta_c = min(max(carry[_C_DELTA_C, b], -nav.rudder_max), nav.rudder_max)
+    delta_c = clamp(carry[_C_DELTA_C, b], -nav.rudder_max, nav.rudder_max)
 
     if lean:
-        log[0, i, b] = x[3]
-        log[1, i, b] = x[4]
-        log[2, i, b] = x[5]
-        log[3, i, b] = p.U0 + x[0]
-        log[4, i, b] = x[1]
+        log[i, 0, b] = x[3]
+        log[i, 1, b] = x[4]
+        log[i, 2, b] = x[5]
+        log[i, 3, b] = p.U0 + x[0]
+        log[i, 4, b] = x[1]
     else:
-        log[ROW_POSITION, i, b] = x[3]
-        log[ROW_POSITION + 1, i, b] = x[4]
-        log[ROW_POSITION + 2, i, b] = 0.0
-        log[ROW_ATTITUDE, i, b] = 0.0
-        log[ROW_ATTITUDE + 1, i, b] = 0.0
-        log[ROW_ATTITUDE + 2, i, b] = x[5]
-        log[ROW_VELOCITY, i, b] = p.U0 + x[0]
-        log[ROW_VELOCITY + 1, i, b] = x[1]
-        log[ROW_VELOCITY + 2, i, b] = 0.0
-        log[ROW_VELOCITY + 3, i, b] = 0.0
-        log[ROW_VELOCITY + 4, i, b] = 0.0
-        log[ROW_VELOCITY + 5, i, b] = x[2]
-        log[ROW_Y_E, i, b] = y_e
-        log[ROW_Z_E, i, b] = 0.0
-        log[ROW_SIGNALS, i, b] = x[0]
-        log[ROW_SIGNALS + 1, i, b] = -x[6]
-        log[ROW_SIGNALS + 2, i, b] = delta_c
-        log[ROW_SIGNALS + 3, i, b] = chi_ref
-        log[ROW_SIGNALS + 4, i, b] = chi_d
-        log[ROW_SIGNALS + 5, i, b] = omega_chi_d
-        log[ROW_SIGNALS + 6, i, b] = u_hat
-        log[ROW_SIGNALS + 7, i, b] = chi_hat
-        log[ROW_SIGNALS + 8, i, b] = omega_chi_hat
+        log[i, ROW_POSITION, b] = x[3]
+        log[i, ROW_POSITION + 1, b] = x[4]
+        log[i, ROW_POSITION + 2, b] = 0.0
+        log[i, ROW_ATTITUDE, b] = 0.0
+        log[i, ROW_ATTITUDE + 1, b] = 0.0
+        log[i, ROW_ATTITUDE + 2, b] = x[5]
+        log[i, ROW_VELOCITY, b] = p.U0 + x[0]
+        log[i, ROW_VELOCITY + 1, b] = x[1]
+        log[i, ROW_VELOCITY + 2, b] = 0.0
+        log[i, ROW_VELOCITY + 3, b] = 0.0
+        log[i, ROW_VELOCITY + 4, b] = 0.0
+        log[i, ROW_VELOCITY + 5, b] = x[2]
+        log[i, ROW_Y_E, b] = y_e
+        log[i, ROW_Z_E, b] = 0.0
+        log[i, ROW_SIGNALS, b] = x[0]
+        log[i, ROW_SIGNALS + 1, b] = -x[6]
+        log[i, ROW_SIGNALS + 2, b] = delta_c
+        log[i, ROW_SIGNALS + 3, b] = chi_ref
+        log[i, ROW_SIGNALS + 4, b] = chi_d
+        log[i, ROW_SIGNALS + 5, b] = omega_chi_d
+        log[i, ROW_SIGNALS + 6, b] = u_hat
+        log[i, ROW_SIGNALS + 7, b] = chi_hat
+        log[i, ROW_SIGNALS + 8, b] = omega_chi_hat
 
     x = _rk4_step(x, delta_c, model, h)
     for j in range(_N_STATE):
@@ -487,28 +492,44 @@ def _lane(i, noise_row, b, carry, log, wpt, n_wpt, noise, model, nav, h, phi, co
     carry[_C_OMEGA_CHI_D, b] = omega_chi_d
     carry[_C_E_INT, b] = e_int + h * e
     carry[_C_DELTA_C, b] = delta_c + h * (delta_pid - delta_c) / nav.t_rudder
-    _ekf_lane(carry, b, xpos, ypos, h, nav.ekf_q, nav.ekf_r, nav.ekf_alpha_speed, nav.ekf_alpha_course_rate,
-              correct)
+    carry[_C_MEAS_X, b] = xpos
+    carry[_C_MEAS_Y, b] = ypos
 
 
-def _make_step(lean: bool):
-    """The lockstep step of the Mariner, writing the full log or (``lean``) the lean one."""
+def _make_step(lean: bool, lanes: int):
+    """The lockstep step of the Mariner for a lane capacity ``lanes``, writing the full log or
+    (``lean``) the lean one."""
+    n_log = len(_LEAN) if lean else _N_ROWS
 
     @compiled
-    def step(i, noise_row, carry, log, args):
+    def step(i, noise_row, n_lanes, carry, log, args):
+        vm.wide_vectors()
         wpt, n_wpt, noise, model, nav, h = args
-        n_lanes = carry.shape[1]
+        # constant shapes: LLVM sees the rows a constant distance apart (lockstep module)
+        carry = fixed_shape(carry, (_N_CARRY, lanes))
+        log = fixed_shape(log, (n_log, lanes))
+        noise = fixed_shape(noise, (4, lanes))
         t_f = 1.0 / (nav.k_f + 2.0 * math.sqrt(nav.k_f) + 1.0)       # LOS observer (guidance.los_observer)
         phi = math.exp(-h / t_f)
-        # the EKF decimation counter is the same in every lane: decide once per step
+        for b in range(n_lanes):
+            _lane(i, noise_row, b, carry, log, n_wpt, noise, model, nav, h, phi, lean)
+        # the EKF (ekf5_ned) in phases, each a loop over the lanes; the decimation counter is
+        # the same in every lane: the corrector runs (or not) for all of them
         count = int(carry[_C_COUNT, 0])
         if count == 1:
             for b in range(n_lanes):
-                _lane(i, noise_row, b, carry, log, wpt, n_wpt, noise, model, nav, h, phi, True, lean)
+                _ekf_gain(carry, b, nav.ekf_r)
+            for row in range(5):
+                for b in range(n_lanes):
+                    _ekf_joseph_row(carry, b, row, nav.ekf_r)
+            for b in range(n_lanes):
+                _ekf_predict(carry, b, _C_P_HAT, h, nav.ekf_q, nav.ekf_alpha_speed, nav.ekf_alpha_course_rate)
             count = int(nav.gnss_decimation)
         else:
             for b in range(n_lanes):
-                _lane(i, noise_row, b, carry, log, wpt, n_wpt, noise, model, nav, h, phi, False, lean)
+                for j in range(5):
+                    carry[_C_X_HAT + j, b] = carry[_C_X_PRD + j, b]
+                _ekf_predict(carry, b, _C_P_PRD, h, nav.ekf_q, nav.ekf_alpha_speed, nav.ekf_alpha_course_rate)
             count -= 1
         for b in range(n_lanes):
             carry[_C_COUNT, b] = count
@@ -518,8 +539,10 @@ def _make_step(lean: bool):
     return step
 
 
-_closed_loop = make_closed_loop(_make_step(False), _N_STATE, _C_K)
-_closed_loop_lean = make_closed_loop(_make_step(True), _N_STATE, _C_K)
+@functools.cache
+def _kernel(lean: bool, lanes: int):
+    """The compiled lockstep loop for a lane capacity (built on first use; numba caches each on disk)."""
+    return make_closed_loop(_make_step(lean, lanes), _N_STATE, _C_K)
 
 
 _MSS_WAYPOINTS = Waypoints(np.column_stack((
@@ -572,7 +595,7 @@ class Mariner(Vessel):
         model = (to_record(_ParameterRecord, self.parameters),
                  to_record(_MassRecord, _MassTerms.of(self.parameters)))
         args = (wpt, n_wpt, noise, model, to_record(_NavigationRecord, gains), float(self.h))
-        return (_closed_loop_lean if lean else _closed_loop), args
+        return _kernel(bool(lean), int(wpt.shape[0])), args
 
     def _state_fields(self, state):
         u, v, r, x_n, y_e, psi, _ = state

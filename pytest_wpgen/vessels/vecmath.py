@@ -50,7 +50,7 @@ from numba.core import cgutils, config
 from numba.extending import intrinsic
 
 __all__ = ["sqrt", "sin", "cos", "tan", "asin", "acos", "atan", "atan2", "exp", "log", "sinh", "cosh", "tanh",
-           "pow", "hypot", "vector_path", "vector_width", "PATHS"]
+           "pow", "hypot", "wide_vectors", "vector_path", "vector_width", "PATHS"]
 
 #: the vector paths, widest first: (name, libmvec ISA letter, doubles per vector, CPU feature needed)
 PATHS = (("512", "e", 8, "avx512f"), ("256", "d", 4, "avx2"), ("128", "b", 2, "sse2"))
@@ -159,6 +159,22 @@ def _prefer_width(builder: ir.IRBuilder) -> None:
         bits = 64 * vector_width()
         _raw_attribute(builder.function.attributes, f'"prefer-vector-width"="{bits}"')
         _raw_attribute(builder.function.attributes, f'"min-legal-vector-width"="{bits}"')
+
+
+@intrinsic
+def wide_vectors(typingctx):
+    """Let LLVM use this path's vector width in the calling function (returns nothing).
+
+    Call it at the top of a function that holds a lane loop when the vector maths is in
+    helpers inlined by LLVM (the width is a function attribute; every ``vecmath`` call sets
+    it on the function it is compiled into, and LLVM's inliner does not carry it over).
+    """
+
+    def codegen(context, builder, signature, args):
+        _prefer_width(builder)
+        return context.get_dummy_value()
+
+    return types.none(), codegen
 
 
 def _unary(name: str):
