@@ -11,11 +11,21 @@ about the nominal speed U0 (m/s), yaw rate (rad/s), North and East position (m),
 yaw (rad, not wrapped), actual rudder angle (rad, the model's internal sign,
 ``delta = -rudder``).  The ship has no speed control: it runs at U0 + u.
 
-Carried state of the resumable loop (``_C_*``, one float64 array): ``x`` (7), the EKF
-prediction ``x_prd`` (5) and covariance ``P_prd`` (5x5, row-major), the EKF estimate
-``x_hat`` (5), then the scalars ``k`` (active waypoint), ``count`` (EKF decimation
-counter), ``chi_d``, ``omega_chi_d`` (LOS observer), ``e_int`` (course-error
-integral) and ``delta_c`` (low-passed rudder command).
+The closed loop runs on the lockstep skeleton (:mod:`.lockstep`): B plans side by side,
+one lane each.  Carried state (``_C_*``, one column per lane of the (n_carry, L) array):
+``x`` (7), the EKF prediction ``x_prd`` (5) and covariance ``P_prd`` (5x5, row-major), the
+EKF estimate ``x_hat`` (5), then ``k`` (active waypoint), ``count`` (EKF decimation
+counter, the same in every lane), ``chi_d``, ``omega_chi_d`` (LOS observer), ``e_int``
+(course-error integral), ``delta_c`` (low-passed rudder command), the active leg's cached
+geometry (``_C_LEG_*``, refreshed at each switch), the step's GNSS fix, and EKF scratch rows.
+
+One step (:func:`_make_step`), in MSS's order: measure the position (with the MSS noise
+when on), LOS guidance on the cached leg (the switch takes effect at the next step), LOS
+observer and course-rate limit, PID course autopilot, log, RK4 with the saturated rudder
+command, the course-error integral and the rudder low-pass; then the EKF (corrector every
+``gnss_decimation``-th step, predictor every step).  The lane loops are vectorised
+(``vecmath`` for sin, cos, atan; ``gnc.ssa_lanes`` for ``ssa``): the results agree with
+the scalar formulas to rounding, and every lane gets the same bits in any batch.
 """
 
 from __future__ import annotations
@@ -25,7 +35,6 @@ import math
 from dataclasses import dataclass, field
 
 import numpy as np
-from .jit import compiled
 
 from ..waypoints import Waypoints
 from . import vecmath as vm
@@ -33,6 +42,7 @@ from .base import Vessel, check_parameters, record_type, to_record
 from .gnc import clamp, ssa_lanes
 from .guidance import los_leg_geometry
 from .integrate import make_rk4_tuple_step
+from .jit import compiled
 from .lockstep import fixed_shape, lane_function, make_closed_loop
 from .logs import ROW_ATTITUDE, ROW_POSITION, ROW_SIGNALS, ROW_VELOCITY, ROW_Y_E, ROW_Z_E
 
