@@ -211,3 +211,41 @@ def test_an_adapted_batch_runs_lane_by_lane():
         single = ship.simulate(plan, t_final=300.0, adaptation=slower)
         assert_same_run(lane, single)
         assert len(lane.adaptations) == 1 and lane.adaptations[0].time == 100.0
+
+
+_VECTORISED = r"""
+import re, sys
+from pytest_wpgen import vessels
+from pytest_wpgen.vessels import vecmath
+vessel = vessels.get(sys.argv[1])
+module = sys.modules[type(vessel).__module__]
+vessel.simulate_batch([vessel.default_waypoints] * 16, t_final=2.0, log="lean")
+loop = module._kernel(True, 16)
+step = next(c.cell_contents for c in loop.py_func.__closure__ if hasattr(c.cell_contents, "inspect_llvm"))
+ir = step.inspect_llvm(step.signatures[0])
+body = ir[ir.index("define"):]
+body = body[:body.index("define linkonce_odr double @wpgen_vm_")] if "@wpgen_vm_" in body else body
+isa, width = next((i, w) for name, i, w, _ in vecmath.PATHS if name == vecmath.vector_path())
+print(vecmath.vector_path(), len(re.findall(rf"call <{width} x double> @_ZGV{isa}N{width}v+_\w+", body)),
+      body.count("vector.body:"))
+"""
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", [n for n in vessels.names() if vessels.get(n)._batched])
+def test_the_lane_loop_is_vectorised_with_libmvec(name, tmp_path):
+    """The compiled step of a batched vessel calls libmvec's vector functions in vectorised loops
+    (checked in a fresh cache, whose LLVM IR numba can show)."""
+    import os
+    import subprocess
+    import sys
+
+    from pytest_wpgen.vessels import vecmath
+    if vecmath.vector_path() == "scalar":
+        pytest.skip("no libmvec here: the scalar path")
+    env = dict(os.environ, NUMBA_CACHE_DIR=str(tmp_path))
+    out = subprocess.run([sys.executable, "-c", _VECTORISED, name], env=env, capture_output=True, text=True,
+                         check=True, timeout=1200).stdout.split()
+    path, vector_calls, vector_loops = out[0], int(out[1]), int(out[2])
+    assert path == vecmath.vector_path()
+    assert vector_loops >= 1 and vector_calls >= 3, (vector_calls, vector_loops)
