@@ -10,19 +10,28 @@ from __future__ import annotations
 import dataclasses
 import math
 import pickle
+import re
 
+import numba
 import numpy as np
 import pytest
 from scipy.linalg import expm
 
 from pytest_wpgen import Waypoints, vessels
-from pytest_wpgen.vessels import hydro
+from pytest_wpgen.vessels import hydro, vecmath
+from pytest_wpgen.vessels.base import to_record
 from pytest_wpgen.vessels.gnc import rzyx
 from pytest_wpgen.vessels.remus100 import (
     Remus100,
     Remus100Navigation,
     Remus100Parameters,
+    _Body,
+    _cylinder_cd,
+    _make_step,
+    _ModelRecord,
+    _nu_dot_lane,
     quaternion_step,
+    remus100_nu_dot,
 )
 
 from .mss_reference import (assert_legs_match, assert_reproduces, assert_signals_match,
@@ -363,3 +372,124 @@ def test_ocean_current_helpers():
     for _ in range(20000):
         x = hydro.first_order_approach(x, 0.65, decay)
     assert x == pytest.approx(0.65, abs=1e-9)
+
+
+# ---------------------------------------------------------------------------
+# the batched kernel (lanes in lockstep; a batch of one is simulate)
+# ---------------------------------------------------------------------------
+def _moved_plans(remus, seed, n, spread=40.0):
+    """``n`` valid plans: the MSS plan with its later waypoints moved (depth kept in 0 .. 100 m)."""
+    rng = np.random.default_rng(seed)
+    plans = []
+    while len(plans) < n:
+        moved = remus.default_waypoints.array.copy()
+        moved[1:] += rng.uniform(-spread, spread, moved[1:].shape)
+        moved[:, 2] = np.clip(moved[:, 2], 0.0, 100.0)
+        try:
+            plans.append(remus.validate_plan(moved))
+        except ValueError:
+            continue
+    return plans
+
+
+def test_every_lane_of_a_batch_matches_mss_signals_closely():
+    """The MSS runs among moved plans (lanes 1, 6, 9 of 10): every golden signal of each holds."""
+    remus = dataclasses.replace(vessels.get("remus100"), max_depth=None)
+    refs = [load_reference(name) for name in REMUS_RUNS]
+    plans = _moved_plans(remus, 3, 10)
+    where = (1, 6, 9)[:len(refs)]
+    for lane, ref in zip(where, refs):
+        plans[lane] = ref.waypoints
+    lanes = remus.simulate_batch(plans, t_final=refs[0].t_final, stop_at_last_waypoint=False)
+    for lane, ref in zip(where, refs):
+        traj = lanes[lane]
+        assert_reproduces(traj, ref)
+        assert_legs_match(traj, ref)
+        pairs = {"theta": traj.attitude[:, 1], "u": traj.velocity[:, 0], "z_e": traj.vertical_track,
+                 "y_e": traj.cross_track, "delta_r_cmd": traj.signals["delta_r"],
+                 "delta_s_cmd": traj.signals["delta_s"], "theta_d": traj.signals["theta_d"],
+                 "alpha_c_hat": traj.signals["alpha_c_hat"], "beta_c_hat": traj.signals["beta_c_hat"]}
+        if ref.name == "remus100_default":
+            assert_signals_match(traj, ref, pairs)
+
+
+@pytest.mark.parametrize("size, lane", [(1, 0), (7, 6), (8, 7), (9, 8), (17, 16), (16, 3)])
+def test_a_lane_does_not_depend_on_batch_size_position_or_neighbours(remus, size, lane):
+    """The same plan anywhere in a batch of any size (around the vector width, where spare lanes
+    fill the last vector) gives the run of ``simulate`` (to 1e-6 m; in fact bit for bit)."""
+    plan = _moved_plans(remus, 5, 1)[0]
+    others = _moved_plans(remus, 100 + size, size)
+    others[lane] = plan
+    alone = remus.simulate(plan, t_final=400.0)
+    traj = remus.simulate_batch(others, t_final=400.0)[lane]
+    np.testing.assert_allclose(traj.position, alone.position, rtol=0, atol=1e-6)
+    np.testing.assert_array_equal(traj.position, alone.position)
+    np.testing.assert_array_equal(traj.leg, alone.leg)
+    assert traj.switch_times == alone.switch_times
+
+
+def test_depth_rating_in_a_batch_names_the_plan(remus):
+    deep = Waypoints([[0, 0, 0], [-20, 200, 40], [-100, 600, 130]])
+    plans = [remus.default_waypoints, deep]
+    with pytest.raises(ValueError, match=r"plan 1: waypoint 2 has depth z = 130.0 m, beyond the remus100 rating"):
+        remus.simulate_batch(plans)
+    unrated = dataclasses.replace(remus, max_depth=None)
+    lanes = unrated.simulate_batch(plans, log="lean")
+    assert all(lane.reached_all and not lane.diverged for lane in lanes)
+    assert lanes[1].z.max() > 100.0
+
+
+def test_the_strip_count_is_mss_and_fixed():
+    with pytest.raises(ValueError, match="n_strips must be 20"):
+        Remus100Parameters(n_strips=10)
+
+
+def test_lane_equations_of_motion_are_the_matrix_form():
+    """``_nu_dot_lane`` (products written out, zeroed C_A terms left out, branch-free Cd(Re)) equals
+    ``remus100_nu_dot`` (MSS's matrix form) at random states, currents and commands."""
+    parameters = Remus100Parameters()
+    p = to_record(_ModelRecord, parameters.compiled_constants())
+    body = parameters.compiled_body()
+    lane_body = _Body.of(parameters)
+    rng = np.random.default_rng(4)
+    work, c_work, expected, rot = np.empty((5, 6)), np.empty((2, 6, 6)), np.empty(6), np.empty((3, 3))
+    for _ in range(200):
+        nu = np.concatenate((rng.uniform(-0.5, 2.0, 1), rng.normal(0, 0.3, 2), rng.normal(0, 0.2, 3)))
+        phi, theta, psi = rng.uniform(-0.4, 0.4), rng.uniform(-0.6, 0.6), rng.uniform(-np.pi, np.pi)
+        rzyx(phi, theta, psi, rot)
+        delta_r, delta_s = rng.uniform(-0.5, 0.5, 2)                 # beyond the 20 deg saturation too
+        n_rpm, v_c, beta_c, w_c = rng.uniform(-200, 1600), rng.uniform(0, 1), rng.uniform(-3, 3), 0.1
+        remus100_nu_dot(nu, psi, rot, delta_r, delta_s, n_rpm, v_c, beta_c, w_c, p, body, work, c_work, expected)
+        ours = _nu_dot_lane(tuple(nu), rot[2, 0], rot[2, 1], rot[2, 2], psi, delta_r, delta_s, n_rpm, v_c, beta_c,
+                            w_c, p, lane_body)
+        np.testing.assert_allclose(ours, expected, rtol=1e-9, atol=1e-12)
+
+
+def test_branch_free_cylinder_drag_is_the_dnv_table():
+    table = hydro._CYLINDER_CD
+    reynolds = np.concatenate((table[:, 0], table[:, 0] * (1 + 1e-9), np.geomspace(1.0, 1e8, 300), [0.0]))
+    for re in reynolds:
+        assert _cylinder_cd(re) == pytest.approx(hydro._interp_clamped(table, re), rel=1e-14, abs=0.0)
+
+
+@pytest.mark.slow
+def test_the_lane_loop_is_vectorised_with_libmvec():
+    """The compiled step calls libmvec's vector functions in its lane loop (one more call per
+    distinct function than the scalar wrappers, which hold one each), unless this CPU has no
+    vector path."""
+    if vecmath.vector_path() == "scalar":
+        pytest.skip("no libmvec vector path on this machine")
+    remus = vessels.get("remus100")
+    lanes = 16
+    step = numba.njit(error_model="numpy")(_make_step(True, lanes).py_func)   # fresh: cached code has no IR
+    wpt = np.repeat(remus.default_waypoints.array[None], lanes, axis=0)
+    n_wpt = np.full(lanes, remus.default_waypoints.n)
+    carry = np.empty((remus._n_carry, lanes))
+    remus._initial_lanes(wpt, n_wpt, remus.navigation, carry)
+    _, args = remus._lockstep(True, wpt, n_wpt, np.zeros((1, 2, lanes)), remus.navigation)
+    step(0, 0, lanes, carry, np.empty((1, len(remus._lean), lanes)), args)
+    ir = step.inspect_llvm(step.signatures[0])
+    ir = ir[ir.index("define"):]
+    vector_calls = re.findall(r"call <\d+ x double> @(_ZGV\w+)", ir)
+    wrappers = set(re.findall(r"define [^@]*@(wpgen_vm_\w+)", ir))
+    assert len(vector_calls) >= 2 * len(wrappers) >= 2 * 5, (len(vector_calls), wrappers)

@@ -14,8 +14,8 @@ centre of origin CO; ``p = [x_n, y_e, z_d]`` NED position of CO (m, z down);
 Inputs ``ui = [delta_r, delta_s, n]``: rudder and stern-plane angles (rad,
 saturated at 20 deg by the model) and propeller speed (RPM, saturated at 1525).
 
-One step of the loop (SIMremus100, mode 4), all of it compiled in
-:func:`_closed_loop`:
+One step of the loop (SIMremus100, mode 4), for every lane of a batch in lockstep
+(:func:`_lane`, one plan per lane; a batch of one is :meth:`Remus100.simulate`):
 
 1. rudder ``delta_r = integralSMCheading(psi, r, psi_d, r_d, a_d = 0)``, sat 20 deg;
 2. stern planes ``delta_s = -Kp ssa(theta - theta_d) - Kd q - Ki theta_int``, sat 20 deg;
@@ -29,33 +29,44 @@ One step of the loop (SIMremus100, mode 4), all of it compiled in
    ``q = expm(h Tquat(omega+)) q`` normalised (:func:`quaternion_step`);
 9. ``theta_int += h ssa(theta - theta_d)`` with the already-updated ``theta_d``.
 
-Carried state of the resumable loop (``_C_*``, one float64 array): the 13 states
-``nu, p, quat`` above, then ``k`` (active waypoint), the crab-angle estimates
+Carried state (``_C_*``, rows of a (39, B) float64 array, one column per lane): the 13
+states ``nu, p, quat`` above, then ``k`` (active waypoint), the crab-angle estimates
 ``alpha_hat``, ``beta_hat``, the LOS observers ``theta_d, q_d, psi_d, r_d``, the
 integrators ``psi_int`` (SMC) and ``theta_int`` (pitch PID), the propeller command
-``n_p`` and the current ``V_c``, ``beta_Vc``.
+``n_p``, the current ``V_c``, ``beta_Vc``, and the active leg as ALOS3D reads it
+(waypoint ``k``, the point it heads for, azimuth and elevation with their cosines and
+sines), cached when the lane switches.
+
+The kernel is a :mod:`.lockstep` step compiled per lane capacity (rows a constant
+distance apart, so that LLVM vectorises the lane loop); transcendentals come from :mod:`.vecmath` (libmvec), the same bits in every
+lane.  The equations of motion of a lane (:func:`_nu_dot_lane`) are those of
+:func:`remus100_nu_dot` (the matrix form, kept as the reference) with the products
+written out.
 """
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass, field
+from typing import NamedTuple
 
 import numpy as np
 
 from ..waypoints import Waypoints
-from .autopilot import integral_smc_heading
-from .adaptation import HOOK_STOP, RAN, step_status
-from .base import (ROW_ATTITUDE, ROW_POSITION, ROW_SIGNALS, ROW_VELOCITY, ROW_Y_E, ROW_Z_E, Vessel,
-                   check_parameters, record_type, to_record)
-from .gnc import all_finite, euler2q, q2euler, rquat, sat, ssa
-from .guidance import alos_3d, los_observer
+from . import vecmath as vm
+from .base import Vessel, check_parameters, record_type, to_record
+from .lockstep import fixed_shape, make_closed_loop
+from .gnc import euler2q, ssa_lanes
+from .guidance import _BEYOND
 from .hydro import (
+    _CYLINDER_CD,
+    _RE_CRITICAL,
     cross_flow_drag,
     current_in_body,
     cylinder_drag,
+    cylinder_kappa,
     dmtrx_submerged,
-    first_order_approach,
     force_lift_drag,
     gravity,
     grvect,
@@ -66,6 +77,7 @@ from .hydro import (
     spheroid_crb,
 )
 from .jit import compiled
+from .logs import ROW_ATTITUDE, ROW_POSITION, ROW_SIGNALS, ROW_VELOCITY, ROW_Y_E, ROW_Z_E
 
 __all__ = ["Remus100", "Remus100Navigation", "Remus100Parameters", "Remus100Current",
            "remus100_nu_dot", "quaternion_step"]
@@ -116,9 +128,12 @@ class Remus100Parameters:
     surge_damping_decay: float = 3.0    # D11 scaled by exp(-decay U_g) (s/m)
     delta_max: float = 20.0 * _DEG      # fin saturation in the model (rad)
     n_max: float = 1525.0               # propeller saturation in the model (RPM)
-    n_strips: int = 20                  # strips of the cross-flow drag integral
+    n_strips: int = 20                  # strips of the cross-flow drag integral (MSS: 20; the kernel's)
 
     def __post_init__(self):
+        if self.n_strips != _N_STRIPS:
+            raise ValueError(f"Remus100Parameters.n_strips must be {_N_STRIPS} (MSS crossFlowDrag; the batched "
+                             f"kernel sums its {_N_STRIPS + 1} stations written out); got {self.n_strips!r}")
         a = self.spheroid_scale * self.length / 2.0
         b = self.spheroid_scale * self.diameter / 2.0
         r_bg = np.array([0.0, 0.0, self.z_g])
@@ -374,13 +389,16 @@ _SIGNALS = (
     "q_eta", "q_eps1", "q_eps2", "q_eps3",   # attitude quaternion
 )
 _N_ROWS = ROW_SIGNALS + len(_SIGNALS)
-_WORK_VECTORS = 5          # nu_r, tau (sum of forces), tau_ld, tau_cf, g
+#: the lean log (the search): position, attitude, surge and sway speeds
+_LEAN = ("x", "y", "z", "roll", "pitch", "yaw", "surge", "sway")
+_WORK_VECTORS = 5          # nu_r, tau (sum of forces), tau_ld, tau_cf, g (reference form)
 _N_STATE = 13
+_N_STRIPS = 20             # MSS crossFlowDrag: 20 strips, 21 stations
 
-# Carried state of the resumable loop (see the module docstring).
-_C_NU = 0
-_C_POS = 6
-_C_QUAT = 9
+# Carried state, one row per variable, one column per lane (see the module docstring).
+_C_NU = 0                  # u v w p q r
+_C_POS = 6                 # x y z
+_C_QUAT = 9                # eta eps1 eps2 eps3
 _C_K = 13
 _C_ALPHA_HAT = 14
 _C_BETA_HAT = 15
@@ -393,10 +411,24 @@ _C_THETA_INT = 21
 _C_N_P = 22
 _C_V_C = 23
 _C_BETA_C = 24
-_N_CARRY = 25
+# the active leg as ALOS3D reads it, cached when the lane switches (for waypoint _C_LEG_K)
+_C_LEG_K = 25
+_C_LEG_X = 26              # waypoint k (m, NED)
+_C_LEG_Y = 27
+_C_LEG_Z = 28
+_C_NEXT_X = 29             # the point the leg heads for: waypoint k + 1, or far along the last leg
+_C_NEXT_Y = 30
+_C_NEXT_Z = 31
+_C_PI_H = 32               # leg azimuth and elevation (rad)
+_C_PI_V = 33
+_C_COS_H = 34
+_C_SIN_H = 35
+_C_COS_V = 36
+_C_SIN_V = 37
+_C_HAS_NEXT = 38           # 1.0 while k < N - 1 (a switch is possible), else 0.0
+_N_CARRY = 39
 _CA_ZEROED = ((4, 2), (2, 4), (4, 0), (0, 4), (5, 0), (0, 5), (5, 1), (1, 5))
-
-
+_VECTOR = vm.vector_width()    # doubles per vector of this process's vector path (1: scalar)
 # ---------------------------------------------------------------------------
 # equations of motion
 # ---------------------------------------------------------------------------
@@ -506,9 +538,264 @@ def remus100_nu_dot(nu, psi, rot, delta_r, delta_s, n_rpm, v_c, beta_c, w_c, p, 
     nu_dot[1] -= r * u_c
 
 
+
+# ---------------------------------------------------------------------------
+# lane helpers: pure functions of scalars, inlined into the vectorised lane loop
+# ---------------------------------------------------------------------------
+@compiled(inline="always")
+def _clip(x, x_max):
+    """:func:`.gnc.sat`, inlined: ``x`` saturated to [-x_max, x_max]."""
+    return min(max(x, -x_max), x_max)
+
+
+@compiled(inline="always")
+def _integral_smc_heading_lane(psi, r, psi_d, r_d, a_d, psi_int, k_d, k_sigma, lam, phi_b, k_nomoto, t_nomoto, h):
+    """:func:`.autopilot.integral_smc_heading` without branches: (rudder command, next integral).
+
+    ``sign(sigma)`` outside the boundary layer and ``sigma / phi_b`` inside is
+    ``sigma / phi_b`` clipped to [-1, 1].
+    """
+    e_psi = ssa_lanes(psi - psi_d)
+    e_r = r - r_d
+    r_r_dot = a_d - 2.0 * lam * e_r - lam ** 2 * e_psi
+    r_r = r_d - 2.0 * lam * e_psi - lam ** 2 * psi_int
+    sigma = r - r_r
+    switching = _clip(sigma / phi_b, 1.0)
+    delta = (t_nomoto * r_r_dot + r_r - k_d * sigma - k_sigma * switching) / k_nomoto
+    return delta, psi_int + h * e_psi
+
+
+@compiled(inline="always")
+def _alos_projection(theta_hat, tau, m_theta):
+    """MSS ``proj`` of ALOS3D (:func:`.guidance.alos_3d`): 0 when the estimate is beyond
+    +-M_theta and still growing, else ``tau``."""
+    return 0.0 if (abs(theta_hat) > m_theta and theta_hat * tau > 0.0) else tau
+
+
+# ---------------------------------------------------------------------------
+# equations of motion of one lane (the batched kernel's form of remus100_nu_dot)
+# ---------------------------------------------------------------------------
+class _Body(NamedTuple):
+    """What the lane equations of motion read besides :class:`_ModelConstants` (float tuples)."""
+
+    m_inv: tuple            # M^-1, 36 floats row-major
+    ma_sym: tuple           # (MA + MA') / 2, 36 floats row-major (m2c symmetrises MA)
+    damping: tuple          # diagonal of D (6), D11 before the surge fade-out
+    inertia: tuple          # principal inertia about the CG (3)
+    r_bg: tuple             # CG in BODY (3)
+    kappa_sub: float        # cylinder finite-length factor below / above the critical Reynolds number
+    kappa_super: float
+    cl_alpha: float         # hull lift slope (1/rad) and aspect ratio (coeffLiftDrag)
+    aspect: float
+    g_moment: tuple         # r_bG W - r_bB B (3), N m: the restoring-moment arms
+    w_minus_b: float        # W - B (N)
+    stations: tuple         # the 21 strip stations x_L (m) of crossFlowDrag
+
+    @classmethod
+    def of(cls, parameters: Remus100Parameters) -> "_Body":
+        m_inv, ma, damping, inertia, r_bg, r_bb = parameters.compiled_body()
+        c = parameters.compiled_constants()
+        aspect = c.span * c.span / c.planform
+        g_moment = r_bg * c.weight - r_bb * c.buoyancy
+        dx = c.length / _N_STRIPS
+        return cls(m_inv=_floats(m_inv.ravel()), ma_sym=_floats((0.5 * (ma + ma.T)).ravel()),
+                   damping=_floats(damping), inertia=_floats(inertia), r_bg=_floats(r_bg),
+                   kappa_sub=float(cylinder_kappa(c.length, c.diameter, True)),
+                   kappa_super=float(cylinder_kappa(c.length, c.diameter, False)),
+                   cl_alpha=math.pi * aspect / (1.0 + math.sqrt(1.0 + (aspect / 2.0) ** 2)), aspect=aspect,
+                   g_moment=_floats(g_moment), w_minus_b=float(c.weight - c.buoyancy),
+                   stations=tuple(-0.5 * c.length + i * dx for i in range(_N_STRIPS + 1)))
+
+
+def _floats(values) -> tuple:
+    return tuple(float(v) for v in values)
+
+
+@compiled(inline="always")
+def _cylinder_cd(re):
+    """DNV-RP-C205 2-D drag Cd(Re) of :func:`.hydro.cylinder_drag`, clamped outside the table,
+    branch-free (the interval found by counting, not by bisection)."""
+    lo = 0
+    for j in range(1, _CYLINDER_CD.shape[0] - 1):
+        lo += _CYLINDER_CD[j, 0] <= re
+    x0 = _CYLINDER_CD[lo, 0]
+    y0 = _CYLINDER_CD[lo, 1]
+    cd = y0 + (_CYLINDER_CD[lo + 1, 1] - y0) * (re - x0) / (_CYLINDER_CD[lo + 1, 0] - x0)
+    last = _CYLINDER_CD.shape[0] - 1
+    cd = _CYLINDER_CD[0, 1] if re <= _CYLINDER_CD[0, 0] else cd
+    return _CYLINDER_CD[last, 1] if re >= _CYLINDER_CD[last, 0] else cd
+
+
+@compiled(inline="always")
+def _strip(x_l, v_r, w_r, q, r, sums):
+    """One station of crossFlowDrag added to ``sums``: of |v|v in sway and heave, and of x |v|v."""
+    s_h, s_v, s_hx, s_vx = sums
+    v_h = v_r + x_l * r
+    v_v = w_r + x_l * q
+    f_h = abs(v_h) * v_h
+    f_v = abs(v_v) * v_v
+    return s_h + f_h, s_v + f_v, s_hx + x_l * f_h, s_vx + x_l * f_v
+
+
+@compiled(inline="always")
+def _cross_flow_sums(x, v_r, w_r, q, r):
+    """crossFlowDrag's strip sums over the 21 stations ``x`` (written out: a loop here would
+    stop LLVM from vectorising the lane loop around it)."""
+    s = (0.0, 0.0, 0.0, 0.0)
+    s = _strip(x[0], v_r, w_r, q, r, s)
+    s = _strip(x[1], v_r, w_r, q, r, s)
+    s = _strip(x[2], v_r, w_r, q, r, s)
+    s = _strip(x[3], v_r, w_r, q, r, s)
+    s = _strip(x[4], v_r, w_r, q, r, s)
+    s = _strip(x[5], v_r, w_r, q, r, s)
+    s = _strip(x[6], v_r, w_r, q, r, s)
+    s = _strip(x[7], v_r, w_r, q, r, s)
+    s = _strip(x[8], v_r, w_r, q, r, s)
+    s = _strip(x[9], v_r, w_r, q, r, s)
+    s = _strip(x[10], v_r, w_r, q, r, s)
+    s = _strip(x[11], v_r, w_r, q, r, s)
+    s = _strip(x[12], v_r, w_r, q, r, s)
+    s = _strip(x[13], v_r, w_r, q, r, s)
+    s = _strip(x[14], v_r, w_r, q, r, s)
+    s = _strip(x[15], v_r, w_r, q, r, s)
+    s = _strip(x[16], v_r, w_r, q, r, s)
+    s = _strip(x[17], v_r, w_r, q, r, s)
+    s = _strip(x[18], v_r, w_r, q, r, s)
+    s = _strip(x[19], v_r, w_r, q, r, s)
+    return _strip(x[20], v_r, w_r, q, r, s)
+
+
+@compiled(inline="always")
+def _nu_dot_lane(nu, r31, r32, r33, psi, delta_r, delta_s, n_rpm, v_c, beta_c, w_c, p, body):
+    """``remus100_nu_dot`` for one lane, on scalars: the BODY acceleration (6-tuple).
+
+    ``nu`` is the 6-tuple of BODY velocities, ``(r31, r32, r33)`` the third row of R(q),
+    ``psi`` the yaw the current is resolved with; the rest as :func:`remus100_nu_dot`
+    (``p`` a ``_ModelRecord``, ``body`` a :class:`_Body`).  The same terms as the matrix
+    form, with the products written out: ``C_RB nu_r = [F; r_bG x F + w x (I_g w)]``,
+    ``F = m w x (v_r + w x r_bG)`` (``spheroid_crb``), and ``C_A nu_r`` of ``m2c(MA, nu_r)``
+    with remus100.m's zeroed entries (``_CA_ZEROED``) left out.
+    """
+    u, v, w, p_, q, r = nu
+    delta_r = min(max(delta_r, -p.delta_max), p.delta_max)
+    delta_s = min(max(delta_s, -p.delta_max), p.delta_max)
+    n_rps = min(max(n_rpm, -p.n_max), p.n_max) / 60.0
+
+    u_c = v_c * vm.cos(beta_c - psi)           # current_in_body
+    v_cb = v_c * vm.sin(beta_c - psi)
+    u_r = u - u_c
+    v_r = v - v_cb
+    w_r = w - w_c
+    alpha = vm.atan2(w_r, u_r)
+    speed_r = vm.sqrt(u_r * u_r + v_r * v_r + w_r * w_r)
+    speed = vm.sqrt(u * u + v * v + w * w)
+
+    # Coriolis: rigid body (spheroid, angular velocity w) + added mass (relative velocity)
+    rx, ry, rz = body.r_bg
+    vgx = u_r + (q * rz - r * ry)
+    vgy = v_r + (r * rx - p_ * rz)
+    vgz = w_r + (p_ * ry - q * rx)
+    fx = p.mass * (q * vgz - r * vgy)
+    fy = p.mass * (r * vgx - p_ * vgz)
+    fz = p.mass * (p_ * vgy - q * vgx)
+    iwx = body.inertia[0] * p_
+    iwy = body.inertia[1] * q
+    iwz = body.inertia[2] * r
+    m = body.ma_sym
+    nu_r = (u_r, v_r, w_r, p_, q, r)
+    a0 = a1 = a2 = b0 = b1 = b2 = 0.0
+    for j in range(6):
+        a0 += m[j] * nu_r[j]
+        a1 += m[6 + j] * nu_r[j]
+        a2 += m[12 + j] * nu_r[j]
+        b0 += m[18 + j] * nu_r[j]
+        b1 += m[24 + j] * nu_r[j]
+        b2 += m[30 + j] * nu_r[j]
+    c0 = fx
+    c1 = fy - a2 * p_
+    c2 = fz + a1 * p_
+    c3 = (ry * fz - rz * fy) + (q * iwz - r * iwy) + (a2 * v_r - a1 * w_r + b2 * q - b1 * r)
+    c4 = (rz * fx - rx * fz) + (r * iwx - p_ * iwz) + (b0 * r - b2 * p_)
+    c5 = (rx * fy - ry * fx) + (p_ * iwy - q * iwx) + (b1 * p_ - b0 * q)
+
+    # Dissipative and restoring forces
+    u_g = vm.sqrt(u + v * v)                 # MSS: sqrt(u^1 + v^2), kept as is
+    d11 = body.damping[0] * vm.exp(-p.surge_damping_decay * u_g)
+    cl = body.cl_alpha * alpha                 # force_lift_drag (linear lift)
+    cd = p.cd_0 + cl * cl / (math.pi * 0.3 * body.aspect)
+    q_ld = 0.5 * p.rho * speed_r * speed_r * p.planform
+    ca = vm.cos(alpha)
+    sa = vm.sin(alpha)
+    x_ld = -ca * q_ld * cd + sa * q_ld * cl
+    z_ld = -sa * q_ld * cd - ca * q_ld * cl
+    re = vm.sqrt(v_r * v_r + w_r * w_r) * p.length * 1e6       # cylinder_drag
+    cd_2d = _cylinder_cd(re) * (body.kappa_sub if re < _RE_CRITICAL else body.kappa_super)
+    s_h, s_v, s_hx, s_vx = _cross_flow_sums(body.stations, v_r, w_r, q, r)
+    k_cf = -0.5 * p.rho_hull * p.diameter * cd_2d * (p.length / _N_STRIPS)
+    gx, gy, gz = body.g_moment                 # grvect
+    wb = body.w_minus_b
+
+    # Fins and propeller
+    q_r = -0.5 * p.rho * (u_r * u_r + v_r * v_r) * p.fin_area * p.cl_delta_r
+    q_s = -0.5 * p.rho * (u_r * u_r + w_r * w_r) * p.fin_area * p.cl_delta_s
+    y_r = q_r * delta_r
+    z_s = q_s * delta_s
+    thrust, torque = _propeller_lane(n_rps, speed, p)
+
+    f0 = (1.0 - p.t_prop) * thrust + q_r * delta_r * delta_r + q_s * delta_s * delta_s + x_ld - c0 \
+        - d11 * u_r + wb * r31
+    f1 = y_r + k_cf * s_h - c1 - body.damping[1] * v_r + wb * r32
+    f2 = z_s + z_ld + k_cf * s_v - c2 - body.damping[2] * w_r + wb * r33
+    f3 = p.roll_moment_scale * torque - c3 - body.damping[3] * p_ - (-gy * r33 + gz * r32)
+    f4 = -p.x_s * z_s + k_cf * s_vx - c4 - body.damping[4] * q - (-gz * r31 + gx * r33)
+    f5 = p.x_r * y_r + k_cf * s_hx - c5 - body.damping[5] * r - (-gx * r32 + gy * r31)
+    force = (f0, f1, f2, f3, f4, f5)
+    mi = body.m_inv
+    d0 = d1 = d2 = d3 = d4 = d5 = 0.0
+    for j in range(6):                         # M \ force, with M^-1 computed once
+        d0 += mi[j] * force[j]
+        d1 += mi[6 + j] * force[j]
+        d2 += mi[12 + j] * force[j]
+        d3 += mi[18 + j] * force[j]
+        d4 += mi[24 + j] * force[j]
+        d5 += mi[30 + j] * force[j]
+    return d0 + r * v_cb, d1 - r * u_c, d2, d3, d4, d5     # + nu_c_dot = [r v_c, -r u_c, 0, 0, 0, 0]
+
+
+@compiled(inline="always")
+def _propeller_lane(n_rps, speed, p):
+    """:func:`_propeller` without a branch: thrust X (N) and roll moment K (N m)."""
+    d = p.d_prop
+    n_abs = abs(n_rps)
+    ahead = 1.0 if n_rps > 0.0 else 0.0        # reversing uses the bollard coefficients only
+    va_over_d = p.wake_factor * speed / d
+    thrust = p.rho * d ** 4 * (p.kt_0 * n_abs * n_rps
+                               + ahead * (p.kt_max - p.kt_0) / p.ja_max * va_over_d * n_abs)
+    torque = p.rho * d ** 5 * (p.kq_0 * n_abs * n_rps
+                               + ahead * (p.kq_max - p.kq_0) / p.ja_max * va_over_d * n_abs)
+    return thrust, torque
+
+
 # ---------------------------------------------------------------------------
 # kinematics
 # ---------------------------------------------------------------------------
+@compiled(inline="always")
+def _quaternion_update(eta, e1, e2, e3, w0, w1, w2, h):
+    """``expm(h Tquat(omega)) q`` normalised, on scalars (see :func:`quaternion_step`)."""
+    w_norm = vm.sqrt(w0 * w0 + w1 * w1 + w2 * w2)
+    th = 0.5 * w_norm * h
+    c = vm.cos(th)
+    s_rotating = vm.sin(th) / w_norm          # sin(th) / (|w|/2) times the 0.5 of Omega
+    s = s_rotating if th > 1e-8 else 0.5 * h * (1.0 - th * th / 6.0)
+    # 2 Omega q = [-w.eps ; eta w - w x eps]
+    q0 = c * eta + s * (-w0 * e1 - w1 * e2 - w2 * e3)
+    q1 = c * e1 + s * (eta * w0 - (w1 * e3 - w2 * e2))
+    q2 = c * e2 + s * (eta * w1 - (w2 * e1 - w0 * e3))
+    q3 = c * e3 + s * (eta * w2 - (w0 * e2 - w1 * e1))
+    norm = vm.sqrt(q0 * q0 + q1 * q1 + q2 * q2 + q3 * q3)
+    return q0 / norm, q1 / norm, q2 / norm, q3 / norm
+
+
 @compiled(inline="always")
 def quaternion_step(quat, omega, h):
     """``quat <- expm(h Tquat(omega)) quat``, normalised (in place); ``omega`` = [p, q, r] (rad/s).
@@ -517,239 +804,303 @@ def quaternion_step(quat, omega, h):
     ``Omega^2 = -(|w|/2)^2 I``, so with ``th = |w| h / 2``:
     ``expm(h Omega) = cos(th) I + sin(th) / (|w|/2) Omega`` (exact; the MSS step).
     """
-    w0 = omega[0]
-    w1 = omega[1]
-    w2 = omega[2]
-    w_norm = math.sqrt(w0 * w0 + w1 * w1 + w2 * w2)
-    th = 0.5 * w_norm * h
-    c = math.cos(th)
-    if th > 1e-8:
-        s = math.sin(th) / w_norm          # sin(th) / (|w|/2) times the 0.5 of Omega
-    else:
-        s = 0.5 * h * (1.0 - th * th / 6.0)
-    eta = quat[0]
-    e1 = quat[1]
-    e2 = quat[2]
-    e3 = quat[3]
-    # 2 Omega q = [-w.eps ; eta w - w x eps]
-    q0 = c * eta + s * (-w0 * e1 - w1 * e2 - w2 * e3)
-    q1 = c * e1 + s * (eta * w0 - (w1 * e3 - w2 * e2))
-    q2 = c * e2 + s * (eta * w1 - (w2 * e1 - w0 * e3))
-    q3 = c * e3 + s * (eta * w2 - (w0 * e2 - w1 * e1))
-    norm = math.sqrt(q0 * q0 + q1 * q1 + q2 * q2 + q3 * q3)
-    quat[0] = q0 / norm
-    quat[1] = q1 / norm
-    quat[2] = q2 / norm
-    quat[3] = q3 / norm
+    q = _quaternion_update(quat[0], quat[1], quat[2], quat[3], omega[0], omega[1], omega[2], h)
+    for j in range(4):
+        quat[j] = q[j]
 
 
 @compiled(inline="always")
-def _yaw_of_quaternion(quat):
-    """Yaw (rad) as ``remus100.m`` computes it from the state quaternion (no normalisation)."""
-    return math.atan2(2.0 * (quat[0] * quat[3] + quat[1] * quat[2]),
-                      1.0 - 2.0 * (quat[2] * quat[2] + quat[3] * quat[3]))
+def _euler_of_quaternion(eta, e1, e2, e3):
+    """Zyx Euler angles (phi, theta, psi) of a quaternion, normalised first (:func:`.gnc.q2euler`)."""
+    norm = vm.sqrt(eta * eta + e1 * e1 + e2 * e2 + e3 * e3)
+    eta = eta / norm
+    e1 = e1 / norm
+    e2 = e2 / norm
+    e3 = e3 / norm
+    r31 = min(max(2.0 * (e1 * e3 - e2 * eta), -1.0), 1.0)       # |R31| > 1 by rounding: sign(R31)
+    return (vm.atan2(2.0 * (e2 * e3 + e1 * eta), 1.0 - 2.0 * (e1 * e1 + e2 * e2)), -vm.asin(r31),
+            vm.atan2(2.0 * (e1 * e2 + e3 * eta), 1.0 - 2.0 * (e2 * e2 + e3 * e3)))
 
 
 # ---------------------------------------------------------------------------
-# the closed loop
+# the closed loop: every lane of a batch in lockstep (lockstep.make_closed_loop)
 # ---------------------------------------------------------------------------
+class _StepConstants(NamedTuple):
+    """Lane-uniform numbers of a run, computed once in Python (libm, as the one-plan loop had them)."""
+
+    decay_speed: float          # exp(-h w_speed), exp(-h w_direction) of the current schedule
+    decay_direction: float
+    observer_phi: float         # exp(-h / T_f) of the LOS observer
+
+
 @compiled(inline="always")
 def _ocean_current(t, v_c, beta_c, cur, decay_speed, decay_direction):
     """The current speed (m/s) and direction (rad) of step time ``t`` (s), SIMremus100 mode 4.
 
     Constant until ``cur.t_speed`` / ``cur.t_direction``, then a first-order approach to
-    the final values; ``decay_*`` are the precomputed ``exp(-h w)``.
+    the final values (:func:`.hydro.first_order_approach`); ``decay_*`` are the
+    precomputed ``exp(-h w)``.
     """
-    if t > cur.t_speed:
-        v_c = first_order_approach(v_c, cur.v_c_final, decay_speed)
-    else:
-        v_c = cur.v_c0
-    if t > cur.t_direction:
-        beta_c = first_order_approach(beta_c, cur.beta_c_final, decay_direction)
-    else:
-        beta_c = cur.beta_c0
+    v_c = decay_speed * v_c + (1.0 - decay_speed) * cur.v_c_final if t > cur.t_speed else cur.v_c0
+    beta_c = (decay_direction * beta_c + (1.0 - decay_direction) * cur.beta_c_final if t > cur.t_direction
+              else cur.beta_c0)
     return v_c, beta_c
-
-
-@compiled(inline="always")
-def _kinematics_step(nu, pos, quat, nu_dot, rot, h):
-    """The MSS quaternion step: forward Euler on ``nu``, then ``pos += h R(q) nu+``
-    (``rot`` = R(q) of the old attitude), then the exact quaternion update with the
-    new angular velocity.  All arrays are updated in place."""
-    for j in range(6):
-        nu[j] += h * nu_dot[j]
-    for j in range(3):
-        pos[j] += h * (rot[j, 0] * nu[0] + rot[j, 1] * nu[1] + rot[j, 2] * nu[2])
-    quaternion_step(quat, nu[3:6], h)
-
-
 
 
 @compiled(inline="always")
 def _propeller_command(n_p, nav):
     """Move the propeller command ``n_rate`` RPM towards ``n_d`` and saturate it (SIMremus100)."""
-    if n_p < nav.n_d:
-        n_p = n_p + nav.n_rate
-    elif n_p > nav.n_d:
-        n_p = n_p - nav.n_rate
-    return sat(n_p, nav.n_max)
-
-
-@compiled
-def _initial_state(wpt, nav, cur, u_0, carry):
-    """The carried state of step 0: at the NED origin heading for waypoint 2 at surge ``u_0``."""
-    carry[:] = 0.0
-    carry[_C_NU] = u_0
-    psi0 = math.atan2(wpt[1, 1] - wpt[0, 1], wpt[1, 0] - wpt[0, 0])
-    euler2q(0.0, 0.0, psi0, carry[_C_QUAT:_C_QUAT + 4])
-    carry[_C_PSI_D] = psi0
-    carry[_C_N_P] = nav.n_start
-    carry[_C_V_C] = cur.v_c0
-    carry[_C_BETA_C] = cur.beta_c0
+    step = (1.0 if n_p < nav.n_d else 0.0) - (1.0 if n_p > nav.n_d else 0.0)
+    return _clip(n_p + step * nav.n_rate, nav.n_max)
 
 
 @compiled(inline="always")
-def _save_scalars(carry, k, alpha_hat, beta_hat, theta_d, q_d, psi_d, r_d, psi_int, theta_int, n_p,
-                  v_c, beta_c):
-    carry[_C_K] = k
-    carry[_C_ALPHA_HAT] = alpha_hat
-    carry[_C_BETA_HAT] = beta_hat
-    carry[_C_THETA_D] = theta_d
-    carry[_C_Q_D] = q_d
-    carry[_C_PSI_D] = psi_d
-    carry[_C_R_D] = r_d
-    carry[_C_PSI_INT] = psi_int
-    carry[_C_THETA_INT] = theta_int
-    carry[_C_N_P] = n_p
-    carry[_C_V_C] = v_c
-    carry[_C_BETA_C] = beta_c
+def _los_observer_lane(angle, rate, command, h, k_f, phi):
+    """:func:`.guidance.los_observer` with ``phi = exp(-h / T_f)`` given: (angle, rate) next."""
+    xi = angle - rate
+    angle_next = angle + h * (rate + k_f * ssa_lanes(command - angle))
+    xi = phi * xi + (1.0 - phi) * angle
+    return angle_next, angle_next - xi
 
 
 @compiled
-def _closed_loop(wpt, start, stop, stop_at_last_waypoint, noise, p, body, nav, cur, h,
-                 carry, log, k_used, k_after, period, hook):
-    """The SIMremus100 loop in mode 4 (3-D ALOS, quaternions), steps ``start .. stop - 1``.
+def _cache_leg(wpt, n, carry, b):
+    """Cache the active leg of lane ``b`` of ``carry`` (waypoints ``wpt[:n]``) as
+    :func:`.guidance.alos_3d` computes it each step (libm, so the same values)."""
+    k = int(carry[_C_K, b])
+    x_k = wpt[k, 0]
+    y_k = wpt[k, 1]
+    z_k = wpt[k, 2]
+    if k < n - 1:
+        x_next = wpt[k + 1, 0]
+        y_next = wpt[k + 1, 1]
+        z_next = wpt[k + 1, 2]
+    else:                                  # beyond the last waypoint: hold the last leg's bearing and depth
+        bearing = math.atan2(wpt[n - 1, 1] - wpt[n - 2, 1], wpt[n - 1, 0] - wpt[n - 2, 0])
+        x_next = wpt[n - 1, 0] + _BEYOND * math.cos(bearing)
+        y_next = wpt[n - 1, 1] + _BEYOND * math.sin(bearing)
+        z_next = wpt[n - 1, 2]
+    pi_h = math.atan2(y_next - y_k, x_next - x_k)
+    pi_v = math.atan2(-(z_next - z_k), math.sqrt((x_next - x_k) ** 2 + (y_next - y_k) ** 2))
+    carry[_C_LEG_K, b] = k
+    carry[_C_LEG_X, b] = x_k
+    carry[_C_LEG_Y, b] = y_k
+    carry[_C_LEG_Z, b] = z_k
+    carry[_C_NEXT_X, b] = x_next
+    carry[_C_NEXT_Y, b] = y_next
+    carry[_C_NEXT_Z, b] = z_next
+    carry[_C_PI_H, b] = pi_h
+    carry[_C_PI_V, b] = pi_v
+    carry[_C_COS_H, b] = math.cos(pi_h)
+    carry[_C_SIN_H, b] = math.sin(pi_h)
+    carry[_C_COS_V, b] = math.cos(pi_v)
+    carry[_C_SIN_V, b] = math.sin(pi_v)
+    carry[_C_HAS_NEXT, b] = 1.0 if k < n - 1 else 0.0
 
-    Column ``i`` of ``log`` is sample ``i``; the loop starts from and leaves its
-    state in ``carry`` (``_C_*``).  Every ``period`` steps (0: never) ``hook(steps
-    done)`` is called with the state saved; a non-zero answer stops the loop.
-    ``noise`` is (n_steps, 2) increments of the current direction (rad) and
-    speed (m/s), or empty for a noise-free run.  Returns ``(rows, status)``.
-    Nothing is allocated per step.
-    """
-    n_wpt = wpt.shape[0]
-    has_noise = noise.shape[0] > 0
-    nu = carry[_C_NU:_C_NU + 6]
-    pos = carry[_C_POS:_C_POS + 3]
-    quat = carry[_C_QUAT:_C_QUAT + 4]
-    k = int(carry[_C_K])
-    alpha_hat = carry[_C_ALPHA_HAT]
-    beta_hat = carry[_C_BETA_HAT]
-    theta_d = carry[_C_THETA_D]
-    q_d = carry[_C_Q_D]
-    psi_d = carry[_C_PSI_D]
-    r_d = carry[_C_R_D]
-    psi_int = carry[_C_PSI_INT]
-    theta_int = carry[_C_THETA_INT]
-    n_p = carry[_C_N_P]
-    v_c = carry[_C_V_C]
-    beta_c = carry[_C_BETA_C]
 
-    rot = np.empty((3, 3))
-    nu_dot = np.empty(6)
-    work = np.empty((_WORK_VECTORS, 6))
-    c_work = np.empty((2, 6, 6))
-    decay_speed = math.exp(-h * cur.w_speed)
-    decay_direction = math.exp(-h * cur.w_direction)
-    next_hook = (start // period + 1) * period if period > 0 else -1
+def _make_step(lean: bool, lanes: int):
+    """The lockstep step of the Remus 100 for a lane capacity ``lanes`` (:mod:`.lockstep`), writing
+    the full log or (``lean``) the lean one."""
+    n_log = len(_LEAN) if lean else _N_ROWS
 
-    rows = stop
-    status = RAN
-    for i in range(start, stop):
+    @compiled
+    def step(i, noise_row, n_lanes, carry, log, args):
+        wpt, n_wpt, noise, p, body, nav, cur, h, constants = args
+        vm.wide_vectors()
+        # constant shapes: LLVM sees the rows a constant distance apart (lockstep module)
+        carry = fixed_shape(carry, (_N_CARRY, lanes))
+        log = fixed_shape(log, (n_log, lanes))
+        noise = fixed_shape(noise, (2, lanes))
         t = i * h
-        phi, theta, psi = q2euler(quat)
+        # Spare lanes (a valid plan, never reported) fill the last vector: computing them costs
+        # less than the scalar remainder loop would (each scalar vecmath call is a vector call).
+        n_run = min(lanes, -(-n_lanes // _VECTOR) * _VECTOR)
+        # The lane loop: SIMremus100 mode 4 in MSS's order, one lane per iteration.  Its body
+        # stays here, written out: as a numba-inlined function (arrays passed) it is not vectorised.
+        for b in range(n_run):
+            u = carry[_C_NU + 0, b]
+            v = carry[_C_NU + 1, b]
+            w = carry[_C_NU + 2, b]
+            p_ = carry[_C_NU + 3, b]
+            q = carry[_C_NU + 4, b]
+            r = carry[_C_NU + 5, b]
+            x = carry[_C_POS + 0, b]
+            y = carry[_C_POS + 1, b]
+            z = carry[_C_POS + 2, b]
+            eta = carry[_C_QUAT + 0, b]
+            e1 = carry[_C_QUAT + 1, b]
+            e2 = carry[_C_QUAT + 2, b]
+            e3 = carry[_C_QUAT + 3, b]
+            k = carry[_C_K, b]
+            alpha_hat = carry[_C_ALPHA_HAT, b]
+            beta_hat = carry[_C_BETA_HAT, b]
+            theta_d = carry[_C_THETA_D, b]
+            q_d = carry[_C_Q_D, b]
+            psi_d = carry[_C_PSI_D, b]
+            r_d = carry[_C_R_D, b]
+            psi_int = carry[_C_PSI_INT, b]
+            theta_int = carry[_C_THETA_INT, b]
+            phi, theta, psi = _euler_of_quaternion(eta, e1, e2, e3)
 
-        # autopilots, with the references of the previous step
-        delta_r, psi_int_next = integral_smc_heading(
-            psi, nu[5], psi_d, r_d, 0.0, psi_int, nav.k_d, nav.k_sigma, nav.lam, nav.phi_b,
-            nav.k_yaw, nav.t_yaw, h)
-        delta_r = sat(delta_r, nav.delta_max)
-        delta_s = (-nav.kp_theta * ssa(theta - theta_d) - nav.kd_theta * nu[4]
-                   - nav.ki_theta * theta_int)
-        delta_s = sat(delta_s, nav.delta_max)
+            # 1-2. autopilots, with the references of the previous step
+            delta_r, psi_int_next = _integral_smc_heading_lane(
+                psi, r, psi_d, r_d, 0.0, psi_int, nav.k_d, nav.k_sigma, nav.lam, nav.phi_b, nav.k_yaw, nav.t_yaw, h)
+            delta_r = _clip(delta_r, nav.delta_max)
+            delta_s = _clip(-nav.kp_theta * ssa_lanes(theta - theta_d) - nav.kd_theta * q - nav.ki_theta * theta_int,
+                          nav.delta_max)
 
-        # guidance and LOS observers
-        (psi_ref, theta_ref, y_e, z_e, alpha_c_hat, beta_c_hat, k_next, alpha_hat,
-         beta_hat) = alos_3d(pos[0], pos[1], pos[2], wpt, k, alpha_hat, beta_hat,
-                             nav.delta_h, nav.delta_v, nav.gamma_h, nav.gamma_v, nav.m_theta,
-                             h, nav.r_switch)
-        theta_d, q_d = los_observer(theta_d, q_d, theta_ref, h, nav.k_f)
-        psi_d, r_d = los_observer(psi_d, r_d, psi_ref, h, nav.k_f)
-        r_d = sat(r_d, nav.r_max)
+            # 3. ALOS3D on the cached leg (guidance.alos_3d)
+            dx = x - carry[_C_LEG_X, b]
+            dy = y - carry[_C_LEG_Y, b]
+            dz = z - carry[_C_LEG_Z, b]
+            cos_h = carry[_C_COS_H, b]
+            sin_h = carry[_C_SIN_H, b]
+            y_e = -sin_h * dx + cos_h * dy
+            z_e = carry[_C_SIN_V, b] * (cos_h * dx + sin_h * dy) + carry[_C_COS_V, b] * dz
+            ex = carry[_C_NEXT_X, b] - x
+            ey = carry[_C_NEXT_Y, b] - y
+            ez = carry[_C_NEXT_Z, b] - z
+            inside = 1.0 if vm.sqrt(ex * ex + ey * ey + ez * ez) < nav.r_switch else 0.0
+            psi_ref = carry[_C_PI_H, b] - beta_hat - vm.atan(y_e / nav.delta_h)
+            theta_ref = carry[_C_PI_V, b] + alpha_hat + vm.atan(z_e / nav.delta_v)
+            alpha_next = alpha_hat + h * nav.gamma_v * nav.delta_v / vm.sqrt(nav.delta_v ** 2 + z_e ** 2) \
+                * _alos_projection(alpha_hat, z_e, nav.m_theta)
+            beta_next = beta_hat + h * nav.gamma_h * nav.delta_h / vm.sqrt(nav.delta_h ** 2 + y_e ** 2) \
+                * _alos_projection(beta_hat, y_e, nav.m_theta)
 
-        # ocean current and propeller
-        v_c, beta_c = _ocean_current(t, v_c, beta_c, cur, decay_speed, decay_direction)
-        if has_noise:
-            beta_c += noise[i, 0]
-            v_c += noise[i, 1]
-        n_p = _propeller_command(n_p, nav)
+            # 4. LOS observers: the references of the next step
+            theta_d, q_d = _los_observer_lane(theta_d, q_d, theta_ref, h, nav.k_f, constants.observer_phi)
+            psi_d, r_d = _los_observer_lane(psi_d, r_d, psi_ref, h, nav.k_f, constants.observer_phi)
+            r_d = _clip(r_d, nav.r_max)
 
-        log[ROW_POSITION, i] = pos[0]
-        log[ROW_POSITION + 1, i] = pos[1]
-        log[ROW_POSITION + 2, i] = pos[2]
-        log[ROW_ATTITUDE, i] = phi
-        log[ROW_ATTITUDE + 1, i] = theta
-        log[ROW_ATTITUDE + 2, i] = psi
-        for j in range(6):
-            log[ROW_VELOCITY + j, i] = nu[j]
-        log[ROW_Y_E, i] = y_e
-        log[ROW_Z_E, i] = z_e
-        log[ROW_SIGNALS, i] = delta_r
-        log[ROW_SIGNALS + 1, i] = -delta_s
-        log[ROW_SIGNALS + 2, i] = n_p
-        log[ROW_SIGNALS + 3, i] = theta_d
-        log[ROW_SIGNALS + 4, i] = q_d
-        log[ROW_SIGNALS + 5, i] = psi_d
-        log[ROW_SIGNALS + 6, i] = r_d
-        log[ROW_SIGNALS + 7, i] = psi_ref
-        log[ROW_SIGNALS + 8, i] = theta_ref
-        log[ROW_SIGNALS + 9, i] = alpha_c_hat
-        log[ROW_SIGNALS + 10, i] = beta_c_hat
-        log[ROW_SIGNALS + 11, i] = v_c
-        log[ROW_SIGNALS + 12, i] = beta_c
-        log[ROW_SIGNALS + 13, i] = math.sqrt(nu[0] * nu[0] + nu[1] * nu[1] + nu[2] * nu[2])
+            # 5-6. ocean current (plus this step's noise) and propeller
+            v_c, beta_c = _ocean_current(t, carry[_C_V_C, b], carry[_C_BETA_C, b], cur, constants.decay_speed,
+                                         constants.decay_direction)
+            beta_c += noise[noise_row, 0, b]
+            v_c += noise[noise_row, 1, b]
+            n_p = _propeller_command(carry[_C_N_P, b], nav)
+
+            # 7. the log row: the state before the step, the commands of the step
+            if lean:
+                log[i, 0, b] = x
+                log[i, 1, b] = y
+                log[i, 2, b] = z
+                log[i, 3, b] = phi
+                log[i, 4, b] = theta
+                log[i, 5, b] = psi
+                log[i, 6, b] = u
+                log[i, 7, b] = v
+            else:
+                log[i, ROW_POSITION, b] = x
+                log[i, ROW_POSITION + 1, b] = y
+                log[i, ROW_POSITION + 2, b] = z
+                log[i, ROW_ATTITUDE, b] = phi
+                log[i, ROW_ATTITUDE + 1, b] = theta
+                log[i, ROW_ATTITUDE + 2, b] = psi
+                log[i, ROW_VELOCITY, b] = u
+                log[i, ROW_VELOCITY + 1, b] = v
+                log[i, ROW_VELOCITY + 2, b] = w
+                log[i, ROW_VELOCITY + 3, b] = p_
+                log[i, ROW_VELOCITY + 4, b] = q
+                log[i, ROW_VELOCITY + 5, b] = r
+                log[i, ROW_Y_E, b] = y_e
+                log[i, ROW_Z_E, b] = z_e
+                log[i, ROW_SIGNALS, b] = delta_r
+                log[i, ROW_SIGNALS + 1, b] = -delta_s
+                log[i, ROW_SIGNALS + 2, b] = n_p
+                log[i, ROW_SIGNALS + 3, b] = theta_d
+                log[i, ROW_SIGNALS + 4, b] = q_d
+                log[i, ROW_SIGNALS + 5, b] = psi_d
+                log[i, ROW_SIGNALS + 6, b] = r_d
+                log[i, ROW_SIGNALS + 7, b] = psi_ref
+                log[i, ROW_SIGNALS + 8, b] = theta_ref
+                log[i, ROW_SIGNALS + 9, b] = alpha_hat
+                log[i, ROW_SIGNALS + 10, b] = beta_hat
+                log[i, ROW_SIGNALS + 11, b] = v_c
+                log[i, ROW_SIGNALS + 12, b] = beta_c
+                log[i, ROW_SIGNALS + 13, b] = vm.sqrt(u * u + v * v + w * w)
+                log[i, ROW_SIGNALS + 14, b] = eta
+                log[i, ROW_SIGNALS + 15, b] = e1
+                log[i, ROW_SIGNALS + 16, b] = e2
+                log[i, ROW_SIGNALS + 17, b] = e3
+
+            # 8. plant with ui = [delta_r, -delta_s, n_p]; forward Euler on nu, p += h R(q) nu+,
+            #    the exact quaternion step with the new angular velocity
+            r11 = 1.0 - 2.0 * (e2 * e2 + e3 * e3)
+            r12 = 2.0 * (e1 * e2 - e3 * eta)
+            r13 = 2.0 * (e1 * e3 + e2 * eta)
+            r21 = 2.0 * (e1 * e2 + e3 * eta)
+            r22 = 1.0 - 2.0 * (e1 * e1 + e3 * e3)
+            r23 = 2.0 * (e2 * e3 - e1 * eta)
+            r31 = 2.0 * (e1 * e3 - e2 * eta)
+            r32 = 2.0 * (e2 * e3 + e1 * eta)
+            r33 = 1.0 - 2.0 * (e1 * e1 + e2 * e2)
+            yaw = vm.atan2(2.0 * (eta * e3 + e1 * e2), 1.0 - 2.0 * (e2 * e2 + e3 * e3))   # remus100.m: not normalised
+            nu_dot = _nu_dot_lane((u, v, w, p_, q, r), r31, r32, r33, yaw, delta_r, -delta_s, n_p, v_c, beta_c,
+                                  cur.w_c, p, body)
+            u += h * nu_dot[0]
+            v += h * nu_dot[1]
+            w += h * nu_dot[2]
+            p_ += h * nu_dot[3]
+            q += h * nu_dot[4]
+            r += h * nu_dot[5]
+            quat = _quaternion_update(eta, e1, e2, e3, p_, q, r, h)
+
+            carry[_C_NU + 0, b] = u
+            carry[_C_NU + 1, b] = v
+            carry[_C_NU + 2, b] = w
+            carry[_C_NU + 3, b] = p_
+            carry[_C_NU + 4, b] = q
+            carry[_C_NU + 5, b] = r
+            carry[_C_POS + 0, b] = x + h * (r11 * u + r12 * v + r13 * w)
+            carry[_C_POS + 1, b] = y + h * (r21 * u + r22 * v + r23 * w)
+            carry[_C_POS + 2, b] = z + h * (r31 * u + r32 * v + r33 * w)
+            carry[_C_QUAT + 0, b] = quat[0]
+            carry[_C_QUAT + 1, b] = quat[1]
+            carry[_C_QUAT + 2, b] = quat[2]
+            carry[_C_QUAT + 3, b] = quat[3]
+            # 9. guidance, observer and integrator states (theta_int with the updated theta_d)
+            carry[_C_K, b] = k + inside * carry[_C_HAS_NEXT, b]
+            carry[_C_ALPHA_HAT, b] = alpha_next
+            carry[_C_BETA_HAT, b] = beta_next
+            carry[_C_THETA_D, b] = theta_d
+            carry[_C_Q_D, b] = q_d
+            carry[_C_PSI_D, b] = psi_d
+            carry[_C_R_D, b] = r_d
+            carry[_C_PSI_INT, b] = psi_int_next
+            carry[_C_THETA_INT, b] = theta_int + h * ssa_lanes(theta - theta_d)
+            carry[_C_N_P, b] = n_p
+            carry[_C_V_C, b] = v_c
+            carry[_C_BETA_C, b] = beta_c
+        for b in range(n_run):
+            if carry[_C_K, b] != carry[_C_LEG_K, b]:    # switched: the next step follows the new leg
+                _cache_leg(wpt[b], n_wpt[b], carry, b)
+
+    return step
+
+
+@functools.cache
+def _kernel(lean: bool, lanes: int):
+    """The compiled lockstep loop for a lane capacity (built on first use; numba caches each on disk)."""
+    return make_closed_loop(_make_step(lean, lanes), _N_STATE, _C_K)
+
+
+@compiled
+def _initial_lanes(wpt, n_wpt, nav, cur, u_0, carry):
+    """The carried state of step 0 of every lane: at the NED origin heading for waypoint 2 at surge ``u_0``."""
+    quat = np.empty(4)
+    carry[:, :] = 0.0
+    for b in range(carry.shape[1]):
+        carry[_C_NU, b] = u_0
+        psi0 = math.atan2(wpt[b, 1, 1] - wpt[b, 0, 1], wpt[b, 1, 0] - wpt[b, 0, 0])
+        euler2q(0.0, 0.0, psi0, quat)
         for j in range(4):
-            log[ROW_SIGNALS + 14 + j, i] = quat[j]
-        k_used[i] = k
-        k_after[i] = k_next
-
-        # plant, with the inputs ui = [delta_r, -delta_s, n_p]
-        rquat(quat, rot)
-        remus100_nu_dot(nu, _yaw_of_quaternion(quat), rot, delta_r, -delta_s, n_p,
-                        v_c, beta_c, cur.w_c, p, body, work, c_work, nu_dot)
-        _kinematics_step(nu, pos, quat, nu_dot, rot, h)
-
-        theta_int += h * ssa(theta - theta_d)
-        psi_int = psi_int_next
-        k = k_next
-
-        finite = all_finite(nu) and all_finite(pos) and all_finite(quat)
-        status = step_status(finite, k, n_wpt, stop_at_last_waypoint)
-        if status != RAN:
-            rows = i + 1
-            break
-        if i + 1 == next_hook:
-            next_hook += period
-            if i + 1 < stop:
-                _save_scalars(carry, k, alpha_hat, beta_hat, theta_d, q_d, psi_d, r_d, psi_int, theta_int,
-                              n_p, v_c, beta_c)
-                if hook(i + 1) != 0:
-                    status = HOOK_STOP
-                    rows = i + 1
-                    break
-    _save_scalars(carry, k, alpha_hat, beta_hat, theta_d, q_d, psi_d, r_d, psi_int, theta_int, n_p,
-                  v_c, beta_c)
-    return rows, status
+            carry[_C_QUAT + j, b] = quat[j]
+        carry[_C_PSI_D, b] = psi0
+        carry[_C_N_P, b] = nav.n_start
+        carry[_C_V_C, b] = cur.v_c0
+        carry[_C_BETA_C, b] = cur.beta_c0
+        _cache_leg(wpt[b], n_wpt[b], carry, b)
 
 
 # ---------------------------------------------------------------------------
@@ -810,25 +1161,26 @@ class Remus100(Vessel):
     _signals = _SIGNALS
     _n_carry = _N_CARRY
     _n_state = _N_STATE
+    _batched = True
+    _row_k = _C_K
+    _lean = _LEAN
 
-    def _initial_state(self, wpt, navigation, carry) -> None:
-        _initial_state(wpt, to_record(_NavigationRecord, self._gains(navigation)),
+    def _initial_lanes(self, wpt, n_wpt, navigation, carry) -> None:
+        _initial_lanes(wpt, n_wpt, to_record(_NavigationRecord, self._gains(navigation)),
                        to_record(_CurrentRecord, self.current), float(self.initial_surge), carry)
 
-    def _loop(self, wpt, stop_at_last_waypoint, noise, navigation, log, k_used, k_after, carry):
-        p = to_record(_ModelRecord, self.parameters.compiled_constants())
-        body = self.parameters.compiled_body()
-        nav = to_record(_NavigationRecord, self._gains(navigation))
-        cur = to_record(_CurrentRecord, self.current)
-        h = self.h
-
-        def run(start, stop, period, hook):
-            return _closed_loop(wpt, start, stop, stop_at_last_waypoint, noise, p, body, nav, cur, h,
-                                carry, log, k_used, k_after, period, hook)
-        return run
+    def _lockstep(self, lean, wpt, n_wpt, noise, navigation):
+        gains = self._gains(navigation)
+        t_f = 1.0 / (gains.k_f + 2.0 * math.sqrt(gains.k_f) + 1.0)
+        constants = _StepConstants(decay_speed=math.exp(-self.h * self.current.w_speed),
+                                   decay_direction=math.exp(-self.h * self.current.w_direction),
+                                   observer_phi=math.exp(-self.h / t_f))
+        args = (wpt, n_wpt, noise, to_record(_ModelRecord, self.parameters.compiled_constants()),
+                _Body.of(self.parameters), to_record(_NavigationRecord, gains),
+                to_record(_CurrentRecord, self.current), float(self.h), constants)
+        return _kernel(bool(lean), int(wpt.shape[0])), args
 
     def _state_fields(self, state):
         state = np.ascontiguousarray(state, dtype=np.float64)
-        return (state[_C_POS:_C_POS + 3].copy(), np.array(q2euler(state[_C_QUAT:_C_QUAT + 4])),
-                state[_C_NU:_C_NU + 6].copy())
-
+        attitude = np.array(_euler_of_quaternion(*(float(v) for v in state[_C_QUAT:_C_QUAT + 4])))
+        return state[_C_POS:_C_POS + 3].copy(), attitude, state[_C_NU:_C_NU + 6].copy()   # as the log has them
