@@ -25,6 +25,7 @@ from pytest_wpgen.vessels.remus100 import (
     Remus100,
     Remus100Navigation,
     Remus100Parameters,
+    Remus100PitchGains,
     _Body,
     _cylinder_cd,
     _make_step,
@@ -118,8 +119,9 @@ def test_mass_and_pitch_gains_are_those_of_mss(remus):
     parameters = remus.parameters
     assert parameters.mass == pytest.approx(31.9, abs=1e-3)
     assert parameters.mass_matrix[4, 4] == pytest.approx(7.82735, abs=1e-5)
-    kp, kd, ki = remus.navigation.pitch_gains(parameters.mass_matrix[4, 4])
-    assert (kp, kd, ki) == pytest.approx((5.0095, 10.019, 0.40076), abs=1e-4)
+    gains = remus.navigation.pitch_gains(parameters.mass_matrix[4, 4])
+    assert isinstance(gains, Remus100PitchGains)
+    assert (gains.kp, gains.kd, gains.ki) == pytest.approx((5.0095, 10.019, 0.40076), abs=1e-4)
 
 
 def test_trajectory_shapes_and_first_row(remus):
@@ -130,7 +132,7 @@ def test_trajectory_shapes_and_first_row(remus):
     assert traj.velocity.shape == (k, 6)
     assert traj.cross_track.shape == traj.vertical_track.shape == (k,)
     np.testing.assert_array_equal(traj.position[0], [0.0, 0.0, 0.0])
-    assert traj.velocity[0, 0] == 1.0                        # starts at 1 m/s
+    assert traj.velocity[0, 0] == remus.u_0 == remus.initial_surge == 1.0    # starts at 1 m/s
     assert traj.attitude[0, 2] == pytest.approx(math.atan2(200.0, -20.0))
     assert traj.signals["n"][0] == pytest.approx(1000.1)     # propeller moves before it is used
     assert traj.signals["betaVc"][0] == pytest.approx(math.radians(150.0))
@@ -165,7 +167,7 @@ def test_noise_is_reproducible_and_perturbs_only_the_current(remus):
 
 
 def test_a_non_finite_state_stops_the_run_as_diverged():
-    broken = Remus100(initial_surge=float("nan"))
+    broken = Remus100(u_0=float("nan"))
     traj = broken.simulate(t_final=10.0)
     assert traj.diverged
     assert traj.t.shape == (1,)

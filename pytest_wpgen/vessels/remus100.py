@@ -79,7 +79,7 @@ from .hydro import (
 from .jit import compiled
 from .logs import ROW_ATTITUDE, ROW_POSITION, ROW_SIGNALS, ROW_VELOCITY, ROW_Y_E, ROW_Z_E
 
-__all__ = ["Remus100", "Remus100Navigation", "Remus100Parameters", "Remus100Current",
+__all__ = ["Remus100", "Remus100Navigation", "Remus100PitchGains", "Remus100Parameters", "Remus100Current",
            "remus100_nu_dot", "quaternion_step"]
 
 _DEG = math.pi / 180.0
@@ -332,10 +332,20 @@ class Remus100Navigation:
                                          "t_yaw", "lam", "phi_b", "w_theta", "zeta_theta", "delta_max", "n_max"),
                          non_negative=("gamma_h", "gamma_v", "k_d", "k_sigma", "n_start", "n_d", "n_rate"))
 
-    def pitch_gains(self, m55: float) -> tuple[float, float, float]:
-        """(Kp, Kd, Ki) of the pitch PID for pitch inertia ``m55`` (kg m^2)."""
+    def pitch_gains(self, m55: float) -> "Remus100PitchGains":
+        """The pitch PID gains for pitch inertia ``m55`` (kg m^2), by pole placement."""
         kp = m55 * self.w_theta ** 2
-        return kp, m55 * 2.0 * self.zeta_theta * self.w_theta, kp * self.w_theta / 10.0
+        return Remus100PitchGains(kp=kp, kd=m55 * 2.0 * self.zeta_theta * self.w_theta, ki=kp * self.w_theta / 10.0)
+
+
+@dataclass(frozen=True)
+class Remus100PitchGains:
+    """Gains of the pitch PID on the stern planes: ``delta_s = -kp ssa(theta - theta_d) - kd q - ki theta_int``
+    (N m per rad, per rad/s, per rad s; SIMremus100: 5.0095, 10.019, 0.40076)."""
+
+    kp: float
+    kd: float
+    ki: float
 
 
 @dataclass(frozen=True)
@@ -1122,7 +1132,7 @@ class Remus100(Vessel):
 
     ``h = 0.05 s``, ``T_final = 1400 s``; search half-width ``delta = 150 m``.
     The vehicle starts at the NED origin (as SIMremus100) heading for waypoint 2
-    at ``initial_surge`` m/s.
+    at surge ``u_0`` m/s.
 
     ``max_depth`` is the REMUS 100's 100 m depth rating (SIMremus100's ``z_max``):
     deeper waypoints are refused and the search clips depth to it.  MSS's mode 4
@@ -1142,7 +1152,12 @@ class Remus100(Vessel):
     parameters: Remus100Parameters = field(default_factory=Remus100Parameters)
     current: Remus100Current = field(default_factory=Remus100Current)
     navigation: Remus100Navigation = field(default_factory=Remus100Navigation)
-    initial_surge: float = 1.0
+    u_0: float = 1.0
+
+    @property
+    def initial_surge(self) -> float:
+        """The initial surge speed ``u_0`` (m/s) under its former name."""
+        return self.u_0
 
     @property
     def default_waypoints(self) -> Waypoints:
@@ -1152,10 +1167,10 @@ class Remus100(Vessel):
         return rng.standard_normal((n_steps, 2)) * _NOISE_STD
 
     def _gains(self, navigation: Remus100Navigation) -> _NavigationGains:
-        kp, kd, ki = navigation.pitch_gains(float(self.parameters.mass_matrix[4, 4]))
+        pitch = navigation.pitch_gains(float(self.parameters.mass_matrix[4, 4]))
         values = {f: getattr(navigation, f) for f in _NavigationRecord._fields
                   if f not in ("kp_theta", "kd_theta", "ki_theta")}
-        return _NavigationGains(kp_theta=kp, kd_theta=kd, ki_theta=ki, **values)
+        return _NavigationGains(kp_theta=pitch.kp, kd_theta=pitch.kd, ki_theta=pitch.ki, **values)
 
     _n_rows = _N_ROWS
     _signals = _SIGNALS
@@ -1167,7 +1182,7 @@ class Remus100(Vessel):
 
     def _initial_lanes(self, wpt, n_wpt, navigation, carry) -> None:
         _initial_lanes(wpt, n_wpt, to_record(_NavigationRecord, self._gains(navigation)),
-                       to_record(_CurrentRecord, self.current), float(self.initial_surge), carry)
+                       to_record(_CurrentRecord, self.current), float(self.u_0), carry)
 
     def _lockstep(self, lean, wpt, n_wpt, noise, navigation):
         gains = self._gains(navigation)
