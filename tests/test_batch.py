@@ -249,3 +249,30 @@ def test_the_lane_loop_is_vectorised_with_libmvec(name, tmp_path):
     path, vector_calls, vector_loops = out[0], int(out[1]), int(out[2])
     assert path == vecmath.vector_path()
     assert vector_loops >= 1 and vector_calls >= 3, (vector_calls, vector_loops)
+
+
+_WARM = r"""
+import sys
+from pytest_wpgen import vessels
+vessel = vessels.get(sys.argv[1])
+module = sys.modules[type(vessel).__module__]
+vessel.simulate(t_final=5.0)
+vessel.simulate_batch([vessel.default_waypoints] * 10, t_final=5.0, log="lean")
+loops = [module._kernel(False, 1), module._kernel(True, 16)]
+print(sum(sum(k.stats.cache_misses.values()) for k in loops), sum(sum(k.stats.cache_hits.values()) for k in loops))
+"""
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", [n for n in vessels.names() if vessels.get(n)._batched])
+def test_a_warm_start_compiles_nothing(name, tmp_path):
+    """The lockstep loops are cached on disk: a second process loads them (every worker of a pool too)."""
+    import os
+    import subprocess
+    import sys
+
+    env = dict(os.environ, NUMBA_CACHE_DIR=str(tmp_path))
+    runs = [subprocess.run([sys.executable, "-c", _WARM, name], env=env, capture_output=True, text=True,
+                           check=True, timeout=1200).stdout.split() for _ in range(2)]
+    assert runs[0] == ["2", "0"]            # cold: both loops compiled
+    assert runs[1] == ["0", "2"]            # warm: both loaded from the cache

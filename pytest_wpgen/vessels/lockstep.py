@@ -49,7 +49,9 @@ otherwise (the noise array is then one row of zeros, so the step needs no branch
 from __future__ import annotations
 
 import math
+import re
 from collections.abc import Callable
+from types import FunctionType
 
 from llvmlite import ir as llvm_ir
 from numba import types
@@ -82,7 +84,7 @@ def lane_capacity(n_lanes: int) -> int:
     raise ValueError(f"a lockstep kernel holds at most {MAX_LANES} lanes; got {n_lanes}")
 
 
-def make_closed_loop(step: Callable, n_state: int, row_k: int) -> Callable:
+def make_closed_loop(step: Callable, n_state: int, row_k: int, key: str | None = None) -> Callable:
     """The compiled lockstep closed loop around a vessel's ``step`` (see the module docstring).
 
     Returns ``closed_loop(start, stop, period, hook, n_lanes, carry, log, legs, n_wpt,
@@ -90,54 +92,76 @@ def make_closed_loop(step: Callable, n_state: int, row_k: int) -> Callable:
     ``start .. stop - 1`` of every lane whose ``status`` is :data:`RUNNING`.  After each
     step a lane stops when its state is not finite (``DIVERGED``) or, with
     ``stop_at_last_waypoint``, when its last waypoint became active (``LAST_WAYPOINT``);
-    ``rows[b]`` is then its number of samples and ``k_end[b]`` its waypoint index.  Every ``period`` steps (0: never; used
-    with B = 1) ``hook(steps done)`` is called; a non-zero answer stops the running lanes
-    with ``HOOK_STOP``.  Lanes still running at ``stop`` keep :data:`RUNNING` with
+    ``rows[b]`` is then its number of samples and ``k_end[b]`` its waypoint index.  Every
+    ``period`` steps (0: never; used with B = 1) ``hook(steps done)`` is called; a non-zero
+    answer stops the running lanes with ``HOOK_STOP``.  Lanes still running at ``stop`` keep :data:`RUNNING` with
     ``rows = stop``: call again from ``start = stop`` to go on.
-    """
 
-    @compiled
-    def closed_loop(start, stop, period, hook, n_lanes, carry, log, legs, n_wpt, stop_at_last_waypoint,
-                    has_noise, status, rows, k_end, args):
-        next_hook = (start // period + 1) * period if period > 0 else -1
-        # whole vectors: the spare lanes of the last one are computed too (they hold a valid
-        # plan and are never read), so that no lane runs the slower scalar remainder loop
-        n_compute = min(carry.shape[1], (n_lanes + _WIDTH - 1) // _WIDTH * _WIDTH)
-        for i in range(start, stop):
-            for b in range(n_lanes):
-                legs[i, b] = int(carry[row_k, b])
-            step(i, i if has_noise else 0, n_compute, carry, log, args)
-            running = 0
-            for b in range(n_lanes):
-                if status[b] == RUNNING:
-                    finite = True
-                    for j in range(n_state):
-                        finite = finite and math.isfinite(carry[j, b])
-                    k = int(carry[row_k, b])
-                    why = step_status(finite, k, n_wpt[b], stop_at_last_waypoint)
-                    if why == RAN:
-                        running += 1
-                    else:
-                        status[b] = why
-                        rows[b] = i + 1
-                        k_end[b] = k
-            if running == 0:
-                return
-            if i + 1 == next_hook:
-                next_hook += period
-                if i + 1 < stop and hook(i + 1) != 0:
-                    for b in range(n_lanes):
-                        if status[b] == RUNNING:
-                            status[b] = HOOK_STOP
-                            rows[b] = i + 1
-                            k_end[b] = int(carry[row_k, b])
-                    return
+    ``key`` names this loop among those of the vessel module: it is its name in numba's
+    cache, so two different steps must never share one.  By default it is made of the
+    step's closure values (``True_16`` for a ``_make_step(lean=True, lanes=16)``), which is
+    what tells the steps of one factory apart.
+    """
+    if key is None:
+        cells = (cell.cell_contents for cell in (step.py_func.__closure__ or ()))
+        key = "_".join(str(value) for value in cells if isinstance(value, (bool, int, str))) or "step"
+    key = re.sub(r"[^A-Za-z0-9_]", "_", key)
+
+    name = f"closed_loop__{step.py_func.__module__.rsplit('.', 1)[-1]}__{key}"
+    namespace = dict(_closed_loop_template.__globals__, _STEP=step, _N_STATE=int(n_state), _ROW_K=int(row_k))
+    function = FunctionType(_closed_loop_template.__code__, namespace, name)
+    function.__qualname__ = name
+    function.__doc__ = make_closed_loop.__doc__
+    return compiled(function)
+
+
+# The skeleton itself.  ``make_closed_loop`` binds its three names ``_STEP``, ``_N_STATE``
+# and ``_ROW_K`` as *globals* of a copy of it (not as closure variables: numba keys a
+# cached closure by its pickled closure values, and a compiled ``step`` pickles with a
+# random per-process identity, so the loop would compile again in every process, every
+# worker of a pool included).  Each copy has its own name, hence its own cache entry.
+_STEP = _N_STATE = _ROW_K = None
+
+
+def _closed_loop_template(start, stop, period, hook, n_lanes, carry, log, legs, n_wpt, stop_at_last_waypoint,
+                          has_noise, status, rows, k_end, args):
+    next_hook = (start // period + 1) * period if period > 0 else -1
+    # whole vectors: the spare lanes of the last one are computed too (they hold a valid
+    # plan and are never read), so that no lane runs the slower scalar remainder loop
+    n_compute = min(carry.shape[1], (n_lanes + _WIDTH - 1) // _WIDTH * _WIDTH)
+    for i in range(start, stop):
+        for b in range(n_lanes):
+            legs[i, b] = int(carry[_ROW_K, b])
+        _STEP(i, i if has_noise else 0, n_compute, carry, log, args)
+        running = 0
         for b in range(n_lanes):
             if status[b] == RUNNING:
-                rows[b] = stop
-                k_end[b] = int(carry[row_k, b])
-
-    return closed_loop
+                finite = True
+                for j in range(_N_STATE):
+                    finite = finite and math.isfinite(carry[j, b])
+                k = int(carry[_ROW_K, b])
+                why = step_status(finite, k, n_wpt[b], stop_at_last_waypoint)
+                if why == RAN:
+                    running += 1
+                else:
+                    status[b] = why
+                    rows[b] = i + 1
+                    k_end[b] = k
+        if running == 0:
+            return
+        if i + 1 == next_hook:
+            next_hook += period
+            if i + 1 < stop and hook(i + 1) != 0:
+                for b in range(n_lanes):
+                    if status[b] == RUNNING:
+                        status[b] = HOOK_STOP
+                        rows[b] = i + 1
+                        k_end[b] = int(carry[_ROW_K, b])
+                return
+    for b in range(n_lanes):
+        if status[b] == RUNNING:
+            rows[b] = stop
+            k_end[b] = int(carry[_ROW_K, b])
 
 
 @intrinsic
