@@ -117,10 +117,14 @@ def _workers_cpu(evaluator) -> float:
 
 
 def _started(engine: str, workers: int, task, plan):
-    """An evaluator whose workers have started and loaded the compiled code; and the seconds it took."""
+    """An evaluator whose workers have started and loaded the compiled code; and the seconds it took.
+
+    It evaluates one population first, so that the kernels of the batch sizes the
+    search uses (one per lane capacity) are loaded (or compiled) before the clock runs.
+    """
     t0 = time.perf_counter()
     evaluator = _evaluator(engine, workers)
-    evaluator.evaluate(task, [plan.array] * max(2, workers))
+    evaluator.evaluate(task, [plan.array] * POP_SIZE)
     return evaluator, time.perf_counter() - t0
 
 
@@ -191,7 +195,9 @@ def measure_share(vessel_name: str, share: int, budget: int, seed: int, repeats:
     approaches = ("comb", "seed", "rnd", "random")
     searches = [{"vessel": vessel_name, "strategy": approaches[i % 4], "budget": budget, "pop_size": POP_SIZE,
                  "seed": seed + i} for i in range(share)]
-    run_search(vessel_name, budget=POP_SIZE, pop_size=POP_SIZE, seed=seed)          # load the compiled code
+    warm = [{**search, "budget": POP_SIZE} for search in searches]                 # load both batch sizes' kernels
+    run_searches(warm)
+    run_search(**warm[0])
     alone, together = [], []
     for _ in range(repeats):                                                        # A/B/A/B
         cpu0 = time.process_time()

@@ -37,7 +37,7 @@ from .search.result import Case
 from .waypoints import Waypoints
 
 __all__ = [
-    "EvaluationTask", "evaluate_case", "evaluate_batch", "summarise", "summarise_lanes", "shares",
+    "EvaluationTask", "evaluate_case", "evaluate_batch", "summarise", "summarise_lanes", "lane_groups", "shares",
     "Evaluator", "SerialEvaluator", "ProcessEvaluator", "DaskEvaluator", "make_evaluator", "available_cores",
 ]
 
@@ -163,6 +163,41 @@ def _failed(task: EvaluationTask, waypoints: Waypoints, exc: BaseException) -> C
                 diverged=True, error=f"{type(exc).__name__}: {exc}")
 
 
+def lane_groups(waypoints: Sequence[Waypoints], width: int) -> list[np.ndarray]:
+    """Indices of the waypoint sets to simulate together, one array per ``simulate_batch`` call.
+
+    A lockstep call runs until its last lane is done, with every lane computed
+    meanwhile, in whole vectors of ``width`` lanes.  A batch of at most two
+    vectors is one call; a larger one (searches sharing a batch) is cut into
+    calls of ``width`` plans of similar length (m), whose lanes then finish at
+    about the same time.  Lanes do not depend on their neighbours, so the
+    grouping never changes a result.
+    """
+    if len(waypoints) <= 2 * width:
+        return [np.arange(len(waypoints))]
+    order = np.argsort([w.leg_lengths.sum() for w in waypoints], kind="stable")
+    return [order[i:i + width] for i in range(0, len(order), width)]
+
+
+class _BrokenContract(RuntimeError):
+    """A simulator returned something else than one run per waypoint set (a bug to report, not a lane's failure)."""
+
+
+def _simulate(task: EvaluationTask, waypoints: Sequence[Waypoints]) -> list[Any]:
+    """One lane per waypoint set, in order (see :func:`lane_groups`)."""
+    from .vessels.vecmath import vector_width
+
+    lanes: list[Any] = [None] * len(waypoints)
+    for group in lane_groups(waypoints, vector_width()):
+        runs = list(task.vessel.simulate_batch([waypoints[i] for i in group], log=task.log))
+        if len(runs) != len(group):
+            raise _BrokenContract(f"{task.vessel.name}.simulate_batch returned {len(runs)} runs for "
+                               f"{len(group)} waypoint sets")
+        for i, run in zip(group, runs):
+            lanes[i] = run
+    return lanes
+
+
 def evaluate_batch(task: EvaluationTask, points: Sequence[Any]) -> list[Case]:
     """Simulate the waypoint sets ``points`` as one batch and summarise each; cases in input order.
 
@@ -175,14 +210,13 @@ def evaluate_batch(task: EvaluationTask, points: Sequence[Any]) -> list[Case]:
     if not waypoints:
         return []
     try:
-        lanes = list(task.vessel.simulate_batch(waypoints, log=task.log))
+        lanes = _simulate(task, waypoints)
+    except _BrokenContract:
+        raise
     except Exception as exc:  # noqa: BLE001 -- a failing simulation must not kill the search
         if len(waypoints) == 1:
             return [_failed(task, waypoints[0], exc)]
         return [case for w in waypoints for case in evaluate_batch(task, [w])]
-    if len(lanes) != len(waypoints):
-        raise RuntimeError(f"{task.vessel.name}.simulate_batch returned {len(lanes)} runs for "
-                           f"{len(waypoints)} waypoint sets")
     return summarise_lanes(task, lanes)
 
 

@@ -26,9 +26,11 @@ from pytest_wpgen.evaluate import (
     SerialEvaluator,
     evaluate_batch,
     evaluate_case,
+    lane_groups,
     shares,
 )
 from pytest_wpgen.vessels.remus100 import Remus100
+from pytest_wpgen.vessels.vecmath import vector_width
 
 VESSEL = "remus100"          # the cheapest simulation
 
@@ -130,6 +132,23 @@ def test_searches_run_together_share_their_batches():
     wpgen.run_searches([{"vessel": auv, "strategy": "comb", "budget": 8, "pop_size": 4, "seed": 1},
                   {"vessel": auv, "strategy": "random", "budget": 6, "pop_size": 3, "seed": 2}])
     assert auv.batches == [7, 7]
+
+
+def test_a_large_shared_batch_is_simulated_in_vectors_of_plans_of_similar_length(space):
+    auv = CountingRemus()
+    task = EvaluationTask(vessel=auv, plan=space.plan, worst_dist=space.max_distance)
+    width = vector_width()
+    n = 2 * width + 3
+    points = some_waypoints(space, n, seed=8)
+    cases = evaluate_batch(task, points)
+    assert auv.batches == [width] * (n // width) + [n % width]
+    lengths = [wpgen.Waypoints(p).leg_lengths.sum() for p in points]
+    groups = lane_groups([wpgen.Waypoints(p) for p in points], width)
+    assert sorted(i for g in groups for i in g) == list(range(n))
+    assert [max(lengths[i] for i in a) <= min(lengths[i] for i in b) for a, b in zip(groups, groups[1:])] \
+        == [True] * (len(groups) - 1)
+    assert cases == [evaluate_case(task, p) for p in points]          # grouping never changes a case
+    assert [len(g) for g in lane_groups([wpgen.Waypoints(p) for p in points[:2 * width]], width)] == [2 * width]
 
 
 def test_a_process_pool_ships_one_contiguous_share_per_worker(task, space, three_processes, monkeypatch):
