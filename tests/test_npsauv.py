@@ -25,6 +25,7 @@ import pytest
 from numba import njit
 
 from pytest_wpgen import Waypoints, vessels
+from pytest_wpgen.vessels import npsauv as npsauv_module
 from pytest_wpgen.vessels.npsauv import NPSAUV, NPSAUVNavigation, allocation_matrix
 from pytest_wpgen.vessels.npsauv_hydro import (
     N_STATE,
@@ -68,13 +69,9 @@ def test_reproduces_mss_reference_run(auv, run):
     assert_reproduces(traj, ref)
 
 
-@pytest.mark.parametrize("run", KNOWN_RUNS)
-def test_matches_every_mss_signal_to_rounding(reference_trajectories, run):
-    """Beyond the tolerances: every logged signal agrees with MSS to 1e-6, limit cycles included."""
-    ref, traj = reference_trajectories[run]
+def _mss_signal_pairs(traj):
     s = traj.signals
-    pairs = {
-        "phi": traj.attitude[:, 0], "theta": traj.attitude[:, 1], "psi": traj.attitude[:, 2],
+    return {        "phi": traj.attitude[:, 0], "theta": traj.attitude[:, 1], "psi": traj.attitude[:, 2],
         "u": traj.velocity[:, 0], "v": traj.velocity[:, 1], "w": traj.velocity[:, 2],
         "p": traj.velocity[:, 3], "q": traj.velocity[:, 4], "r": traj.velocity[:, 5],
         "delta_r": s["delta_r"], "delta_s": s["delta_s"], "delta_bp": s["delta_bp"],
@@ -87,7 +84,13 @@ def test_matches_every_mss_signal_to_rounding(reference_trajectories, run):
         "alpha_c_hat": s["alpha_c_hat"], "beta_c_hat": s["beta_c_hat"],
         "Vc": s["V_c"], "betaVc": s["beta_c"], "wc": s["w_c"],
     }
-    assert_signals_match(traj, ref, pairs)
+
+
+@pytest.mark.parametrize("run", KNOWN_RUNS)
+def test_matches_every_mss_signal_to_rounding(reference_trajectories, run):
+    """Beyond the tolerances: every logged signal agrees with MSS to 1e-6, limit cycles included."""
+    ref, traj = reference_trajectories[run]
+    assert_signals_match(traj, ref, _mss_signal_pairs(traj))
     assert_legs_match(traj, ref)
 
 
@@ -108,6 +111,142 @@ def test_the_limit_cycle_amplifies_rounding_only_boundedly(auv, reference_trajec
     other = nudged.simulate(ref.waypoints, t_final=ref.t_final, stop_at_last_waypoint=False)
     assert np.abs(other.position - traj.position).max() < 1e-4
     assert other.switch_times == traj.switch_times
+
+
+# ---------------------------------------------------------------------------
+# the lockstep batch: every lane is an MSS run of its own
+# ---------------------------------------------------------------------------
+def _nudged(plan, seed):
+    """``plan`` with every waypoint but the first moved by up to 20 m (depths kept >= 0)."""
+    rng = np.random.default_rng(seed)
+    out = np.array(plan, dtype=float)
+    out[1:] += rng.uniform(-20.0, 20.0, out[1:].shape)
+    out[1:, 2] = np.abs(out[1:, 2])
+    return out
+
+
+@pytest.fixture(scope="module")
+def reference_batch(auv):
+    """The three MSS plans (each one two or three times), interleaved with nudged plans: a batch of 11
+    lanes (a kernel of 16 lanes, 5 of them spare), each MSS plan in several positions."""
+    refs = [load_reference(name) for name in KNOWN_RUNS]
+    t_final = refs[0].t_final
+    assert all(ref.t_final == t_final for ref in refs)
+    plans, which = [], []
+    for j in range(11):
+        if j % 2 == 0:
+            ref = refs[(j // 2) % 3]
+            plans.append(ref.waypoints)
+            which.append(ref)
+        else:
+            plans.append(_nudged(refs[j % 3].waypoints, j))
+            which.append(None)
+    lanes = auv.simulate_batch(plans, t_final=t_final, stop_at_last_waypoint=False)
+    return plans, which, lanes
+
+
+def test_every_lane_of_a_batch_reproduces_its_mss_run(reference_batch):
+    """The golden comparisons (tolerances as above, every signal, every switch) hold for each batch lane."""
+    _, which, lanes = reference_batch
+    checked = 0
+    for ref, traj in zip(which, lanes):
+        if ref is None:
+            continue
+        assert_reproduces(traj, ref)
+        assert_signals_match(traj, ref, _mss_signal_pairs(traj))
+        assert_legs_match(traj, ref)
+        checked += 1
+    assert checked == 6
+
+
+def test_a_batch_lane_equals_the_single_plan_run(auv, reference_batch, reference_trajectories):
+    """``simulate(plan)`` is the batch of one: a lane gives the same trajectory (<= 1e-6 m; in fact exactly)."""
+    plans, which, lanes = reference_batch
+    for plan, ref, lane in zip(plans, which, lanes):
+        single = (reference_trajectories[ref.name][1] if ref is not None
+                  else auv.simulate(plan, t_final=lane.t[-1] + auv.h / 2, stop_at_last_waypoint=False))
+        assert lane.t.shape == single.t.shape
+        assert np.abs(lane.position - single.position).max() <= 1e-6
+        np.testing.assert_array_equal(lane.position, single.position)
+        np.testing.assert_array_equal(lane.attitude, single.attitude)
+        np.testing.assert_array_equal(lane.leg, single.leg)
+        assert lane.switch_times == single.switch_times
+        for name in single.signals:
+            np.testing.assert_array_equal(lane.signals[name], single.signals[name])
+
+
+def test_a_lane_does_not_depend_on_its_neighbours_or_the_batch_size(auv):
+    """One plan in batches of 1, 2, 5, 8 and 10 lanes, at different positions, among plans that stop
+    at other times (early stop on): bit-identical every time."""
+    plan = _nudged(auv.default_waypoints.array, 1)
+    others = [_nudged(auv.default_waypoints.array, 100 + j) for j in range(9)]
+    alone = auv.simulate(plan)
+    batches = [[plan], [others[0], plan], others[:4] + [plan], others[:7] + [plan], others[:3] + [plan] + others[3:]]
+    for batch in batches:
+        lanes = auv.simulate_batch(batch)
+        lane = lanes[next(j for j, p in enumerate(batch) if p is plan)]
+        assert lane.t.shape == alone.t.shape
+        np.testing.assert_array_equal(lane.position, alone.position)
+        np.testing.assert_array_equal(lane.velocity, alone.velocity)
+        np.testing.assert_array_equal(lane.signals["delta_r_cmd"], alone.signals["delta_r_cmd"])
+        assert lane.switch_times == alone.switch_times and lane.reached_all == alone.reached_all
+    assert len({len(lane.t) for lane in auv.simulate_batch(others)}) > 1       # lanes do stop at different rows
+
+
+def test_the_lean_log_holds_the_full_logs_values(auv):
+    plans = [auv.default_waypoints.array] + [_nudged(auv.default_waypoints.array, j) for j in range(4)]
+    full = auv.simulate_batch(plans)
+    lean = auv.simulate_batch(plans, log="lean")
+    for f, g in zip(full, lean):
+        np.testing.assert_array_equal(g.position, f.position)
+        np.testing.assert_array_equal(g.attitude, f.attitude)
+        np.testing.assert_array_equal(g.surge, f.velocity[:, 0])
+        np.testing.assert_array_equal(g.sway, f.velocity[:, 1])
+        np.testing.assert_array_equal(g.leg, f.leg)
+        np.testing.assert_array_equal(g.leg_counts(), f.leg_counts())
+        assert g.switch_times == f.switch_times and g.reached_all == f.reached_all
+
+
+def test_noise_seeds_per_lane_match_the_single_runs(auv):
+    plans = [auv.default_waypoints.array, _nudged(auv.default_waypoints.array, 3), auv.default_waypoints.array]
+    seeds = [7, None, 8]
+    lanes = auv.simulate_batch(plans, t_final=200.0, noise_seeds=seeds)
+    for plan, seed, lane in zip(plans, seeds, lanes):
+        single = auv.simulate(plan, t_final=200.0, noise_seed=seed)
+        np.testing.assert_array_equal(lane.position, single.position)
+        np.testing.assert_array_equal(lane.signals["V_c"], single.signals["V_c"])
+    assert not np.array_equal(lanes[0].signals["V_c"], lanes[2].signals["V_c"])
+    assert np.all(lanes[1].signals["V_c"] == 0.3)
+
+
+@pytest.mark.slow
+def test_the_lane_loop_is_vectorised_with_vector_maths():
+    """The compiled step's IR holds vector arithmetic and libmvec's vector sin/cos/atan (NOTES sec. 7).
+
+    Compiled afresh (the cached kernel has no IR to inspect); on a CPU or system without a
+    vector path (no libmvec) there is nothing to check.
+    """
+    from numba import njit
+
+    from pytest_wpgen.vessels import vecmath
+    if vecmath.vector_path() == "scalar":
+        pytest.skip("no libmvec on this system: the scalar path is used")
+    auv = NPSAUV()
+    width = npsauv_module.LANES
+    plan = auv.validate_plan(auv.default_waypoints)
+    wpt = plan.array[None, :, :].copy()
+    n_wpt = np.array([plan.n])
+    _, (_, _, step_args) = auv._lockstep(False, wpt, n_wpt, np.zeros((1, 3, 1)), auv.navigation)
+    step = njit(error_model="numpy")(npsauv_module._make_step(False, width).py_func)
+    block = np.zeros(npsauv_module._N_BLOCK * width)
+    step(block, False, step_args)
+    ir = step.inspect_llvm(step.signatures[0])
+    assert width == vecmath.vector_width()
+    isa = {8: "e", 4: "d", 2: "b"}[width]
+    assert f"<{width} x double>" in ir
+    for name in ("sin", "cos", "atan"):
+        assert f"_ZGV{isa}N{width}v_{name}" in ir, name
+    assert f"llvm.sqrt.v{width}f64" in ir
 
 
 # ---------------------------------------------------------------------------

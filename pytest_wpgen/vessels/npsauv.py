@@ -19,29 +19,38 @@ MSS quirks kept: the PID integrates ``ssa(theta - theta_d)`` and
 ``ssa(psi - psi_d)`` without anti-windup; yaw is an integrated state and is not
 wrapped; after a missed 5 m sphere the vehicle keeps following the extended leg.
 
-Carried state of the resumable loop (``_C_*``, one float64 array): the 17 model
-states, then ``k`` (active waypoint), the crab-angle estimates ``alpha_hat``,
-``beta_hat``, the LOS observers ``theta_d, q_d, psi_d, r_d``, the PID integrators
-``theta_int``, ``psi_int`` and the current ``V_c``, ``beta_c``, ``w_c``.
+The loop is a lockstep batch (:meth:`~.base.Vessel.simulate_batch`; ``simulate`` is the
+batch of one): the lanes run in blocks of :data:`LANES` (the doubles of one vector of
+this CPU's :mod:`.vecmath` path), every row of a block at a compile-time offset, so
+that LLVM vectorises the step's lane loop and calls libmvec for sin, cos and atan
+(:func:`make_block_loop` says why the step is one flat function over one block).
+Carried state, one column per lane (``_C_*``): the 17 model states, ``k``, the
+crab-angle estimates, the LOS observers, the PID integrators, the current, and the
+cached geometry of the active leg (refreshed when the lane switches).  The lane forms
+of ALOS3D and the LOS observer are :func:`alos_3d_leg` (once per switch, scalar
+``math``), :func:`alos_3d_track` and :func:`los_observer_lanes` (each step).
 """
 
 from __future__ import annotations
 
+import functools
 import math
+from types import FunctionType
 from dataclasses import dataclass, field
 from numbers import Real
 
 import numpy as np
 
 from ..waypoints import Waypoints
-from .adaptation import HOOK_STOP, RAN, step_status
-from .base import (ROW_ATTITUDE, ROW_POSITION, ROW_SIGNALS, ROW_VELOCITY, ROW_Y_E, ROW_Z_E, Vessel,
-                   check_parameters, record_type, to_record)
-from .gnc import all_finite, sat, ssa
-from .guidance import alos_3d, los_observer
-from .integrate import make_rk4_step
+from . import vecmath as vm
+from .base import Vessel, check_parameters, record_type, to_record
+from .gnc import sat, ssa_lanes
+from .guidance import _projection
 from .jit import compiled
-from .npsauv_hydro import N_STATE, NPSAUVParameters, model_records, npsauv_derivatives
+from .adaptation import DIVERGED, HOOK_STOP, LAST_WAYPOINT
+from .lockstep import RUNNING
+from .logs import ROW_ATTITUDE, ROW_POSITION, ROW_SIGNALS, ROW_VELOCITY, ROW_Y_E, ROW_Z_E
+from .npsauv_hydro import N_STATE, NPSAUVParameters, model_records, rk4_step
 
 __all__ = ["NPSAUV", "NPSAUVNavigation", "NPSAUVCurrent", "PIDGains", "allocation_matrix"]
 
@@ -206,7 +215,32 @@ class _LoopSettings:
 
 _LoopRecord = record_type(_LoopSettings, "_LoopRecord")
 
-# Log rows after the shared Trajectory rows (``base.ROW_*``): the vessel's own signals.
+# ---------------------------------------------------------------------------
+# layouts: carried state, block, logs
+# ---------------------------------------------------------------------------
+# Carried state, one column per lane (``carry`` (_N_CARRY, B)): the 17 model states,
+# then the guidance, observer, PID and current states, then the cached geometry of the
+# active leg (refreshed only when the lane switches waypoint).
+_C_K = N_STATE                  # active waypoint index k (as a float)
+_C_ALPHA_HAT = _C_K + 1         # ALOS crab-angle estimates (rad)
+_C_BETA_HAT = _C_K + 2
+_C_THETA_D = _C_K + 3           # LOS observers: theta_d (rad), q_d (rad/s), psi_d (rad), r_d (rad/s)
+_C_Q_D = _C_K + 4
+_C_PSI_D = _C_K + 5
+_C_R_D = _C_K + 6
+_C_THETA_INT = _C_K + 7         # PID integrators (rad s)
+_C_PSI_INT = _C_K + 8
+_C_V_C = _C_K + 9               # current: speed (m/s), direction (rad), heave (m/s)
+_C_BETA_C = _C_K + 10
+_C_W_C = _C_K + 11
+_C_LEG = _C_K + 12              # the active leg, from :func:`alos_3d_leg`:
+_C_X_K, _C_Y_K, _C_Z_K, _C_X_NEXT, _C_Y_NEXT, _C_Z_NEXT = range(_C_LEG, _C_LEG + 6)       # m, NED
+_C_PI_H, _C_PI_V, _C_COS_H, _C_SIN_H, _C_COS_V, _C_SIN_V = range(_C_LEG + 6, _C_LEG + 12)   # rad
+_C_CAN_SWITCH = _C_LEG + 12     # 1.0 while a next waypoint exists (k < N - 1), else 0.0
+_C_LEG_K = _C_LEG + 13          # the k the cached leg belongs to
+_N_CARRY = _C_LEG + 14
+
+# Log rows after the shared Trajectory rows (``logs.ROW_*``): the vessel's own signals.
 _SIGNALS = (
     "delta_r", "delta_s", "delta_bp", "delta_bs", "n",                      # actual (rad, RPM)
     "delta_r_cmd", "delta_s_cmd", "delta_bp_cmd", "delta_bs_cmd", "n_cmd",  # commanded
@@ -218,208 +252,465 @@ _ROW_COMMAND = ROW_SIGNALS + 5
 _ROW_REFERENCES = ROW_SIGNALS + 10
 _ROW_CURRENT = ROW_SIGNALS + 20
 _N_ROWS = ROW_SIGNALS + len(_SIGNALS)
+#: the lean log (the search): position, attitude, surge and sway (LEAN_NAMES order)
+_LEAN = ("x", "y", "z", "roll", "pitch", "yaw", "surge", "sway")
 
-_rk4_step = make_rk4_step(npsauv_derivatives)
+_N_NOISE = 3                    # draws per step: beta_c, V_c, w_c (MSS's order)
 
-# Carried state of the resumable loop (see the module docstring).
-_C_K = N_STATE
-_C_ALPHA_HAT = _C_K + 1
-_C_BETA_HAT = _C_K + 2
-_C_THETA_D = _C_K + 3
-_C_Q_D = _C_K + 4
-_C_PSI_D = _C_K + 5
-_C_R_D = _C_K + 6
-_C_THETA_INT = _C_K + 7
-_C_PSI_INT = _C_K + 8
-_C_V_C = _C_K + 9
-_C_BETA_C = _C_K + 10
-_C_W_C = _C_K + 11
-_N_CARRY = _C_K + 12
+# A block of w lanes (the compiled step's unit): row r of lane l at ``r * w + l`` - the carried
+# state, then the row buffer of the step's log values, then the step's noise draws.
+_B_LOG = _N_CARRY
+_B_NOISE = _B_LOG + _N_ROWS
+_N_BLOCK = _B_NOISE + _N_NOISE
+
+
+# ---------------------------------------------------------------------------
+# the block loop: lanes in blocks of LANES, every row at a compile-time offset
+# ---------------------------------------------------------------------------
+#: lanes per block: the doubles of one vector of this process's vector path (1 without libmvec)
+LANES = max(1, vm.vector_width())
+
+
+def make_block_loop(step, refresh, width: int, n_state: int, row_k: int, n_carry: int, row_log: int, row_noise: int,
+                    n_noise: int, n_block: int, key: str):
+    """The lockstep loop of :func:`.lockstep.make_closed_loop` (same arguments and semantics) over blocks.
+
+    Why not that skeleton as it is (measured on the NPS step, ENGINE_CONTRACT N5/N7): the
+    step is far too big to be unrolled, and LLVM vectorises its lane loop only with a
+    compile-time trip count and with every access one constant distance from another -
+    one flat block per ``width`` lanes, row ``r`` of block lane ``l`` at ``r * width + l``:
+    the carried state (rows ``0 .. n_carry``), the row buffer of the step's log values
+    (``row_log ..``) and the step's noise draws (``row_noise ..``).  Each block of the
+    batch's lanes is gathered from ``carry`` (a block short of ``width`` lanes repeats its
+    first lane; those copies are computed and never written out), stepped from ``start``
+    until none of its lanes runs (``step(block, has_noise, step_args)`` returns how many
+    lanes switched waypoint, and then ``refresh(block, lane_of, step_args)`` updates what
+    the vessel caches per leg; ``lane_of[l]`` is the batch lane of block lane ``l``; then
+    the buffer rows go to ``log[i, :, lane]``), and scattered back; ``args = (noise,
+    step_args)``.  Lanes never read each other's data: a lane gives the same bits in any
+    block position and any batch.
+    """
+
+    name = f"closed_loop__npsauv__{key}"
+    namespace = dict(_block_loop_template.__globals__, _STEP=step, _REFRESH=refresh, _WIDTH=int(width),
+                     _N_STATE=int(n_state), _ROW_K=int(row_k), _N_CARRY_=int(n_carry), _ROW_LOG=int(row_log),
+                     _ROW_NOISE=int(row_noise), _N_NOISE_=int(n_noise), _N_BLOCK_=int(n_block))
+    function = FunctionType(_block_loop_template.__code__, namespace, name)
+    function.__qualname__ = name
+    return compiled(function)
+
+
+# The loop itself, bound by ``make_block_loop`` as a named copy whose constants and steps are
+# *globals* (as :func:`.lockstep.make_closed_loop` does: a closure over a compiled step would be
+# keyed in numba's cache by the step's per-process identity and compile again in every process).
+_STEP = _REFRESH = _WIDTH = _N_STATE = _ROW_K = _N_CARRY_ = _ROW_LOG = _ROW_NOISE = _N_NOISE_ = _N_BLOCK_ = None
+
+
+def _block_loop_template(start, stop, period, hook, n_lanes, carry, log, legs, n_wpt, stop_at_last_waypoint,
+                has_noise, status, rows, k_end, args):
+    noise, leg_args, step_args = args
+    n_log = log.shape[1]
+    block = np.zeros(_N_BLOCK_ * _WIDTH)
+    lane_of = np.zeros(_WIDTH, dtype=np.int64)
+    finite = np.zeros(_WIDTH, dtype=np.bool_)
+    for b0 in range(0, n_lanes, _WIDTH):
+        m = min(_WIDTH, n_lanes - b0)
+        running = 0
+        for l in range(m):
+            if status[b0 + l] == RUNNING:
+                running += 1
+        if running == 0:
+            continue
+        for l in range(_WIDTH):
+            lane_of[l] = b0 + l if l < m else b0
+            for r in range(_N_CARRY_):
+                block[r * _WIDTH + l] = carry[r, lane_of[l]]
+        next_hook = (start // period + 1) * period if period > 0 else -1
+        for i in range(start, stop):
+            if has_noise:
+                for r in range(_N_NOISE_):
+                    for l in range(_WIDTH):
+                        block[(_ROW_NOISE + r) * _WIDTH + l] = noise[i, r, lane_of[l]]
+            for l in range(m):
+                legs[i, b0 + l] = int(block[_ROW_K * _WIDTH + l])
+            if _STEP(block, has_noise, step_args) > 0:
+                _REFRESH(block, lane_of, leg_args)
+            for l in range(m):
+                for r in range(n_log):
+                    log[i, r, b0 + l] = block[(_ROW_LOG + r) * _WIDTH + l]
+            for l in range(_WIDTH):
+                ok = True
+                for r in range(_N_STATE):
+                    ok &= math.isfinite(block[r * _WIDTH + l])
+                finite[l] = ok
+            running = 0
+            for l in range(m):
+                b = b0 + l
+                if status[b] == RUNNING:
+                    k = int(block[_ROW_K * _WIDTH + l])
+                    if not finite[l]:
+                        status[b] = DIVERGED
+                    elif stop_at_last_waypoint and k == n_wpt[b] - 1:
+                        status[b] = LAST_WAYPOINT
+                    else:
+                        running += 1
+                        continue
+                    rows[b] = i + 1
+                    k_end[b] = k
+            if running == 0:
+                break
+            if i + 1 == next_hook:
+                next_hook += period
+                if i + 1 < stop:
+                    for l in range(m):          # the supervisor reads the live state
+                        for r in range(_N_CARRY_):
+                            carry[r, b0 + l] = block[r * _WIDTH + l]
+                    if hook(i + 1) != 0:
+                        for l in range(m):
+                            b = b0 + l
+                            if status[b] == RUNNING:
+                                status[b] = HOOK_STOP
+                                rows[b] = i + 1
+                                k_end[b] = int(block[_ROW_K * _WIDTH + l])
+                        break
+        for l in range(m):
+            b = b0 + l
+            if status[b] == RUNNING:
+                rows[b] = stop
+                k_end[b] = int(block[_ROW_K * _WIDTH + l])
+            for r in range(_N_CARRY_):
+                carry[r, b] = block[r * _WIDTH + l]
+
+
+
+# ---------------------------------------------------------------------------
+# guidance in lane form (the scalar alos_3d / los_observer split into the
+# once-per-switch leg geometry and the per-step law)
+# ---------------------------------------------------------------------------
+_BEYOND = 1e10      # MSS's R = 1e10: the virtual point beyond the last waypoint (m)
 
 
 @compiled
+def alos_3d_leg(wpt, n, k):
+    """The active leg of :func:`~.guidance.alos_3d` (scalar ``math``; computed once per switch).
+
+    ``wpt`` (>= n, 3) waypoints (NED, m), ``n`` of them the plan, ``k`` the active index.
+    Returns ``(x_k, y_k, z_k, x_next, y_next, z_next, pi_h, pi_v, cos pi_h, sin pi_h,
+    cos pi_v, sin pi_v)``: the leg's start and the point it heads for (waypoint k+1, or
+    far along the last leg once ``k = n - 1``) in m, its azimuth ``pi_h`` and elevation
+    ``pi_v`` (rad) with their cosines and sines.
+    """
+    xk = wpt[k, 0]
+    yk = wpt[k, 1]
+    zk = wpt[k, 2]
+    if k < n - 1:
+        x_next = wpt[k + 1, 0]
+        y_next = wpt[k + 1, 1]
+        z_next = wpt[k + 1, 2]
+    else:
+        bearing = math.atan2(wpt[n - 1, 1] - wpt[n - 2, 1], wpt[n - 1, 0] - wpt[n - 2, 0])
+        x_next = wpt[n - 1, 0] + _BEYOND * math.cos(bearing)
+        y_next = wpt[n - 1, 1] + _BEYOND * math.sin(bearing)
+        z_next = wpt[n - 1, 2]
+    pi_h = math.atan2(y_next - yk, x_next - xk)
+    pi_v = math.atan2(-(z_next - zk), math.sqrt((x_next - xk) ** 2 + (y_next - yk) ** 2))
+    return (xk, yk, zk, x_next, y_next, z_next, pi_h, pi_v,
+            math.cos(pi_h), math.sin(pi_h), math.cos(pi_v), math.sin(pi_v))
+
+
+@compiled(inline="always")
+def alos_3d_track(x, y, z, leg, can_switch, alpha_hat, beta_hat, delta_h, delta_v, gamma_h, gamma_v, m_theta,
+                  h, r_switch):
+    """One step of :func:`~.guidance.alos_3d` on a cached ``leg`` (from :func:`alos_3d_leg`), lane form.
+
+    Returns ``(psi_ref, theta_ref, y_e, z_e, switch, alpha_next, beta_next)``: the
+    references (rad) of the pre-switch leg, the cross- and vertical-track errors (m),
+    whether the 3-D distance to the next waypoint is below ``r_switch`` (and one exists),
+    and the updated crab-angle estimates (rad).
+    """
+    xk, yk, zk, x_next, y_next, z_next, pi_h, pi_v, ch, sh, cv, sv = leg
+    dx = x - xk
+    dy = y - yk
+    dz = z - zk
+    a1 = ch * dx + sh * dy              # e = Ry(pi_v)' Rz(pi_h)' (p - p_k)
+    y_e = -sh * dx + ch * dy
+    z_e = sv * a1 + cv * dz
+    d = math.sqrt((x_next - x) ** 2 + (y_next - y) ** 2 + (z_next - z) ** 2)
+    switch = (d < r_switch) & can_switch
+    psi_ref = pi_h - beta_hat - vm.atan(y_e / delta_h)
+    theta_ref = pi_v + alpha_hat + vm.atan(z_e / delta_v)
+    alpha_next = alpha_hat + h * gamma_v * delta_v / math.sqrt(delta_v ** 2 + z_e ** 2) \
+        * _projection(alpha_hat, z_e, m_theta)
+    beta_next = beta_hat + h * gamma_h * delta_h / math.sqrt(delta_h ** 2 + y_e ** 2) \
+        * _projection(beta_hat, y_e, m_theta)
+    return psi_ref, theta_ref, y_e, z_e, switch, alpha_next, beta_next
+
+
+@compiled(inline="always")
+def los_observer_lanes(angle, rate, command, h, k_f, phi):
+    """:func:`~.guidance.los_observer` in lane form: ``phi = exp(-h / T_f)`` given, ``ssa_lanes``."""
+    xi = angle - rate
+    angle_next = angle + h * (rate + k_f * ssa_lanes(command - angle))
+    xi = phi * xi + (1.0 - phi) * angle
+    return angle_next, angle_next - xi
+
+
+def observer_decay(h: float, k_f: float) -> float:
+    """``phi = exp(-h / T_f)``, ``T_f = 1 / (K_f + 2 sqrt(K_f) + 1)``: the LOS observer's filter pole."""
+    return math.exp(-h / (1.0 / (k_f + 2.0 * math.sqrt(k_f) + 1.0)))
+
+
+# ---------------------------------------------------------------------------
+# the lane step
+# ---------------------------------------------------------------------------
+@compiled(inline="always")
 def _pid_moment(error, rate, integral, kp, kd, ki):
     """PID moment ``-Kp e - Kd rate - Ki integral`` (N m) for the angle error ``e = ssa(angle - angle_d)``."""
     return -kp * error - kd * rate - ki * integral
 
 
-@compiled
-def _allocate(u, tau_pitch, tau_yaw, b_pseudo, fin_max, u_com):
-    """Fin commands ``u_com[0:4] = sat(B+ [tau5, tau6] / u^2, fin_max)`` (rad), as MSS orders it."""
+@compiled(inline="always")
+def _allocate(u, tau_pitch, tau_yaw, b_pseudo, fin_max):
+    """Fin commands ``sat(B+ [tau5, tau6] / u^2, fin_max)`` (rad), as MSS orders it.
+
+    ``b_pseudo`` is the (4, 2) pseudo-inverse as a row-major 8-tuple.
+    """
     inv_u2 = 1 / u ** 2
-    for j in range(4):
-        u_com[j] = sat(inv_u2 * b_pseudo[j, 0] * tau_pitch + inv_u2 * b_pseudo[j, 1] * tau_yaw, fin_max)
-
-
-@compiled
-def _propeller_command(n, n_target, n_increment, n_max):
-    """Propeller command (RPM): the actual speed, plus ``n_increment`` while below target, saturated."""
-    if n < n_target:
-        n = n + n_increment
-    return sat(n, n_max)
-
-
-@compiled
-def _current_random_walk(v_c, beta_c, w_c, c, h, draws):
-    """One MSS random-walk step of the current ``(V_c, beta_c, w_c)`` from 3 standard normal draws."""
-    beta_c = sat(beta_c + c.sigma_beta * h * draws[0], c.beta_max)
-    v_c = sat(v_c + c.sigma_v * h * draws[1], c.v_max)
-    w_c = sat(w_c + c.sigma_w * h * draws[2], c.w_max)
-    return v_c, beta_c, w_c
-
-
-
-
-@compiled
-def _log_row(log, i, x, u_com, refs, alos, tau_pitch, tau_yaw, v_c, beta_c, w_c):
-    """Write sample ``i``: the state before the step and the step's commands and references."""
-    for j in range(3):
-        log[ROW_POSITION + j, i] = x[6 + j]
-        log[ROW_ATTITUDE + j, i] = x[9 + j]
-    for j in range(6):
-        log[ROW_VELOCITY + j, i] = x[j]
-    log[ROW_Y_E, i] = alos[0]
-    log[ROW_Z_E, i] = alos[1]
-    for j in range(5):
-        log[_ROW_ACTUAL + j, i] = x[12 + j]
-        log[_ROW_COMMAND + j, i] = u_com[j]
-    for j in range(6):
-        log[_ROW_REFERENCES + j, i] = refs[j]
-    log[_ROW_REFERENCES + 6, i] = alos[2]
-    log[_ROW_REFERENCES + 7, i] = alos[3]
-    log[_ROW_REFERENCES + 8, i] = tau_pitch
-    log[_ROW_REFERENCES + 9, i] = tau_yaw
-    log[_ROW_CURRENT, i] = v_c
-    log[_ROW_CURRENT + 1, i] = beta_c
-    log[_ROW_CURRENT + 2, i] = w_c
-
-
-@compiled
-def _initial_state(wpt, c, carry):
-    """The carried state of step 0: at the first waypoint heading for the second, at ``u_0``, ``n_0``."""
-    psi_0 = math.atan2(wpt[1, 1] - wpt[0, 1], wpt[1, 0] - wpt[0, 0])
-    carry[:] = 0.0
-    carry[0] = c.u_0
-    carry[11] = psi_0
-    carry[16] = c.n_0
-    carry[_C_PSI_D] = psi_0
-    carry[_C_V_C] = c.V_c
-    carry[_C_BETA_C] = c.beta_c
-    carry[_C_W_C] = c.w_c
+    return (sat(inv_u2 * b_pseudo[0] * tau_pitch + inv_u2 * b_pseudo[1] * tau_yaw, fin_max),
+            sat(inv_u2 * b_pseudo[2] * tau_pitch + inv_u2 * b_pseudo[3] * tau_yaw, fin_max),
+            sat(inv_u2 * b_pseudo[4] * tau_pitch + inv_u2 * b_pseudo[5] * tau_yaw, fin_max),
+            sat(inv_u2 * b_pseudo[6] * tau_pitch + inv_u2 * b_pseudo[7] * tau_yaw, fin_max))
 
 
 @compiled(inline="always")
-def _save_scalars(carry, k, alpha_hat, beta_hat, theta_d, q_d, psi_d, r_d, theta_int, psi_int, v_c, beta_c, w_c):
-    carry[_C_K] = k
-    carry[_C_ALPHA_HAT] = alpha_hat
-    carry[_C_BETA_HAT] = beta_hat
-    carry[_C_THETA_D] = theta_d
-    carry[_C_Q_D] = q_d
-    carry[_C_PSI_D] = psi_d
-    carry[_C_R_D] = r_d
-    carry[_C_THETA_INT] = theta_int
-    carry[_C_PSI_INT] = psi_int
-    carry[_C_V_C] = v_c
-    carry[_C_BETA_C] = beta_c
-    carry[_C_W_C] = w_c
+def _propeller_command(n, n_target, n_increment, n_max):
+    """Propeller command (RPM): the actual speed, plus ``n_increment`` while below target, saturated."""
+    return sat(n + n_increment if n < n_target else n, n_max)
+
+
+@compiled(inline="always")
+def _current_random_walk(v_c, beta_c, w_c, c, h, n_beta, n_v, n_w):
+    """One MSS random-walk step of the current ``(V_c, beta_c, w_c)`` from 3 standard normal draws."""
+    beta_c = sat(beta_c + c.sigma_beta * h * n_beta, c.beta_max)
+    v_c = sat(v_c + c.sigma_v * h * n_v, c.v_max)
+    w_c = sat(w_c + c.sigma_w * h * n_w, c.w_max)
+    return v_c, beta_c, w_c
+
+
+@compiled(inline="always")
+def _state(cc, b):
+    """The 17 model states of lane ``b`` of a block, as a tuple (kept in registers)."""
+    return (cc[0 * LANES + b], cc[1 * LANES + b], cc[2 * LANES + b], cc[3 * LANES + b], cc[4 * LANES + b],
+            cc[5 * LANES + b], cc[6 * LANES + b], cc[7 * LANES + b], cc[8 * LANES + b], cc[9 * LANES + b],
+            cc[10 * LANES + b], cc[11 * LANES + b],
+            cc[12 * LANES + b], cc[13 * LANES + b], cc[14 * LANES + b], cc[15 * LANES + b], cc[16 * LANES + b])
+
+
+@compiled(inline="always")
+def _put_state(cc, b, x):
+    """Store the 17-tuple ``x`` as lane ``b``'s model state (constant indices: a tuple indexed by a
+    loop counter is a ``switch`` that keeps the lane loop scalar)."""
+    cc[0 * LANES + b] = x[0]
+    cc[1 * LANES + b] = x[1]
+    cc[2 * LANES + b] = x[2]
+    cc[3 * LANES + b] = x[3]
+    cc[4 * LANES + b] = x[4]
+    cc[5 * LANES + b] = x[5]
+    cc[6 * LANES + b] = x[6]
+    cc[7 * LANES + b] = x[7]
+    cc[8 * LANES + b] = x[8]
+    cc[9 * LANES + b] = x[9]
+    cc[10 * LANES + b] = x[10]
+    cc[11 * LANES + b] = x[11]
+    cc[12 * LANES + b] = x[12]
+    cc[13 * LANES + b] = x[13]
+    cc[14 * LANES + b] = x[14]
+    cc[15 * LANES + b] = x[15]
+    cc[16 * LANES + b] = x[16]
+
+
+
+
+@compiled(inline="always")
+def _put_leg(cc, b, wpt, n, k):
+    """Cache leg ``k`` of the plan ``wpt`` (``n`` waypoints) in lane ``b``'s carried state."""
+    leg = alos_3d_leg(wpt, n, k)
+    cc[_C_X_K * LANES + b] = leg[0]
+    cc[_C_Y_K * LANES + b] = leg[1]
+    cc[_C_Z_K * LANES + b] = leg[2]
+    cc[_C_X_NEXT * LANES + b] = leg[3]
+    cc[_C_Y_NEXT * LANES + b] = leg[4]
+    cc[_C_Z_NEXT * LANES + b] = leg[5]
+    cc[_C_PI_H * LANES + b] = leg[6]
+    cc[_C_PI_V * LANES + b] = leg[7]
+    cc[_C_COS_H * LANES + b] = leg[8]
+    cc[_C_SIN_H * LANES + b] = leg[9]
+    cc[_C_COS_V * LANES + b] = leg[10]
+    cc[_C_SIN_V * LANES + b] = leg[11]
+    cc[_C_CAN_SWITCH * LANES + b] = 1.0 if k < n - 1 else 0.0
+    cc[_C_LEG_K * LANES + b] = k
+
+
+def _make_step(lean: bool, width: int):
+    """The step of one block of ``width`` lanes, writing the full log or (``lean``) the lean one."""
+
+    @compiled
+    def step(block, has_noise, args):
+        """One step of the block's lanes; returns how many switched waypoint."""
+        c, model, b_pseudo, phi, h = args
+        switched = 0
+        for b in range(width):          # a compile-time trip count: the loop LLVM vectorises
+            # lane b, in MSS's order: ALOS3D -> LOS observers -> PID with the just-updated references
+            # -> propeller command -> allocation and saturation -> current random walk -> log row
+            # (full or lean) -> RK4 of the 17-state model -> forward-Euler PID integrators
+
+            x = _state(block, b)
+            k = block[_C_K * LANES + b]
+            alpha_hat = block[_C_ALPHA_HAT * LANES + b]
+            beta_hat = block[_C_BETA_HAT * LANES + b]
+            theta_d = block[_C_THETA_D * LANES + b]
+            q_d = block[_C_Q_D * LANES + b]
+            psi_d = block[_C_PSI_D * LANES + b]
+            r_d = block[_C_R_D * LANES + b]
+            theta_int = block[_C_THETA_INT * LANES + b]
+            psi_int = block[_C_PSI_INT * LANES + b]
+            v_c = block[_C_V_C * LANES + b]
+            beta_c = block[_C_BETA_C * LANES + b]
+            w_c = block[_C_W_C * LANES + b]
+            leg = (block[_C_X_K * LANES + b], block[_C_Y_K * LANES + b], block[_C_Z_K * LANES + b],
+                   block[_C_X_NEXT * LANES + b], block[_C_Y_NEXT * LANES + b], block[_C_Z_NEXT * LANES + b],
+                   block[_C_PI_H * LANES + b], block[_C_PI_V * LANES + b], block[_C_COS_H * LANES + b],
+                   block[_C_SIN_H * LANES + b],
+                   block[_C_COS_V * LANES + b], block[_C_SIN_V * LANES + b])
+
+            psi_ref, theta_ref, y_e, z_e, switch, alpha_next, beta_next = alos_3d_track(
+                x[6], x[7], x[8], leg, block[_C_CAN_SWITCH * LANES + b] != 0.0, alpha_hat, beta_hat,
+                c.delta_h, c.delta_v, c.gamma_h, c.gamma_v, c.m_theta, h, c.r_switch)
+            theta_d, q_d = los_observer_lanes(theta_d, q_d, theta_ref, h, c.k_f, phi)
+            psi_d, r_d = los_observer_lanes(psi_d, r_d, psi_ref, h, c.k_f, phi)
+
+            e_theta = ssa_lanes(x[10] - theta_d)
+            e_psi = ssa_lanes(x[11] - psi_d)
+            tau_pitch = _pid_moment(e_theta, x[4], theta_int, c.kp_theta, c.kd_theta, c.ki_theta)
+            tau_yaw = _pid_moment(e_psi, x[5], psi_int, c.kp_psi, c.kd_psi, c.ki_psi)
+            fins = _allocate(x[0], tau_pitch, tau_yaw, b_pseudo, c.fin_max)
+            n_cmd = _propeller_command(x[16], c.n_target, c.n_increment, c.n_max)
+            if has_noise:
+                v_c, beta_c, w_c = _current_random_walk(
+                    v_c, beta_c, w_c, c, h, block[_B_NOISE * LANES + b], block[(_B_NOISE + 1) * LANES + b],
+                    block[(_B_NOISE + 2) * LANES + b])
+
+            # log row i: the state before the step, the step's commands and references
+            if not lean:
+                block[(_B_LOG + ROW_POSITION) * LANES + b] = x[6]
+                block[(_B_LOG + ROW_POSITION + 1) * LANES + b] = x[7]
+                block[(_B_LOG + ROW_POSITION + 2) * LANES + b] = x[8]
+                block[(_B_LOG + ROW_ATTITUDE) * LANES + b] = x[9]
+                block[(_B_LOG + ROW_ATTITUDE + 1) * LANES + b] = x[10]
+                block[(_B_LOG + ROW_ATTITUDE + 2) * LANES + b] = x[11]
+                block[(_B_LOG + ROW_VELOCITY) * LANES + b] = x[0]
+                block[(_B_LOG + ROW_VELOCITY + 1) * LANES + b] = x[1]
+                block[(_B_LOG + ROW_VELOCITY + 2) * LANES + b] = x[2]
+                block[(_B_LOG + ROW_VELOCITY + 3) * LANES + b] = x[3]
+                block[(_B_LOG + ROW_VELOCITY + 4) * LANES + b] = x[4]
+                block[(_B_LOG + ROW_VELOCITY + 5) * LANES + b] = x[5]
+                block[(_B_LOG + ROW_Y_E) * LANES + b] = y_e
+                block[(_B_LOG + ROW_Z_E) * LANES + b] = z_e
+                block[(_B_LOG + _ROW_ACTUAL) * LANES + b] = x[12]
+                block[(_B_LOG + _ROW_ACTUAL + 1) * LANES + b] = x[13]
+                block[(_B_LOG + _ROW_ACTUAL + 2) * LANES + b] = x[14]
+                block[(_B_LOG + _ROW_ACTUAL + 3) * LANES + b] = x[15]
+                block[(_B_LOG + _ROW_ACTUAL + 4) * LANES + b] = x[16]
+                block[(_B_LOG + _ROW_COMMAND) * LANES + b] = fins[0]
+                block[(_B_LOG + _ROW_COMMAND + 1) * LANES + b] = fins[1]
+                block[(_B_LOG + _ROW_COMMAND + 2) * LANES + b] = fins[2]
+                block[(_B_LOG + _ROW_COMMAND + 3) * LANES + b] = fins[3]
+                block[(_B_LOG + _ROW_COMMAND + 4) * LANES + b] = n_cmd
+                block[(_B_LOG + _ROW_REFERENCES) * LANES + b] = theta_d
+                block[(_B_LOG + _ROW_REFERENCES + 1) * LANES + b] = q_d
+                block[(_B_LOG + _ROW_REFERENCES + 2) * LANES + b] = psi_d
+                block[(_B_LOG + _ROW_REFERENCES + 3) * LANES + b] = r_d
+                block[(_B_LOG + _ROW_REFERENCES + 4) * LANES + b] = psi_ref
+                block[(_B_LOG + _ROW_REFERENCES + 5) * LANES + b] = theta_ref
+                block[(_B_LOG + _ROW_REFERENCES + 6) * LANES + b] = alpha_hat      # the estimates used (pre-update)
+                block[(_B_LOG + _ROW_REFERENCES + 7) * LANES + b] = beta_hat
+                block[(_B_LOG + _ROW_REFERENCES + 8) * LANES + b] = tau_pitch
+                block[(_B_LOG + _ROW_REFERENCES + 9) * LANES + b] = tau_yaw
+                block[(_B_LOG + _ROW_CURRENT) * LANES + b] = v_c
+                block[(_B_LOG + _ROW_CURRENT + 1) * LANES + b] = beta_c
+                block[(_B_LOG + _ROW_CURRENT + 2) * LANES + b] = w_c
+            else:                                       # _LEAN
+                block[(_B_LOG + 0) * LANES + b] = x[6]
+                block[(_B_LOG + 1) * LANES + b] = x[7]
+                block[(_B_LOG + 2) * LANES + b] = x[8]
+                block[(_B_LOG + 3) * LANES + b] = x[9]
+                block[(_B_LOG + 4) * LANES + b] = x[10]
+                block[(_B_LOG + 5) * LANES + b] = x[11]
+                block[(_B_LOG + 6) * LANES + b] = x[0]
+                block[(_B_LOG + 7) * LANES + b] = x[1]
+
+            x_next = rk4_step(x, ((fins[0], fins[1], fins[2], fins[3], n_cmd),
+                                  (v_c, vm.cos(beta_c), vm.sin(beta_c), w_c)), model, h)
+            _put_state(block, b, x_next)
+            block[_C_K * LANES + b] = k + 1.0 if switch else k
+            block[_C_ALPHA_HAT * LANES + b] = alpha_next
+            block[_C_BETA_HAT * LANES + b] = beta_next
+            block[_C_THETA_D * LANES + b] = theta_d
+            block[_C_Q_D * LANES + b] = q_d
+            block[_C_PSI_D * LANES + b] = psi_d
+            block[_C_R_D * LANES + b] = r_d
+            block[_C_THETA_INT * LANES + b] = theta_int + h * e_theta
+            block[_C_PSI_INT * LANES + b] = psi_int + h * e_psi
+            block[_C_V_C * LANES + b] = v_c
+            block[_C_BETA_C * LANES + b] = beta_c
+            block[_C_W_C * LANES + b] = w_c
+            switched += 1 if switch else 0
+        return switched
+
+    return step
 
 
 @compiled
-def _closed_loop(wpt, start, stop, stop_at_last_waypoint, noise, c, model, b_pseudo, h,
-                 carry, log, k_used, k_after, period, hook):
-    """The SIMnpsauv ALOS loop (ControlFlag 2), steps ``start .. stop - 1``; column ``i`` of ``log`` is sample ``i``.
+def _refresh_legs(block, lane_of, args):
+    """After a step with a switch: the lanes whose ``k`` moved get their new leg (the next step follows it)."""
+    wpt, n_wpt = args
+    for b in range(LANES):
+        if block[_C_K * LANES + b] != block[_C_LEG_K * LANES + b]:
+            lane = lane_of[b]
+            _put_leg(block, b, wpt[lane], n_wpt[lane], int(block[_C_K * LANES + b]))
 
-    ``c`` is the loop record (navigation, gains, initial values, current),
-    ``model`` the tuple from :func:`~pytest_wpgen.vessels.npsauv_hydro.model_records`,
-    ``b_pseudo`` the (4, 2) allocation matrix.  ``noise`` is (n_steps, 3)
-    standard normal draws for the current's random walk, or empty.  The loop
-    starts from and leaves its state in ``carry`` (``_C_*``).  Every ``period``
-    steps (0: never) ``hook(steps done)`` is called with the state saved; a
-    non-zero answer stops the loop.  Returns ``(rows, status)``.  Nothing is
-    allocated inside the loop.
-    """
-    n_wpt = wpt.shape[0]
-    x = carry[:N_STATE].copy()        # the loop's own array (a view into carry is slower)
-    k = int(carry[_C_K])
-    alpha_hat = carry[_C_ALPHA_HAT]
-    beta_hat = carry[_C_BETA_HAT]
-    theta_d = carry[_C_THETA_D]
-    q_d = carry[_C_Q_D]
-    psi_d = carry[_C_PSI_D]
-    r_d = carry[_C_R_D]
-    theta_int = carry[_C_THETA_INT]
-    psi_int = carry[_C_PSI_INT]
-    v_c = carry[_C_V_C]
-    beta_c = carry[_C_BETA_C]
-    w_c = carry[_C_W_C]
-    u_com = np.zeros(5)
-    refs = np.zeros(6)
-    alos = np.zeros(4)
-    rk4_work = np.empty((5, N_STATE))
-    has_noise = noise.shape[0] > 0
-    next_hook = (start // period + 1) * period if period > 0 else -1
 
-    rows = stop
-    status = RAN
-    for i in range(start, stop):
-        u = x[0]
-        q = x[4]
-        r = x[5]
-        theta = x[10]
-        psi = x[11]
+def _kernel(lean: bool, lanes: int):
+    """The compiled lockstep loop for a batch of ``lanes`` lanes (any capacity: one loop over blocks)."""
+    return _block_kernel(bool(lean), LANES)
 
-        psi_ref, theta_ref, y_e, z_e, alpha_c_hat, beta_c_hat, k_next, alpha_hat, beta_hat = alos_3d(
-            x[6], x[7], x[8], wpt, k, alpha_hat, beta_hat, c.delta_h, c.delta_v,
-            c.gamma_h, c.gamma_v, c.m_theta, h, c.r_switch)
-        theta_d, q_d = los_observer(theta_d, q_d, theta_ref, h, c.k_f)
-        psi_d, r_d = los_observer(psi_d, r_d, psi_ref, h, c.k_f)
 
-        e_theta = ssa(theta - theta_d)
-        e_psi = ssa(psi - psi_d)
-        tau_pitch = _pid_moment(e_theta, q, theta_int, c.kp_theta, c.kd_theta, c.ki_theta)
-        tau_yaw = _pid_moment(e_psi, r, psi_int, c.kp_psi, c.kd_psi, c.ki_psi)
+@functools.cache
+def _block_kernel(lean: bool, width: int):
+    """The compiled lockstep loop over blocks of ``width`` lanes (built on first use, cached on disk)."""
+    return make_block_loop(_make_step(lean, width), _refresh_legs, width, N_STATE, _C_K, _N_CARRY, _B_LOG, _B_NOISE,
+                           _N_NOISE, _N_BLOCK, key=f"{'lean' if lean else 'full'}_{width}")
 
-        _allocate(u, tau_pitch, tau_yaw, b_pseudo, c.fin_max, u_com)
-        u_com[4] = _propeller_command(x[16], c.n_target, c.n_increment, c.n_max)
-        if has_noise:
-            v_c, beta_c, w_c = _current_random_walk(v_c, beta_c, w_c, c, h, noise[i])
 
-        refs[0] = theta_d
-        refs[1] = q_d
-        refs[2] = psi_d
-        refs[3] = r_d
-        refs[4] = psi_ref
-        refs[5] = theta_ref
-        alos[0] = y_e
-        alos[1] = z_e
-        alos[2] = alpha_c_hat
-        alos[3] = beta_c_hat
-        _log_row(log, i, x, u_com, refs, alos, tau_pitch, tau_yaw, v_c, beta_c, w_c)
-        k_used[i] = k
-        k_after[i] = k_next
-        k = k_next
-
-        _rk4_step(x, (u_com, v_c, beta_c, w_c), model, h, rk4_work)
-        theta_int = theta_int + h * e_theta
-        psi_int = psi_int + h * e_psi
-
-        status = step_status(all_finite(x), k, n_wpt, stop_at_last_waypoint)
-        if status != RAN:
-            rows = i + 1
-            break
-        if i + 1 == next_hook:
-            next_hook += period
-            if i + 1 < stop:
-                _save_scalars(carry, k, alpha_hat, beta_hat, theta_d, q_d, psi_d, r_d, theta_int, psi_int,
-                              v_c, beta_c, w_c)
-                carry[:N_STATE] = x
-                if hook(i + 1) != 0:
-                    status = HOOK_STOP
-                    rows = i + 1
-                    break
-    _save_scalars(carry, k, alpha_hat, beta_hat, theta_d, q_d, psi_d, r_d, theta_int, psi_int, v_c, beta_c, w_c)
-    carry[:N_STATE] = x
-    return rows, status
+@compiled
+def _initial_lanes(wpt, n_wpt, c, carry):
+    """The carried state of step 0 of every lane: at its first waypoint heading for the second,
+    at ``u_0`` with the propeller at ``n_0``, the current at its initial value."""
+    carry[:, :] = 0.0
+    for b in range(carry.shape[1]):
+        psi_0 = math.atan2(wpt[b, 1, 1] - wpt[b, 0, 1], wpt[b, 1, 0] - wpt[b, 0, 0])
+        carry[0, b] = c.u_0
+        carry[11, b] = psi_0
+        carry[16, b] = c.n_0
+        carry[_C_PSI_D, b] = psi_0
+        carry[_C_V_C, b] = c.V_c
+        carry[_C_BETA_C, b] = c.beta_c
+        carry[_C_W_C, b] = c.w_c
+        leg = alos_3d_leg(wpt[b], n_wpt[b], 0)
+        for j in range(12):
+            carry[_C_LEG + j, b] = leg[j]
+        carry[_C_CAN_SWITCH, b] = 1.0 if n_wpt[b] > 1 else 0.0
+        carry[_C_LEG_K, b] = 0.0
 
 
 _MSS_WAYPOINTS = Waypoints(np.column_stack((
@@ -495,20 +786,18 @@ class NPSAUV(Vessel):
     _signals = _SIGNALS
     _n_carry = _N_CARRY
     _n_state = N_STATE
+    _batched = True
+    _row_k = _C_K
+    _lean = _LEAN
 
-    def _initial_state(self, wpt, navigation, carry) -> None:
-        _initial_state(wpt, self._settings(navigation), carry)
+    def _initial_lanes(self, wpt, n_wpt, navigation, carry) -> None:
+        _initial_lanes(wpt, n_wpt, self._settings(navigation), carry)
 
-    def _loop(self, wpt, stop_at_last_waypoint, noise, navigation, log, k_used, k_after, carry):
-        c = self._settings(navigation)
-        model = model_records(self.model)
-        b_pseudo = np.ascontiguousarray(self.allocation(navigation))
-        h = self.h
-
-        def run(start, stop, period, hook):
-            return _closed_loop(wpt, start, stop, stop_at_last_waypoint, noise, c, model, b_pseudo, h,
-                                carry, log, k_used, k_after, period, hook)
-        return run
+    def _lockstep(self, lean, wpt, n_wpt, noise, navigation):
+        b_pseudo = tuple(float(v) for v in self.allocation(navigation).ravel())
+        args = (noise, (wpt, n_wpt), (self._settings(navigation), model_records(self.model), b_pseudo,
+                                      observer_decay(self.h, navigation.k_f), float(self.h)))
+        return _kernel(bool(lean), int(wpt.shape[0])), args
 
     def _state_fields(self, state):
         state = np.asarray(state, dtype=np.float64)

@@ -39,9 +39,11 @@ import numpy as np
 
 from .base import record_type, to_record
 from .gnc import sat, sign
+from .integrate import make_rk4_tuple_step
 from .jit import compiled
+from .vecmath import cos, sin, sqrt
 
-__all__ = ["HealeyLienardDerivatives", "NPSAUVParameters", "npsauv_derivatives",
+__all__ = ["HealeyLienardDerivatives", "NPSAUVParameters", "npsauv_derivatives", "state_rates", "rk4_step",
            "N_STATE", "strip_positions", "model_records"]
 
 _DEG = math.pi / 180.0
@@ -338,7 +340,12 @@ _ModelRecord = record_type(_ModelScalars, "_ModelRecord")
 
 
 def model_records(p: NPSAUVParameters):
-    """``(scalars, derivatives, M^-1, stations)``: the model as the compiled code reads it."""
+    """``(scalars, derivatives, M^-1, stations)``: the model as the compiled code reads it.
+
+    ``M^-1`` is a 36-tuple (row-major) and ``stations`` an ``n_sections + 1``-tuple:
+    values, not arrays, so that a compiled lane loop keeps them in registers and
+    unrolls the strip sum (its length is part of the compiled type).
+    """
     r_3 = p.prime(3)
     scalars = _ModelScalars(
         length=p.length, x_g=p.r_bg[0], y_g=p.r_bg[1], z_g=p.r_bg[2],
@@ -352,20 +359,22 @@ def model_records(p: NPSAUVParameters):
         inv_eps_denominator=1.0 / (math.sqrt(0.008 * p.length ** 2 / 2 + 1.0) - 1.0 + p.eps_prop),
         delta_max=p.delta_max, n_max=p.n_max,
     )
-    return (to_record(_ModelRecord, scalars), to_record(_DerivativesRecord, p.derivatives),
-            np.ascontiguousarray(p.mass_matrix_inverse), np.ascontiguousarray(p.stations))
+    m_inv = tuple(float(v) for v in np.asarray(p.mass_matrix_inverse).ravel())
+    stations = tuple(float(v) for v in p.stations)
+    return (to_record(_ModelRecord, scalars), to_record(_DerivativesRecord, p.derivatives), m_inv, stations)
 
 
 # ---------------------------------------------------------------------------
-# compiled model
+# compiled model: pure functions of scalars and tuples (no arrays), so that one
+# step of a lane is straight-line code a vectorised lane loop keeps in registers
 # ---------------------------------------------------------------------------
 
 @compiled(inline="always")
-def _actuators(x, u_com, s, xdot):
-    """First-order actuators: ``xdot[12:17] = (u_com - sat(u_actual)) / T``.
+def _actuators(x, u_com, s):
+    """First-order actuators ``(u_com - sat(u_actual)) / T`` for the 5 actuator states.
 
-    Returns the saturated actual ``(delta_r, delta_s, delta_bp, delta_bs)`` (rad)
-    and the propeller speed ``n_p`` (rad/s).
+    Returns the saturated actual ``(delta_r, delta_s, delta_bp, delta_bs)`` (rad),
+    the propeller speed ``n_p`` (rad/s) and the 5 rates (rad/s, RPM/s).
     """
     delta_r = sat(x[12], s.delta_max)
     delta_s = sat(x[13], s.delta_max)
@@ -373,12 +382,9 @@ def _actuators(x, u_com, s, xdot):
     delta_bs = sat(x[15], s.delta_max)
     n = sat(x[16], s.n_max)
     rate = s.actuator_rate
-    xdot[12] = (u_com[0] - delta_r) * rate
-    xdot[13] = (u_com[1] - delta_s) * rate
-    xdot[14] = (u_com[2] - delta_bp) * rate
-    xdot[15] = (u_com[3] - delta_bs) * rate
-    xdot[16] = (u_com[4] - n) * rate
-    return delta_r, delta_s, delta_bp, delta_bs, n * (2.0 * math.pi / 60.0)
+    return (delta_r, delta_s, delta_bp, delta_bs, n * (2.0 * math.pi / 60.0),
+            (u_com[0] - delta_r) * rate, (u_com[1] - delta_s) * rate, (u_com[2] - delta_bp) * rate,
+            (u_com[3] - delta_bs) * rate, (u_com[4] - n) * rate)
 
 
 @compiled(inline="always")
@@ -392,12 +398,8 @@ def _propulsion(n_p, u, s):
     prop = 0.012 * n_p / (u + s.eps_prop)
     x_prop = s.C_d0 * (abs(prop) * prop - 1.0)
     c_t = 0.008 * s.length ** 2 * abs(prop) * prop / 2
-    sign_u = sign(u + s.eps_prop)
-    if sign_u != 0.0:
-        direction = sign(n_p) * sign_u          # = sign(n_p) / sign_u
-    else:
-        direction = sign(n_p) / sign_u          # inf or nan, as MSS
-    epsilon = -1.0 + direction * (math.sqrt(c_t + 1.0) - 1.0) * s.inv_eps_denominator
+    direction = sign(n_p) / sign(u + s.eps_prop)    # inf or nan at u = -eps_prop, as MSS; no branch
+    epsilon = -1.0 + direction * (sqrt(c_t + 1.0) - 1.0) * s.inv_eps_denominator
     return epsilon, x_prop
 
 
@@ -439,31 +441,33 @@ def _control_forces(u_r, v_r, w_r, p, q, r, delta_r, delta_s, delta_bp, delta_bs
 
 
 @compiled(inline="always")
+def _strip(v_r, w_r, q, r, x_l, s, sums):
+    """``sums`` (Cy, Cz, Cm, Cn) plus the cross-flow drag of the strip at station ``x_l`` (m)."""
+    c_y, c_z, c_m, c_n = sums
+    v_l = v_r + x_l * r
+    w_l = w_r - x_l * q
+    u_cf = sqrt(v_l * v_l + w_l * w_l) + s.eps_drag
+    drag = (s.C_dy * s.H_x) * (v_l * v_l) + (s.C_dz * s.B_x) * (w_l * w_l)
+    k = s.dx_strip * drag / u_cf
+    return c_y + k * v_l, c_z + k * w_l, c_m + k * (w_r + x_l * q) * x_l, c_n + k * v_l * x_l
+
+
+@compiled(inline="always")
 def _crossflow(v_r, w_r, q, r, s, stations):
     """Block-body cross-flow drag integrals ``(Cy, Cz, Cm, Cn)`` over the strip stations.
 
     MSS's strip sums; the forces are ``rho/2 [0, -Cy, -Cz, 0, -Cm, -Cn]``.  The
-    pitch integrand uses ``w_r + x_L q`` as in ``npsauv.m``.
+    pitch integrand uses ``w_r + x_L q`` as in ``npsauv.m``.  The stations are
+    :func:`strip_positions`, ``stations[0] + i dx`` and the clipped last one:
+    computed from ``i`` rather than read from the tuple by a run-time index (a
+    switch LLVM does not unroll), the loop has a trip count known at compile
+    time, is unrolled, and leaves the lane loop around it vectorisable.
     """
-    dx_l = s.dx_strip
-    cy_h = s.C_dy * s.H_x
-    cz_b = s.C_dz * s.B_x
-    c_y = 0.0
-    c_z = 0.0
-    c_m = 0.0
-    c_n = 0.0
-    for i in range(stations.shape[0]):
-        x_l = stations[i]
-        v_l = v_r + x_l * r
-        w_l = w_r - x_l * q
-        u_cf = math.sqrt(v_l * v_l + w_l * w_l) + s.eps_drag
-        drag = cy_h * (v_l * v_l) + cz_b * (w_l * w_l)
-        k = dx_l * drag / u_cf
-        c_y = c_y + k * v_l
-        c_z = c_z + k * w_l
-        c_m = c_m + k * (w_r + x_l * q) * x_l
-        c_n = c_n + k * v_l * x_l
-    return c_y, c_z, c_m, c_n
+    sums = (0.0, 0.0, 0.0, 0.0)
+    first = stations[0]
+    for i in range(len(stations) - 1):
+        sums = _strip(v_r, w_r, q, r, first + i * s.dx_strip, s, sums)
+    return _strip(v_r, w_r, q, r, stations[len(stations) - 1], s, sums)
 
 
 @compiled(inline="always")
@@ -553,59 +557,55 @@ def _hydrodynamic_forces(u_r, v_r, w_r, p, q, r, s, d):
 
 
 @compiled(inline="always")
-def _euler_kinematics(x, sphi, cphi, sth, cth, spsi, cpsi, xdot):
-    """eta_dot = J(eta) nu into ``xdot[6:12]``: Rzyx for the position, Tzyx for the angles.
+def _euler_kinematics(u, v, w, p, q, r, sphi, cphi, sth, cth, spsi, cpsi):
+    """eta_dot = J(eta) nu: Rzyx for the position rates, Tzyx for the Euler-angle rates.
 
     MSS ``eulerang`` from the sines and cosines of roll, pitch and yaw (singular
-    at theta = +-90 deg).
+    at theta = +-90 deg).  Returns ``(x_dot, y_dot, z_dot, phi_dot, theta_dot, psi_dot)``.
     """
-    u = x[0]
-    v = x[1]
-    w = x[2]
-    p = x[3]
-    q = x[4]
-    r = x[5]
-    xdot[6] = cpsi * cth * u + (-spsi * cphi + cpsi * sth * sphi) * v \
-        + (spsi * sphi + cpsi * cphi * sth) * w
-    xdot[7] = spsi * cth * u + (cpsi * cphi + sphi * sth * spsi) * v \
-        + (-cpsi * sphi + sth * spsi * cphi) * w
-    xdot[8] = -sth * u + cth * sphi * v + cth * cphi * w
     inv_cth = 1.0 / cth
-    xdot[9] = p + sphi * sth * inv_cth * q + cphi * sth * inv_cth * r
-    xdot[10] = cphi * q - sphi * r
-    xdot[11] = sphi * inv_cth * q + cphi * inv_cth * r
+    return (cpsi * cth * u + (-spsi * cphi + cpsi * sth * sphi) * v + (spsi * sphi + cpsi * cphi * sth) * w,
+            spsi * cth * u + (cpsi * cphi + sphi * sth * spsi) * v + (-cpsi * sphi + sth * spsi * cphi) * w,
+            -sth * u + cth * sphi * v + cth * cphi * w,
+            p + sphi * sth * inv_cth * q + cphi * sth * inv_cth * r,
+            cphi * q - sphi * r,
+            sphi * inv_cth * q + cphi * inv_cth * r)
 
 
 @compiled(inline="always")
-def npsauv_derivatives(x, u, params, xdot):
-    """State derivative of the NPS AUV (MSS ``npsauv.m``), written into ``xdot`` (17,).
+def state_rates(x, u, params):
+    """State derivative of the NPS AUV (MSS ``npsauv.m``) as a 17-tuple.
 
-    ``u = (u_com, V_c, beta_c, w_c)``: the command (5,) (rad, rad, rad, rad, RPM)
-    and the ocean current: speed (m/s) and direction (rad) in NED, heave speed
-    (m/s) in BODY.  ``params = (s, d, m_inv, stations)`` from :func:`model_records`.
+    ``x`` is the state (17-tuple, layout in the module docstring), ``u = (u_com,
+    current)`` the command (5-tuple: rad, rad, rad, rad, RPM) and ``current = (V_c, cos beta_c,
+    sin beta_c, w_c)`` the ocean current: speed (m/s) and the direction's cosine
+    and sine in NED, heave speed (m/s) in BODY (the direction is constant over a
+    step, so its trigonometry is done once a step, not once a stage).
+    ``params = (s, d, m_inv, stations)`` from :func:`model_records`.
+    The sines and cosines are :mod:`~pytest_wpgen.vessels.vecmath`'s, which a
+    vectorised lane loop turns into vector-library calls.
     """
-    u_com, v_c_abs, beta_c, w_c = u
+    u_com, current = u
+    v_c_abs, cos_b, sin_b, w_c = current
     s, d, m_inv, stations = params
     p = x[3]
     q = x[4]
     r = x[5]
-    sphi = math.sin(x[9])
-    cphi = math.cos(x[9])
-    sth = math.sin(x[10])
-    cth = math.cos(x[10])
-    spsi = math.sin(x[11])
-    cpsi = math.cos(x[11])
+    sphi = sin(x[9])
+    cphi = cos(x[9])
+    sth = sin(x[10])
+    cth = cos(x[10])
+    spsi = sin(x[11])
+    cpsi = cos(x[11])
 
     # current in BODY, nu_c = [u_c, v_c, w_c, 0, 0, 0], and relative velocities
-    cos_b = math.cos(beta_c)
-    sin_b = math.sin(beta_c)
     u_c = v_c_abs * (cos_b * cpsi + sin_b * spsi)       # V_c cos(beta_c - psi)
     v_c = v_c_abs * (sin_b * cpsi - cos_b * spsi)       # V_c sin(beta_c - psi)
     u_r = x[0] - u_c
     v_r = x[1] - v_c
     w_r = x[2] - w_c
 
-    delta_r, delta_s, delta_bp, delta_bs, n_p = _actuators(x, u_com, s, xdot)
+    delta_r, delta_s, delta_bp, delta_bs, n_p, dr_dot, ds_dot, dbp_dot, dbs_dot, n_dot = _actuators(x, u_com, s)
     epsilon, x_prop = _propulsion(n_p, x[0], s)
     tau1, tau2, tau3, tau4, tau5, tau6 = _control_forces(
         u_r, v_r, w_r, p, q, r, delta_r, delta_s, delta_bp, delta_bs, epsilon, x_prop, s, d)
@@ -621,10 +621,47 @@ def npsauv_derivatives(x, u, params, xdot):
     t4 = tau4 + K_h - g4
     t5 = tau5 + M_h + half_rho * -c_m - g5
     t6 = tau6 + N_h + half_rho * -c_n - g6
-    for i in range(6):
-        xdot[i] = (m_inv[i, 0] * t1 + m_inv[i, 1] * t2 + m_inv[i, 2] * t3
-                   + m_inv[i, 3] * t4 + m_inv[i, 4] * t5 + m_inv[i, 5] * t6)
-    xdot[0] = v_c * r + xdot[0]
-    xdot[1] = -u_c * r + xdot[1]
+    u_dot = v_c * r + _row6(m_inv, 0, t1, t2, t3, t4, t5, t6)
+    v_dot = -u_c * r + _row6(m_inv, 6, t1, t2, t3, t4, t5, t6)
+    w_dot = _row6(m_inv, 12, t1, t2, t3, t4, t5, t6)
+    p_dot = _row6(m_inv, 18, t1, t2, t3, t4, t5, t6)
+    q_dot = _row6(m_inv, 24, t1, t2, t3, t4, t5, t6)
+    r_dot = _row6(m_inv, 30, t1, t2, t3, t4, t5, t6)
+    x_dot, y_dot, z_dot, phi_dot, theta_dot, psi_dot = _euler_kinematics(
+        x[0], x[1], x[2], p, q, r, sphi, cphi, sth, cth, spsi, cpsi)
+    return (u_dot, v_dot, w_dot, p_dot, q_dot, r_dot, x_dot, y_dot, z_dot, phi_dot, theta_dot, psi_dot,
+            dr_dot, ds_dot, dbp_dot, dbs_dot, n_dot)
 
-    _euler_kinematics(x, sphi, cphi, sth, cth, spsi, cpsi, xdot)
+
+@compiled(inline="always")
+def _row6(m, first, t1, t2, t3, t4, t5, t6):
+    """Row ``first // 6`` of the row-major 6x6 tuple ``m`` times ``t`` (left to right, as a matvec)."""
+    return (m[first] * t1 + m[first + 1] * t2 + m[first + 2] * t3
+            + m[first + 3] * t4 + m[first + 4] * t5 + m[first + 5] * t6)
+
+
+@compiled(inline="always")
+def as_state(a):
+    """The 17 entries of the 1-D array ``a`` as a tuple."""
+    return (a[0], a[1], a[2], a[3], a[4], a[5], a[6], a[7], a[8], a[9], a[10], a[11],
+            a[12], a[13], a[14], a[15], a[16])
+
+
+#: One MSS ``rk4`` step of the 17-tuple state: ``rk4_step(x, (u_com, current), params, h) -> x_next``.
+rk4_step = make_rk4_tuple_step(state_rates)
+
+
+@compiled
+def npsauv_derivatives(x, u, params, xdot):
+    """State derivative of the NPS AUV (MSS ``npsauv.m``), written into ``xdot`` (17,).
+
+    The array form of :func:`state_rates`: ``x`` (17,), ``u = (u_com, V_c,
+    beta_c, w_c)`` with the command (5,) (rad, rad, rad, rad, RPM) and the ocean
+    current: speed (m/s) and direction (rad) in NED, heave speed (m/s) in BODY.
+    ``params`` from :func:`model_records`.
+    """
+    u_com, v_c_abs, beta_c, w_c = u
+    command = (u_com[0], u_com[1], u_com[2], u_com[3], u_com[4])
+    rates = state_rates(as_state(x), (command, (v_c_abs, cos(beta_c), sin(beta_c), w_c)), params)
+    for i in range(N_STATE):
+        xdot[i] = rates[i]
