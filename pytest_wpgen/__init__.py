@@ -20,7 +20,7 @@ from . import search as _search_package  # noqa: F401
 from .marker import search  # noqa: E402
 
 __all__ = ["Waypoints", "Trajectory", "Vessel", "vessels", "Adaptation", "AdaptationError", "Observation",
-           "run_search", "SearchResult", "Case", "SearchSpace", "CaseUnderTest", "search"]
+           "run_search", "run_searches", "SearchResult", "Case", "SearchSpace", "CaseUnderTest", "search"]
 __version__ = "0.1.0"
 
 #: Public name -> module it lives in (imported on first access).
@@ -36,6 +36,7 @@ _LAZY = {
     "SearchResult": "pytest_wpgen.search",
     "SearchSpace": "pytest_wpgen.search",
     "run_search": "pytest_wpgen.search",
+    "run_searches": "pytest_wpgen.search",
     "CaseUnderTest": "pytest_wpgen.case",
 }
 

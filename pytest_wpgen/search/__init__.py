@@ -1,7 +1,8 @@
 """WPgen's search: the space around a plan, seedings, operators, NSGA-II and random search.
 
 The entry point is :func:`run_search`; it returns a :class:`SearchResult` of
-:class:`Case` summaries.  The names below are imported on first use (pymoo is heavy).
+:class:`Case` summaries.  :func:`run_searches` runs several searches with their
+populations evaluated together.  The names below are imported on first use (pymoo is heavy).
 """
 
 from __future__ import annotations
@@ -10,7 +11,7 @@ import importlib
 from typing import Any
 
 __all__ = ["Case", "SearchResult", "SearchProgress", "SearchSpace", "STRATEGIES", "SEEDINGS",
-           "non_dominated", "run_search"]
+           "non_dominated", "run_search", "run_searches"]
 
 #: Public name -> submodule it lives in.
 _LAZY = {
@@ -20,6 +21,7 @@ _LAZY = {
     "STRATEGIES": ".runner",
     "SearchProgress": ".runner",
     "run_search": ".runner",
+    "run_searches": ".runner",
     "SEEDINGS": ".seeding",
     "SearchSpace": ".space",
 }

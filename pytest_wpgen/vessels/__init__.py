@@ -24,12 +24,12 @@ from __future__ import annotations
 from typing import Any, Callable
 
 from .adaptation import Adaptation, AdaptationError, Observation, ObservationWindow
-from .base import Trajectory, Vessel
+from .base import LeanTrajectory, Trajectory, Vessel
 from .contract import VesselContractError
 from .registry import ENTRY_POINT_GROUP, VesselRegistry, VesselRegistryError, is_vessel
 from .simulated import SimulatedVessel
 
-__all__ = ["Vessel", "SimulatedVessel", "Trajectory", "get", "names", "register", "is_vessel",
+__all__ = ["Vessel", "SimulatedVessel", "Trajectory", "LeanTrajectory", "get", "names", "register", "is_vessel",
            "VesselContractError", "VesselRegistryError", "ENTRY_POINT_GROUP", "Adaptation", "AdaptationError",
            "Observation", "ObservationWindow"]
 
