@@ -238,7 +238,7 @@ def test_local_processes_give_the_same_results_as_in_process(campaign, tmp_path)
 def test_a_killed_worker_process_is_rerun_or_failed_clearly_never_a_hang(tmp_path):
     spec = CampaignSpec(runs=1, **TINY)
     outcome = run_campaign(spec, tmp_path / "c", backend=LocalBackend(2), execute=KilledWorker(tmp_path))
-    assert outcome.ran == ("remus100/comb/run-000",)                  # re-run after its worker was killed
+    assert outcome.ran == (spec.tasks()[0].key,)                    # re-run after its worker was killed
     assert finished_result(spec.tasks()[0], tmp_path / "c" / spec.tasks()[0].relpath)[0]
     (error,) = outcome.failed.values()
     assert "worker process died" in error and "3 times" in error
