@@ -60,7 +60,8 @@ def test_after_the_last_waypoint_the_last_bearing_is_held():
 
 
 @settings(max_examples=50)
-@given(st.floats(-20, 20), st.floats(-20, 20), st.floats(0, 100))
+# no subnormal offsets: the estimate's update h*gamma*y_e/... underflows to a signed zero for them
+@given(st.floats(-20, 20, allow_subnormal=False), st.floats(-20, 20, allow_subnormal=False), st.floats(0, 100))
 def test_alos_errors_are_the_path_frame_offsets(dy, dz, along):
     wpt = np.array([[0.0, 0.0, 10.0], [100.0, 0.0, 10.0], [200.0, 0.0, 10.0]])
     out = alos_3d(along, dy, 10.0 + dz, wpt, 0, 0.0, 0.0, 20.0, 20.0, 0.001, 0.001, math.radians(20), 0.05, 5.0)
