@@ -23,7 +23,11 @@ FIELDS = ("t", "position", "attitude", "velocity", "leg", "cross_track", "vertic
 T_SHORT = {"mariner": 900.0, "remus100": 300.0, "npsauv": 300.0}
 
 
-@pytest.fixture(scope="module", params=vessels.names())
+#: The vessels with a lockstep kernel (a user vessel batches through the base loop, tested below).
+BATCHED = [n for n in vessels.names() if getattr(vessels.get(n), "_batched", False)]
+
+
+@pytest.fixture(scope="module", params=BATCHED)
 def vessel(request):
     return vessels.get(request.param)
 
@@ -232,7 +236,7 @@ print(vecmath.vector_path(), len(re.findall(rf"call <{width} x double> @_ZGV{isa
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("name", [n for n in vessels.names() if vessels.get(n)._batched])
+@pytest.mark.parametrize("name", BATCHED)
 def test_the_lane_loop_is_vectorised_with_libmvec(name, tmp_path):
     """The compiled step of a batched vessel calls libmvec's vector functions in vectorised loops
     (checked in a fresh cache, whose LLVM IR numba can show)."""
@@ -264,7 +268,7 @@ print(sum(sum(k.stats.cache_misses.values()) for k in loops), sum(sum(k.stats.ca
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("name", [n for n in vessels.names() if vessels.get(n)._batched])
+@pytest.mark.parametrize("name", BATCHED)
 def test_a_warm_start_compiles_nothing(name, tmp_path):
     """The lockstep loops are cached on disk: a second process loads them (every worker of a pool too)."""
     import os

@@ -249,7 +249,7 @@ class TaskGroup:
 
 def group_tasks(tasks: Sequence[CampaignTask], share: int) -> list[TaskGroup]:
     """``tasks`` in groups of at most ``share`` tasks on the same vessel, in the order of their first tasks."""
-    share = _int("share", share, 1)
+    share = integer("share", share, 1)
     buckets: dict[str, list[CampaignTask]] = {}
     for task in tasks:
         buckets.setdefault(task.vessel, []).append(task)
@@ -614,7 +614,7 @@ def run_campaign(spec: CampaignSpec, folder: str | os.PathLike, backend: Any = N
     """
     if not isinstance(spec, CampaignSpec):
         raise ValueError(f"spec must be a CampaignSpec; got {spec!r}")
-    share = _int("share", share, 1)
+    share = integer("share", share, 1)
     if share > 1 and execute is not execute_task:
         raise ValueError("share > 1 runs the default searches together (execute_tasks); "
                          "a custom execute runs one task at a time: use share=1")
