@@ -223,8 +223,9 @@ def evaluate_batch(task: EvaluationTask, points: Sequence[Any]) -> list[Case]:
     except _BrokenContract:
         raise
     except VesselContractError as exc:          # a bug of the vessel, not a finding: stop the search
-        exc.add_note(f"while simulating {task.vessel.name} over {len(waypoints)} waypoint set(s), "
-                     f"the first {waypoints[0]!r}")
+        exc.add_note(f"while simulating {task.vessel.name} over "
+                     + (f"{waypoints[0]!r}" if len(waypoints) == 1 else
+                        f"{len(waypoints)} waypoint sets, the first {waypoints[0]!r}"))
         raise
     except Exception as exc:  # noqa: BLE001 -- a failing simulation must not kill the search
         if len(waypoints) == 1:

@@ -253,7 +253,7 @@ def test_tasks_are_grouped_by_vessel_in_campaign_order():
     assert sorted(t.key for g in groups for t in g.tasks) == sorted(t.key for t in tasks)   # ... every task once
     assert all(len({t.vessel for t in g.tasks}) == 1 and 1 <= len(g.tasks) <= 4 for g in groups)
     assert [len(g.tasks) for g in groups] == [4, 4, 2, 2]
-    assert [g.key for g in groups][:2] == ["remus100/comb/run-000 (+3)", "npsauv/comb/run-000 (+3)"]
+    assert [g.key for g in groups][:2] == ["paper/remus100/comb/run-000 (+3)", "paper/npsauv/comb/run-000 (+3)"]
     assert [g.tasks[0] for g in group_tasks(tasks, 1)] == list(tasks)
 
 
@@ -262,7 +262,10 @@ def test_searches_run_together_give_the_results_they_give_alone(campaign, tmp_pa
     outcome = run_campaign(spec, tmp_path / "s", share=3)
     assert outcome.complete and sorted(outcome.ran) == sorted(t.key for t in spec.tasks())
     for task in spec.tasks():
-        assert SearchResult.load(tmp_path / "s" / task.relpath) == SearchResult.load(campaign / task.relpath)
+        together, alone = (json.loads((root / task.relpath).read_text()) for root in (tmp_path / "s", campaign))
+        together.pop("timing", None)
+        alone.pop("timing", None)
+        assert together == alone
 
 
 def test_sharing_needs_the_default_searches(tmp_path):

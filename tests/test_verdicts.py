@@ -337,7 +337,7 @@ def test_searches_run_on_a_dask_cluster_with_the_serial_results(pytester):
         on_dask = _run(pytester, "--wpgen-no-shrink", "--wpgen-db=none", "--wpgen-save=dask",
                        f"--wpgen-workers={cluster.scheduler_address}")
         on_dask.assert_outcomes(failed=1)
-        assert "evaluate_case" in cluster.scheduler.task_prefixes        # the simulations ran there
+        assert "evaluate_batch" in cluster.scheduler.task_prefixes       # the simulations ran there
     assert _saved_tests(pytester, "dask") == _saved_tests(pytester, "serial")
 
 

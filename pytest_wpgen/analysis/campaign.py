@@ -228,10 +228,21 @@ def execute_tasks(tasks: Sequence[CampaignTask]) -> list[Any]:
     vessel are simulated as one batch (:func:`~pytest_wpgen.run_searches`); each
     result equals :func:`execute_task`'s (but for its ``timing``).
     """
+    from .. import profiles
+    from .. import vessels as _vessels
     from ..search import run_searches
+    from .compact import compact_result, full_result
 
-    return run_searches([{"vessel": t.vessel, "strategy": t.approach, "budget": t.budget, "pop_size": t.pop_size,
-                          "seed": t.seed} for t in tasks], workers=1)
+    chosen = [profiles.get(t.profile) for t in tasks]
+    ships = [p.vessel_for(_vessels.get(t.vessel)) for p, t in zip(chosen, tasks)]
+    results = run_searches([{"vessel": ship, "strategy": t.approach, "budget": t.budget, "pop_size": t.pop_size,
+                             "seed": t.seed, "profile": p, "classify_cases": False}
+                            for t, p, ship in zip(tasks, chosen, ships)], workers=1)
+    out = []
+    for task, ship, result in zip(tasks, ships, results):
+        compact = compact_result(result, ship)
+        out.append(compact if task.result_form == "compact" else full_result(result, compact))
+    return out
 
 
 @dataclass(frozen=True)
