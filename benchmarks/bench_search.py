@@ -170,8 +170,18 @@ def measure(vessel_name: str, engine: str, workers: int, budget: int, strategy: 
     from pytest_wpgen.search.space import SearchSpace
 
     vessel = vessels.get(vessel_name)
-    space = SearchSpace.for_vessel(vessel)
-    task = EvaluationTask(vessel=vessel, plan=space.plan, worst_dist=space.max_distance)
+    try:                                  # the search's own reading of the method (not in older packages)
+        from pytest_wpgen import profiles
+    except ImportError:
+        space = SearchSpace.for_vessel(vessel)
+        task = EvaluationTask(vessel=vessel, plan=space.plan, worst_dist=space.max_distance)
+    else:
+        profile = profiles.get("paper")
+        vessel = profile.vessel_for(vessel)          # e.g. the paper's depth range beyond the Remus 100 rating
+        space = SearchSpace.for_vessel(vessel, depth_bounds=profile.depth_bounds)
+        task = EvaluationTask(vessel=vessel, plan=space.plan, worst_dist=space.max_distance,
+                              classifier=profile.classifier_for(vessel.name),
+                              unstable_denominator=profile.unstable_denominator)
     out = {"vessel": vessel_name, "engine": engine, "workers": workers, "vector_path": _vector_path()}
     evaluator, startup = _started(engine, workers, task, space.plan)
     w0, cpu0, t0 = _workers_cpu(evaluator), time.process_time(), time.perf_counter()
