@@ -16,7 +16,7 @@ from typing import Any
 
 import numpy as np
 
-from .colours import AFTER_LAST_COLOUR, LEG_CLASS_COLOURS, PLAN_COLOUR, SWITCH_COLOUR, WAYPOINT_COLOUR, hex_colour
+from .colours import AFTER_LAST_COLOUR, LEG_CLASS_COLOURS, SWITCH_COLOUR, WAYPOINT_COLOUR, hex_colour
 from .describe import case_label, missed_waypoint
 
 __all__ = ["plot_simulation", "simulation_figure", "plot_search", "search_figure", "front_sample", "front_selection",

@@ -373,7 +373,6 @@ def pytest_pyfunc_call(pyfuncitem: pytest.Function):
     settings = config.stash[SETTINGS_KEY]
     spec = _item_spec(pyfuncitem)
     search = effective_search(spec, settings)        # its ValueError is a usage error at collection
-    from . import vessels
     from .verdict import OracleRun
 
     slot: _CaseSlot = pyfuncitem.funcargs["case"]

@@ -18,7 +18,7 @@ from pytest_wpgen.evaluate import EvaluationTask, evaluate_case
 from pytest_wpgen.oracles import adaptation_fired_within, adaptation_legitimate, no_adaptation
 from pytest_wpgen.recording import write_recording
 from pytest_wpgen.vessels import Adaptation, AdaptationError, Observation
-from pytest_wpgen.vessels.adaptation import NO_HOOK, RAN
+from pytest_wpgen.vessels.adaptation import NO_HOOK
 from pytest_wpgen.vessels.lockstep import RUNNING
 from pytest_wpgen.vessels.mariner import Mariner, MarinerNavigation
 from pytest_wpgen.vessels.npsauv import NPSAUVNavigation
@@ -79,20 +79,6 @@ def test_the_compiled_loop_resumes_bit_for_bit_from_its_carried_state(vessel):
     plan = np.ascontiguousarray(vessel.default_waypoints.array)
     n = int(round(T_SHORT[vessel.name] / vessel.h)) + 1
 
-    def run_one_plan_loop(chunk):
-        log = np.empty((vessel._n_rows, n))
-        k_used = np.empty(n, dtype=np.int64)
-        k_after = np.empty(n, dtype=np.int64)
-        carry = np.empty(vessel._n_carry)
-        vessel._initial_state(plan, vessel.navigation, carry)
-        loop = vessel._loop(plan, True, np.zeros((0, 0)), vessel.navigation, log, k_used, k_after, carry)
-        start = 0
-        while True:
-            rows, status = loop(start, min(n, start + chunk), 0, NO_HOOK)
-            if status != RAN or rows == n:
-                return log[:, :rows], k_used[:rows], k_after[:rows], carry.copy()
-            start = rows
-
     def run_lockstep(chunk):
         wpt, n_wpt = plan[None].copy(), np.array([len(plan)])
         noise = np.zeros((1, vessel._noise(np.random.default_rng(0), 1).shape[1], 1))
@@ -111,9 +97,8 @@ def test_the_compiled_loop_resumes_bit_for_bit_from_its_carried_state(vessel):
                 return log[:rows[0], :, 0], legs[:rows[0], 0], k_end.copy(), carry.copy()
             start = int(rows[0])
 
-    run = run_lockstep if vessel._batched else run_one_plan_loop
-    whole = run(n)
-    pieces = run(7)
+    whole = run_lockstep(n)
+    pieces = run_lockstep(7)
     for a, b in zip(whole, pieces):
         np.testing.assert_array_equal(a, b)
 

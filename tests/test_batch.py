@@ -1,6 +1,6 @@
 """``Vessel.simulate_batch``: many plans in lockstep, each lane exactly its own single run.
 
-For a vessel with a lockstep kernel (``vessel._batched``) these check the kernel; for one
+For a vessel with a lockstep kernel (an MSS :class:`Vessel`) these check the kernel; for one
 without, the base default (a loop over ``simulate``) — the same promises either way.
 """
 
@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 from pytest_wpgen import Waypoints, vessels
-from pytest_wpgen.vessels import LeanTrajectory, Trajectory
+from pytest_wpgen.vessels import LeanTrajectory, Trajectory, Vessel
 from pytest_wpgen.vessels.adaptation import DIVERGED, NO_HOOK
 from pytest_wpgen.vessels.lockstep import RUNNING
 from pytest_wpgen.vessels.mariner import Mariner
@@ -24,7 +24,7 @@ T_SHORT = {"mariner": 900.0, "remus100": 300.0, "npsauv": 300.0}
 
 
 #: The vessels with a lockstep kernel (a user vessel batches through the base loop, tested below).
-BATCHED = [n for n in vessels.names() if getattr(vessels.get(n), "_batched", False)]
+BATCHED = [n for n in vessels.names() if isinstance(vessels.get(n), Vessel)]
 
 
 @pytest.fixture(scope="module", params=BATCHED)

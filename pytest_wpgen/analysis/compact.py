@@ -25,7 +25,6 @@ same members (and classes) for a full result, so the report reads both forms ali
 from __future__ import annotations
 
 import json
-import math
 import os
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field

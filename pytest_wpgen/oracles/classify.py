@@ -439,7 +439,6 @@ def classify_lanes(lanes: Sequence[LaneRecord], settings: ClassifierSettings = C
     looked at again.  ``r_switch`` (m) is needed by the ``"r-switch"`` split.
     Same classes as the reference :func:`leg_classes` (tested).
     """
-    segs: list[tuple[int, int, int]] = []          # (lane, leg, piece) bookkeeping
     classes: list[list[str]] = []
     spans: list[list[tuple[int, int]]] = []
     for lane_index, lane in enumerate(lanes):

@@ -5,20 +5,18 @@ flat float64 arrays (see each vessel module for its state layout).  Python only
 validates the plan, prepares arrays, calls one compiled closed-loop function and
 packs its log into a :class:`Trajectory`.
 
-The compiled loops are resumable.  Each vessel module provides
+Every vessel runs lockstep batches (:mod:`.lockstep`): its module provides
 
-* ``_initial_state(wpt, ..., carry)``: fills the carried state, one float64 array
-  holding everything a step hands to the next (vessel state first, then the
-  guidance, observer, integrator and estimator states; layout in the module);
-* ``_closed_loop(wpt, start, stop, ..., carry, log, k_used, k_after, period, hook)``:
-  runs steps ``start .. stop - 1`` from ``carry`` (and leaves the state after the
-  last step run in it), writing log columns ``start ..``; returns ``(rows, status)``,
-  the number of rows now in the log and why it returned (see
-  :mod:`~pytest_wpgen.vessels.adaptation`: ran to ``stop``, last waypoint, diverged,
-  or stopped by the supervisory ``hook``, called every ``period`` steps, 0 = never).
+* ``_initial_lanes(wpt, n_wpt, navigation, carry)``: fills the carried state, a
+  (n_carry, L) float64 array holding everything a step hands to the next, one
+  column per lane (vessel state first, then the guidance, observer, integrator and
+  estimator states; layout in the module);
+* ``_lockstep(lean, wpt, n_wpt, noise, navigation)``: the compiled, resumable
+  closed loop (:func:`.lockstep.make_closed_loop` or its equivalent) writing the
+  full or lean log, and its arguments.
 
-:meth:`Vessel.simulate` runs the whole plan in one call without an adaptation
-callback, and resumes the loop after every navigation change with one.
+:meth:`Vessel.simulate` is a batch of one; with an adaptation callback the loop is
+resumed after every navigation change (:meth:`Vessel._run_adapted`).
 """
 
 from __future__ import annotations
@@ -294,9 +292,6 @@ class Vessel(abc.ABC):
     def default_waypoints(self) -> Waypoints:
         """The MSS script's default plan."""
 
-    #: the vessel has a lockstep kernel (:mod:`.lockstep`): ``_initial_lanes`` and ``_lockstep``
-    #: below; otherwise the older one-plan loop (``_initial_state``, ``_loop``)
-    _batched: ClassVar[bool] = False
     #: row of the active waypoint index in a lockstep kernel's carried state
     _row_k: ClassVar[int] = -1
     #: rows of the lean log (a sub-sequence of :data:`.logs.LEAN_NAMES`)
@@ -310,16 +305,6 @@ class Vessel(abc.ABC):
                   navigation: Any) -> tuple[Callable, tuple]:
         """``(closed_loop, args)``: the compiled :func:`.lockstep.make_closed_loop` loop writing the
         full (or ``lean``) log, and its ``args`` for ``navigation`` (lockstep kernels)."""
-        raise NotImplementedError
-
-    def _initial_state(self, wpt: np.ndarray, navigation: Any, carry: np.ndarray) -> None:
-        """Fill ``carry`` (``_n_carry``,) with the state of step 0 (one-plan loops)."""
-        raise NotImplementedError
-
-    def _loop(self, wpt: np.ndarray, stop_at_last_waypoint: bool, noise: np.ndarray, navigation: Any,
-              log: np.ndarray, k_used: np.ndarray, k_after: np.ndarray,
-              carry: np.ndarray) -> Callable[[int, int, int, Any], tuple[int, int]]:
-        """``run(start, stop, period, hook) -> (rows, status)``: the one-plan compiled loop with ``navigation``."""
         raise NotImplementedError
 
     @abc.abstractmethod
@@ -391,48 +376,8 @@ class Vessel(abc.ABC):
         nav, period, t_final = self._check_run(navigation, adaptation, adaptation_period, t_final)
         plan = self.validate_plan(waypoints, nav)
         n_steps = int(round(t_final / self.h)) + 1
-        if self._batched:
-            return self._run_lanes([plan], n_steps, stop_at_last_waypoint, [noise_seed], nav, False,
-                                   adaptation, period)[0]
-        if noise_seed is None:
-            noise = np.zeros((0, 0))
-        else:
-            noise = np.ascontiguousarray(self._noise(np.random.default_rng(noise_seed), n_steps))
-        wpt = np.ascontiguousarray(plan.array)
-        stop_early = bool(stop_at_last_waypoint)
-        log = np.empty((self._n_rows, n_steps))
-        k_used = np.empty(n_steps, dtype=np.int64)
-        k_after = np.empty(n_steps, dtype=np.int64)
-        carry = np.empty(self._n_carry)
-        self._initial_state(wpt, nav, carry)
-        run = self._loop(wpt, stop_early, noise, nav, log, k_used, k_after, carry)
-        if adaptation is None:
-            rows, status = run(0, n_steps, 0, NO_HOOK)
-            return self._trajectory(plan, log, k_used, k_after, rows, status == DIVERGED)
-
-        t = np.arange(n_steps) * self.h
-        supervisor = Supervisor(adaptation, self, plan, nav, log, k_used, k_after, carry, t)
-        hook = HOOK_TYPE(supervisor)
-        start = 0
-        try:
-            while True:
-                rows, status = run(start, n_steps, period, hook)
-                supervisor.rows_done = rows
-                if status != HOOK_STOP:
-                    break
-                if supervisor.error is not None:
-                    partial = self._trajectory(plan, log, k_used, k_after, rows, False,
-                                               tuple(supervisor.adaptations), t)
-                    raise supervisor.failure(partial)
-                after = supervisor.pending
-                supervisor.adaptations.append(Adaptation(rows * self.h, supervisor.navigation, after))
-                supervisor.navigation, supervisor.pending = after, None
-                run = self._loop(wpt, stop_early, noise, after, log, k_used, k_after, carry)
-                start = rows
-        finally:
-            release_hook(hook)
-        return self._trajectory(plan, log, k_used, k_after, rows, status == DIVERGED,
-                                tuple(supervisor.adaptations), t)
+        return self._run_lanes([plan], n_steps, stop_at_last_waypoint, [noise_seed], nav, False,
+                               adaptation, period)[0]
 
     def _check_run(self, navigation: Any, adaptation: Any, adaptation_period: Any, t_final: Any):
         """``(navigation, adaptation period in steps, t_final)`` checked, or the error naming the bad one."""
@@ -495,7 +440,7 @@ class Vessel(abc.ABC):
         if not checked:
             return []
         own_simulate = type(self).simulate is not Vessel.simulate      # a subclass's simulate() keeps its meaning
-        if not self._batched or adaptation is not None or own_simulate:
+        if adaptation is not None or own_simulate:
             options = dict(t_final=given_t_final, stop_at_last_waypoint=stop_at_last_waypoint, navigation=navigation)
             if adaptation is not None:
                 options.update(adaptation=adaptation, adaptation_period=adaptation_period)

@@ -592,7 +592,6 @@ class Mariner(Vessel):
     _signals = _SIGNALS
     _n_carry = _N_CARRY
     _n_state = _N_STATE
-    _batched = True
     _row_k = _C_K
 
     _lean = _LEAN

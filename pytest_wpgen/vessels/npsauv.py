@@ -786,7 +786,6 @@ class NPSAUV(Vessel):
     _signals = _SIGNALS
     _n_carry = _N_CARRY
     _n_state = N_STATE
-    _batched = True
     _row_k = _C_K
     _lean = _LEAN
 

@@ -1176,7 +1176,6 @@ class Remus100(Vessel):
     _signals = _SIGNALS
     _n_carry = _N_CARRY
     _n_state = _N_STATE
-    _batched = True
     _row_k = _C_K
     _lean = _LEAN
 
