@@ -330,7 +330,7 @@ def _refresh_leg(wpt, n_wpt, carry, b):
 
 @compiled
 def _ekf_gain(carry, b, r):
-    """EKF corrector, part 1 (:func:`~.autopilot.ekf5_ned`, MSS ``EKF_5states``) on lane ``b``:
+    """EKF corrector, part 1 (MSS ``EKF_5states``) on lane ``b``:
     the Kalman gain (rows ``_C_GAIN``, 5x2) and the corrected estimate ``x_hat`` from the GNSS
     fix saved in ``_C_MEAS_X``/``_C_MEAS_Y``; ``Rd = r I2``."""
     lane_function()
@@ -523,7 +523,7 @@ def _make_step(lean: bool, lanes: int):
         phi = math.exp(-h / t_f)
         for b in range(n_lanes):
             _lane(i, noise_row, b, carry, log, n_wpt, noise, model, nav, h, phi, lean)
-        # the EKF (ekf5_ned) in phases, each a loop over the lanes; the decimation counter is
+        # the EKF (MSS EKF_5states) in phases, each a loop over the lanes; the decimation counter is
         # the same in every lane: the corrector runs (or not) for all of them
         count = int(carry[_C_COUNT, 0])
         if count == 1:

@@ -560,7 +560,7 @@ def _clip(x, x_max):
 
 @compiled(inline="always")
 def _integral_smc_heading_lane(psi, r, psi_d, r_d, a_d, psi_int, k_d, k_sigma, lam, phi_b, k_nomoto, t_nomoto, h):
-    """:func:`.autopilot.integral_smc_heading` without branches: (rudder command, next integral).
+    """MSS's integral sliding-mode heading control without branches: (rudder command, next integral).
 
     ``sign(sigma)`` outside the boundary layer and ``sigma / phi_b`` inside is
     ``sigma / phi_b`` clipped to [-1, 1].
