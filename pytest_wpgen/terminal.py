@@ -26,19 +26,41 @@ PROGRESS_WHEN = "wpgen-progress"
 ARRAYS_LEFT_OUT = "(pytest's introspection of numpy arrays left out: the recording shows every signal)"
 
 
+def _is_array_introspection(line: str) -> bool:
+    """Whether ``line`` is one of pytest's ``where ... = array(...)`` explanation lines."""
+    return "array(" in line and ("where" in line or "and" in line)
+
+
 def _without_arrays(entry: Any) -> Any:
     """A traceback entry whose ``E ... where ... array(...)`` lines are replaced by one note."""
     if not isinstance(entry, ReprEntry):
         return entry
     lines, dropped = [], False
     for line in entry.lines:
-        if line.startswith("E") and "array(" in line and ("where" in line or "and" in line):
+        if line.startswith("E") and _is_array_introspection(line):
             if not dropped:
                 lines.append(f"E       {ARRAYS_LEFT_OUT}")
             dropped = True
             continue
         lines.append(line)
     return dataclasses.replace(entry, lines=lines) if dropped else entry
+
+
+def _message_without_arrays(message: str) -> str:
+    """The crash message (the assertion and its explanation) with the array lines replaced.
+
+    pytest prints this message whole in its short summary when it runs on CI (``$CI`` set)
+    and JUnit XML carries it as the failure ``message``: both are read by people.
+    """
+    lines, dropped = [], False
+    for line in message.splitlines():
+        if line.lstrip().startswith("+") and _is_array_introspection(line):
+            if not dropped:
+                lines.append(ARRAYS_LEFT_OUT)
+            dropped = True
+            continue
+        lines.append(line)
+    return "\n".join(lines) if dropped else message
 
 
 def failure_representation(report_text: str, longrepr: Any) -> Any:
@@ -58,7 +80,8 @@ def failure_representation(report_text: str, longrepr: Any) -> Any:
                  for tb, crash, descr in longrepr.chain]
         tb, crash, descr = chain[-1]
         if crash is not None:            # what JUnit XML and CI systems show as the failure message
-            chain[-1] = (tb, dataclasses.replace(crash, message=f"{crash.message}\n\n{report_text}"), descr)
+            message = _message_without_arrays(crash.message)
+            chain[-1] = (tb, dataclasses.replace(crash, message=f"{message}\n\n{report_text}"), descr)
         rebuilt = ExceptionChainRepr([header, *chain])
         for title, content, sep in longrepr.sections:
             rebuilt.addsection(title, content, sep)

@@ -62,20 +62,26 @@ def test_a_failing_oracle_names_the_closest_case_as_a_literal(pytester):
     ])
 
 
-def test_the_failure_report_comes_first_without_numpy_reprs(pytester):
-    # the finding: ~10 wrapped lines of pytest's introspection of Trajectory(...) and its arrays first
+@pytest.mark.parametrize("on_ci", [False, True], ids=["terminal", "on-ci"])
+def test_the_failure_report_comes_first_without_numpy_reprs(pytester, monkeypatch, on_ci):
+    # the finding: ~10 wrapped lines of pytest's introspection of Trajectory(...) and its arrays first;
+    # on CI ($CI set) pytest's short summary prints the whole crash message, which had them too
+    for name in ("CI", "BUILD_NUMBER"):
+        monkeypatch.delenv(name, raising=False)
+    if on_ci:
+        monkeypatch.setenv("CI", "true")
     pytester.makepyfile(FAILING)
     result = _run(pytester)
     result.assert_outcomes(failed=1)
     out = result.stdout.str()
-    section = out[out.index("_ test_cross_track_error_is_small _"):]
+    section = out[out.index("_ test_cross_track_error_is_small _"):out.index("short test summary info")]
     first_lines = section.splitlines()[1:3]
     assert first_lines[0].startswith("wpgen: ") and "checked cases failed" in first_lines[0], first_lines
     assert section.index("The oracle's failure on that case:") < section.index("AssertionError")
     assert "array(" not in out and "Trajectory(vessel=" not in out
     assert "introspection of numpy arrays left out" in out
     assert "<Trajectory mariner: " in out                  # the short repr pytest may still print
-    assert out.count("checked cases failed") == 1          # not repeated as exception notes
+    assert section.count("checked cases failed") == 1      # not repeated as exception notes
 
 
 def test_the_failing_case_is_recorded_as_a_readable_rrd(pytester):
