@@ -120,18 +120,28 @@ class CountingRemus(Remus100):
         return super().simulate_batch(waypoints, *args, **kwargs)
 
 
+def lockstep_calls(*batch_sizes: int) -> list[int]:
+    """The ``simulate_batch`` calls (lanes each) that batches of these sizes become on this CPU.
+
+    A batch of at most two vectors is one call; a larger one is cut into vectors (:func:`lane_groups`):
+    a population of 10 is one call with 8-wide vectors (AVX-512) and 4 + 4 + 2 with 4-wide ones (AVX2).
+    """
+    plan = wpgen.Waypoints([[0.0, 0.0], [100.0, 0.0]])
+    return [len(g) for n in batch_sizes for g in lane_groups([plan] * n, vector_width())]
+
+
 def test_a_search_simulates_each_population_as_one_batch():
     auv = CountingRemus()
     res = wpgen.run_search(auv, strategy="comb", budget=25, pop_size=10, seed=0)
     assert res.n_evaluations == 25
-    assert auv.batches == [10, 10, 5]
+    assert auv.batches == lockstep_calls(10, 10, 5)
 
 
 def test_searches_run_together_share_their_batches():
     auv = CountingRemus()
     wpgen.run_searches([{"vessel": auv, "strategy": "comb", "budget": 8, "pop_size": 4, "seed": 1},
                   {"vessel": auv, "strategy": "random", "budget": 6, "pop_size": 3, "seed": 2}])
-    assert auv.batches == [7, 7]
+    assert auv.batches == lockstep_calls(7, 7)
 
 
 def test_a_large_shared_batch_is_simulated_in_vectors_of_plans_of_similar_length(space):
