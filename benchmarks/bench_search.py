@@ -138,9 +138,11 @@ def _breakdown(engine: str, task, cases, sample: int) -> tuple[float, float]:
     if engine == "batch":
         from pytest_wpgen.evaluate import summarise_lanes
 
+        from pytest_wpgen.evaluate import simulate_lanes
+
         for i in range(0, len(points), POP_SIZE):
             t0 = time.process_time()
-            lanes = vessel.simulate_batch(points[i:i + POP_SIZE], log=task.log)
+            lanes = simulate_lanes(task, points[i:i + POP_SIZE])     # as the search does: its lockstep calls
             t1 = time.process_time()
             summarise_lanes(task, lanes)
             sim, summ = sim + t1 - t0, summ + time.process_time() - t1

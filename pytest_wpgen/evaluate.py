@@ -33,13 +33,14 @@ import numpy as np
 from .fitness import UNSTABLE_DENOMINATORS, fit_dist_wps, fit_unstable
 from .oracles.classify import SIGNALS, ClassifierSettings, LaneRecord, classify_lanes
 from .search.result import Case
+from .vessels.base import LeanTrajectory
 from .vessels.contract import VesselContractError
 from .waypoints import Waypoints
 from .validation import integer
 from .workers import AUTO, available_cores, parse_workers
 
 __all__ = [
-    "EvaluationTask", "evaluate_case", "evaluate_batch", "summarise", "summarise_lanes", "lane_groups", "shares",
+    "EvaluationTask", "evaluate_case", "evaluate_batch", "simulate_lanes", "summarise", "summarise_lanes", "lane_groups", "shares",
     "Evaluator", "SerialEvaluator", "ProcessEvaluator", "DaskEvaluator", "make_evaluator", "available_cores",
 ]
 
@@ -88,37 +89,50 @@ def lane_signal(lane: Any, name: str) -> np.ndarray:
     :class:`~pytest_wpgen.vessels.Trajectory` in a column of ``attitude`` / ``velocity``.
     """
     if hasattr(lane, name):
-        return np.asarray(getattr(lane, name), dtype=np.float64)
+        # contiguous: a lean lane's fields are strided views of the batch log, and the
+        # classifier passes over each signal several times
+        return np.ascontiguousarray(getattr(lane, name), dtype=np.float64)
     attribute, column, _ = SIGNALS[name]
-    return np.asarray(getattr(lane, attribute)[:, column], dtype=np.float64)
+    return np.ascontiguousarray(getattr(lane, attribute)[:, column], dtype=np.float64)
+
+
+def _positions_at(lane: Any, rows: Any, dim: int) -> np.ndarray:
+    """(len(rows), dim) NED positions (m) of a lane at the sample ``rows`` (a lean lane's
+    (K, 3) ``position`` is a new array: only the rows asked for are read)."""
+    rows = np.asarray(rows, dtype=np.int64)
+    if isinstance(lane, LeanTrajectory):
+        return np.stack([axis[rows] for axis in (lane.x, lane.y, lane.z)[:dim]], axis=1).reshape(rows.size, dim)
+    return np.asarray(lane.position)[rows, :dim]
 
 
 def _classify_lanes(lanes: Sequence[Any], settings: ClassifierSettings, r_switch: float) -> list[tuple[str, ...]]:
     """The leg classes of each (finished, non-diverged) lane: the search's one call into the
     classifier (:func:`~pytest_wpgen.oracles.classify.classify_lanes`, batched over lanes and legs)."""
+    by_position = settings.leg_split == "r-switch"        # the only split that reads the positions
     records = []
     for lane in lanes:
         n_legs = lane.waypoints.n - 1
         records.append(LaneRecord(leg=np.asarray(lane.leg), n_legs=n_legs,
                                   signals={name: lane_signal(lane, name) for name in settings.signals},
                                   n_completed=min(len(lane.switch_times), n_legs),
-                                  position=np.asarray(lane.position), waypoints=np.asarray(lane.waypoints.array)))
+                                  position=np.asarray(lane.position) if by_position else None,
+                                  waypoints=np.asarray(lane.waypoints.array) if by_position else None))
     return classify_lanes(records, settings, r_switch)
 
 
 def _switch_positions(lane: Any, dim: int) -> np.ndarray:
     """(S, dim) vessel positions (m) at the rows where the guidance switched waypoint."""
     rows = np.searchsorted(np.asarray(lane.t), np.asarray(lane.switch_times, dtype=np.float64))
-    return np.asarray(lane.position)[rows, :dim]
+    return _positions_at(lane, rows, dim)
 
 
 def _unstable(task: EvaluationTask, lane: Any, counts: np.ndarray, switch_positions: np.ndarray) -> float:
     if task.unstable_denominator == "switch":
-        position = np.asarray(lane.position)[:, :lane.waypoints.dim]
+        first, last = _positions_at(lane, [0, len(lane.leg) - 1], lane.waypoints.dim)
         n_used = int(np.count_nonzero(counts))
-        ends = [position[0], *switch_positions]
+        ends = [first, *switch_positions]
         if len(ends) < n_used + 1:                            # the run ended on an unfinished leg
-            ends.append(position[-1])
+            ends.append(last)
         return fit_unstable(counts, task.plan, "switch", np.asarray(ends[: n_used + 1]))
     return fit_unstable(counts, task.plan, "plan")
 
@@ -187,8 +201,8 @@ class _BrokenContract(RuntimeError):
     """A simulator returned something else than one run per waypoint set (a bug to report, not a lane's failure)."""
 
 
-def _simulate(task: EvaluationTask, waypoints: Sequence[Waypoints]) -> list[Any]:
-    """One lane per waypoint set, in order (see :func:`lane_groups`)."""
+def simulate_lanes(task: EvaluationTask, waypoints: Sequence[Waypoints]) -> list[Any]:
+    """The task's simulation of each waypoint set (its log, lockstep calls by :func:`lane_groups`), in order."""
     from .vessels.vecmath import vector_width
 
     # the authors' leg split looks for the last waypoint within R_switch: run on past the switch
@@ -219,7 +233,7 @@ def evaluate_batch(task: EvaluationTask, points: Sequence[Any]) -> list[Case]:
     if not waypoints:
         return []
     try:
-        lanes = _simulate(task, waypoints)
+        lanes = simulate_lanes(task, waypoints)
     except _BrokenContract:
         raise
     except VesselContractError as exc:          # a bug of the vessel, not a finding: stop the search

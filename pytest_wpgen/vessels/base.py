@@ -74,6 +74,11 @@ def check_parameters(value: Any, positive: tuple[str, ...] = (), non_negative: t
                 raise ValueError(f"{cls}.{name} must be {what}; got {x!r}")
 
 
+def leg_counts(leg: np.ndarray, n_legs: int) -> np.ndarray:
+    """(n_legs,) int64 samples per leg of a per-sample leg index (K,) (-1: past the last leg, not counted)."""
+    return np.bincount(np.asarray(leg, dtype=np.int64) + 1, minlength=n_legs + 1)[1:n_legs + 1]
+
+
 def _readonly(a: np.ndarray) -> np.ndarray:
     """A read-only view of ``a`` (no copy: logs are large)."""
     a = a.view()
@@ -161,8 +166,7 @@ class Trajectory:
 
     def leg_counts(self) -> np.ndarray:
         """(N-1,) number of samples on each leg (the paper's |sp_i|); 0 for a leg never reached."""
-        legs = self.leg[self.leg >= 0]
-        return np.bincount(legs, minlength=self.n_legs).astype(np.int64)
+        return leg_counts(self.leg, self.n_legs)
 
     def leg_mask(self, leg: int) -> np.ndarray:
         """Boolean (K,) mask of the samples on ``leg``."""
@@ -246,8 +250,7 @@ class LeanTrajectory:
 
     def leg_counts(self) -> np.ndarray:
         """(N-1,) number of samples on each leg (the paper's |sp_i|); 0 for a leg never reached."""
-        legs = self.leg[self.leg >= 0]
-        return np.bincount(legs, minlength=self.n_legs).astype(np.int64)
+        return leg_counts(self.leg, self.n_legs)
 
     @property
     def duration(self) -> float:
