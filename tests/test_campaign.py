@@ -268,6 +268,16 @@ def test_searches_run_together_give_the_results_they_give_alone(campaign, tmp_pa
         assert together == alone
 
 
+def test_the_command_line_runs_shared_searches(campaign, tmp_path, capsys):
+    status = main(["experiment", "--vessels", "remus100", "--approaches", "comb,random", "--runs", "1",
+                   "--budget", "20", "--workers", "1", "--share", "2", "--quiet", "--result-form", "full",
+                   "--out", str(tmp_path / "s")])
+    assert status == 0, capsys.readouterr().err
+    for task in CampaignSpec(runs=1, **TINY).tasks():
+        assert SearchResult.load(tmp_path / "s" / task.relpath) == SearchResult.load(campaign / task.relpath)
+    assert "--share 2" in " ".join(load_manifest(tmp_path / "s")["sessions"][0]["command"])
+
+
 def test_sharing_needs_the_default_searches(tmp_path):
     with pytest.raises(ValueError, match="a custom execute runs one task at a time"):
         run_campaign(CampaignSpec(runs=1, **TINY), tmp_path / "x", execute=Counting(), share=2)
@@ -298,6 +308,7 @@ def test_dask_local_cluster_backend_through_the_command_line(campaign, tmp_path,
     (["experiment", "--budget", "ten"], "--budget"),
     (["experiment", "--budget", "5"], "smaller than pop_size"),
     (["experiment", "--workers", "0"], "--workers"),
+    (["experiment", "--share", "0"], "--share"),
     (["experiment", "--scheduler", "nowhere"], "scheduler address"),
     (["report", "/no/such/folder"], "not a folder"),
     (["report", ".", "--alpha", "2"], "--alpha"),

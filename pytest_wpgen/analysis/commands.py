@@ -4,7 +4,7 @@
 
     wpgen experiment --vessels mariner,remus100,npsauv --approaches seed,comb,rnd,random \\
                      --runs 30 --budget 10000 --out campaign/          [--scheduler tcp://host:8786]
-                     [--profile paper[,authors-code]] [--result-form compact|full]
+                     [--profile paper[,authors-code]] [--result-form compact|full] [--share K]
     wpgen report campaign/ [--out campaign/report] [--profile NAME]
 
 ``experiment`` runs (or resumes: run the same command again) a campaign and
@@ -141,6 +141,10 @@ def add_subcommands(subparsers: Any) -> None:
     exp.add_argument("--result-form", choices=("compact", "full"), default="compact",
                      help="compact result files (the fronts, their classes under every profile, the convergence; "
                           "small enough to commit; default) or full ones (every case)")
+    exp.add_argument("--share", type=_integer_at_least("share", 1), default=1, metavar="K",
+                     help="run up to K searches of one vessel together in each process, their populations "
+                          "simulated as one batch (fuller vectors; the same results; an interrupt loses the "
+                          "groups running; default: 1)")
     exp.add_argument("--quiet", action="store_true", help="no progress output")
     exp.set_defaults(handler=experiment_command)
 
@@ -200,11 +204,13 @@ def experiment_command(args: argparse.Namespace, stdout: TextIO | None = None, s
         command = ["wpgen", "experiment", "--vessels", ",".join(spec.vessels), "--approaches",
                    ",".join(spec.approaches), "--runs", str(spec.runs), "--budget", str(spec.budget),
                    "--pop-size", str(spec.pop_size), "--seed", str(spec.seed), "--profile",
-                   ",".join(spec.profiles), "--result-form", spec.result_form, "--out", str(args.out)]
+                   ",".join(spec.profiles), "--result-form", spec.result_form, "--share", str(args.share),
+                   "--out", str(args.out)]
         if args.scheduler:
             command += ["--scheduler", args.scheduler]
         with _TerminateAsInterrupt():
-            outcome = run_campaign(spec, args.out, backend=backend, progress=progress, command=command)
+            outcome = run_campaign(spec, args.out, backend=backend, progress=progress, command=command,
+                                   share=args.share)
     except (ValueError, OSError, ImportError) as exc:
         err.write(f"wpgen experiment: error: {_one_line(exc)}\n")
         return 2
