@@ -2,7 +2,9 @@
 
 ``compiled`` is ``numba.njit`` with
 
-* ``cache=True``: compile once per machine, not once per process;
+* ``cache=True``: compile once per machine, not once per process, with the cache files
+  written safely by concurrent processes (:class:`SerialisedCacheFile`: pytest-xdist
+  workers, a process pool and a campaign's workers all compile the same kernels);
 * ``error_model="numpy"``: IEEE semantics for float division (inf/nan instead of
   ``ZeroDivisionError``).  A closed loop must never raise from inside compiled
   code: a run that produces a non-finite state is stopped and reported as
@@ -11,15 +13,24 @@
 
 from __future__ import annotations
 
+import contextlib
 import functools
 import hashlib
+import itertools
 import os
+from collections.abc import Iterator
 from pathlib import Path
 
 import numba
 from numba import njit
+from numba.core.caching import IndexDataCacheFile
 
-__all__ = ["compiled", "refresh_stale_cache"]
+try:
+    import fcntl
+except ImportError:  # pragma: no cover - Windows: saves are not serialised there
+    fcntl = None
+
+__all__ = ["compiled", "refresh_stale_cache", "SerialisedCacheFile"]
 
 
 def compiled(function=None, **options):
@@ -32,8 +43,63 @@ def compiled(function=None, **options):
     _refresh_once()
     options = {"cache": True, "error_model": "numpy", **options}
     if function is None:
-        return lambda f: njit(**options)(f)
-    return njit(**options)(function)
+        return lambda f: _serialised(njit(**options)(f))
+    return _serialised(njit(**options)(function))
+
+
+def _serialised(dispatcher):
+    """``dispatcher`` with its cache files written by :class:`SerialisedCacheFile`."""
+    cache = getattr(dispatcher, "_cache", None)
+    plain = getattr(cache, "_cache_file", None)
+    if type(plain) is IndexDataCacheFile:
+        cache._cache_file = SerialisedCacheFile.like(plain)
+    return dispatcher
+
+
+@contextlib.contextmanager
+def _locked(path: str) -> Iterator[None]:
+    """An exclusive inter-process lock on the file ``path`` (created), held for the block."""
+    if fcntl is None:  # pragma: no cover
+        yield
+        return
+    with open(path, "a") as handle:
+        fcntl.flock(handle, fcntl.LOCK_EX)
+        try:
+            yield
+        finally:
+            fcntl.flock(handle, fcntl.LOCK_UN)
+
+
+class SerialisedCacheFile(IndexDataCacheFile):
+    """numba's cache files of one function (an index, a data file per signature), saved
+    safely by concurrent processes.
+
+    numba saves a new signature by reading the index, taking the first free data
+    file number, writing the index and then the data.  Two processes compiling two
+    signatures of one function at once (two xdist workers, say) both take number 1:
+    the index one writes then names the data the other wrote, and a later process
+    loads machine code compiled for other argument types (a crash, or a wrong
+    result).  Here a save holds a lock on ``<index>.lock`` while it re-reads the
+    index, and writes the data before the index that names it, so that a reader
+    never finds an entry whose data is not yet (or no longer) the entry's.
+    """
+
+    @classmethod
+    def like(cls, plain: IndexDataCacheFile) -> "SerialisedCacheFile":
+        """The serialised cache file of the same function as numba's ``plain`` one."""
+        return cls(cache_path=plain._cache_path, filename_base=plain._index_name[: -len(".nbi")],
+                   source_stamp=plain._source_stamp)
+
+    def save(self, key, data) -> None:
+        with _locked(self._index_path + ".lock"):
+            overloads = self._load_index()
+            name = overloads.get(key)
+            if name is None:
+                used = set(overloads.values())
+                name = next(n for n in map(self._data_name, itertools.count(1)) if n not in used)
+            self._save_data(name, data)
+            overloads[key] = name
+            self._save_index(overloads)
 
 
 @functools.cache

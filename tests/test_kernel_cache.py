@@ -1,0 +1,67 @@
+"""The compiled kernels' on-disk cache stays right when several processes compile at once.
+
+pytest-xdist workers, a search's process pool and a campaign's workers all compile and
+cache the same kernels, often for different argument types at the same moment.  numba
+saves a new signature by reading the function's index, taking the first free data file
+number, writing the index and then the data: two processes doing that at once both take
+number 1, and an entry ends up lost or, worse, naming the other signature's machine code.
+"""
+
+from __future__ import annotations
+
+import threading
+
+from pytest_wpgen.vessels.jit import SerialisedCacheFile
+
+STAMP = (1.0, 100)          # the (mtime, size) stamp numba keeps of a function's source
+
+
+def _process_view(folder) -> SerialisedCacheFile:
+    """One process's cache file object of one function (each process has its own)."""
+    return SerialisedCacheFile(cache_path=str(folder), filename_base="kernel-12.py311", source_stamp=STAMP)
+
+
+def test_two_processes_saving_two_signatures_at_once_keep_both(tmp_path):
+    first, second = _process_view(tmp_path), _process_view(tmp_path)
+    others = []
+    read_index = first._load_index
+
+    def read_then_let_the_other_process_save():
+        # the first save has read the index (no entries yet) when the second process saves
+        overloads = read_index()
+        other = threading.Thread(target=second.save, args=("int64[:]", b"code for int64 arrays"))
+        other.start()
+        other.join(timeout=1.0)            # a serialised save waits for the first to finish
+        others.append(other)
+        return overloads
+
+    first._load_index = read_then_let_the_other_process_save
+    first.save("float64[:]", b"code for float64 arrays")
+    others[0].join()
+    reader = _process_view(tmp_path)       # a third process, later
+    assert reader.load("float64[:]") == b"code for float64 arrays"
+    assert reader.load("int64[:]") == b"code for int64 arrays"
+    assert len(set(reader._load_index().values())) == 2
+
+
+def test_an_entry_names_its_data_only_once_the_data_is_written(tmp_path):
+    cache = _process_view(tmp_path)
+    seen = []
+    write_data = cache._save_data
+
+    def write_data_and_look_at_the_index(name, data):
+        write_data(name, data)
+        seen.append(dict(_process_view(tmp_path)._load_index()))
+
+    cache._save_data = write_data_and_look_at_the_index
+    cache.save("float64[:]", b"code")
+    assert seen == [{}]                    # the index did not name the data before it was there
+    assert _process_view(tmp_path).load("float64[:]") == b"code"
+
+
+def test_the_project_kernels_cache_through_the_serialised_files():
+    from pytest_wpgen.vessels import mariner
+
+    kernels = [value for value in vars(mariner).values() if hasattr(value, "_cache")]
+    assert kernels
+    assert {type(k._cache._cache_file) for k in kernels} == {SerialisedCacheFile}
