@@ -331,11 +331,11 @@ def test_allocation_matrix_matches_mss(auv):
     b_pseudo = auv.allocation()
     np.testing.assert_allclose(
         b_pseudo, [[0, -1.0082e-3], [-3.3416e-4, 0], [1.6335e-4, 0], [1.6335e-4, 0]], rtol=5e-5, atol=0)
-    np.testing.assert_allclose(auv.model.b_delta @ b_pseudo, np.eye(2), atol=1e-12)
+    np.testing.assert_allclose(auv.parameters.b_delta @ b_pseudo, np.eye(2), atol=1e-12)
 
 
 def test_allocation_weights_shift_effort_to_the_cheaper_planes(auv):
-    b = auv.model.b_delta
+    b = auv.parameters.b_delta
     even = allocation_matrix(b, (1, 1, 1, 1))
     weighted = allocation_matrix(b, (5, 5, 1, 1))
     assert abs(weighted[1, 0]) < abs(even[1, 0])                # stern plane: 5 times as expensive
@@ -449,3 +449,16 @@ def test_navigation_change_changes_behaviour(auv):
     assert np.abs(b.cross_track).max() != pytest.approx(np.abs(a.cross_track).max())
     with pytest.raises(TypeError, match="NPSAUVNavigation"):
         auv.simulate(plan, navigation=object())
+
+
+def test_every_mss_vessel_names_its_model_parameters_alike():
+    from pytest_wpgen import vessels
+
+    for name in ("mariner", "remus100", "npsauv"):
+        vessel = vessels.get(name)
+        assert dataclasses.is_dataclass(vessel.parameters), name
+        assert dataclasses.fields(vessel.parameters), name
+    auv = vessels.get("npsauv")
+    assert auv.model is auv.parameters                      # the former name still reads
+    heavier = dataclasses.replace(auv, parameters=dataclasses.replace(auv.parameters, weight=1.1 * 53400.0))
+    assert heavier.parameters.mass_matrix[0, 0] > auv.parameters.mass_matrix[0, 0]

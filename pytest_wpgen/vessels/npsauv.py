@@ -740,11 +740,16 @@ class NPSAUV(Vessel):
     delta = 150.0
     max_depth = 1000.0
 
-    model: NPSAUVParameters = field(default_factory=NPSAUVParameters)
+    parameters: NPSAUVParameters = field(default_factory=NPSAUVParameters)
     navigation: NPSAUVNavigation = field(default_factory=NPSAUVNavigation)
     current: NPSAUVCurrent = field(default_factory=NPSAUVCurrent)
     u_0: float = 1.0
     n_0: float = 1000.0
+
+    @property
+    def model(self) -> NPSAUVParameters:
+        """The vehicle's parameters under their former name (every vessel calls them ``parameters``)."""
+        return self.parameters
 
     @property
     def default_waypoints(self) -> Waypoints:
@@ -753,13 +758,13 @@ class NPSAUV(Vessel):
     def pid_gains(self, navigation: NPSAUVNavigation | None = None) -> PIDGains:
         """The PID gains of ``navigation`` (default: the vessel's) on this model's inertias."""
         nav = self.navigation if navigation is None else navigation
-        m = self.model.mass_matrix
+        m = self.parameters.mass_matrix
         return nav.pid_gains(m[4, 4], m[5, 5])
 
     def allocation(self, navigation: NPSAUVNavigation | None = None) -> np.ndarray:
         """The (4, 2) pseudo-inverse from [tau5, tau6] / u^2 to the four fin angles."""
         nav = self.navigation if navigation is None else navigation
-        return allocation_matrix(self.model.b_delta, nav.allocation_weights)
+        return allocation_matrix(self.parameters.b_delta, nav.allocation_weights)
 
     def _noise(self, rng: np.random.Generator, n_steps: int) -> np.ndarray:
         """(n_steps, 3) standard normal draws for the current's random walk.
@@ -794,7 +799,7 @@ class NPSAUV(Vessel):
 
     def _lockstep(self, lean, wpt, n_wpt, noise, navigation):
         b_pseudo = tuple(float(v) for v in self.allocation(navigation).ravel())
-        args = (noise, (wpt, n_wpt), (self._settings(navigation), model_records(self.model), b_pseudo,
+        args = (noise, (wpt, n_wpt), (self._settings(navigation), model_records(self.parameters), b_pseudo,
                                       observer_decay(self.h, navigation.k_f), float(self.h)))
         return _kernel(bool(lean), int(wpt.shape[0])), args
 
