@@ -150,11 +150,13 @@ def _simulate(args: argparse.Namespace, out: TextIO) -> int:
 
 
 def _search(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
-    from . import run_search, vessels
+    from . import profiles, run_search, vessels
     from .files import check_writable_folder
 
     out_dir = check_writable_folder(args.out)          # before the search, not after it
-    vessel = vessels.get(args.vessel)
+    # as the profile simulates it (the paper's depth range may pass the Remus 100's 100 m rating),
+    # so that the picture can re-simulate any case the search found
+    vessel = profiles.get(args.profile).vessel_for(vessels.get(args.vessel))
     progress = None if args.quiet else ProgressBar(err)
     res = run_search(vessel, strategy=args.strategy, budget=args.budget, pop_size=args.pop_size,
                      seed=args.seed, workers=args.workers, progress=progress, profile=args.profile)

@@ -209,14 +209,19 @@ def search_figure(result: Any, vessel: Any, max_paths: int = 8, trajectories: Se
     otherwise they are re-simulated with ``vessel`` (deterministic).
     """
     plt = _pyplot()
-    front = list(result.front)
+    # the front the result's profile reports (PlatEMO's final population under the paper's), as
+    # ``wpgen search`` prints it; the plan classified as its cases were
+    front = list(result.front_of())
+    front_kind = (result.settings.get("profile") or {}).get("front", "archive")
     chosen = front_selection(front, max_paths)
     if trajectories is None:
         trajectories = [vessel.simulate(front[i].waypoints) for i in chosen]
     original = vessel.simulate(result.plan)
-    from .oracles.classify import classify_trajectory
+    from .oracles.classify import ClassifierSettings, classify_trajectory
 
-    plan_classes = classify_trajectory(original)
+    classifier = result.settings.get("classifier")
+    settings = ClassifierSettings() if classifier is None else ClassifierSettings.from_dict(classifier)
+    plan_classes = classify_trajectory(original, settings, vessel.r_switch)
     three_d = result.plan.array.shape[1] == 3
     fig, axes = plt.subplots(1, 3 if three_d else 2, figsize=(20 if three_d else 15, 7.5),
                              gridspec_kw={"width_ratios": [3, 2, 2] if three_d else [3, 2]})
@@ -245,7 +250,7 @@ def search_figure(result: Any, vessel: Any, max_paths: int = 8, trajectories: Se
     ax.grid(True, alpha=0.3)
     ax.legend(handles=handles + class_legend_handles(plt), loc="upper left", bbox_to_anchor=(0.0, -0.16), ncol=2,
               fontsize=7)
-    ax.set_title(f"original plan and {len(chosen)} of {len(front)} front cases "
+    ax.set_title(f"original plan and {len(chosen)} of the {len(front)} cases of the {front_kind} front "
                  "(dashed: waypoints, solid: path coloured by leg class)", fontsize=10)
     if three_d:
         ax3 = axes[1]
@@ -255,13 +260,13 @@ def search_figure(result: Any, vessel: Any, max_paths: int = 8, trajectories: Se
         ax3.set_ylabel("depth z (m, down)")
         ax3.grid(True, alpha=0.3)
         ax3.set_title("depth (thick: original plan; dashed: its target depths)", fontsize=10)
-    draw_objective_space(ax2, result.cases, front)
+    draw_objective_space(ax2, result.cases, front, f"Pareto front, {front_kind}")
     fig.suptitle(f"{result.vessel}: strategy {result.strategy}, budget {result.budget}, seed {result.seed}")
     fig.tight_layout()
     return fig
 
 
-def draw_objective_space(ax, cases: Sequence[Any], front: Sequence[Any]) -> None:
+def draw_objective_space(ax, cases: Sequence[Any], front: Sequence[Any], front_label: str = "Pareto front") -> None:
     """All cases and the front as a staircase (fit_distWPs m, fit_unstable); cases that missed a
     waypoint are drawn at the top edge, labelled, and do not set the scale."""
     ok = [c for c in cases if not c.diverged]
@@ -277,7 +282,7 @@ def draw_objective_space(ax, cases: Sequence[Any], front: Sequence[Any]) -> None
     d = [c.dist for c in f_front]
     u = [min(c.unstable, ceiling) for c in f_front]
     ax.step(d, u, where="post", color=hex_colour(LEG_CLASS_COLOURS["unstable"]), lw=1.2,
-            label=f"Pareto front ({len(front)})")
+            label=f"{front_label} ({len(front)})")
     ax.plot(d, u, "o", color=hex_colour(LEG_CLASS_COLOURS["unstable"]), ms=4)
     if missed:
         ax.plot([c.dist for c in missed], [ceiling] * len(missed), "^", color=hex_colour(LEG_CLASS_COLOURS["missing"]),

@@ -51,6 +51,16 @@ def test_search_writes_the_result_json_and_a_png(tmp_path):
     assert "\r" not in err
 
 
+def test_the_search_picture_re_simulates_cases_beyond_the_remus_rating(tmp_path):
+    # the finding: under the paper's depth range a front case went 100.15 m deep, and the picture
+    # re-simulated it with the rated Remus 100 (100 m): "wpgen search" failed after the search
+    status, out, err = run("search", "remus100", "--budget", "30", "--seed", "3", "--quiet", "--out", str(tmp_path))
+    assert status == 0, err
+    res = SearchResult.load(tmp_path / "result.json")
+    assert max(c.waypoints.array[:, 2].max() for c in res.front_of()) > vessels.get("remus100").max_depth
+    assert (tmp_path / "search.png").read_bytes().startswith(PNG_MAGIC)
+
+
 def test_quiet_search_prints_no_progress(tmp_path):
     status, _, err = run("search", "mariner", "--strategy", "rnd", "--budget", "4", "--pop-size", "2",
                          "--out", str(tmp_path), "--no-plot", "--quiet")

@@ -3,6 +3,8 @@ and what the simulation picture explains (switching circles, switches, target de
 
 from __future__ import annotations
 
+import io
+
 import matplotlib
 
 matplotlib.use("Agg", force=True)
@@ -105,3 +107,27 @@ def test_the_depth_panel_shows_each_legs_target_depth(remus_figure):
     expected = traj.waypoints.array[np.clip(traj.leg + 1, 0, traj.waypoints.n - 1), 2]
     np.testing.assert_array_equal(target.get_ydata(), expected)
     assert depth.get_ylim()[0] > depth.get_ylim()[1]            # depth grows downwards
+
+
+def test_the_search_picture_draws_the_front_wpgen_search_reports(tmp_path):
+    # the finding: the summary line counted the profile's front (PlatEMO's final population under
+    # "paper") while the picture drew the archive front, so the two disagreed on the front's size
+    from pytest_wpgen import profiles
+    from pytest_wpgen.cli import main
+    from pytest_wpgen.plotting import search_figure
+    from pytest_wpgen.search import SearchResult
+
+    out = tmp_path / "run"
+    printed = io.StringIO()
+    assert main(["search", "remus100", "--budget", "30", "--seed", "3", "--out", str(out), "--no-plot", "--quiet"],
+                stdout=printed) == 0
+    result = SearchResult.load(out / "result.json")
+    kind = result.settings["profile"]["front"]
+    front = result.front_of()
+    assert f"{kind} front of {len(front)}," in printed.getvalue()
+    figure = search_figure(result, profiles.get("paper").vessel_for(vessels.get("remus100")))
+    title = figure.axes[0].get_title()
+    assert f"of the {len(front)} cases of the {kind} front" in title
+    labels = [t.get_text() for t in figure.axes[-1].get_legend().get_texts()]
+    assert f"Pareto front, {kind} ({len(front)})" in labels
+    plt.close(figure)
