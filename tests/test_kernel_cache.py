@@ -65,3 +65,22 @@ def test_the_project_kernels_cache_through_the_serialised_files():
     kernels = [value for value in vars(mariner).values() if hasattr(value, "_cache")]
     assert kernels
     assert {type(k._cache._cache_file) for k in kernels} == {SerialisedCacheFile}
+
+
+def test_each_vector_path_keeps_its_own_entries(tmp_path):
+    # the finding: the vector path changes the machine code but not numba's key (signature, CPU);
+    # a process with WPGEN_VECMATH=scalar cleared the whole cache, and a running 256-bit process
+    # then saved its code where the next scalar process loaded it
+    wide, scalar = (SerialisedCacheFile(str(tmp_path), "kernel-12.py311", STAMP, variant=f"vecmath={path}")
+                    for path in ("256", "scalar"))
+    wide.save("float64[:]", b"4-wide code")
+    assert scalar.load("float64[:]") is None
+    scalar.save("float64[:]", b"scalar code")
+    assert wide.load("float64[:]") == b"4-wide code" and scalar.load("float64[:]") == b"scalar code"
+
+
+def test_a_kernel_cache_entry_carries_this_process_vector_path():
+    from pytest_wpgen.vessels import mariner, vecmath
+
+    kernel = next(value for value in vars(mariner).values() if hasattr(value, "_cache"))
+    assert kernel._cache._cache_file._variant == f"vecmath={vecmath.vector_path()}"

@@ -72,7 +72,7 @@ def _locked(path: str) -> Iterator[None]:
 
 class SerialisedCacheFile(IndexDataCacheFile):
     """numba's cache files of one function (an index, a data file per signature), saved
-    safely by concurrent processes.
+    safely by concurrent processes, with an entry per vector path.
 
     numba saves a new signature by reading the index, taking the first free data
     file number, writing the index and then the data.  Two processes compiling two
@@ -82,15 +82,30 @@ class SerialisedCacheFile(IndexDataCacheFile):
     result).  Here a save holds a lock on ``<index>.lock`` while it re-reads the
     index, and writes the data before the index that names it, so that a reader
     never finds an entry whose data is not yet (or no longer) the entry's.
+
+    ``variant`` joins every key: the vector path of :mod:`.vecmath`, which changes the
+    machine code (the vector width, libmvec or libm) but neither the signature nor the
+    CPU that numba keys entries by.  Processes on different paths (``WPGEN_VECMATH``)
+    then keep separate entries side by side instead of loading each other's code.
     """
+
+    def __init__(self, cache_path, filename_base, source_stamp, variant: str = ""):
+        super().__init__(cache_path=cache_path, filename_base=filename_base, source_stamp=source_stamp)
+        self._variant = variant
 
     @classmethod
     def like(cls, plain: IndexDataCacheFile) -> "SerialisedCacheFile":
-        """The serialised cache file of the same function as numba's ``plain`` one."""
+        """The serialised cache file of the same function as numba's ``plain`` one (this process's vector path)."""
+        from .vecmath import vector_path
+
         return cls(cache_path=plain._cache_path, filename_base=plain._index_name[: -len(".nbi")],
-                   source_stamp=plain._source_stamp)
+                   source_stamp=plain._source_stamp, variant=f"vecmath={vector_path()}")
+
+    def load(self, key):
+        return super().load((key, self._variant))
 
     def save(self, key, data) -> None:
+        key = (key, self._variant)
         with _locked(self._index_path + ".lock"):
             overloads = self._load_index()
             name = overloads.get(key)
@@ -114,17 +129,15 @@ def refresh_stale_cache(package_dir: str | os.PathLike | None = None) -> bool:
     when a compiled function it calls (in another module) does: after editing, say,
     ``guidance.py``, a cached closed loop in ``mariner.py`` would silently keep the old
     guidance.  This keeps a digest of every ``vessels/*.py`` source (with the numba
-    version and the vector path of :mod:`.vecmath`) next to the in-tree cache and
-    clears the cache when it differs.  Returns True when the cache was cleared.  Nothing is done under ``NUMBA_CACHE_DIR`` (a
-    cache you manage yourself) or when the folder is not writable.
+    version) next to the in-tree cache and clears the cache when it differs (the vector
+    paths of :mod:`.vecmath` keep entries of their own: :class:`SerialisedCacheFile`).
+    Returns True when the cache was cleared.  Nothing is done under ``NUMBA_CACHE_DIR``
+    (a cache you manage yourself) or when the folder is not writable.
     """
     if os.environ.get("NUMBA_CACHE_DIR"):
         return False
-    from .vecmath import vector_path
-
     folder = Path(package_dir) if package_dir is not None else Path(__file__).resolve().parent
     digest = hashlib.sha256(numba.__version__.encode())
-    digest.update(f"vecmath={vector_path()}".encode())     # kernels differ per vector path
     for source in sorted(folder.glob("*.py")):
         digest.update(source.name.encode())
         digest.update(source.read_bytes())
