@@ -9,6 +9,10 @@ Waypoints are a (N, 2) or (N, 3) float64 array in NED (x north, y east, z down;
 metres).  The active-waypoint index ``k`` is 0-based: the active leg runs from
 waypoint ``k`` to ``k + 1``; ``k == N - 1`` means the last waypoint is active and
 the vessel holds the bearing (and depth) of the last leg.
+
+The lockstep kernels use the same laws in *lane form* (:func:`alos_3d_leg` once per
+switch, :func:`alos_3d_track`, :func:`los_observer_lanes` and :func:`projection_lanes`
+every step; vector maths from :mod:`.vecmath`), with the same values.
 """
 
 from __future__ import annotations
@@ -17,7 +21,8 @@ import math
 
 from .jit import compiled
 
-from .gnc import ssa
+from . import vecmath as vm
+from .gnc import ssa, ssa_lanes
 
 #: Distance (m) of the virtual point placed beyond the last waypoint (MSS: R = 1e10).
 _BEYOND = 1e10
@@ -169,3 +174,83 @@ def los_leg_geometry(wpt, n, k):
     pi_h = math.atan2(y_next - yk, x_next - xk)
     length = math.sqrt((x_next - xk) ** 2 + (y_next - yk) ** 2)
     return xk, yk, math.cos(pi_h), math.sin(pi_h), length, pi_h
+
+
+# ---------------------------------------------------------------------------
+# guidance in lane form (the scalar alos_3d / los_observer split into the
+# once-per-switch leg geometry and the per-step law)
+# ---------------------------------------------------------------------------
+@compiled
+def alos_3d_leg(wpt, n, k):
+    """The active leg of :func:`alos_3d` (scalar ``math``; computed once per switch).
+
+    ``wpt`` (>= n, 3) waypoints (NED, m), ``n`` of them the plan, ``k`` the active index.
+    Returns ``(x_k, y_k, z_k, x_next, y_next, z_next, pi_h, pi_v, cos pi_h, sin pi_h,
+    cos pi_v, sin pi_v)``: the leg's start and the point it heads for (waypoint k+1, or
+    far along the last leg once ``k = n - 1``) in m, its azimuth ``pi_h`` and elevation
+    ``pi_v`` (rad) with their cosines and sines.
+    """
+    xk = wpt[k, 0]
+    yk = wpt[k, 1]
+    zk = wpt[k, 2]
+    if k < n - 1:
+        x_next = wpt[k + 1, 0]
+        y_next = wpt[k + 1, 1]
+        z_next = wpt[k + 1, 2]
+    else:
+        bearing = math.atan2(wpt[n - 1, 1] - wpt[n - 2, 1], wpt[n - 1, 0] - wpt[n - 2, 0])
+        x_next = wpt[n - 1, 0] + _BEYOND * math.cos(bearing)
+        y_next = wpt[n - 1, 1] + _BEYOND * math.sin(bearing)
+        z_next = wpt[n - 1, 2]
+    pi_h = math.atan2(y_next - yk, x_next - xk)
+    pi_v = math.atan2(-(z_next - zk), math.sqrt((x_next - xk) ** 2 + (y_next - yk) ** 2))
+    return (xk, yk, zk, x_next, y_next, z_next, pi_h, pi_v,
+            math.cos(pi_h), math.sin(pi_h), math.cos(pi_v), math.sin(pi_v))
+
+
+@compiled(inline="always")
+def alos_3d_track(x, y, z, leg, can_switch, alpha_hat, beta_hat, delta_h, delta_v, gamma_h, gamma_v, m_theta,
+                  h, r_switch):
+    """One step of :func:`alos_3d` on a cached ``leg`` (from :func:`alos_3d_leg`), lane form.
+
+    Returns ``(psi_ref, theta_ref, y_e, z_e, switch, alpha_next, beta_next)``: the
+    references (rad) of the pre-switch leg, the cross- and vertical-track errors (m),
+    whether the 3-D distance to the next waypoint is below ``r_switch`` (and one exists),
+    and the updated crab-angle estimates (rad).
+    """
+    xk, yk, zk, x_next, y_next, z_next, pi_h, pi_v, ch, sh, cv, sv = leg
+    dx = x - xk
+    dy = y - yk
+    dz = z - zk
+    a1 = ch * dx + sh * dy              # e = Ry(pi_v)' Rz(pi_h)' (p - p_k)
+    y_e = -sh * dx + ch * dy
+    z_e = sv * a1 + cv * dz
+    d = math.sqrt((x_next - x) ** 2 + (y_next - y) ** 2 + (z_next - z) ** 2)
+    switch = (d < r_switch) & can_switch
+    psi_ref = pi_h - beta_hat - vm.atan(y_e / delta_h)
+    theta_ref = pi_v + alpha_hat + vm.atan(z_e / delta_v)
+    alpha_next = alpha_hat + h * gamma_v * delta_v / math.sqrt(delta_v ** 2 + z_e ** 2) \
+        * _projection(alpha_hat, z_e, m_theta)
+    beta_next = beta_hat + h * gamma_h * delta_h / math.sqrt(delta_h ** 2 + y_e ** 2) \
+        * _projection(beta_hat, y_e, m_theta)
+    return psi_ref, theta_ref, y_e, z_e, switch, alpha_next, beta_next
+
+
+@compiled(inline="always")
+def los_observer_lanes(angle, rate, command, h, k_f, phi):
+    """:func:`los_observer` in lane form: ``phi = exp(-h / T_f)`` given, ``ssa_lanes``."""
+    xi = angle - rate
+    angle_next = angle + h * (rate + k_f * ssa_lanes(command - angle))
+    xi = phi * xi + (1.0 - phi) * angle
+    return angle_next, angle_next - xi
+
+
+def observer_decay(h: float, k_f: float) -> float:
+    """``phi = exp(-h / T_f)``, ``T_f = 1 / (K_f + 2 sqrt(K_f) + 1)``: the LOS observer's filter pole."""
+    return math.exp(-h / (1.0 / (k_f + 2.0 * math.sqrt(k_f) + 1.0)))
+
+
+@compiled(inline="always")
+def projection_lanes(theta_hat, tau, m_theta):
+    """:func:`_projection` in lane form (a select, no branch): the same values."""
+    return 0.0 if (abs(theta_hat) > m_theta and theta_hat * tau > 0.0) else tau

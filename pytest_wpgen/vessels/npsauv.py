@@ -27,8 +27,8 @@ that LLVM vectorises the step's lane loop and calls libmvec for sin, cos and ata
 Carried state, one column per lane (``_C_*``): the 17 model states, ``k``, the
 crab-angle estimates, the LOS observers, the PID integrators, the current, and the
 cached geometry of the active leg (refreshed when the lane switches).  The lane forms
-of ALOS3D and the LOS observer are :func:`alos_3d_leg` (once per switch, scalar
-``math``), :func:`alos_3d_track` and :func:`los_observer_lanes` (each step).
+of ALOS3D and the LOS observer are :func:`.guidance.alos_3d_leg` (once per switch, scalar
+``math``), :func:`.guidance.alos_3d_track` and :func:`.guidance.los_observer_lanes` (each step).
 """
 
 from __future__ import annotations
@@ -45,7 +45,7 @@ from ..waypoints import Waypoints
 from . import vecmath as vm
 from .base import Vessel, check_parameters, record_type, to_record
 from .gnc import sat, ssa_lanes
-from .guidance import _projection
+from .guidance import alos_3d_leg, alos_3d_track, los_observer_lanes, observer_decay
 from .jit import compiled
 from .adaptation import DIVERGED, HOOK_STOP, LAST_WAYPOINT
 from .lockstep import RUNNING
@@ -233,7 +233,7 @@ _C_PSI_INT = _C_K + 8
 _C_V_C = _C_K + 9               # current: speed (m/s), direction (rad), heave (m/s)
 _C_BETA_C = _C_K + 10
 _C_W_C = _C_K + 11
-_C_LEG = _C_K + 12              # the active leg, from :func:`alos_3d_leg`:
+_C_LEG = _C_K + 12              # the active leg, from :func:`.guidance.alos_3d_leg`:
 _C_X_K, _C_Y_K, _C_Z_K, _C_X_NEXT, _C_Y_NEXT, _C_Z_NEXT = range(_C_LEG, _C_LEG + 6)       # m, NED
 _C_PI_H, _C_PI_V, _C_COS_H, _C_SIN_H, _C_COS_V, _C_SIN_V = range(_C_LEG + 6, _C_LEG + 12)   # rad
 _C_CAN_SWITCH = _C_LEG + 12     # 1.0 while a next waypoint exists (k < N - 1), else 0.0
@@ -381,83 +381,6 @@ def _block_loop_template(start, stop, period, hook, n_lanes, carry, log, legs, n
             for r in range(_N_CARRY_):
                 carry[r, b] = block[r * _WIDTH + l]
 
-
-
-# ---------------------------------------------------------------------------
-# guidance in lane form (the scalar alos_3d / los_observer split into the
-# once-per-switch leg geometry and the per-step law)
-# ---------------------------------------------------------------------------
-_BEYOND = 1e10      # MSS's R = 1e10: the virtual point beyond the last waypoint (m)
-
-
-@compiled
-def alos_3d_leg(wpt, n, k):
-    """The active leg of :func:`~.guidance.alos_3d` (scalar ``math``; computed once per switch).
-
-    ``wpt`` (>= n, 3) waypoints (NED, m), ``n`` of them the plan, ``k`` the active index.
-    Returns ``(x_k, y_k, z_k, x_next, y_next, z_next, pi_h, pi_v, cos pi_h, sin pi_h,
-    cos pi_v, sin pi_v)``: the leg's start and the point it heads for (waypoint k+1, or
-    far along the last leg once ``k = n - 1``) in m, its azimuth ``pi_h`` and elevation
-    ``pi_v`` (rad) with their cosines and sines.
-    """
-    xk = wpt[k, 0]
-    yk = wpt[k, 1]
-    zk = wpt[k, 2]
-    if k < n - 1:
-        x_next = wpt[k + 1, 0]
-        y_next = wpt[k + 1, 1]
-        z_next = wpt[k + 1, 2]
-    else:
-        bearing = math.atan2(wpt[n - 1, 1] - wpt[n - 2, 1], wpt[n - 1, 0] - wpt[n - 2, 0])
-        x_next = wpt[n - 1, 0] + _BEYOND * math.cos(bearing)
-        y_next = wpt[n - 1, 1] + _BEYOND * math.sin(bearing)
-        z_next = wpt[n - 1, 2]
-    pi_h = math.atan2(y_next - yk, x_next - xk)
-    pi_v = math.atan2(-(z_next - zk), math.sqrt((x_next - xk) ** 2 + (y_next - yk) ** 2))
-    return (xk, yk, zk, x_next, y_next, z_next, pi_h, pi_v,
-            math.cos(pi_h), math.sin(pi_h), math.cos(pi_v), math.sin(pi_v))
-
-
-@compiled(inline="always")
-def alos_3d_track(x, y, z, leg, can_switch, alpha_hat, beta_hat, delta_h, delta_v, gamma_h, gamma_v, m_theta,
-                  h, r_switch):
-    """One step of :func:`~.guidance.alos_3d` on a cached ``leg`` (from :func:`alos_3d_leg`), lane form.
-
-    Returns ``(psi_ref, theta_ref, y_e, z_e, switch, alpha_next, beta_next)``: the
-    references (rad) of the pre-switch leg, the cross- and vertical-track errors (m),
-    whether the 3-D distance to the next waypoint is below ``r_switch`` (and one exists),
-    and the updated crab-angle estimates (rad).
-    """
-    xk, yk, zk, x_next, y_next, z_next, pi_h, pi_v, ch, sh, cv, sv = leg
-    dx = x - xk
-    dy = y - yk
-    dz = z - zk
-    a1 = ch * dx + sh * dy              # e = Ry(pi_v)' Rz(pi_h)' (p - p_k)
-    y_e = -sh * dx + ch * dy
-    z_e = sv * a1 + cv * dz
-    d = math.sqrt((x_next - x) ** 2 + (y_next - y) ** 2 + (z_next - z) ** 2)
-    switch = (d < r_switch) & can_switch
-    psi_ref = pi_h - beta_hat - vm.atan(y_e / delta_h)
-    theta_ref = pi_v + alpha_hat + vm.atan(z_e / delta_v)
-    alpha_next = alpha_hat + h * gamma_v * delta_v / math.sqrt(delta_v ** 2 + z_e ** 2) \
-        * _projection(alpha_hat, z_e, m_theta)
-    beta_next = beta_hat + h * gamma_h * delta_h / math.sqrt(delta_h ** 2 + y_e ** 2) \
-        * _projection(beta_hat, y_e, m_theta)
-    return psi_ref, theta_ref, y_e, z_e, switch, alpha_next, beta_next
-
-
-@compiled(inline="always")
-def los_observer_lanes(angle, rate, command, h, k_f, phi):
-    """:func:`~.guidance.los_observer` in lane form: ``phi = exp(-h / T_f)`` given, ``ssa_lanes``."""
-    xi = angle - rate
-    angle_next = angle + h * (rate + k_f * ssa_lanes(command - angle))
-    xi = phi * xi + (1.0 - phi) * angle
-    return angle_next, angle_next - xi
-
-
-def observer_decay(h: float, k_f: float) -> float:
-    """``phi = exp(-h / T_f)``, ``T_f = 1 / (K_f + 2 sqrt(K_f) + 1)``: the LOS observer's filter pole."""
-    return math.exp(-h / (1.0 / (k_f + 2.0 * math.sqrt(k_f) + 1.0)))
 
 
 # ---------------------------------------------------------------------------

@@ -58,7 +58,7 @@ from . import vecmath as vm
 from .base import Vessel, check_parameters, record_type, to_record
 from .lockstep import fixed_shape, make_closed_loop
 from .gnc import euler2q, ssa_lanes
-from .guidance import _BEYOND
+from .guidance import alos_3d_leg, los_observer_lanes, projection_lanes
 from .hydro import (
     _CYLINDER_CD,
     _RE_CRITICAL,
@@ -575,13 +575,6 @@ def _integral_smc_heading_lane(psi, r, psi_d, r_d, a_d, psi_int, k_d, k_sigma, l
     return delta, psi_int + h * e_psi
 
 
-@compiled(inline="always")
-def _alos_projection(theta_hat, tau, m_theta):
-    """MSS ``proj`` of ALOS3D (:func:`.guidance.alos_3d`): 0 when the estimate is beyond
-    +-M_theta and still growing, else ``tau``."""
-    return 0.0 if (abs(theta_hat) > m_theta and theta_hat * tau > 0.0) else tau
-
-
 # ---------------------------------------------------------------------------
 # equations of motion of one lane (the batched kernel's form of remus100_nu_dot)
 # ---------------------------------------------------------------------------
@@ -864,34 +857,12 @@ def _propeller_command(n_p, nav):
     return _clip(n_p + step * nav.n_rate, nav.n_max)
 
 
-@compiled(inline="always")
-def _los_observer_lane(angle, rate, command, h, k_f, phi):
-    """:func:`.guidance.los_observer` with ``phi = exp(-h / T_f)`` given: (angle, rate) next."""
-    xi = angle - rate
-    angle_next = angle + h * (rate + k_f * ssa_lanes(command - angle))
-    xi = phi * xi + (1.0 - phi) * angle
-    return angle_next, angle_next - xi
-
-
 @compiled
 def _cache_leg(wpt, n, carry, b):
     """Cache the active leg of lane ``b`` of ``carry`` (waypoints ``wpt[:n]``) as
-    :func:`.guidance.alos_3d` computes it each step (libm, so the same values)."""
+    :func:`.guidance.alos_3d` computes it each step (:func:`.guidance.alos_3d_leg`: libm, the same values)."""
     k = int(carry[_C_K, b])
-    x_k = wpt[k, 0]
-    y_k = wpt[k, 1]
-    z_k = wpt[k, 2]
-    if k < n - 1:
-        x_next = wpt[k + 1, 0]
-        y_next = wpt[k + 1, 1]
-        z_next = wpt[k + 1, 2]
-    else:                                  # beyond the last waypoint: hold the last leg's bearing and depth
-        bearing = math.atan2(wpt[n - 1, 1] - wpt[n - 2, 1], wpt[n - 1, 0] - wpt[n - 2, 0])
-        x_next = wpt[n - 1, 0] + _BEYOND * math.cos(bearing)
-        y_next = wpt[n - 1, 1] + _BEYOND * math.sin(bearing)
-        z_next = wpt[n - 1, 2]
-    pi_h = math.atan2(y_next - y_k, x_next - x_k)
-    pi_v = math.atan2(-(z_next - z_k), math.sqrt((x_next - x_k) ** 2 + (y_next - y_k) ** 2))
+    x_k, y_k, z_k, x_next, y_next, z_next, pi_h, pi_v, cos_h, sin_h, cos_v, sin_v = alos_3d_leg(wpt, n, k)
     carry[_C_LEG_K, b] = k
     carry[_C_LEG_X, b] = x_k
     carry[_C_LEG_Y, b] = y_k
@@ -901,10 +872,10 @@ def _cache_leg(wpt, n, carry, b):
     carry[_C_NEXT_Z, b] = z_next
     carry[_C_PI_H, b] = pi_h
     carry[_C_PI_V, b] = pi_v
-    carry[_C_COS_H, b] = math.cos(pi_h)
-    carry[_C_SIN_H, b] = math.sin(pi_h)
-    carry[_C_COS_V, b] = math.cos(pi_v)
-    carry[_C_SIN_V, b] = math.sin(pi_v)
+    carry[_C_COS_H, b] = cos_h
+    carry[_C_SIN_H, b] = sin_h
+    carry[_C_COS_V, b] = cos_v
+    carry[_C_SIN_V, b] = sin_v
     carry[_C_HAS_NEXT, b] = 1.0 if k < n - 1 else 0.0
 
 
@@ -974,13 +945,13 @@ def _make_step(lean: bool, lanes: int):
             psi_ref = carry[_C_PI_H, b] - beta_hat - vm.atan(y_e / nav.delta_h)
             theta_ref = carry[_C_PI_V, b] + alpha_hat + vm.atan(z_e / nav.delta_v)
             alpha_next = alpha_hat + h * nav.gamma_v * nav.delta_v / vm.sqrt(nav.delta_v ** 2 + z_e ** 2) \
-                * _alos_projection(alpha_hat, z_e, nav.m_theta)
+                * projection_lanes(alpha_hat, z_e, nav.m_theta)
             beta_next = beta_hat + h * nav.gamma_h * nav.delta_h / vm.sqrt(nav.delta_h ** 2 + y_e ** 2) \
-                * _alos_projection(beta_hat, y_e, nav.m_theta)
+                * projection_lanes(beta_hat, y_e, nav.m_theta)
 
             # 4. LOS observers: the references of the next step
-            theta_d, q_d = _los_observer_lane(theta_d, q_d, theta_ref, h, nav.k_f, constants.observer_phi)
-            psi_d, r_d = _los_observer_lane(psi_d, r_d, psi_ref, h, nav.k_f, constants.observer_phi)
+            theta_d, q_d = los_observer_lanes(theta_d, q_d, theta_ref, h, nav.k_f, constants.observer_phi)
+            psi_d, r_d = los_observer_lanes(psi_d, r_d, psi_ref, h, nav.k_f, constants.observer_phi)
             r_d = _clip(r_d, nav.r_max)
 
             # 5-6. ocean current (plus this step's noise) and propeller
