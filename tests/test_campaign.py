@@ -276,6 +276,9 @@ def test_the_command_line_runs_shared_searches(campaign, tmp_path, capsys):
     for task in CampaignSpec(runs=1, **TINY).tasks():
         assert SearchResult.load(tmp_path / "s" / task.relpath) == SearchResult.load(campaign / task.relpath)
     assert "--share 2" in " ".join(load_manifest(tmp_path / "s")["sessions"][0]["command"])
+    write_report(tmp_path / "s", tmp_path / "report", plots=False)
+    runs = (tmp_path / "report" / "tables" / "runs.md").read_text()
+    assert runs.count(" (2 together) |") == 2                  # one wall time for the two searches, said so
 
 
 def test_sharing_needs_the_default_searches(tmp_path):

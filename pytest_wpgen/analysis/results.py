@@ -60,7 +60,9 @@ class RunSummary:
         result has every registered profile's, a full one at least the run's.
     n_waypoints : N of the plan.
     n_cases / n_diverged : evaluations / of which diverged.
-    wall : seconds the search took (nan when not recorded).
+    wall : seconds the search took (nan when not recorded); with ``searches`` > 1 the wall
+        time of the searches that ran together, in one batch per generation.
+    searches : how many searches ran together (``run_searches``, a campaign's ``share``).
     plan : the original waypoints; settings : the search settings as saved.
     """
 
@@ -76,6 +78,7 @@ class RunSummary:
     n_cases: int
     n_diverged: int
     wall: float
+    searches: int = 1
     plan: Any = field(repr=False, default=None)
     settings: Mapping[str, Any] = field(repr=False, default_factory=dict)
     shared_settings: str = field(repr=False, default="")
@@ -201,11 +204,12 @@ def _summary(file: str, *, vessel: str, approach: str, seed: int, budget: int, p
     per_approach = _signature(settings, _PER_APPROACH_KEYS, ())
     match = _RUN_INDEX.search(file)
     wall = (timing or {}).get("wall", float("nan"))
+    searches = (timing or {}).get("searches", 1)
     return RunSummary(
         file=file, vessel=vessel, approach=approach, seed=seed, budget=budget, pop_size=pop_size,
         run=int(match.group(1)) if match else None, n_waypoints=plan.n, front=front, n_cases=n_cases,
         n_diverged=n_diverged, wall=float(wall) if isinstance(wall, (int, float)) else float("nan"),
-        plan=plan, settings=settings, shared_settings=shared, approach_settings=per_approach,
+        searches=int(searches) if isinstance(searches, int) and searches >= 1 else 1, plan=plan, settings=settings, shared_settings=shared, approach_settings=per_approach,
         profile=profile, final_front=tuple(final_front), classes=classes, history=dict(history or {}),
         result_form=result_form,
     )

@@ -227,6 +227,12 @@ def hypervolume_table(results: Sequence[VesselResults]) -> Table:
     )
 
 
+def _wall(seconds: float, searches: int) -> str:
+    if math.isnan(seconds):
+        return "–"
+    return f"{seconds:.1f}" if searches == 1 else f"{seconds:.1f} ({searches} together)"
+
+
 def runs_table(results: Sequence[VesselResults]) -> Table:
     """One row per usable run: vessel, approach, run, seed, HV, front size, diverged cases, wall time, file."""
     csv_rows = []
@@ -234,15 +240,15 @@ def runs_table(results: Sequence[VesselResults]) -> Table:
         for a in vr.approaches:
             for run, hv in zip(vr.runs[a], vr.hv[a]):
                 csv_rows.append((vr.vessel, a, "" if run.run is None else run.run, run.seed, float(hv),
-                                 len(run.front), run.n_diverged, run.n_cases, run.wall, run.file))
+                                 len(run.front), run.n_diverged, run.n_cases, run.wall, run.file, run.searches))
     rows = tuple((vessel_label(r[0]), approach_label(r[1]), str(r[2]), str(r[3]), f"{r[4]:.4f}", str(r[5]),
-                  str(r[6]), f"{r[8]:.1f}" if not math.isnan(r[8]) else "–", r[9]) for r in csv_rows)
+                  str(r[6]), _wall(r[8], r[10]), r[9]) for r in csv_rows)
     return Table(
         name="runs",
-        title="Every run",
+        title="Every run (wall time: of the search, or of the searches that ran together in one batch)",
         columns=("AV", "Approach", "run", "seed", "HV", "front size", "diverged", "wall (s)", "file"),
         rows=rows,
         csv_columns=("vessel", "approach", "run", "seed", "hv", "front_size", "n_diverged", "n_evaluations",
-                     "wall_s", "file"),
+                     "wall_s", "file", "searches_together"),
         csv_rows=tuple(csv_rows),
     )
