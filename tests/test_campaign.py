@@ -281,6 +281,22 @@ def test_the_command_line_runs_shared_searches(campaign, tmp_path, capsys):
     assert runs.count(" (2 together) |") == 2                  # one wall time for the two searches, said so
 
 
+def test_each_session_records_its_vector_path_and_the_report_tells_mixed_paths_apart(campaign, tmp_path):
+    from pytest_wpgen.vessels.vecmath import vector_path
+
+    sessions = load_manifest(campaign)["sessions"]
+    assert sessions[-1]["versions"]["vector_path"] == vector_path()      # results differ across paths
+    folder = tmp_path / "mixed"
+    shutil.copytree(campaign, folder)
+    manifest = load_manifest(folder)
+    first = dict(manifest["sessions"][0], versions={**manifest["sessions"][0]["versions"], "vector_path": "512"})
+    manifest["sessions"] = [first, *manifest["sessions"]]
+    (folder / "manifest.json").write_text(json.dumps(manifest))
+    write_report(folder, tmp_path / "report", plots=False)
+    report = (tmp_path / "report" / "report.md").read_text()
+    assert f"- vector paths: 512 in session(s) 1; {vector_path()} in session(s) 2" in report
+
+
 def test_sharing_needs_the_default_searches(tmp_path):
     with pytest.raises(ValueError, match="a custom execute runs one task at a time"):
         run_campaign(CampaignSpec(runs=1, **TINY), tmp_path / "x", execute=Counting(), share=2)

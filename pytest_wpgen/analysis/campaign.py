@@ -521,10 +521,15 @@ def _versions() -> dict[str, str]:
         pymoo_version = pymoo.__version__
     except ImportError:  # pragma: no cover
         pymoo_version = "not installed"
-    from .. import __version__
+    import numba
 
+    from .. import __version__
+    from ..vessels.vecmath import vector_path
+
+    # the vector path changes results in the last bits (vessels.vecmath): runs are reproducible on one path
     return {"pytest_wpgen": __version__, "python": platform.python_version(), "numpy": np.__version__,
-            "scipy": scipy.__version__, "pymoo": pymoo_version, "platform": platform.platform()}
+            "scipy": scipy.__version__, "pymoo": pymoo_version, "numba": numba.__version__,
+            "vector_path": vector_path(), "platform": platform.platform()}
 
 
 def load_manifest(folder: str | os.PathLike) -> dict[str, Any] | None:
@@ -658,7 +663,7 @@ def run_campaign(spec: CampaignSpec, folder: str | os.PathLike, backend: Any = N
 
     session = {"started": _now(), "command": list(command) if command is not None else None,
                "backend": getattr(backend, "description", type(backend).__name__),
-               "skipped": len(skipped), "ran": 0, "failed": 0, "interrupted": False}
+               "skipped": len(skipped), "ran": 0, "failed": 0, "interrupted": False, "versions": _versions()}
     sessions.append(session)
     _write_manifest(manifest_path, spec, tasks, status, sessions)
 

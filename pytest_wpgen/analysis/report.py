@@ -151,6 +151,15 @@ def _campaign_section(data: CampaignData) -> list[str]:
         versions = manifest.get("versions", {})
         if versions:
             lines.append("- versions: " + ", ".join(f"{k} {v}" for k, v in versions.items()))
+        paths: dict[str, list[int]] = {}
+        for number, session in enumerate(sessions, 1):
+            path = (session.get("versions") or {}).get("vector_path")
+            if isinstance(path, str):
+                paths.setdefault(path, []).append(number)
+        if len(paths) > 1:
+            lines.append("- vector paths: " + "; ".join(f"{path} in session(s) {', '.join(map(str, numbers))}"
+                                                         for path, numbers in paths.items())
+                         + " (runs made on different paths can differ in the last bits, hence in their search)")
         lines.append(f"- seeds: {manifest.get('seed_rule', '')}")
         tasks = [t for t in manifest.get("tasks", []) if isinstance(t, dict) and isinstance(t.get("file"), str)]
         absent = [t["file"] for t in tasks if not (data.folder / t["file"]).exists()]
