@@ -33,7 +33,7 @@ import numpy as np
 from .fitness import UNSTABLE_DENOMINATORS, fit_dist_wps, fit_unstable
 from .oracles.classify import SIGNALS, ClassifierSettings, LaneRecord, classify_lanes
 from .search.result import Case
-from .vessels.base import LeanTrajectory
+from .vessels.base import LeanTrajectory, Vessel
 from .vessels.contract import VesselContractError
 from .waypoints import Waypoints
 from .validation import integer
@@ -181,20 +181,22 @@ def _failed(task: EvaluationTask, waypoints: Waypoints, exc: BaseException) -> C
                 diverged=True, error=f"{type(exc).__name__}: {exc}")
 
 
-def lane_groups(waypoints: Sequence[Waypoints], width: int) -> list[np.ndarray]:
+def lane_groups(waypoints: Sequence[Waypoints], width: int, call_lanes: int = Vessel.call_lanes) -> list[np.ndarray]:
     """Indices of the waypoint sets to simulate together, one array per ``simulate_batch`` call.
 
     A lockstep call runs until its last lane is done, with every lane computed
-    meanwhile, in whole vectors of ``width`` lanes.  A batch of at most two
-    vectors is one call; a larger one (searches sharing a batch) is cut into
-    calls of ``width`` plans of similar length (m), whose lanes then finish at
-    about the same time.  Lanes do not depend on their neighbours, so the
-    grouping never changes a result.
+    meanwhile, in whole vectors of ``width`` lanes, and its cost per step has a fixed
+    part besides the lanes.  A batch of at most ``max(call_lanes, 2 width)`` plans
+    (``call_lanes``: the vessel's :attr:`~pytest_wpgen.vessels.Vessel.call_lanes`) is one
+    call; a larger one (searches sharing a batch) is cut into calls of that many plans of
+    similar length (m), whose lanes then finish at about the same time.  Lanes do not
+    depend on their neighbours, so the grouping never changes a result.
     """
-    if len(waypoints) <= 2 * width:
+    size = max(int(call_lanes), 2 * width)
+    if len(waypoints) <= size:
         return [np.arange(len(waypoints))]
     order = np.argsort([w.leg_lengths.sum() for w in waypoints], kind="stable")
-    return [order[i:i + width] for i in range(0, len(order), width)]
+    return [order[i:i + size] for i in range(0, len(order), size)]
 
 
 class _BrokenContract(RuntimeError):
@@ -208,7 +210,7 @@ def simulate_lanes(task: EvaluationTask, waypoints: Sequence[Waypoints]) -> list
     # the authors' leg split looks for the last waypoint within R_switch: run on past the switch
     stop_early = not (task.classify and task.classifier.leg_split == "r-switch")
     lanes: list[Any] = [None] * len(waypoints)
-    for group in lane_groups(waypoints, vector_width()):
+    for group in lane_groups(waypoints, vector_width(), getattr(task.vessel, "call_lanes", Vessel.call_lanes)):
         runs = list(task.vessel.simulate_batch([waypoints[i] for i in group], log=task.log,
                                                stop_at_last_waypoint=stop_early))
         if len(runs) != len(group):

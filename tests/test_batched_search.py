@@ -123,11 +123,11 @@ class CountingRemus(Remus100):
 def lockstep_calls(*batch_sizes: int) -> list[int]:
     """The ``simulate_batch`` calls (lanes each) that batches of these sizes become on this CPU.
 
-    A batch of at most two vectors is one call; a larger one is cut into vectors (:func:`lane_groups`):
-    a population of 10 is one call with 8-wide vectors (AVX-512) and 4 + 4 + 2 with 4-wide ones (AVX2).
+    A batch of at most ``max(call_lanes, 2 vectors)`` plans is one call; a larger one is cut into
+    calls of that many (:func:`lane_groups`): a population of 10 is one Remus 100 call on every CPU.
     """
     plan = wpgen.Waypoints([[0.0, 0.0], [100.0, 0.0]])
-    return [len(g) for n in batch_sizes for g in lane_groups([plan] * n, vector_width())]
+    return [len(g) for n in batch_sizes for g in lane_groups([plan] * n, vector_width(), Remus100.call_lanes)]
 
 
 def test_a_search_simulates_each_population_as_one_batch():
@@ -148,17 +148,30 @@ def test_a_large_shared_batch_is_simulated_in_vectors_of_plans_of_similar_length
     auv = CountingRemus()
     task = EvaluationTask(vessel=auv, plan=space.plan, worst_dist=space.max_distance)
     width = vector_width()
-    n = 2 * width + 3
+    size = max(auv.call_lanes, 2 * width)
+    n = size + 3
     points = some_waypoints(space, n, seed=8)
     cases = evaluate_batch(task, points)
-    assert auv.batches == [width] * (n // width) + [n % width]
+    assert auv.batches == [size, 3]
     lengths = [wpgen.Waypoints(p).leg_lengths.sum() for p in points]
-    groups = lane_groups([wpgen.Waypoints(p) for p in points], width)
+    groups = lane_groups([wpgen.Waypoints(p) for p in points], width, auv.call_lanes)
     assert sorted(i for g in groups for i in g) == list(range(n))
     assert [max(lengths[i] for i in a) <= min(lengths[i] for i in b) for a, b in zip(groups, groups[1:])] \
         == [True] * (len(groups) - 1)
     assert cases == [evaluate_case(task, p) for p in points]          # grouping never changes a case
-    assert [len(g) for g in lane_groups([wpgen.Waypoints(p) for p in points[:2 * width]], width)] == [2 * width]
+    assert [len(g) for g in lane_groups([wpgen.Waypoints(p) for p in points[:size]], width, auv.call_lanes)] \
+        == [size]
+    assert lockstep_calls(10) == [10]                                # a population: one call
+
+
+@pytest.mark.parametrize("name", ["mariner", "remus100", "npsauv"])
+@pytest.mark.parametrize("width", [1, 2, 4, 8])
+def test_a_population_is_cut_into_calls_of_the_vessels_call_lanes(name, width):
+    size = max(vessels.get(name).call_lanes, 2 * width)
+    plans = [wpgen.Waypoints([[0.0, 0.0], [100.0 + i, 0.0]]) for i in range(10)]
+    calls = lane_groups(plans, width, vessels.get(name).call_lanes)
+    assert sorted(i for c in calls for i in c) == list(range(10))
+    assert [len(c) for c in calls] == ([10] if size >= 10 else [size] * (10 // size) + [10 % size] * (10 % size > 0))
 
 
 def test_a_process_pool_ships_one_contiguous_share_per_worker(task, space, three_processes, monkeypatch):

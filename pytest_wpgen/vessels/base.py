@@ -299,6 +299,12 @@ class Vessel(abc.ABC):
     _row_k: ClassVar[int] = -1
     #: rows of the lean log (a sub-sequence of :data:`.logs.LEAN_NAMES`)
     _lean: ClassVar[tuple[str, ...]] = ()
+    #: lanes per ``simulate_batch`` call that a search groups a large batch into (at least two
+    #: vectors): a call's cost per step is its lanes plus a fixed part (the skeleton's stop
+    #: checks, the step call, shared phases), which a larger call spreads over more lanes.
+    #: Measured per kernel (``benchmarks/bench_search.py``); a vessel whose kernel does not gain
+    #: from it states a smaller number.
+    call_lanes: ClassVar[int] = 16
 
     def _initial_lanes(self, wpt: np.ndarray, n_wpt: np.ndarray, navigation: Any, carry: np.ndarray) -> None:
         """Fill ``carry`` (``_n_carry``, B) with the state of step 0 of each lane (lockstep kernels)."""
