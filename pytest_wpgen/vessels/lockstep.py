@@ -129,26 +129,41 @@ def _closed_loop_template(start, stop, period, hook, n_lanes, carry, log, legs, 
     # whole vectors: the spare lanes of the last one are computed too (they hold a valid
     # plan and are never read), so that no lane runs the slower scalar remainder loop
     n_compute = min(carry.shape[1], (n_lanes + _WIDTH - 1) // _WIDTH * _WIDTH)
+    running = 0
+    for b in range(n_lanes):
+        if status[b] == RUNNING:
+            running += 1
+    if running == 0:
+        return
     for i in range(start, stop):
         for b in range(n_lanes):
             legs[i, b] = int(carry[_ROW_K, b])
         _STEP(i, i if has_noise else 0, n_compute, carry, log, args)
-        running = 0
+        # Does a running lane stop after this step?  One branch-free pass over the lanes
+        # (x * 0 is NaN exactly when x is inf or NaN); the lanes are looked at one by one
+        # only on the rare steps where one does.
+        stopping = False
         for b in range(n_lanes):
-            if status[b] == RUNNING:
-                finite = True
-                for j in range(_N_STATE):
-                    finite = finite and math.isfinite(carry[j, b])
-                k = int(carry[_ROW_K, b])
-                why = step_status(finite, k, n_wpt[b], stop_at_last_waypoint)
-                if why == RAN:
-                    running += 1
-                else:
-                    status[b] = why
-                    rows[b] = i + 1
-                    k_end[b] = k
-        if running == 0:
-            return
+            not_finite = 0.0
+            for j in range(_N_STATE):
+                not_finite += carry[j, b] * 0.0
+            at_last = int(carry[_ROW_K, b]) == n_wpt[b] - 1
+            stopping |= (status[b] == RUNNING) & ((not_finite != not_finite) | (stop_at_last_waypoint & at_last))
+        if stopping:
+            for b in range(n_lanes):
+                if status[b] == RUNNING:
+                    finite = True
+                    for j in range(_N_STATE):
+                        finite = finite and math.isfinite(carry[j, b])
+                    k = int(carry[_ROW_K, b])
+                    why = step_status(finite, k, n_wpt[b], stop_at_last_waypoint)
+                    if why != RAN:
+                        running -= 1
+                        status[b] = why
+                        rows[b] = i + 1
+                        k_end[b] = k
+            if running == 0:
+                return
         if i + 1 == next_hook:
             next_hook += period
             if i + 1 < stop and hook(i + 1) != 0:
