@@ -234,6 +234,51 @@ def test_local_processes_give_the_same_results_as_in_process(campaign, tmp_path)
     assert load_manifest(tmp_path / "p")["sessions"][0]["backend"] == "local processes (2)"
 
 
+class Sleeping:
+    """An ``execute`` that notes its worker's pid and then sleeps (a long search)."""
+
+    def __init__(self, folder: Path):
+        self.folder = str(folder)
+
+    def __call__(self, task):
+        (Path(self.folder) / f"pid-{os.getpid()}").write_text(task.key)
+        time.sleep(120)
+        return execute_task(task)
+
+
+def _alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    with open(f"/proc/{pid}/stat") as f:                 # a zombie is not running
+        return f.read().rsplit(")", 1)[1].split()[0] != "Z"
+
+
+@pytest.mark.timeout(120)
+@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="reads /proc")
+def test_an_interrupt_ends_the_running_worker_processes_at_once(tmp_path):
+    # the finding: `kill` of `wpgen experiment` printed "interrupted" and then waited for the
+    # running searches to end (the pool had forgotten its processes when asked to end them)
+    spec = CampaignSpec(runs=2, **TINY)
+    previous = signal.signal(signal.SIGALRM, lambda *_: (_ for _ in ()).throw(KeyboardInterrupt()))
+    started = time.perf_counter()
+    try:
+        signal.setitimer(signal.ITIMER_REAL, 8.0)         # the workers are sleeping by then
+        outcome = run_campaign(spec, tmp_path / "c", backend=LocalBackend(2), execute=Sleeping(tmp_path))
+    finally:
+        signal.setitimer(signal.ITIMER_REAL, 0.0)
+        signal.signal(signal.SIGALRM, previous)
+    assert outcome.interrupted and not outcome.ran
+    pids = [int(p.name.split("-")[1]) for p in tmp_path.glob("pid-*")]
+    assert len(pids) == 2
+    deadline = time.perf_counter() + 10.0
+    while any(_alive(pid) for pid in pids) and time.perf_counter() < deadline:
+        time.sleep(0.1)
+    assert not any(_alive(pid) for pid in pids)
+    assert time.perf_counter() - started < 40.0
+
+
 @pytest.mark.timeout(240)
 def test_a_killed_worker_process_is_rerun_or_failed_clearly_never_a_hang(tmp_path):
     spec = CampaignSpec(runs=1, **TINY)

@@ -426,13 +426,16 @@ class LocalBackend:
 
 def _terminate(pool: Any) -> None:
     """Stop a process pool now: cancel what has not started, end the worker processes."""
-    pool.shutdown(wait=False, cancel_futures=True)
-    if hasattr(pool, "terminate_workers"):          # Python >= 3.14
+    if hasattr(pool, "terminate_workers"):          # Python >= 3.14 (it shuts the pool down too)
         pool.terminate_workers()
         return
-    for process in list((getattr(pool, "_processes", None) or {}).values()):
+    # taken before shutdown(), which forgets them: the running tasks would then go on to
+    # their end, and the interpreter's exit would wait for them
+    processes = list((getattr(pool, "_processes", None) or {}).values())
+    pool.shutdown(wait=False, cancel_futures=True)
+    for process in processes:
         process.terminate()
-    for process in list((getattr(pool, "_processes", None) or {}).values()):
+    for process in processes:
         process.join(timeout=5)
 
 
