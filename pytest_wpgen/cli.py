@@ -17,6 +17,7 @@ with status 2 and a one-line message.  ``experiment`` and ``report`` are
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 import time
 from collections import Counter
@@ -160,7 +161,12 @@ def _search(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
     progress = None if args.quiet else ProgressBar(err)
     res = run_search(vessel, strategy=args.strategy, budget=args.budget, pop_size=args.pop_size,
                      seed=args.seed, workers=args.workers, progress=progress, profile=args.profile)
-    json_path = res.save(out_dir / "result.json")
+    written = [res.save(out_dir / "result.json")]
+    if not args.no_plot:
+        from .plotting import plot_search
+
+        written.append(plot_search(res, vessel, out_dir / "search.png"))
+    # printed once every file is written: a reader that stops reading (| head) loses no file
     front = res.front_of()                  # the profile's front (PlatEMO's final population by default)
     types = Counter(c.leg_classes for c in front)
     common = ", ".join(f"{'/'.join(t)} x{n}" for t, n in types.most_common(3))
@@ -171,12 +177,8 @@ def _search(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
         f"{max((c.unstable for c in front), default=float('nan')):.4f}; front path types: {common or 'none'}; "
         f"profile {args.profile}\n"
     )
-    out.write(f"wrote {json_path}\n")
-    if not args.no_plot:
-        from .plotting import plot_search
-
-        png = plot_search(res, vessel, out_dir / "search.png")
-        out.write(f"wrote {png}\n")
+    for path in written:
+        out.write(f"wrote {path}\n")
     return 0
 
 
@@ -195,6 +197,9 @@ def main(argv: Sequence[str] | None = None, stdout: TextIO | None = None, stderr
         if args.command == "search":
             return _search(args, out, err)
         return args.handler(args, out, err)
+    except BrokenPipeError:                 # the reader of stdout went away (| head): not an error of ours
+        _silence(out)
+        return 141
     except (ValueError, OSError, ImportError) as exc:
         message = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
         err.write(f"wpgen {args.command}: error: {message}\n")
@@ -202,6 +207,18 @@ def main(argv: Sequence[str] | None = None, stdout: TextIO | None = None, stderr
     except KeyboardInterrupt:
         err.write("wpgen: interrupted\n")
         return 130
+
+
+def _silence(stream: TextIO) -> None:
+    """Point a closed pipe's file descriptor at /dev/null, so that the interpreter's final flush
+    does not fail again on it."""
+    try:
+        descriptor = stream.fileno()
+    except (AttributeError, OSError, ValueError):
+        return
+    devnull = os.open(os.devnull, os.O_WRONLY)
+    os.dup2(devnull, descriptor)
+    os.close(devnull)
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -61,6 +61,23 @@ def test_the_search_picture_re_simulates_cases_beyond_the_remus_rating(tmp_path)
     assert (tmp_path / "search.png").read_bytes().startswith(PNG_MAGIC)
 
 
+class ClosedPipe(io.StringIO):
+    """The stdout of ``wpgen search ... | head -1`` once ``head`` has gone."""
+
+    def write(self, text):
+        raise BrokenPipeError(32, "Broken pipe")
+
+
+def test_a_reader_that_goes_away_loses_no_file_and_gets_no_error(tmp_path):
+    # the finding: "wpgen search ... | head" printed "error: Broken pipe" and never wrote search.png
+    err = io.StringIO()
+    status = main(["search", "remus100", "--budget", "20", "--seed", "1", "--quiet", "--out", str(tmp_path)],
+                  stdout=ClosedPipe(), stderr=err)
+    assert status == 141 and err.getvalue() == ""                  # 128 + SIGPIPE, as `yes | head` ends
+    assert SearchResult.load(tmp_path / "result.json").n_evaluations == 20
+    assert (tmp_path / "search.png").read_bytes().startswith(PNG_MAGIC)
+
+
 def test_quiet_search_prints_no_progress(tmp_path):
     status, _, err = run("search", "mariner", "--strategy", "rnd", "--budget", "4", "--pop-size", "2",
                          "--out", str(tmp_path), "--no-plot", "--quiet")
