@@ -382,7 +382,6 @@ def _block_loop_template(start, stop, period, hook, n_lanes, carry, log, legs, n
                 carry[r, b] = block[r * _WIDTH + l]
 
 
-
 # ---------------------------------------------------------------------------
 # the lane step
 # ---------------------------------------------------------------------------
