@@ -9,7 +9,11 @@ number 1, and an entry ends up lost or, worse, naming the other signature's mach
 
 from __future__ import annotations
 
+import os
+import sys
 import threading
+
+import pytest
 
 from pytest_wpgen.vessels.jit import SerialisedCacheFile
 
@@ -84,3 +88,46 @@ def test_a_kernel_cache_entry_carries_this_process_vector_path():
 
     kernel = next(value for value in vars(mariner).values() if hasattr(value, "_cache"))
     assert kernel._cache._cache_file._variant == f"vecmath={vecmath.vector_path()}"
+
+
+_COMPILE_ONE = r"""
+import sys
+from pytest_wpgen import vessels
+auv = vessels.get("remus100")
+plan = auv.default_waypoints
+if sys.argv[1] == "single":
+    auv.simulate(plan, t_final=30.0)                              # the 1-lane full-log loop
+else:
+    auv.simulate_batch([plan] * 6, t_final=30.0, log="lean")     # the 8-lane lean loop
+"""
+
+_LOAD_BOTH = r"""
+import numpy as np
+from pytest_wpgen import vessels
+auv = vessels.get("remus100")
+plan = auv.default_waypoints
+single = auv.simulate(plan, t_final=30.0)
+lane = auv.simulate_batch([plan] * 6, t_final=30.0, log="lean")[3]
+same = np.array_equal(lane.yaw, single.attitude[:, 2]) and np.array_equal(lane.x, single.position[:, 0])
+print("same" if same else "different")
+"""
+
+
+@pytest.mark.timeout(600)
+def test_kernels_cached_by_two_processes_run_right_in_a_third(tmp_path):
+    # the finding: the steps of one factory shared a symbol name; two processes that each compiled
+    # one (a 1-lane full log, an 8-lane lean log) cached loops that a third process, loading both,
+    # linked to one step: its batch lanes differed from its single runs (and could crash)
+    import shutil
+    import subprocess
+
+    # each compiles from an empty cache (so numba numbers their functions alike), as two xdist
+    # workers starting together do; their caches are then one (as a shared __pycache__ is)
+    for which in ("single", "batch"):
+        env = dict(os.environ, NUMBA_CACHE_DIR=str(tmp_path / which))
+        subprocess.run([sys.executable, "-c", _COMPILE_ONE, which], env=env, check=True, timeout=300)
+        shutil.copytree(tmp_path / which, tmp_path / "shared", dirs_exist_ok=True)
+    env = dict(os.environ, NUMBA_CACHE_DIR=str(tmp_path / "shared"))
+    out = subprocess.run([sys.executable, "-c", _LOAD_BOTH], env=env, check=True, timeout=300,
+                         capture_output=True, text=True).stdout.split()
+    assert out[-1] == "same"

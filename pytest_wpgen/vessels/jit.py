@@ -30,7 +30,7 @@ try:
 except ImportError:  # pragma: no cover - Windows: saves are not serialised there
     fcntl = None
 
-__all__ = ["compiled", "refresh_stale_cache", "SerialisedCacheFile"]
+__all__ = ["compiled", "refresh_stale_cache", "SerialisedCacheFile", "source_tag"]
 
 
 def compiled(function=None, **options):
@@ -43,8 +43,35 @@ def compiled(function=None, **options):
     _refresh_once()
     options = {"cache": True, "error_model": "numpy", **options}
     if function is None:
-        return lambda f: _serialised(njit(**options)(f))
-    return _serialised(njit(**options)(function))
+        return lambda f: _serialised(njit(**options)(_named_apart(f)))
+    return _serialised(njit(**options)(_named_apart(function)))
+
+
+def _named_apart(function):
+    """``function`` with a qualified name of its own when it is one of a factory's closures.
+
+    numba names a compiled function's machine code after its qualified name, its
+    argument types and a per-process counter.  The closures of one factory (the steps
+    of ``_make_step(lean, lanes)``) share a qualified name and argument types, and two
+    processes compiling two of them can give both the same counter: the cached closed
+    loops of, say, a 1-lane full log and an 8-lane lean log then each hold a step under
+    one symbol, and a process loading both links one loop to the other's step (a lane
+    computed with another capacity and log layout: wrong results or a crash).  The suffix
+    is made of the closure's values and the sources' digest, so it is the same in every
+    process of one version of the package and differs between steps and between versions.
+    """
+    if not function.__closure__ or "<locals>" not in function.__qualname__:
+        return function
+    parts = [_sources_digest()]
+    for cell in function.__closure__:
+        value = cell.cell_contents
+        if isinstance(value, (bool, int, float, str)):
+            parts.append(repr(value))
+        else:
+            parts.append(getattr(getattr(value, "py_func", value), "__qualname__", type(value).__name__))
+    tag = hashlib.sha256("|".join(parts).encode()).hexdigest()[:12]
+    function.__qualname__ = f"{function.__qualname__}_{tag}"
+    return function
 
 
 def _serialised(dispatcher):
@@ -117,6 +144,27 @@ class SerialisedCacheFile(IndexDataCacheFile):
             self._save_index(overloads)
 
 
+def source_tag() -> str:
+    """A short tag of this version of the simulators' sources, for names of generated kernels:
+    a kernel cached by a process running other sources is then never looked up, nor linked."""
+    return _sources_digest()[:12]
+
+
+@functools.cache
+def _sources_digest() -> str:
+    """:func:`_digest_of` the package's ``vessels`` sources, once per process."""
+    return _digest_of(Path(__file__).resolve().parent)
+
+
+def _digest_of(folder: Path) -> str:
+    """sha256 (hex) of numba's version and every ``*.py`` source in ``folder``."""
+    digest = hashlib.sha256(numba.__version__.encode())
+    for source in sorted(folder.glob("*.py")):
+        digest.update(source.name.encode())
+        digest.update(source.read_bytes())
+    return digest.hexdigest()
+
+
 @functools.cache
 def _refresh_once() -> bool:
     return refresh_stale_cache()
@@ -137,18 +185,15 @@ def refresh_stale_cache(package_dir: str | os.PathLike | None = None) -> bool:
     if os.environ.get("NUMBA_CACHE_DIR"):
         return False
     folder = Path(package_dir) if package_dir is not None else Path(__file__).resolve().parent
-    digest = hashlib.sha256(numba.__version__.encode())
-    for source in sorted(folder.glob("*.py")):
-        digest.update(source.name.encode())
-        digest.update(source.read_bytes())
+    digest = _digest_of(folder)
     stamp = folder / "__pycache__" / "wpgen-kernels.sha256"
-    if stamp.exists() and stamp.read_text().strip() == digest.hexdigest():
+    if stamp.exists() and stamp.read_text().strip() == digest:
         return False
     try:
         stamp.parent.mkdir(exist_ok=True)
         for cached in list(stamp.parent.glob("*.nbi")) + list(stamp.parent.glob("*.nbc")):
             cached.unlink(missing_ok=True)
-        stamp.write_text(digest.hexdigest())
+        stamp.write_text(digest)
     except OSError:
         return False
     return True

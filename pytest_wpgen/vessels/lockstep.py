@@ -59,7 +59,7 @@ from numba.core import cgutils
 from numba.extending import intrinsic
 
 from .adaptation import HOOK_STOP, RAN, step_status
-from .jit import compiled
+from .jit import compiled, source_tag
 from .vecmath import vector_width
 
 __all__ = ["RUNNING", "MAX_LANES", "LANE_CAPACITIES", "lane_capacity", "make_closed_loop", "fixed_shape", "lane_function"]
@@ -107,7 +107,7 @@ def make_closed_loop(step: Callable, n_state: int, row_k: int, key: str | None =
         key = "_".join(str(value) for value in cells if isinstance(value, (bool, int, str))) or "step"
     key = re.sub(r"[^A-Za-z0-9_]", "_", key)
 
-    name = f"closed_loop__{step.py_func.__module__.rsplit('.', 1)[-1]}__{key}"
+    name = f"closed_loop__{step.py_func.__module__.rsplit('.', 1)[-1]}__{key}__{source_tag()}"
     namespace = dict(_closed_loop_template.__globals__, _STEP=step, _N_STATE=int(n_state), _ROW_K=int(row_k))
     function = FunctionType(_closed_loop_template.__code__, namespace, name)
     function.__qualname__ = name

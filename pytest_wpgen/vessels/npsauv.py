@@ -46,7 +46,7 @@ from . import vecmath as vm
 from .base import Vessel, check_parameters, record_type, to_record
 from .gnc import sat, ssa_lanes
 from .guidance import alos_3d_leg, alos_3d_track, los_observer_lanes, observer_decay
-from .jit import compiled
+from .jit import compiled, source_tag
 from .adaptation import DIVERGED, HOOK_STOP, LAST_WAYPOINT
 from .lockstep import RUNNING
 from .logs import ROW_ATTITUDE, ROW_POSITION, ROW_SIGNALS, ROW_VELOCITY, ROW_Y_E, ROW_Z_E
@@ -291,7 +291,7 @@ def make_block_loop(step, refresh, width: int, n_state: int, row_k: int, n_carry
     block position and any batch.
     """
 
-    name = f"closed_loop__npsauv__{key}"
+    name = f"closed_loop__npsauv__{key}__{source_tag()}"
     namespace = dict(_block_loop_template.__globals__, _STEP=step, _REFRESH=refresh, _WIDTH=int(width),
                      _N_STATE=int(n_state), _ROW_K=int(row_k), _N_CARRY_=int(n_carry), _ROW_LOG=int(row_log),
                      _ROW_NOISE=int(row_noise), _N_NOISE_=int(n_noise), _N_BLOCK_=int(n_block))
