@@ -101,7 +101,7 @@ def _positions_at(lane: Any, rows: Any, dim: int) -> np.ndarray:
     (K, 3) ``position`` is a new array: only the rows asked for are read)."""
     rows = np.asarray(rows, dtype=np.int64)
     if isinstance(lane, LeanTrajectory):
-        return np.stack([axis[rows] for axis in (lane.x, lane.y, lane.z)[:dim]], axis=1).reshape(rows.size, dim)
+        return np.stack([axis[rows] for axis in (lane.x, lane.y, lane.z)[:dim]], axis=1)
     return np.asarray(lane.position)[rows, :dim]
 
 

@@ -29,9 +29,9 @@ _BEYOND = 1e10
 
 
 @compiled
-def _next_point(wpt, k):
-    """The point the active leg heads for: waypoint k+1, or far along the last leg."""
-    n = wpt.shape[0]
+def _next_point(wpt, n, k):
+    """The (x, y) the active leg heads for (m): waypoint k+1, or far along the last leg once
+    ``k = n - 1`` (``n``: the plan's waypoints, the first ``n`` rows of ``wpt``)."""
     if k < n - 1:
         return wpt[k + 1, 0], wpt[k + 1, 1]
     bearing = math.atan2(wpt[n - 1, 1] - wpt[n - 2, 1], wpt[n - 1, 0] - wpt[n - 2, 0])
@@ -56,7 +56,7 @@ def los_chi(x, y, wpt, k, delta_h, r_switch):
     n = wpt.shape[0]
     xk = wpt[k, 0]
     yk = wpt[k, 1]
-    x_next, y_next = _next_point(wpt, k)
+    x_next, y_next = _next_point(wpt, n, k)
     pi_h = math.atan2(y_next - yk, x_next - xk)
     x_e = (x - xk) * math.cos(pi_h) + (y - yk) * math.sin(pi_h)
     y_e = -(x - xk) * math.sin(pi_h) + (y - yk) * math.cos(pi_h)
@@ -99,11 +99,8 @@ def alos_3d(x, y, z, wpt, k, alpha_hat, beta_hat,
     xk = wpt[k, 0]
     yk = wpt[k, 1]
     zk = wpt[k, 2]
-    x_next, y_next = _next_point(wpt, k)
-    if k < n - 1:
-        z_next = wpt[k + 1, 2]
-    else:
-        z_next = wpt[n - 1, 2]
+    x_next, y_next = _next_point(wpt, n, k)
+    z_next = wpt[min(k + 1, n - 1), 2]          # beyond the last waypoint: hold its depth
     pi_h = math.atan2(y_next - yk, x_next - xk)
     pi_v = math.atan2(-(z_next - zk), math.sqrt((x_next - xk) ** 2 + (y_next - yk) ** 2))
 
@@ -164,13 +161,7 @@ def los_leg_geometry(wpt, n, k):
     """
     xk = wpt[k, 0]
     yk = wpt[k, 1]
-    if k < n - 1:
-        x_next = wpt[k + 1, 0]
-        y_next = wpt[k + 1, 1]
-    else:
-        bearing = math.atan2(wpt[n - 1, 1] - wpt[n - 2, 1], wpt[n - 1, 0] - wpt[n - 2, 0])
-        x_next = wpt[n - 1, 0] + _BEYOND * math.cos(bearing)
-        y_next = wpt[n - 1, 1] + _BEYOND * math.sin(bearing)
+    x_next, y_next = _next_point(wpt, n, k)
     pi_h = math.atan2(y_next - yk, x_next - xk)
     length = math.sqrt((x_next - xk) ** 2 + (y_next - yk) ** 2)
     return xk, yk, math.cos(pi_h), math.sin(pi_h), length, pi_h
@@ -193,15 +184,8 @@ def alos_3d_leg(wpt, n, k):
     xk = wpt[k, 0]
     yk = wpt[k, 1]
     zk = wpt[k, 2]
-    if k < n - 1:
-        x_next = wpt[k + 1, 0]
-        y_next = wpt[k + 1, 1]
-        z_next = wpt[k + 1, 2]
-    else:
-        bearing = math.atan2(wpt[n - 1, 1] - wpt[n - 2, 1], wpt[n - 1, 0] - wpt[n - 2, 0])
-        x_next = wpt[n - 1, 0] + _BEYOND * math.cos(bearing)
-        y_next = wpt[n - 1, 1] + _BEYOND * math.sin(bearing)
-        z_next = wpt[n - 1, 2]
+    x_next, y_next = _next_point(wpt, n, k)
+    z_next = wpt[min(k + 1, n - 1), 2]          # beyond the last waypoint: hold its depth
     pi_h = math.atan2(y_next - yk, x_next - xk)
     pi_v = math.atan2(-(z_next - zk), math.sqrt((x_next - xk) ** 2 + (y_next - yk) ** 2))
     return (xk, yk, zk, x_next, y_next, z_next, pi_h, pi_v,
