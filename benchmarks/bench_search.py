@@ -14,7 +14,10 @@ another's caches or memory; engines alternate per vessel, A/B/A/B with
 * ``per-case`` this tree, one case at a time as today: ``simulate`` (the batch
   of one, full log), one case per worker task;
 * ``batch``    this tree as the search runs it: every population one
-  ``simulate_batch`` (lean log), one contiguous share per worker.
+  ``simulate_batch`` (lean log), one contiguous share per worker;
+* ``gate``     ``batch`` as the plugin runs a test of the front (its default
+  ``cases="front"``): ``classify_cases="front"``, only the front and the final
+  population classified, after the search (re-simulated, in the timing).
 
 For each vessel and engine the table gives, from a serial ``comb`` search of
 ``--budget`` evaluations (CPU time of this process, so other load on the
@@ -22,7 +25,7 @@ machine inflates it less than wall time):
 
 * sim ms: simulation CPU per evaluation (the search's cases re-simulated the
   engine's way: populations of 10 as batches, or one by one);
-* cls ms: turning a run into a case (classification, objectives);
+* cls ms: turning a run into a case (classification, objectives; ``gate``: the objectives only);
 * eval ms: CPU per evaluation of the whole search (simulation, classification,
   NSGA-II and bookkeeping); evals/s/core = 1000 / eval ms and "x today" its
   ratio to the ``today`` engine measured in the same run;
@@ -61,7 +64,7 @@ if _PACKAGE_ENV not in os.environ:
 
 #: The last commit before the batched engine (issue 10): scalar loops, one case per task.
 TODAY_REF = "2b476c8"
-ENGINES = ("today", "per-case", "batch")
+ENGINES = ("today", "per-case", "batch", "gate")
 TARGET_RATIO, TARGET_10K_S, TARGET_SCALING = 6.0, 30.0, 1.8
 POP_SIZE = 10
 
@@ -135,7 +138,7 @@ def _breakdown(engine: str, task, cases, sample: int) -> tuple[float, float]:
     points = [c.waypoints for c in cases[:sample]]
     vessel = task.vessel
     sim = summ = 0.0
-    if engine == "batch":
+    if engine in ("batch", "gate"):
         from pytest_wpgen.evaluate import summarise_lanes
 
         from pytest_wpgen.evaluate import simulate_lanes
@@ -185,10 +188,16 @@ def measure(vessel_name: str, engine: str, workers: int, budget: int, strategy: 
                               classifier=profile.classifier_for(vessel.name),
                               unstable_denominator=profile.unstable_denominator)
     out = {"vessel": vessel_name, "engine": engine, "workers": workers, "vector_path": _vector_path()}
+    classify = {"classify_cases": "front"} if engine == "gate" else {}
+    if engine == "gate":                  # what the search's own evaluations do: no classification
+        import dataclasses
+
+        task = dataclasses.replace(task, classify=False)
     evaluator, startup = _started(engine, workers, task, space.plan)
     w0, cpu0, t0 = _workers_cpu(evaluator), time.process_time(), time.perf_counter()
     try:
-        result = run_search(vessel, strategy=strategy, budget=budget, pop_size=POP_SIZE, seed=seed, workers=evaluator)
+        result = run_search(vessel, strategy=strategy, budget=budget, pop_size=POP_SIZE, seed=seed, workers=evaluator,
+                            **classify)
         wall, cpu, workers_cpu = time.perf_counter() - t0, time.process_time() - cpu0, _workers_cpu(evaluator) - w0
     finally:
         evaluator.close()

@@ -38,6 +38,11 @@ def select_cases(result: Any, selection: str, max_cases: int | None = None) -> l
     if selection == "front":
         chosen = list(result.front)
     elif selection == "unstable":
+        unclassified = sum(not c.leg_classes for c in result.cases)
+        if unclassified:
+            raise ValueError(f"selection 'unstable' needs every case's leg classes, but {unclassified} of the "
+                             f"{len(result.cases)} cases have none (the search ran with classify_cases='front' "
+                             f"or 'none'); search with classify_cases='all'")
         chosen = [c for c in result.cases if "unstable" in c.leg_classes]
     elif selection == "all":
         chosen = list(result.cases)

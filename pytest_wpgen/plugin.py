@@ -319,12 +319,20 @@ def _search_progress(writer: ProgressWriter, test_id: str, started: float):
 
 
 def _search_result(config: pytest.Config, run: EffectiveSearch, vessel: Any, test_id: str,
-                   writer: ProgressWriter | None = None, started: float | None = None):
-    """The search for ``run`` (shared by every test with the same configuration in this session)."""
-    from .search import run_search
+                   writer: ProgressWriter | None = None, started: float | None = None, selection: str = "front"):
+    """The search for ``run`` (shared by every test with the same configuration in this session).
+
+    A test that checks the front (``cases="front"``, the default) reads only the
+    front's leg classes, so a search first needed by one classifies just those
+    (``classify_cases="front"``): that saves the classification's quarter of every
+    evaluation.  A later test of the same search that selects from every case gets
+    the rest classified then (:func:`~pytest_wpgen.search.classify_all`).
+    """
+    from .search import classify_all, run_search
 
     state = config.stash[STATE_KEY]
     profile = config.stash[SETTINGS_KEY].profile
+    classify = "front" if selection == "front" else "all"
     key = (run, repr(vessel), profile)          # the vessel with its parameters and its navigation
     if key not in state.searches:
         began = time.perf_counter()
@@ -332,11 +340,14 @@ def _search_result(config: pytest.Config, run: EffectiveSearch, vessel: Any, tes
         try:
             result = run_search(vessel, strategy=run.strategy, budget=run.budget, pop_size=run.pop_size,
                                 seed=run.seed, workers=_search_workers(config),
-                                progress=progress, profile=profile)
+                                progress=progress, profile=profile, classify_cases=classify)
         finally:
             if writer is not None:
                 writer.close()
         state.searches[key] = (result, time.perf_counter() - began)
+    elif classify == "all":
+        result, wall = state.searches[key]
+        state.searches[key] = (classify_all(result, vessel, workers=_search_workers(config)), wall)
     return state.searches[key]
 
 
@@ -387,7 +398,7 @@ def pytest_pyfunc_call(pyfuncitem: pytest.Function):
     run = OracleRun(pyfuncitem.nodeid, vessel, search, settings, failure_types=(pytest.fail.Exception,),
                     skip_types=(pytest.skip.Exception,), reference_unstable=_reference_unstable(config, reference),
                     progress=writer, started=started)
-    result, wall = _search_result(config, search, vessel, pyfuncitem.nodeid, writer, started)
+    result, wall = _search_result(config, search, vessel, pyfuncitem.nodeid, writer, started, spec.cases)
     arguments = {name: pyfuncitem.funcargs[name] for name in pyfuncitem._fixtureinfo.argnames}
 
     def oracle(case: Any) -> None:

@@ -167,6 +167,28 @@ def test_every_test_of_one_configuration_shares_one_search(pytester):
     assert len(lines) == 2 and lines[0] == lines[1]
 
 
+def test_a_shared_search_classifies_every_case_once_a_test_selects_from_all(pytester):
+    # the front test runs first: its search classifies only the front; the second test of the
+    # same search reads every case, so the rest are classified before it runs
+    pytester.makepyfile("""
+        import pytest_wpgen as wpgen
+
+        LEGS = {"stable", "unstable", "missing"}
+
+        @wpgen.search(vessel="mariner", budget=20, seed=3)
+        def test_front(case):
+            assert case.leg_classes and set(case.leg_classes) <= LEGS
+
+        @wpgen.search(vessel="mariner", budget=20, seed=3, cases="all")
+        def test_every_case(case):
+            assert case.leg_classes and set(case.leg_classes) <= LEGS, case.describe()
+    """)
+    result = _run(pytester, "--wpgen-show-statistics")
+    result.assert_outcomes(passed=2)
+    lines = [line for line in result.outlines if line.startswith("  - ") and "evaluations" in line]
+    assert len(lines) == 2 and lines[0] == lines[1]          # one search
+
+
 def test_command_line_budget_overrides_the_marker(pytester):
     pytester.makepyfile(PASSING)
     result = _run(pytester, "--wpgen-budget=12", "--wpgen-show-statistics")

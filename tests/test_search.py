@@ -132,6 +132,64 @@ def test_progress_reports_every_batch(ship):
     assert last.elapsed >= reports[0].elapsed
 
 
+# ---- classifying only the front ---------------------------------------------------------------------
+@pytest.mark.parametrize("vessel, profile", [("mariner", "paper"), ("remus100", "authors-code")])
+def test_classify_front_classifies_the_front_and_the_final_population_as_classify_all_does(vessel, profile):
+    every = wpgen.run_search(vessel, strategy="comb", budget=30, pop_size=10, seed=4, profile=profile)
+    front = wpgen.run_search(vessel, strategy="comb", budget=30, pop_size=10, seed=4, profile=profile,
+                             classify_cases="front")
+    members = set(front.front_indices) | set(front.final_population)
+    # the same search: the objectives never read the classes
+    assert [c.waypoints for c in front.cases] == [c.waypoints for c in every.cases]
+    assert [(c.dist, c.unstable, c.leg_counts) for c in front.cases] == \
+        [(c.dist, c.unstable, c.leg_counts) for c in every.cases]
+    assert front.front_indices == every.front_indices and front.final_population == every.final_population
+    for i, case in enumerate(front.cases):
+        if i in members or case.diverged:
+            assert case.leg_classes == every.cases[i].leg_classes, i
+        else:
+            assert case.leg_classes == (), i
+    assert len(members) < len(front.cases)
+    assert front.settings["classified"].startswith("the front and the final population")
+    assert front.timing["classify_front"] > 0
+
+
+def test_classify_front_reports_the_same_missed_waypoints_while_searching():
+    seen = {}
+    for mode in ("all", "front"):
+        reports: list[SearchProgress] = []
+        wpgen.run_search("npsauv", strategy="rnd", budget=30, pop_size=10, seed=0, progress=reports.append,
+                         classify_cases=mode)
+        seen[mode] = [(p.front_size, p.best_unstable, p.best_missed_waypoint) for p in reports]
+    assert seen["front"] == seen["all"]
+
+
+@pytest.mark.parametrize("mode", ["front", "none"])
+def test_classify_all_completes_a_result_to_what_classify_all_gives(mode):
+    from pytest_wpgen import profiles
+    from pytest_wpgen.search import classify_all
+
+    every = wpgen.run_search("remus100", strategy="rnd", budget=20, pop_size=10, seed=5)
+    partial = wpgen.run_search("remus100", strategy="rnd", budget=20, pop_size=10, seed=5, classify_cases=mode)
+    assert partial != every
+    # the paper's profile searched beyond the Remus 100's depth rating: its vessel simulates them again
+    completed = classify_all(partial, profiles.get("paper").vessel_for(vessels.get("remus100")))
+    assert completed == every                        # cases, fronts and settings (but timing)
+    assert classify_all(completed, "remus100") is completed
+    with pytest.raises(ValueError, match="the result is a search on 'remus100'; got the vessel 'mariner'"):
+        classify_all(partial, "mariner")
+
+
+def test_an_unstable_selection_of_a_front_classified_search_is_a_clear_error(ship):
+    from pytest_wpgen.checking import select_cases
+
+    res = wpgen.run_search(ship, strategy="comb", budget=20, pop_size=10, seed=0, classify_cases="front")
+    assert select_cases(res, "front")
+    with pytest.raises(ValueError, match="selection 'unstable' needs every case's leg classes, but .* of the "
+                                         "20 cases have none .*classify_cases='all'"):
+        select_cases(res, "unstable")
+
+
 # ---- persistence ---------------------------------------------------------------------------------------
 def test_save_and_load_round_trip(result, tmp_path):
     path = result.save(tmp_path / "run" / "result.json")
@@ -195,6 +253,7 @@ def test_a_custom_plan_delta_and_authors_settings(ship):
     ({"unstable_denominator": "lengths"}, "unknown unstable_denominator 'lengths'"),
     ({"progress": "bar"}, "progress must be a callable"),
     ({"workers": 0}, "workers must be >= 1"),
+    ({"classify_cases": "some"}, "classify_cases must be True, False or one of 'all', 'front', 'none'; got 'some'"),
 ])
 def test_bad_input_is_a_clear_value_error(ship, kwargs, message):
     args = {"strategy": "comb", "budget": 10, "pop_size": 10, "seed": 0, **kwargs}

@@ -2,7 +2,7 @@
 
 The entry point is :func:`run_search`; it returns a :class:`SearchResult` of
 :class:`Case` summaries.  :func:`run_searches` runs several searches with their
-populations evaluated together.  The names below are imported on first use (pymoo is heavy).
+populations evaluated together; :func:`classify_all` classifies what a search left unclassified.  The names below are imported on first use (pymoo is heavy).
 """
 
 from __future__ import annotations
@@ -11,7 +11,7 @@ import importlib
 from typing import Any
 
 __all__ = ["Case", "SearchResult", "SearchProgress", "SearchSpace", "STRATEGIES", "SEEDINGS",
-           "non_dominated", "run_search", "run_searches"]
+           "classify_all", "non_dominated", "run_search", "run_searches"]
 
 #: Public name -> submodule it lives in.
 _LAZY = {
@@ -20,6 +20,7 @@ _LAZY = {
     "non_dominated": ".result",
     "STRATEGIES": ".runner",
     "SearchProgress": ".runner",
+    "classify_all": ".runner",
     "run_search": ".runner",
     "run_searches": ".runner",
     "SEEDINGS": ".seeding",

@@ -36,6 +36,8 @@ class Case:
     unstable : fit_unstable (samples / m with the paper's denominator), maximised.
     leg_counts : samples on each of the N-1 legs (the paper's |sp_i|).
     leg_classes : ``"stable" | "unstable" | "missing"`` per leg; the path type.
+        Empty for a case the search did not classify (``run_search(classify_cases=...)``
+        ``"front"``: cases off the front and out of the final population; ``"none"``).
     switch_times : times (s) at which the guidance switched to the next waypoint.
     switch_positions : vessel positions (m, same D as the waypoints) at those switches.
     reached_all : the last waypoint became active.

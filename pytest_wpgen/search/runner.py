@@ -38,10 +38,19 @@ from .result import Case, SearchResult, non_dominated
 from .seeding import WaypointSampling
 from .space import SearchSpace
 
-__all__ = ["STRATEGIES", "SearchProgress", "run_search", "run_searches"]
+__all__ = ["CLASSIFY_CASES", "STRATEGIES", "SearchProgress", "classify_all", "run_search", "run_searches"]
 
 #: Strategies ``run_search`` knows: the three WPgen seedings and the random-search baseline.
 STRATEGIES = approaches.names()
+
+#: What ``run_search(classify_cases=...)`` accepts (True is ``"all"``, False is ``"none"``).
+CLASSIFY_CASES = ("all", "front", "none")
+
+#: ``settings["classified"]`` of each ``classify_cases`` (``"none"``'s is what a campaign's
+#: compact result then does: it classifies its front members by re-simulation).
+_CLASSIFIED = {"all": "every case",
+               "front": "the front and the final population (re-simulated after the search)",
+               "none": "front members only (re-simulated after the search)"}
 
 
 @dataclass(frozen=True)
@@ -97,6 +106,9 @@ class _Recorder:
         if self.progress is not None:
             front = [self.cases[i] for i in self.front]
             most_unstable = max(front, key=lambda c: c.unstable, default=None)
+            missed = None if most_unstable is None else (missed_waypoint(most_unstable.leg_classes)
+                                                         if most_unstable.leg_classes
+                                                         else _unreached_waypoint(most_unstable))
             self.progress(SearchProgress(
                 n_evaluations=len(self.cases),
                 budget=self.budget,
@@ -105,8 +117,30 @@ class _Recorder:
                 best_unstable=max((c.unstable for c in front), default=float("nan")),
                 n_diverged=self.n_diverged,
                 elapsed=time.perf_counter() - self.start,
-                best_missed_waypoint=None if most_unstable is None else missed_waypoint(most_unstable.leg_classes),
+                best_missed_waypoint=missed,
             ))
+
+    def classified(self, indices: Sequence[int], cases: Sequence[Case]) -> None:
+        """Give the cases at ``indices`` the leg classes of ``cases`` (see :func:`_with_classes`)."""
+        for i, again in zip(indices, cases):
+            self.cases[i] = _with_classes(self.cases[i], again, i)
+
+
+def _with_classes(case: Case, again: Case, index: int) -> Case:
+    """``case`` with the leg classes of ``again``, its waypoint set evaluated again with the
+    classification (checked: the same legs and objectives, else an internal error)."""
+    if (again.leg_counts, again.dist, again.unstable) != (case.leg_counts, case.dist, case.unstable):
+        raise RuntimeError(f"internal error: case {index} simulated again for its classes gave other objectives "
+                           f"({again.dist}, {again.unstable}) than in the search ({case.dist}, {case.unstable})")
+    return dataclasses.replace(case, leg_classes=again.leg_classes)
+
+
+def _unreached_waypoint(case: Case) -> int | None:
+    """The first waypoint (1-based) the guidance of an unclassified case never switched past, or None:
+    what :func:`~pytest_wpgen.describe.missed_waypoint` says of its classes under the guidance's leg split."""
+    n_legs = len(case.leg_counts)
+    completed = min(len(case.switch_times), n_legs)
+    return None if completed == n_legs else completed + 2
 
 
 # ---- the two algorithms, as proposers -----------------------------------------------------
@@ -188,10 +222,12 @@ class _Run:
     """One search being driven: its settings, its evaluation task, its proposer and its cases."""
 
     def __init__(self, vessel: Vessel, space: SearchSpace, strategy: str, budget: int, pop_size: int, seed: int,
-                 task: EvaluationTask, progress: Callable[[SearchProgress], Any] | None, start: float):
+                 task: EvaluationTask, progress: Callable[[SearchProgress], Any] | None, start: float,
+                 classify: str = "all"):
         self.vessel, self.space, self.strategy = vessel, space, strategy
         self.budget, self.pop_size, self.seed = budget, pop_size, seed
         self.task = task
+        self.classify = classify
         self.recorder = _Recorder(budget, progress, start)
         seeding = approaches.get(strategy).seeding          # None: the random-search baseline
         self.proposer = (_RandomProposer(space, pop_size, seed) if seeding is None
@@ -219,6 +255,14 @@ class _Run:
         self.recorder.evaluate_seconds += seconds
         self.recorder.record(cases)
         self.proposer.tell(cases, first)
+
+    def unclassified_members(self) -> list[int]:
+        """Indices of the cases ``classify_cases="front"`` classifies after the search: the
+        (non-diverged) cases on the front of every evaluation and in the final population."""
+        if self.classify != "front":
+            return []
+        members = set(self.recorder.front) | set(self.proposer.final_population(self.recorder))
+        return sorted(i for i in members if not self.recorder.cases[i].diverged)
 
     def result(self, request: "_Request", timing: Mapping[str, Any]) -> SearchResult:
         recorder = self.recorder
@@ -273,6 +317,79 @@ def _drive(runs: Sequence[_Run], evaluator: Any) -> None:
         active = [run for run in active if not run.done]
 
 
+def _classify_members(runs: Sequence[_Run], evaluator: Any) -> None:
+    """Classify the front members of the ``classify_cases="front"`` searches: their waypoint
+    sets are simulated again, one batch per evaluation task (as :func:`_drive` groups them),
+    this time with the classification; the searches' cases get those classes."""
+    groups: list[tuple[EvaluationTask, list[tuple[_Run, list[int]]]]] = []
+    for run in runs:
+        indices = run.unclassified_members()
+        if not indices:
+            continue
+        for task, members in groups:
+            if task == run.task:
+                members.append((run, indices))
+                break
+        else:
+            groups.append((run.task, [(run, indices)]))
+    for task, members in groups:
+        batch = [run.recorder.cases[i].waypoints.array for run, indices in members for i in indices]
+        cases = list(evaluator.evaluate(dataclasses.replace(task, classify=True), batch))
+        if len(cases) != len(batch):
+            raise RuntimeError(f"the evaluator returned {len(cases)} cases for {len(batch)} waypoint sets")
+        offset = 0
+        for run, indices in members:
+            run.recorder.classified(indices, cases[offset:offset + len(indices)])
+            offset += len(indices)
+
+
+def classify_all(result: SearchResult, vessel: Any, workers: Any = 1) -> SearchResult:
+    """``result`` with every case classified: what ``classify_cases="all"`` would have given.
+
+    For a result of ``classify_cases="front"`` or ``"none"``: the cases without leg
+    classes are simulated again with ``vessel`` (the one the search ran, with its
+    navigation: for the paper profile, the profile's vessel) and classified as the
+    result's ``settings`` say; ``workers`` as :func:`run_search`'s.  Costs a
+    simulation and a classification per such case.  A result whose cases are all
+    classified is returned as it is.  Raises ``ValueError`` for a vessel of another
+    name, and ``RuntimeError`` when a case simulated again gives other objectives
+    (the vessel is not the search's).
+    """
+    missing = [i for i, c in enumerate(result.cases) if not c.leg_classes]
+    if not missing:
+        return result
+    vessel = _resolve_vessel(vessel)
+    if vessel.name != result.vessel:
+        raise ValueError(f"the result is a search on {result.vessel!r}; got the vessel {vessel.name!r}")
+    settings = result.settings
+    space = SearchSpace.for_vessel(vessel, plan=result.plan, delta=settings["delta"],
+                                   min_wp_distance=settings["min_wp_distance"],
+                                   depth_bounds=settings.get("depth_bounds") or "plan-delta")
+    task = EvaluationTask(vessel=vessel, plan=result.plan, worst_dist=space.max_distance,
+                          classifier=ClassifierSettings.from_dict(settings["classifier"]),
+                          unstable_denominator=settings["unstable_denominator"], classify=True)
+    evaluator, owned = make_evaluator(workers)
+    try:
+        again = list(evaluator.evaluate(task, [result.cases[i].waypoints.array for i in missing]))
+    finally:
+        if owned:
+            evaluator.close()
+    cases = list(result.cases)
+    for i, case in zip(missing, again):
+        cases[i] = _with_classes(cases[i], case, i)
+    return dataclasses.replace(result, cases=tuple(cases), settings={**settings, "classified": _CLASSIFIED["all"]})
+
+
+def _classification(value: Any) -> str:
+    """``classify_cases`` as one of :data:`CLASSIFY_CASES`."""
+    if value is True or value is False:
+        return "all" if value else "none"
+    if isinstance(value, str) and value in CLASSIFY_CASES:
+        return value
+    raise ValueError(f"classify_cases must be True, False or one of {', '.join(map(repr, CLASSIFY_CASES))}; "
+                     f"got {value!r}")
+
+
 # ---- validation -------------------------------------------------------------------------
 def _resolve_vessel(vessel: Any) -> Vessel:
     if isinstance(vessel, str):
@@ -304,21 +421,23 @@ class _Request:
     unstable_denominator: str
     profile: Any
     modified: tuple[str, ...]       # the profile's settings overridden by arguments
-    classify: bool
+    classify: str                   # one of CLASSIFY_CASES
 
     def task(self) -> EvaluationTask:
+        """What every evaluation of the search shares (it classifies only with ``"all"``)."""
         return EvaluationTask(vessel=self.vessel, plan=self.space.plan, worst_dist=self.space.max_distance,
                               classifier=self.classifier, unstable_denominator=self.unstable_denominator,
-                              classify=self.classify)
+                              classify=self.classify == "all")
 
 
 def _request(vessel: Any, strategy: str = "comb", budget: int = 10_000, pop_size: int = 10,
              seed: int | None = 0, progress: Callable[[SearchProgress], Any] | None = None, *,
              plan: Any = None, delta: float | None = None, classifier: ClassifierSettings | None = None,
              unstable_denominator: str | None = None, profile: Any = None,
-             classify_cases: bool = True) -> _Request:
+             classify_cases: bool | str = True) -> _Request:
     """Validate one search's arguments (``run_search``'s, but ``workers``)."""
     approaches.get(strategy)                         # ValueError listing the known strategies
+    classify = _classification(classify_cases)
     pop_size = integer("pop_size", pop_size, 2)
     budget = integer("budget", budget, 1)
     if budget < pop_size:
@@ -342,7 +461,7 @@ def _request(vessel: Any, strategy: str = "comb", budget: int = 10_000, pop_size
     space = SearchSpace.for_vessel(vessel, plan=plan, delta=delta, depth_bounds=profile.depth_bounds)
     vessel.validate_plan(space.plan)
     return _Request(vessel, space, strategy, budget, pop_size, seed, progress, classifier, unstable_denominator,
-                    profile, modified, bool(classify_cases))
+                    profile, modified, classify)
 
 
 #: The keyword arguments of one search (``run_search``'s, but ``workers``).
@@ -355,9 +474,12 @@ def _run_requests(requests: Sequence[_Request], workers: Any) -> list[SearchResu
     evaluator, owned = make_evaluator(workers)
     start = time.perf_counter()
     try:
-        runs = [_Run(r.vessel, r.space, r.strategy, r.budget, r.pop_size, r.seed, r.task(), r.progress, start)
-                for r in requests]
+        runs = [_Run(r.vessel, r.space, r.strategy, r.budget, r.pop_size, r.seed, r.task(), r.progress, start,
+                     r.classify) for r in requests]
         _drive(runs, evaluator)
+        t0 = time.perf_counter()
+        _classify_members(runs, evaluator)
+        classify_seconds = time.perf_counter() - t0
         backend = getattr(evaluator, "backend", type(evaluator).__name__)
         n_workers = getattr(evaluator, "n_workers", None)
     finally:
@@ -367,8 +489,10 @@ def _run_requests(requests: Sequence[_Request], workers: Any) -> list[SearchResu
     results = []
     for request, run in zip(requests, runs):
         evaluate = run.recorder.evaluate_seconds
-        timing = {"wall": wall, "evaluate": evaluate, "search": wall - evaluate, "backend": backend,
-                  "workers": n_workers, "searches": len(runs)}
+        timing = {"wall": wall, "evaluate": evaluate, "search": wall - evaluate - classify_seconds,
+                  "backend": backend, "workers": n_workers, "searches": len(runs)}
+        if run.classify == "front":
+            timing["classify_front"] = classify_seconds
         results.append(run.result(request, timing))
     return results
 
@@ -380,7 +504,7 @@ def run_search(vessel: Any, strategy: str = "comb", budget: int = 10_000, pop_si
                plan: Any = None, delta: float | None = None,
                classifier: ClassifierSettings | None = None,
                unstable_denominator: str | None = None,
-               profile: Any = None, classify_cases: bool = True) -> SearchResult:
+               profile: Any = None, classify_cases: bool | str = True) -> SearchResult:
     """Search for waypoint sets near ``plan`` that make ``vessel`` navigate unstably.
 
     Parameters
@@ -407,8 +531,13 @@ def run_search(vessel: Any, strategy: str = "comb", budget: int = 10_000, pop_si
     classifier : leg-classification settings (default: the profile's for this vessel).
     unstable_denominator : ``"plan"`` (paper) or ``"switch"`` (authors' code), see
         :mod:`pytest_wpgen.fitness` (default: the profile's).
-    classify_cases : classify every case's legs (default); False leaves
-        ``leg_classes`` empty (campaigns classify their fronts afterwards).
+    classify_cases : whose legs are classified: ``True`` / ``"all"`` (default) every
+        case's, as it is evaluated; ``"front"`` only those of the cases a verdict
+        reads, the front of all evaluations and the final population, simulated
+        again after the search (the search itself is the same: its objectives do not
+        need the classes; it saves the classification's share of an evaluation,
+        about a quarter); ``False`` / ``"none"`` nobody's (campaigns classify their
+        fronts afterwards).  Unclassified cases have empty ``leg_classes``.
 
     Raises ``ValueError`` naming the value for bad arguments (unknown strategy or
     vessel, budget <= 0 or < pop_size, pop_size < 2, Δ <= 0, an infeasible plan).
@@ -471,7 +600,7 @@ def _jsonable(value: Any) -> Any:
 
 
 def _settings(vessel: Vessel, space: SearchSpace, strategy: str, classifier: ClassifierSettings,
-              unstable_denominator: str, profile: Any, modified: list[str], classified: bool) -> dict[str, Any]:
+              unstable_denominator: str, profile: Any, modified: list[str], classify: str) -> dict[str, Any]:
     import pymoo
 
     from .. import __version__
@@ -484,7 +613,7 @@ def _settings(vessel: Vessel, space: SearchSpace, strategy: str, classifier: Cla
         "max_depth": space.max_depth,
         "depth_bounds": space.depth_bounds,
         "profile": {**profile.to_dict(), "modified": modified},
-        "classified": "every case" if classified else "front members only (re-simulated after the search)",
+        "classified": _CLASSIFIED[classify],
         "n_var": space.n_var,
         "encoding": "waypoint-major [x2, y2, (z2), ..., xN, yN, (zN)]; waypoint 1 fixed",
         "operators": None if strategy == "random" else {
