@@ -135,3 +135,25 @@ def test_a_report_elsewhere_does_not_read_the_folders_own_report(compact_campaig
     write_report(folder, plots=False)                             # into folder/report
     again = write_report(folder, tmp_path / "elsewhere", plots=False)
     assert again.skipped == ()
+
+
+def test_a_missing_share_above_the_papers_says_how_many_members_ran_out_of_time(tmp_path):
+    # the committed smoke campaign: the NPS AUV's fronts miss waypoints (MSS's T_final = 1500 s)
+    smoke = Path(__file__).resolve().parents[1] / "docs" / "campaign" / "smoke"
+    summary = write_report(smoke, tmp_path / "r", plots=False)
+    rows = [line for line in (summary.out / "tables" / "paper_rq3_subpaths.csv").read_text().splitlines()
+            if line.startswith("npsauv,seed,missing")]
+    assert len(rows) == 1
+    # counted here from the files: members of the final-population fronts with a missing leg,
+    # and of those the ones whose samples span T_final
+    missing = timed_out = 0
+    for file in sorted((smoke / "runs" / "paper" / "npsauv" / "seed").glob("run-*.json")):
+        data = json.loads(file.read_text())
+        h, t_final = data["settings"]["vessel_h"], data["settings"]["vessel_t_final"]
+        for k in data["final_front"]:
+            if "M" in data["classes"]["paper"][k]:
+                missing += 1
+                timed_out += sum(data["members"][k]["leg_counts"]) * h >= t_final
+    assert missing > 0
+    assert (f"ours: paper: {timed_out} of the {missing} front members that miss a waypoint ran until "
+            f"T_final = 1500 s") in rows[0]

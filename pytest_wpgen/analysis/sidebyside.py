@@ -20,7 +20,7 @@ from .rq import VesselResults
 from .statistics import NO_DIFFERENCE
 from .tables import Table, approach_label, vessel_label
 
-__all__ = ["Reading", "AGREEMENT_POINTS", "rq1_rq2_side_by_side", "rq3_subpaths_side_by_side",
+__all__ = ["Reading", "AGREEMENT_POINTS", "out_of_time", "rq1_rq2_side_by_side", "rq3_subpaths_side_by_side",
            "rq3_unique_side_by_side"]
 
 #: Percentage points within which an RQ3 share counts as agreeing with the paper.
@@ -126,12 +126,49 @@ def _rq3_reason(values: Sequence[tuple[Reading, float | None]], target: float, v
     return f"{shown} vs {target:.1f}{unit}; no reading agrees; {_design(vr_of(off[0][0]))}"
 
 
+def out_of_time(vr: VesselResults, approach: str) -> tuple[int, int, float] | None:
+    """``(missing, timed_out, t_final)`` over the front members of ``vr``'s runs of ``approach``
+    (its front and classifier): how many miss a waypoint, how many of those ran until the
+    vessel's T_final (s; their samples span it), and T_final.  None without such members or
+    without the settings that say T_final and the step."""
+    missing = timed_out = 0
+    t_final = None
+    for run in vr.runs.get(approach, ()):
+        types = run.path_types(vr.front, vr.classifier)
+        h, t_final = run.settings.get("vessel_h"), run.settings.get("vessel_t_final")
+        if types is None or not h or not t_final:
+            return None
+        for member, classes in zip(run.front_of(vr.front), types):
+            if "missing" in classes:
+                missing += 1
+                timed_out += sum(member.leg_counts) * h >= t_final
+    return (missing, timed_out, float(t_final)) if missing else None
+
+
+def _missing_evidence(readings: Sequence[Reading], values, target: float, vessel: str, approach: str) -> str:
+    """Why a reading's missing share is above the paper's: its members that ran out of time."""
+    for reading, value in values:
+        if value is None or value - target <= AGREEMENT_POINTS:
+            continue
+        counts = out_of_time(reading.vessel(vessel), approach)
+        if counts is not None:
+            missing, timed_out, t_final = counts
+            return (f"{reading.label}: {timed_out} of the {missing} front members that miss a waypoint ran "
+                    f"until T_final = {t_final:g} s (a diverged case is never on a front)")
+    return ""
+
+
 def rq3_subpaths_side_by_side(readings: Sequence[Reading]) -> Table:
-    """Per vessel, approach and class: the paper's % of sub-paths on the fronts, ours, the reason."""
+    """Per vessel, approach and class: the paper's % of sub-paths on the fronts, ours, the reason.
+
+    A missing share above the paper's also says how many of the front members that miss a
+    waypoint ran until the vessel's T_final (:func:`out_of_time`)."""
     rows, csv_rows = [], []
     for (vessel, approach, cls), target in paper.RQ3_SUBPATHS.items():
         values = [(r, _share(r.vessel(vessel), approach, cls)) for r in readings]
         reason = _rq3_reason(values, target, lambda r: r.vessel(vessel), "%")
+        if reason and cls == "missing":
+            reason = "; ".join(filter(None, [reason, _missing_evidence(readings, values, target, vessel, approach)]))
         first = cls == LEG_CLASSES[0]
         rows.append((vessel_label(vessel) if first and approach == "seed" else "",
                      approach_label(approach) if first else "", cls.capitalize(), _pct(target),
