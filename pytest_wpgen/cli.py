@@ -6,11 +6,12 @@
     wpgen search mariner --strategy comb --budget 1000 --seed 1 --out runs/m1
     wpgen experiment --vessels mariner,remus100 --runs 10 --budget 1000 --out campaign/
     wpgen report campaign/
+    wpgen verify campaign/
 
 ``search`` writes ``<out>/result.json`` (all cases, settings and seeds; read it
 back with ``SearchResult.load``) and ``<out>/search.png``, and shows a progress
 bar on stderr (plain lines when stderr is not a terminal).  Bad arguments exit
-with status 2 and a one-line message.  ``experiment`` and ``report`` are
+with status 2 and a one-line message.  ``experiment``, ``report`` and ``verify`` are
 :mod:`pytest_wpgen.analysis.commands`.
 """
 
@@ -75,7 +76,7 @@ def build_parser() -> argparse.ArgumentParser:
     from . import approaches, profiles, vessels
 
     parser = _Parser(prog="wpgen", description=__doc__.split("\n\n")[0])
-    sub = parser.add_subparsers(dest="command", required=True, metavar="{simulate,search,experiment,report}")
+    sub = parser.add_subparsers(dest="command", required=True, metavar="{simulate,search,experiment,report,verify}")
 
     sim = sub.add_parser("simulate", help="simulate a vessel over its MSS plan and summarise the run")
     sim.add_argument("vessel", choices=vessels.names())
@@ -100,7 +101,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     from .analysis.commands import add_subcommands
 
-    add_subcommands(sub)      # experiment, report (the paper's evaluation campaign)
+    add_subcommands(sub)      # experiment, report, verify (the paper's evaluation campaign)
     return parser
 
 

@@ -1,4 +1,4 @@
-"""The ``experiment`` and ``report`` subcommands of ``wpgen`` (also ``python -m pytest_wpgen.analysis``).
+"""The ``experiment``, ``report`` and ``verify`` subcommands of ``wpgen`` (also ``python -m pytest_wpgen.analysis``).
 
 ::
 
@@ -6,11 +6,14 @@
                      --runs 30 --budget 10000 --out campaign/          [--scheduler tcp://host:8786]
                      [--profile paper[,authors-code]] [--result-form compact|full] [--share K]
     wpgen report campaign/ [--out campaign/report] [--profile NAME]
+    wpgen verify campaign/
 
 ``experiment`` runs (or resumes: run the same command again) a campaign and
 shows a progress bar with ETA on stderr; ``report`` rebuilds the tables and
-plots from the result files alone.  Bad arguments exit with status 2 and a
-one-line message; an interrupted campaign exits with 130.
+plots from the result files alone; ``verify`` simulates every stored front
+member again and says whether the files agree with this engine (exit 1 when
+one does not).  Bad arguments exit with status 2 and a one-line message; an
+interrupted campaign exits with 130.
 
 Wiring into another parser::
 
@@ -31,7 +34,7 @@ from typing import Any, TextIO
 
 from .. import approaches
 
-__all__ = ["add_subcommands", "experiment_command", "report_command", "build_parser", "main"]
+__all__ = ["add_subcommands", "experiment_command", "report_command", "verify_command", "build_parser", "main"]
 
 DEFAULT_APPROACHES = ",".join(approaches.names())
 
@@ -112,7 +115,7 @@ def _alpha(text: str) -> float:
 
 # ---- registration --------------------------------------------------------------------------------
 def add_subcommands(subparsers: Any) -> None:
-    """Register ``experiment`` and ``report`` on an argparse ``subparsers`` object.
+    """Register ``experiment``, ``report`` and ``verify`` on an argparse ``subparsers`` object.
 
     Each sets ``args.handler``: call ``args.handler(args)`` for the exit status.
     """
@@ -159,6 +162,14 @@ def add_subcommands(subparsers: Any) -> None:
                      help="the runs to report on first when the campaign has several profiles "
                           "(default: the paper's when present)")
     rep.set_defaults(handler=report_command)
+
+    ver = subparsers.add_parser(
+        "verify", help="simulate a campaign's stored front members again: do its files hold on this engine?",
+        description="Simulate every front member stored in a campaign's compact result files again and compare "
+                    "the leg counts, objectives and classes with the stored ones (exit 1 when any differ).")
+    ver.add_argument("folder", metavar="CAMPAIGN", help="campaign folder (with runs/)")
+    ver.add_argument("--quiet", action="store_true", help="print the summary line and the problems only")
+    ver.set_defaults(handler=verify_command)
 
 
 # ---- handlers ------------------------------------------------------------------------------------
@@ -261,6 +272,36 @@ def report_command(args: argparse.Namespace, stdout: TextIO | None = None, stder
     return 0
 
 
+def verify_command(args: argparse.Namespace, stdout: TextIO | None = None, stderr: TextIO | None = None) -> int:
+    """Check ``args.folder``'s result files against this engine; 0 when all agree, 1 when one does not,
+    2 when there is nothing to check."""
+    from .verify import summary_line, verify_campaign
+
+    out = sys.stdout if stdout is None else stdout
+    err = sys.stderr if stderr is None else stderr
+    folder = Path(args.folder)
+    if not folder.is_dir():
+        err.write(f"wpgen verify: error: {folder} is not a folder\n")
+        return 2
+
+    def progress(done: int, total: int, check) -> None:
+        if check.skipped:
+            err.write(f"wpgen verify: not checked {check.file}: {check.skipped}\n")
+        for problem in check.problems:
+            err.write(f"wpgen verify: {check.file}: {problem}\n")
+        if not args.quiet:
+            err.write(f"[{done}/{total}] {check.file}: {check.members} members, "
+                      f"{'ok' if check.ok else 'not checked' if check.skipped else 'DIFFERS'}\n")
+
+    try:
+        checks = verify_campaign(folder, progress)
+    except (ValueError, OSError) as exc:
+        err.write(f"wpgen verify: error: {_one_line(exc)}\n")
+        return 2
+    out.write(summary_line(checks) + "\n")
+    return 1 if any(c.problems for c in checks) else 0
+
+
 # ---- stand-alone entry point -----------------------------------------------------------------------
 class _Parser(argparse.ArgumentParser):
     """argparse with a one-line error message (no usage dump); exits with status 2."""
@@ -270,9 +311,9 @@ class _Parser(argparse.ArgumentParser):
 
 
 def build_parser(prog: str = "python -m pytest_wpgen.analysis") -> argparse.ArgumentParser:
-    """A parser with just the ``experiment`` and ``report`` subcommands."""
-    parser = _Parser(prog=prog, description="WPgen evaluation campaigns: run them, report on them.")
-    sub = parser.add_subparsers(dest="command", required=True, metavar="{experiment,report}")
+    """A parser with just the ``experiment``, ``report`` and ``verify`` subcommands."""
+    parser = _Parser(prog=prog, description="WPgen evaluation campaigns: run them, report on them, verify them.")
+    sub = parser.add_subparsers(dest="command", required=True, metavar="{experiment,report,verify}")
     add_subcommands(sub)
     return parser
 

@@ -1,0 +1,82 @@
+"""``wpgen verify``: a campaign's committed front members, simulated again, agree with their files."""
+
+from __future__ import annotations
+
+import io
+import json
+import shutil
+from fnmatch import fnmatch
+from pathlib import Path
+
+import pytest
+
+from pytest_wpgen.cli import main
+
+SMOKE = Path(__file__).resolve().parents[1] / "docs" / "campaign" / "smoke"
+#: a small committed run (12 members) of the smoke campaign
+RUN = "runs/paper/remus100/rnd/run-000.json"
+
+
+def _verify(folder) -> tuple[int, str, str]:
+    out, err = io.StringIO(), io.StringIO()
+    status = main(["verify", str(folder)], stdout=out, stderr=err)
+    return status, out.getvalue(), err.getvalue()
+
+
+@pytest.fixture
+def campaign(tmp_path):
+    folder = tmp_path / "c"
+    (folder / RUN).parent.mkdir(parents=True)
+    shutil.copy(SMOKE / RUN, folder / RUN)
+    return folder
+
+
+def _edit(folder: Path, change) -> None:
+    path = folder / RUN
+    data = json.loads(path.read_text())
+    change(data)
+    path.write_text(json.dumps(data))
+
+
+def test_the_committed_members_agree_with_this_engine(campaign):
+    status, out, err = _verify(campaign)
+    assert status == 0, err
+    assert out == "all 12 members of 1 result files agree with this engine\n"
+    assert f"[1/1] {RUN}: 12 members, ok" in err
+
+
+@pytest.mark.parametrize("change, problem", [
+    (lambda d: d["members"][3]["leg_counts"].__setitem__(0, d["members"][3]["leg_counts"][0] + 1),
+     "member 3: leg counts [[]*[]] now, [[]*[]] stored"),
+    (lambda d: d["members"][5].__setitem__("dist", d["members"][5]["dist"] + 1e-3),
+     "member 5: fit_distWPs * m now, * m stored"),
+    (lambda d: d["members"][0].__setitem__("unstable", d["members"][0]["unstable"] * (1 + 1e-6)),
+     "member 0: fit_unstable * now, * stored"),
+    (lambda d: d["classes"]["authors-code"].__setitem__(2, "M" * 6),
+     "member 2: classes under 'authors-code' * now, MMMMMM stored"),
+])
+def test_a_member_that_differs_from_its_file_is_named_and_fails(campaign, change, problem):
+    _edit(campaign, change)
+    status, out, err = _verify(campaign)
+    assert status == 1
+    assert out.startswith("1 of 1 result files disagree with this engine (1 problems; 12 members checked")
+    lines = [line for line in err.splitlines() if line.startswith(f"wpgen verify: {RUN}: ")]
+    assert len(lines) == 1
+    assert fnmatch(lines[0], f"wpgen verify: {RUN}: {problem}"), lines[0]
+
+
+def test_a_file_that_is_not_compact_is_reported_as_not_checked(campaign):
+    other = campaign / "runs" / "paper" / "remus100" / "rnd" / "run-001.json"
+    other.write_text(json.dumps({"format": "pytest-wpgen/search-result/1"}))
+    status, out, err = _verify(campaign)
+    assert status == 0
+    assert out == "all 12 members of 1 result files agree with this engine; 1 not checked\n"
+    assert "not checked runs/paper/remus100/rnd/run-001.json: not a compact result" in err
+
+
+def test_a_folder_without_results_is_a_clear_error(tmp_path):
+    status, out, err = _verify(tmp_path)
+    assert status == 2 and out == ""
+    assert err == f"wpgen verify: error: {tmp_path} has no result files (runs/**/run-*.json)\n"
+    status, _, err = _verify(tmp_path / "nope")
+    assert status == 2 and "is not a folder" in err
