@@ -178,6 +178,12 @@ def test_classify_all_completes_a_result_to_what_classify_all_gives(mode):
     assert classify_all(completed, "remus100") is completed
     with pytest.raises(ValueError, match="the result is a search on 'remus100'; got the vessel 'mariner'"):
         classify_all(partial, "mariner")
+    # a case the vessel does not reproduce: not the vessel the search ran
+    k = next(i for i, c in enumerate(partial.cases) if not c.leg_classes)
+    altered = dataclasses.replace(partial, cases=tuple(
+        dataclasses.replace(c, unstable=c.unstable + 1.0) if i == k else c for i, c in enumerate(partial.cases)))
+    with pytest.raises(ValueError, match=f"remus100 is not the vessel this search ran .*: case {k} simulated again"):
+        classify_all(altered, profiles.get("paper").vessel_for(vessels.get("remus100")))
 
 
 def test_an_unstable_selection_of_a_front_classified_search_is_a_clear_error(ship):

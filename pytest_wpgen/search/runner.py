@@ -126,12 +126,15 @@ class _Recorder:
             self.cases[i] = _with_classes(self.cases[i], again, i)
 
 
-def _with_classes(case: Case, again: Case, index: int) -> Case:
+def _with_classes(case: Case, again: Case, index: int, error: type[Exception] = RuntimeError,
+                  hint: str = "internal error") -> Case:
     """``case`` with the leg classes of ``again``, its waypoint set evaluated again with the
-    classification (checked: the same legs and objectives, else an internal error)."""
+    classification; checked: the same legs and objectives, else ``error`` (``hint`` first)."""
     if (again.leg_counts, again.dist, again.unstable) != (case.leg_counts, case.dist, case.unstable):
-        raise RuntimeError(f"internal error: case {index} simulated again for its classes gave other objectives "
-                           f"({again.dist}, {again.unstable}) than in the search ({case.dist}, {case.unstable})")
+        raise error(f"{hint}: case {index} simulated again for its classes gave leg counts {list(again.leg_counts)}, "
+                    f"fit_distWPs {again.dist!r} m and fit_unstable {again.unstable!r}; the search had "
+                    f"{list(case.leg_counts)}, {case.dist!r} m and {case.unstable!r}"
+                    + (f" ({again.error})" if again.error else ""))
     return dataclasses.replace(case, leg_classes=again.leg_classes)
 
 
@@ -352,8 +355,8 @@ def classify_all(result: SearchResult, vessel: Any, workers: Any = 1) -> SearchR
     result's ``settings`` say; ``workers`` as :func:`run_search`'s.  Costs a
     simulation and a classification per such case.  A result whose cases are all
     classified is returned as it is.  Raises ``ValueError`` for a vessel of another
-    name, and ``RuntimeError`` when a case simulated again gives other objectives
-    (the vessel is not the search's).
+    name, or when a case simulated again gives other legs or objectives than in the
+    search (the vessel is not the one the search ran).
     """
     missing = [i for i, c in enumerate(result.cases) if not c.leg_classes]
     if not missing:
@@ -375,8 +378,10 @@ def classify_all(result: SearchResult, vessel: Any, workers: Any = 1) -> SearchR
         if owned:
             evaluator.close()
     cases = list(result.cases)
+    hint = (f"{vessel.name} is not the vessel this search ran (its navigation, or a depth rating the "
+            f"search's profile lifted: pass profiles.get(...).vessel_for(vessel))")
     for i, case in zip(missing, again):
-        cases[i] = _with_classes(cases[i], case, i)
+        cases[i] = _with_classes(cases[i], case, i, ValueError, hint)
     return dataclasses.replace(result, cases=tuple(cases), settings={**settings, "classified": _CLASSIFIED["all"]})
 
 
