@@ -324,8 +324,8 @@ def _search_result(config: pytest.Config, run: EffectiveSearch, vessel: Any, tes
 
     A test that checks the front (``cases="front"``, the default) reads only the
     front's leg classes, so a search first needed by one classifies just those
-    (``classify_cases="front"``): that saves the classification's quarter of every
-    evaluation.  A later test of the same search that selects from every case gets
+    (``classify_cases="front"``): that saves the classification's share of every
+    evaluation (a fifth to a third).  A later test of the same search that selects from every case gets
     the rest classified then (:func:`~pytest_wpgen.search.classify_all`).
     """
     from .search import classify_all, run_search

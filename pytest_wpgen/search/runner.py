@@ -541,7 +541,7 @@ def run_search(vessel: Any, strategy: str = "comb", budget: int = 10_000, pop_si
         reads, the front of all evaluations and the final population, simulated
         again after the search (the search itself is the same: its objectives do not
         need the classes; it saves the classification's share of an evaluation,
-        about a quarter); ``False`` / ``"none"`` nobody's (campaigns classify their
+        a fifth to a third, less the front's second simulation); ``False`` / ``"none"`` nobody's (campaigns classify their
         fronts afterwards).  Unclassified cases have empty ``leg_classes``.
 
     Raises ``ValueError`` naming the value for bad arguments (unknown strategy or
