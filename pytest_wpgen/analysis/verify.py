@@ -26,7 +26,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-__all__ = ["DIST_TOLERANCE", "UNSTABLE_RTOL", "FileCheck", "check_result", "verify_campaign"]
+__all__ = ["DIST_TOLERANCE", "UNSTABLE_RTOL", "FileCheck", "check_result", "summary_line", "verify_campaign"]
 
 #: fit_distWPs agreement (m): the compact form stores waypoints to 1 µm.
 DIST_TOLERANCE = 1e-5
