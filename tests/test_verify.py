@@ -80,3 +80,22 @@ def test_a_folder_without_results_is_a_clear_error(tmp_path):
     assert err == f"wpgen verify: error: {tmp_path} has no result files (runs/**/run-*.json)\n"
     status, _, err = _verify(tmp_path / "nope")
     assert status == 2 and "is not a folder" in err
+
+
+def test_workers_check_files_side_by_side_with_the_same_outcome(campaign):
+    second = "runs/paper/remus100/random/run-001.json"
+    (campaign / second).parent.mkdir(parents=True, exist_ok=True)
+    shutil.copy(SMOKE / second, campaign / second)
+    _edit(campaign, lambda d: d["members"][1]["leg_counts"].__setitem__(0, 0))
+    serial = _verify(campaign)
+    out, err = io.StringIO(), io.StringIO()
+    status = main(["verify", str(campaign), "--workers", "2"], stdout=out, stderr=err)
+    assert (status, out.getvalue()) == serial[:2]
+    assert status == 1 and "1 of 2 result files disagree" in out.getvalue()
+    assert sorted(line for line in err.getvalue().splitlines() if "member" in line) == \
+        sorted(line for line in serial[2].splitlines() if "member" in line)
+
+
+def test_a_bad_worker_count_is_a_usage_error(campaign, capsys):
+    assert main(["verify", str(campaign), "--workers", "0"], stdout=io.StringIO(), stderr=io.StringIO()) == 2
+    assert "error: argument --workers: workers must be >= 1; got 0" in capsys.readouterr().err

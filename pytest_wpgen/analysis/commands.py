@@ -6,7 +6,7 @@
                      --runs 30 --budget 10000 --out campaign/          [--scheduler tcp://host:8786]
                      [--profile paper[,authors-code]] [--result-form compact|full] [--share K]
     wpgen report campaign/ [--out campaign/report] [--profile NAME]
-    wpgen verify campaign/
+    wpgen verify campaign/ [--workers K]
 
 ``experiment`` runs (or resumes: run the same command again) a campaign and
 shows a progress bar with ETA on stderr; ``report`` rebuilds the tables and
@@ -168,6 +168,8 @@ def add_subcommands(subparsers: Any) -> None:
         description="Simulate every front member stored in a campaign's compact result files again and compare "
                     "the leg counts, objectives and classes with the stored ones (exit 1 when any differ).")
     ver.add_argument("folder", metavar="CAMPAIGN", help="campaign folder (with runs/)")
+    ver.add_argument("--workers", type=_integer_at_least("workers", 1), default=1,
+                     help="processes checking files side by side (default: 1)")
     ver.add_argument("--quiet", action="store_true", help="print the summary line and the problems only")
     ver.set_defaults(handler=verify_command)
 
@@ -294,7 +296,7 @@ def verify_command(args: argparse.Namespace, stdout: TextIO | None = None, stder
                       f"{'ok' if check.ok else 'not checked' if check.skipped else 'DIFFERS'}\n")
 
     try:
-        checks = verify_campaign(folder, progress)
+        checks = verify_campaign(folder, progress, workers=args.workers)
     except (ValueError, OSError) as exc:
         err.write(f"wpgen verify: error: {_one_line(exc)}\n")
         return 2

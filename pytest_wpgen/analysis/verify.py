@@ -20,11 +20,15 @@ from __future__ import annotations
 
 import json
 import math
+import multiprocessing
 import os
 from collections.abc import Callable, Mapping, Sequence
+from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
+
+from ..validation import integer
 
 __all__ = ["DIST_TOLERANCE", "UNSTABLE_RTOL", "FileCheck", "check_result", "summary_line", "verify_campaign"]
 
@@ -109,27 +113,42 @@ def check_result(data: Mapping[str, Any], file: str) -> FileCheck:
     return FileCheck(file, len(members), tuple(problems))
 
 
-def verify_campaign(folder: str | os.PathLike,
-                    progress: Callable[[int, int, FileCheck], Any] | None = None) -> list[FileCheck]:
+def _check_file(folder: Path, path: Path) -> FileCheck:
+    rel = path.relative_to(folder).as_posix()
+    try:
+        data = json.loads(path.read_text())
+    except (OSError, ValueError) as exc:
+        return FileCheck(rel, 0, problems=(f"unreadable: {exc}",))
+    return check_result(data, rel)
+
+
+def verify_campaign(folder: str | os.PathLike, progress: Callable[[int, int, FileCheck], Any] | None = None,
+                    workers: int = 1) -> list[FileCheck]:
     """:func:`check_result` of every ``runs/**/run-*.json`` of a campaign folder, in path order;
-    ``progress(done, total, check)`` after each file.  Raises ``ValueError`` when there is none."""
+    ``progress(done, total, check)`` after each file (in the order they finish); ``workers``
+    processes check files side by side.  Raises ``ValueError`` when there is no file."""
     folder = Path(folder)
     files = sorted((folder / "runs").rglob("run-*.json"))
     if not files:
         raise ValueError(f"{folder} has no result files (runs/**/run-*.json)")
-    checks: list[FileCheck] = []
-    for i, path in enumerate(files):
-        rel = path.relative_to(folder).as_posix()
-        try:
-            data = json.loads(path.read_text())
-        except (OSError, ValueError) as exc:
-            check = FileCheck(rel, 0, problems=(f"unreadable: {exc}",))
-        else:
-            check = check_result(data, rel)
-        checks.append(check)
+    workers = integer("workers", workers, 1)
+    checks: dict[Path, FileCheck] = {}
+
+    def done(path: Path, check: FileCheck) -> None:
+        checks[path] = check
         if progress is not None:
-            progress(i + 1, len(files), check)
-    return checks
+            progress(len(checks), len(files), check)
+
+    if workers == 1:
+        for path in files:
+            done(path, _check_file(folder, path))
+    else:
+        with ProcessPoolExecutor(max_workers=min(workers, len(files)),
+                                 mp_context=multiprocessing.get_context("spawn")) as pool:
+            futures = {pool.submit(_check_file, folder, path): path for path in files}
+            for future in as_completed(futures):
+                done(futures[future], future.result())
+    return [checks[path] for path in files]
 
 
 def summary_line(checks: Sequence[FileCheck]) -> str:
