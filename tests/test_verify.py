@@ -92,8 +92,9 @@ def test_workers_check_files_side_by_side_with_the_same_outcome(campaign):
     status = main(["verify", str(campaign), "--workers", "2"], stdout=out, stderr=err)
     assert (status, out.getvalue()) == serial[:2]
     assert status == 1 and "1 of 2 result files disagree" in out.getvalue()
-    assert sorted(line for line in err.getvalue().splitlines() if "member" in line) == \
-        sorted(line for line in serial[2].splitlines() if "member" in line)
+    problems = [line for line in err.getvalue().splitlines() if line.startswith("wpgen verify: runs/")]
+    assert problems == [line for line in serial[2].splitlines() if line.startswith("wpgen verify: runs/")]
+    assert len(problems) == 1 and "member 1: leg counts" in problems[0]
 
 
 def test_a_bad_worker_count_is_a_usage_error(campaign, capsys):
