@@ -248,15 +248,23 @@ def experiment_command(args: argparse.Namespace, stdout: TextIO | None = None, s
     return 0
 
 
+def _campaign_folder(path: str, command: str, err: TextIO) -> Path | None:
+    """``path`` as a folder, or None after a one-line error on ``err``."""
+    folder = Path(path)
+    if folder.is_dir():
+        return folder
+    err.write(f"wpgen {command}: error: {folder} is not a folder\n")
+    return None
+
+
 def report_command(args: argparse.Namespace, stdout: TextIO | None = None, stderr: TextIO | None = None) -> int:
     """Write the report of ``args.folder``; 0 on success, 2 when nothing usable was found."""
     from .report import write_report
 
     out = sys.stdout if stdout is None else stdout
     err = sys.stderr if stderr is None else stderr
-    folder = Path(args.folder)
-    if not folder.is_dir():
-        err.write(f"wpgen report: error: {folder} is not a folder\n")
+    folder = _campaign_folder(args.folder, "report", err)
+    if folder is None:
         return 2
     try:
         summary = write_report(folder, args.out, alpha=args.alpha, plots=not args.no_plots,
@@ -281,9 +289,8 @@ def verify_command(args: argparse.Namespace, stdout: TextIO | None = None, stder
 
     out = sys.stdout if stdout is None else stdout
     err = sys.stderr if stderr is None else stderr
-    folder = Path(args.folder)
-    if not folder.is_dir():
-        err.write(f"wpgen verify: error: {folder} is not a folder\n")
+    folder = _campaign_folder(args.folder, "verify", err)
+    if folder is None:
         return 2
 
     def progress(done: int, total: int, check) -> None:

@@ -55,20 +55,11 @@ class FileCheck:
 
 def _task_and_vessel(compact: Any):
     from .. import vessels
-    from ..evaluate import EvaluationTask
-    from ..oracles.classify import ClassifierSettings
-    from ..search.space import SearchSpace
+    from ..search.runner import task_from_settings
     from .compact import _run_profile
 
-    settings = compact.settings
-    vessel = _run_profile(settings).vessel_for(vessels.get(compact.vessel))
-    space = SearchSpace.for_vessel(vessel, plan=compact.plan, delta=settings["delta"],
-                                   min_wp_distance=settings["min_wp_distance"],
-                                   depth_bounds=settings.get("depth_bounds") or "plan-delta")
-    task = EvaluationTask(vessel=vessel, plan=compact.plan, worst_dist=space.max_distance,
-                          classifier=ClassifierSettings.from_dict(settings["classifier"]),
-                          unstable_denominator=settings["unstable_denominator"], classify=False)
-    return task, vessel
+    vessel = _run_profile(compact.settings).vessel_for(vessels.get(compact.vessel))
+    return task_from_settings(vessel, compact.plan, compact.settings, classify=False), vessel
 
 
 def _objective_problems(k: int, stored: Any, again: Any) -> list[str]:

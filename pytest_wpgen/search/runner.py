@@ -38,7 +38,8 @@ from .result import Case, SearchResult, non_dominated
 from .seeding import WaypointSampling
 from .space import SearchSpace
 
-__all__ = ["CLASSIFY_CASES", "STRATEGIES", "SearchProgress", "classify_all", "run_search", "run_searches"]
+__all__ = ["CLASSIFY_CASES", "STRATEGIES", "SearchProgress", "classify_all", "run_search", "run_searches",
+           "task_from_settings"]
 
 #: Strategies ``run_search`` knows: the three WPgen seedings and the random-search baseline.
 STRATEGIES = approaches.names()
@@ -297,53 +298,49 @@ def _drive(runs: Sequence[_Run], evaluator: Any) -> None:
     """
     active = [run for run in runs if not run.done]
     while active:
-        groups: list[tuple[EvaluationTask, list[tuple[_Run, np.ndarray]]]] = []
-        for run in active:
-            points = run.propose()
-            for task, members in groups:
-                if task == run.task:
-                    members.append((run, points))
-                    break
-            else:
-                groups.append((run.task, [(run, points)]))
-        for task, members in groups:
-            batch = [p for _, points in members for p in points]
-            t0 = time.perf_counter()
-            cases = list(evaluator.evaluate(task, batch))
-            seconds = time.perf_counter() - t0
-            if len(cases) != len(batch):
-                raise RuntimeError(f"the evaluator returned {len(cases)} cases for {len(batch)} waypoint sets")
-            offset = 0
-            for run, points in members:
-                run.tell(cases[offset:offset + len(points)], seconds)
-                offset += len(points)
+        for task, members in _by_task([(run, run.propose()) for run in active]):
+            parts, seconds = _evaluate_shares(evaluator, task, [points for _, points in members])
+            for (run, _), cases in zip(members, parts):
+                run.tell(cases, seconds)
         active = [run for run in active if not run.done]
+
+
+def _by_task(items: Sequence[tuple[_Run, Any]]) -> list[tuple[EvaluationTask, list[tuple[_Run, Any]]]]:
+    """``(run, payload)`` pairs grouped by the runs' evaluation tasks, in order of first appearance."""
+    groups: list[tuple[EvaluationTask, list[tuple[_Run, Any]]]] = []
+    for run, payload in items:
+        for task, members in groups:
+            if task == run.task:
+                members.append((run, payload))
+                break
+        else:
+            groups.append((run.task, [(run, payload)]))
+    return groups
+
+
+def _evaluate_shares(evaluator: Any, task: EvaluationTask,
+                     shares: Sequence[Sequence[Any]]) -> tuple[list[list[Case]], float]:
+    """The cases of every share of waypoint sets, evaluated as one batch; and the seconds it took."""
+    batch = [p for share in shares for p in share]
+    t0 = time.perf_counter()
+    cases = list(evaluator.evaluate(task, batch))
+    seconds = time.perf_counter() - t0
+    if len(cases) != len(batch):
+        raise RuntimeError(f"the evaluator returned {len(cases)} cases for {len(batch)} waypoint sets")
+    bounds = np.cumsum([0] + [len(share) for share in shares])
+    return [cases[a:b] for a, b in zip(bounds[:-1], bounds[1:])], seconds
 
 
 def _classify_members(runs: Sequence[_Run], evaluator: Any) -> None:
     """Classify the front members of the ``classify_cases="front"`` searches: their waypoint
     sets are simulated again, one batch per evaluation task (as :func:`_drive` groups them),
     this time with the classification; the searches' cases get those classes."""
-    groups: list[tuple[EvaluationTask, list[tuple[_Run, list[int]]]]] = []
-    for run in runs:
-        indices = run.unclassified_members()
-        if not indices:
-            continue
-        for task, members in groups:
-            if task == run.task:
-                members.append((run, indices))
-                break
-        else:
-            groups.append((run.task, [(run, indices)]))
-    for task, members in groups:
-        batch = [run.recorder.cases[i].waypoints.array for run, indices in members for i in indices]
-        cases = list(evaluator.evaluate(dataclasses.replace(task, classify=True), batch))
-        if len(cases) != len(batch):
-            raise RuntimeError(f"the evaluator returned {len(cases)} cases for {len(batch)} waypoint sets")
-        offset = 0
-        for run, indices in members:
-            run.recorder.classified(indices, cases[offset:offset + len(indices)])
-            offset += len(indices)
+    pending = [(run, run.unclassified_members()) for run in runs]
+    for task, members in _by_task([(run, indices) for run, indices in pending if indices]):
+        shares = [[run.recorder.cases[i].waypoints.array for i in indices] for run, indices in members]
+        parts, _ = _evaluate_shares(evaluator, dataclasses.replace(task, classify=True), shares)
+        for (run, indices), cases in zip(members, parts):
+            run.recorder.classified(indices, cases)
 
 
 def classify_all(result: SearchResult, vessel: Any, workers: Any = 1) -> SearchResult:
@@ -364,13 +361,7 @@ def classify_all(result: SearchResult, vessel: Any, workers: Any = 1) -> SearchR
     vessel = _resolve_vessel(vessel)
     if vessel.name != result.vessel:
         raise ValueError(f"the result is a search on {result.vessel!r}; got the vessel {vessel.name!r}")
-    settings = result.settings
-    space = SearchSpace.for_vessel(vessel, plan=result.plan, delta=settings["delta"],
-                                   min_wp_distance=settings["min_wp_distance"],
-                                   depth_bounds=settings.get("depth_bounds") or "plan-delta")
-    task = EvaluationTask(vessel=vessel, plan=result.plan, worst_dist=space.max_distance,
-                          classifier=ClassifierSettings.from_dict(settings["classifier"]),
-                          unstable_denominator=settings["unstable_denominator"], classify=True)
+    task = task_from_settings(vessel, result.plan, result.settings, classify=True)
     evaluator, owned = make_evaluator(workers)
     try:
         again = list(evaluator.evaluate(task, [result.cases[i].waypoints.array for i in missing]))
@@ -382,7 +373,20 @@ def classify_all(result: SearchResult, vessel: Any, workers: Any = 1) -> SearchR
             f"search's profile lifted: pass profiles.get(...).vessel_for(vessel))")
     for i, case in zip(missing, again):
         cases[i] = _with_classes(cases[i], case, i, ValueError, hint)
-    return dataclasses.replace(result, cases=tuple(cases), settings={**settings, "classified": _CLASSIFIED["all"]})
+    return dataclasses.replace(result, cases=tuple(cases),
+                               settings={**result.settings, "classified": _CLASSIFIED["all"]})
+
+
+def task_from_settings(vessel: Vessel, plan: Any, settings: Mapping[str, Any], classify: bool) -> EvaluationTask:
+    """The evaluation task of a search on ``plan`` with ``vessel``, as its saved ``settings`` say
+    (Δ, minWPdist and depth bounds for the worst distance, the classifier, the fit_unstable
+    denominator): what evaluating its waypoint sets again needs."""
+    space = SearchSpace.for_vessel(vessel, plan=plan, delta=settings["delta"],
+                                   min_wp_distance=settings["min_wp_distance"],
+                                   depth_bounds=settings.get("depth_bounds") or "plan-delta")
+    return EvaluationTask(vessel=vessel, plan=space.plan, worst_dist=space.max_distance,
+                          classifier=ClassifierSettings.from_dict(settings["classifier"]),
+                          unstable_denominator=settings["unstable_denominator"], classify=classify)
 
 
 def _classification(value: Any) -> str:
