@@ -157,3 +157,22 @@ def test_a_missing_share_above_the_papers_says_how_many_members_ran_out_of_time(
     assert missing > 0
     assert (f"ours: paper: {timed_out} of the {missing} front members that miss a waypoint ran until "
             f"T_final = 1500 s") in rows[0]
+
+
+def test_a_verdict_that_disagrees_says_how_many_runs_reach_the_largest_fit_unstable(tmp_path):
+    # the committed smoke campaign: some Remus 100 fronts reach the all-legs-on-leg-1 plan, some not
+    smoke = Path(__file__).resolve().parents[1] / "docs" / "campaign" / "smoke"
+    summary = write_report(smoke, tmp_path / "r", plots=False)
+    row = next(line for line in (summary.out / "tables" / "paper_rq1_rq2.csv").read_text().splitlines()
+               if line.startswith("remus100,random,seed"))
+    # counted here from the files: each run's largest fit_unstable on its final-population front
+    largest = {}
+    for file in sorted((smoke / "runs" / "paper" / "remus100").glob("*/run-*.json")):
+        data = json.loads(file.read_text())
+        largest.setdefault(data["strategy"], []).append(max(data["members"][k]["unstable"]
+                                                            for k in data["final_front"]))
+    top = max(max(v) for v in largest.values())
+    reaching = {a: sum(u >= top - 1e-9 * top for u in v) for a, v in largest.items()}
+    assert reaching["random"] != reaching["seed"]
+    assert (f"fronts reaching the largest fit_unstable ({top:.2f}): RS {reaching['random']} of 2, "
+            f"WPgen_seed {reaching['seed']} of 2") in row

@@ -14,14 +14,16 @@ from __future__ import annotations
 from collections.abc import Sequence
 from dataclasses import dataclass
 
+import numpy as np
+
 from . import paper
 from .pathtypes import LEG_CLASSES
 from .rq import VesselResults
 from .statistics import NO_DIFFERENCE
 from .tables import Table, approach_label, vessel_label
 
-__all__ = ["Reading", "AGREEMENT_POINTS", "out_of_time", "rq1_rq2_side_by_side", "rq3_subpaths_side_by_side",
-           "rq3_unique_side_by_side"]
+__all__ = ["Reading", "AGREEMENT_POINTS", "out_of_time", "reaching_the_top", "rq1_rq2_side_by_side",
+           "rq3_subpaths_side_by_side", "rq3_unique_side_by_side"]
 
 #: Percentage points within which an RQ3 share counts as agreeing with the paper.
 AGREEMENT_POINTS = 5.0
@@ -61,8 +63,36 @@ def _pct(value: float | None) -> str:
 
 
 # ---- RQ1 / RQ2 ----------------------------------------------------------------------------------------
+def reaching_the_top(vr: VesselResults, approach: str) -> tuple[int, int]:
+    """``(reaching, runs)``: how many of ``vr``'s runs of ``approach`` have a front (``vr.front``)
+    that reaches the largest fit_unstable of any front of the vessel's campaign.
+
+    That case spans the normalised fit_unstable axis alone, so the runs that find it have a far
+    larger hypervolume than those that do not, and a comparison of two approaches can turn on how
+    many of their runs found it (on the AUVs: a plan on which the vehicle never reaches WP2).
+    """
+    top = -float(vr.normalisation.ideal[1])
+    runs = vr.runs.get(approach, ())
+    reaching = sum(max((c.unstable for c in r.front_of(vr.front)), default=-np.inf) >= top - 1e-9 * abs(top)
+                   for r in runs)
+    return int(reaching), len(runs)
+
+
+def _top_evidence(vr: VesselResults, a: str, b: str) -> str:
+    """The runs of ``a`` and ``b`` that reach the largest fit_unstable, when their counts differ."""
+    (ka, na), (kb, nb) = reaching_the_top(vr, a), reaching_the_top(vr, b)
+    if ka * nb == kb * na:
+        return ""
+    top = -float(vr.normalisation.ideal[1])
+    return (f"; fronts reaching the largest fit_unstable ({top:.2f}): {approach_label(a)} {ka} of {na}, "
+            f"{approach_label(b)} {kb} of {nb}")
+
+
 def rq1_rq2_side_by_side(readings: Sequence[Reading]) -> Table:
-    """Per vessel and pair: the paper's verdict, ours under each reading, the reason for a disagreement."""
+    """Per vessel and pair: the paper's verdict, ours under each reading, the reason for a disagreement.
+
+    A reason also says how many runs of each approach reach the largest fit_unstable
+    (:func:`reaching_the_top`) when those counts differ."""
     rows, csv_rows = [], []
     for (vessel, a, b), (p_best, p_strength) in paper.RQ1_RQ2.items():
         cells, reasons, raw = [], [], []
@@ -87,7 +117,7 @@ def rq1_rq2_side_by_side(readings: Sequence[Reading]) -> Table:
                        f"p = {c.p_value:.2g})")
             else:
                 why = f"same winner, strength {c.strength} (Â12 = {c.a12:.2f})"
-            reasons.append(f"{reading.label}: {why}")
+            reasons.append(f"{reading.label}: {why}{_top_evidence(vr, a, b)}")
         verdict = "; ".join(reasons) or ("agrees" if any(c != "–" for c in cells) else NOT_RUN)
         rows.append((vessel_label(vessel), approach_label(a), approach_label(b), _verdict(p_best, p_strength),
                      *cells, verdict))
@@ -101,7 +131,10 @@ def rq1_rq2_side_by_side(readings: Sequence[Reading]) -> Table:
         csv_columns=("vessel", "a", "b", "paper_best", "paper_strength",
                      *(f"{r.label} {k}" for r in readings for k in ("best", "strength", "p_value")), "reason"),
         csv_rows=tuple(csv_rows),
-        notes=tuple(f"{r.label}: {r.how}." for r in readings),
+        notes=("Fronts reaching the largest fit_unstable: the runs whose front holds the largest fit_unstable of "
+               "any front of the vessel; that case alone spans the normalised fit_unstable axis, so their "
+               "hypervolume is far above the others'.",
+               *(f"{r.label}: {r.how}." for r in readings)),
     )
 
 
