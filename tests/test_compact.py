@@ -176,3 +176,17 @@ def test_a_verdict_that_disagrees_says_how_many_runs_reach_the_largest_fit_unsta
     assert reaching["random"] != reaching["seed"]
     assert (f"fronts reaching the largest fit_unstable ({top:.2f}): RS {reaching['random']} of 2, "
             f"WPgen_seed {reaching['seed']} of 2") in row
+
+
+def test_a_unique_share_below_the_papers_says_when_the_fronts_cannot_hold_it(tmp_path):
+    # the committed smoke campaign: PlatEMO's fronts hold at most 10 members, 10 of the NPS AUV's 74 types
+    smoke = Path(__file__).resolve().parents[1] / "docs" / "campaign" / "smoke"
+    summary = write_report(smoke, tmp_path / "r", plots=False)
+    row = next(line for line in (summary.out / "tables" / "paper_rq3_unique_paths.csv").read_text().splitlines()
+               if line.startswith("npsauv,comb"))
+    sizes = [len(json.loads(f.read_text())["final_front"])
+             for f in sorted((smoke / "runs" / "paper" / "npsauv" / "comb").glob("run-*.json"))]
+    most = 100.0 * np.mean(sizes) / (2 ** 6 + 2 * 5)                 # the paper's 74 types for N = 7
+    assert most < 70.62                                                 # the paper's share for comb
+    assert (f"ours: paper: its fronts hold {np.mean(sizes):.1f} members on average, so at most {most:.1f}%"
+            in row)

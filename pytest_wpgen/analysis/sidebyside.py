@@ -22,7 +22,7 @@ from .rq import VesselResults
 from .statistics import NO_DIFFERENCE
 from .tables import Table, approach_label, vessel_label
 
-__all__ = ["Reading", "AGREEMENT_POINTS", "out_of_time", "reaching_the_top", "rq1_rq2_side_by_side",
+__all__ = ["Reading", "AGREEMENT_POINTS", "most_unique_types", "out_of_time", "reaching_the_top", "rq1_rq2_side_by_side",
            "rq3_subpaths_side_by_side", "rq3_unique_side_by_side"]
 
 #: Percentage points within which an RQ3 share counts as agreeing with the paper.
@@ -219,8 +219,35 @@ def rq3_subpaths_side_by_side(readings: Sequence[Reading]) -> Table:
     )
 
 
+def most_unique_types(vr: VesselResults, approach: str) -> tuple[float, float] | None:
+    """``(members, percentage)``: the mean number of members on ``vr``'s fronts of ``approach``
+    and the largest mean % of unique path types fronts of those sizes can show (one type per
+    member, as a share of the paper's number of types).  None without runs."""
+    runs = vr.runs.get(approach, ())
+    if not runs:
+        return None
+    sizes = np.array([len(r.front_of(vr.front)) for r in runs], dtype=float)
+    return float(sizes.mean()), float(100.0 * np.mean(sizes) / vr.max_types)
+
+
+def _front_size_evidence(readings: Sequence[Reading], values, target: float, vessel: str, approach: str) -> str:
+    """Why a reading's unique share is below the paper's: its fronts cannot hold that many types."""
+    for reading, value in values:
+        if value is None or target - value <= AGREEMENT_POINTS:
+            continue
+        bound = most_unique_types(reading.vessel(vessel), approach)
+        if bound is not None and bound[1] < target:
+            members, most = bound
+            return (f"{reading.label}: its fronts hold {members:.1f} members on average, so at most {most:.1f}% "
+                    f"(the paper's figure counts more solutions than such a front holds)")
+    return ""
+
+
 def rq3_unique_side_by_side(readings: Sequence[Reading]) -> Table:
-    """Per vessel and approach: the paper's mean % of unique path types on a front, ours, the reason."""
+    """Per vessel and approach: the paper's mean % of unique path types on a front, ours, the reason.
+
+    A share below the paper's also says when the reading's fronts are too small to show the
+    paper's share at all (:func:`most_unique_types`)."""
     rows, csv_rows = [], []
     for (vessel, approach), target in paper.RQ3_UNIQUE.items():
         values = []
@@ -228,6 +255,9 @@ def rq3_unique_side_by_side(readings: Sequence[Reading]) -> Table:
             vr = r.vessel(vessel)
             values.append((r, None if vr is None or approach not in vr.unique else float(vr.unique[approach])))
         reason = _rq3_reason(values, target, lambda r: r.vessel(vessel), "%")
+        if reason:
+            reason = "; ".join(filter(None, [reason, _front_size_evidence(readings, values, target, vessel,
+                                                                          approach)]))
         rows.append((vessel_label(vessel) if approach == "seed" else "", approach_label(approach), _pct(target),
                      *(_pct(v) for _, v in values), reason or _agrees(values)))
         csv_rows.append((vessel, approach, target, *("" if v is None else v for _, v in values), reason))
