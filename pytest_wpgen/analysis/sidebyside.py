@@ -22,8 +22,8 @@ from .rq import VesselResults
 from .statistics import NO_DIFFERENCE
 from .tables import Table, approach_label, vessel_label
 
-__all__ = ["Reading", "AGREEMENT_POINTS", "most_unique_types", "out_of_time", "reaching_the_top", "rq1_rq2_side_by_side",
-           "rq3_subpaths_side_by_side", "rq3_unique_side_by_side"]
+__all__ = ["Reading", "AGREEMENT_POINTS", "most_unique_types", "out_of_time", "reaching_the_top",
+           "rq1_rq2_side_by_side", "rq3_subpaths_side_by_side", "rq3_unique_side_by_side"]
 
 #: Percentage points within which an RQ3 share counts as agreeing with the paper.
 AGREEMENT_POINTS = 5.0
