@@ -38,6 +38,15 @@ def test_a_compact_result_keeps_both_fronts_and_round_trips(searched):
     assert len(json.dumps(compact.to_dict())) < len(json.dumps(res.to_dict())) / 2
 
 
+def test_a_compact_file_keeps_every_bit_of_the_waypoints(searched, tmp_path):
+    # a plan grazing a switching circle near T_final flips on the 11th digit (NPS AUV, campaign run 24)
+    res, compact = searched
+    compact.save(tmp_path / "r.json")
+    again = CompactResult.load(tmp_path / "r.json")
+    for i, member in zip(again.member_index, again.members):
+        assert np.array_equal(member.waypoints.array, res.cases[i].waypoints.array)
+
+
 def test_the_members_are_classified_under_every_profile_by_re_simulation(searched):
     res, compact = searched
     remus = profiles.get("paper").vessel_for(vessels.get("remus100"))

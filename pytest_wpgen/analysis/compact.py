@@ -253,11 +253,15 @@ class CompactResult:
 
 def _lean_case(case: Any) -> dict[str, Any]:
     """A case's summary without its switch times and positions (re-simulation gives them back) and
-    without its leg classes (they are the ``"run"`` entry of ``classes``); coordinates to 10 digits."""
+    without its leg classes (they are the ``"run"`` entry of ``classes``).
+
+    Coordinates keep every bit (JSON writes a float's shortest exact repr): a plan that just
+    grazes a switching circle near T_final switches or not on a change in the 11th digit, so a
+    rounded waypoint need not give back the stored legs and objectives (``wpgen verify``)."""
     d = case.to_dict()
     for key in ("switch_times", "switch_positions", "leg_classes"):
         d.pop(key)
-    d["waypoints"] = [[float(f"{v:.10g}") for v in p] for p in d["waypoints"]]
+    d["waypoints"] = [[float(v) for v in p] for p in d["waypoints"]]
     if not d["error"]:
         d.pop("error")
     return d
