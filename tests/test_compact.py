@@ -146,17 +146,24 @@ def test_a_report_elsewhere_does_not_read_the_folders_own_report(compact_campaig
     assert again.skipped == ()
 
 
-def test_a_missing_share_above_the_papers_says_how_many_members_ran_out_of_time(tmp_path):
+SMOKE = Path(__file__).resolve().parents[1] / "docs" / "campaign" / "smoke"
+
+
+@pytest.fixture(scope="module")
+def smoke_tables(tmp_path_factory):
+    """The tables folder of a report on the committed smoke campaign."""
+    return write_report(SMOKE, tmp_path_factory.mktemp("smoke") / "r", plots=False).out / "tables"
+
+
+def test_a_missing_share_above_the_papers_says_how_many_members_ran_out_of_time(smoke_tables):
     # the committed smoke campaign: the NPS AUV's fronts miss waypoints (MSS's T_final = 1500 s)
-    smoke = Path(__file__).resolve().parents[1] / "docs" / "campaign" / "smoke"
-    summary = write_report(smoke, tmp_path / "r", plots=False)
-    rows = [line for line in (summary.out / "tables" / "paper_rq3_subpaths.csv").read_text().splitlines()
+    rows = [line for line in (smoke_tables / "paper_rq3_subpaths.csv").read_text().splitlines()
             if line.startswith("npsauv,seed,missing")]
     assert len(rows) == 1
     # counted here from the files: members of the final-population fronts with a missing leg,
     # and of those the ones whose samples span T_final
     missing = timed_out = 0
-    for file in sorted((smoke / "runs" / "paper" / "npsauv" / "seed").glob("run-*.json")):
+    for file in sorted((SMOKE / "runs" / "paper" / "npsauv" / "seed").glob("run-*.json")):
         data = json.loads(file.read_text())
         h, t_final = data["settings"]["vessel_h"], data["settings"]["vessel_t_final"]
         for k in data["final_front"]:
@@ -168,15 +175,13 @@ def test_a_missing_share_above_the_papers_says_how_many_members_ran_out_of_time(
             f"T_final = 1500 s") in rows[0]
 
 
-def test_a_verdict_that_disagrees_says_how_many_runs_reach_the_largest_fit_unstable(tmp_path):
+def test_a_verdict_that_disagrees_says_how_many_runs_reach_the_largest_fit_unstable(smoke_tables):
     # the committed smoke campaign: some Remus 100 fronts reach the all-legs-on-leg-1 plan, some not
-    smoke = Path(__file__).resolve().parents[1] / "docs" / "campaign" / "smoke"
-    summary = write_report(smoke, tmp_path / "r", plots=False)
-    row = next(line for line in (summary.out / "tables" / "paper_rq1_rq2.csv").read_text().splitlines()
+    row = next(line for line in (smoke_tables / "paper_rq1_rq2.csv").read_text().splitlines()
                if line.startswith("remus100,random,seed"))
     # counted here from the files: each run's largest fit_unstable on its final-population front
     largest = {}
-    for file in sorted((smoke / "runs" / "paper" / "remus100").glob("*/run-*.json")):
+    for file in sorted((SMOKE / "runs" / "paper" / "remus100").glob("*/run-*.json")):
         data = json.loads(file.read_text())
         largest.setdefault(data["strategy"], []).append(max(data["members"][k]["unstable"]
                                                             for k in data["final_front"]))
@@ -187,14 +192,12 @@ def test_a_verdict_that_disagrees_says_how_many_runs_reach_the_largest_fit_unsta
             f"WPgen_seed {reaching['seed']} of 2") in row
 
 
-def test_a_unique_share_below_the_papers_says_when_the_fronts_cannot_hold_it(tmp_path):
+def test_a_unique_share_below_the_papers_says_when_the_fronts_cannot_hold_it(smoke_tables):
     # the committed smoke campaign: PlatEMO's fronts hold at most 10 members, 10 of the NPS AUV's 74 types
-    smoke = Path(__file__).resolve().parents[1] / "docs" / "campaign" / "smoke"
-    summary = write_report(smoke, tmp_path / "r", plots=False)
-    row = next(line for line in (summary.out / "tables" / "paper_rq3_unique_paths.csv").read_text().splitlines()
+    row = next(line for line in (smoke_tables / "paper_rq3_unique_paths.csv").read_text().splitlines()
                if line.startswith("npsauv,comb"))
     sizes = [len(json.loads(f.read_text())["final_front"])
-             for f in sorted((smoke / "runs" / "paper" / "npsauv" / "comb").glob("run-*.json"))]
+             for f in sorted((SMOKE / "runs" / "paper" / "npsauv" / "comb").glob("run-*.json"))]
     most = 100.0 * np.mean(sizes) / (2 ** 6 + 2 * 5)                 # the paper's 74 types for N = 7
     assert most < 70.62                                                 # the paper's share for comb
     assert (f"ours: paper: its fronts hold {np.mean(sizes):.1f} members on average, so at most {most:.1f}%"

@@ -63,6 +63,11 @@ def _pct(value: float | None) -> str:
 
 
 # ---- RQ1 / RQ2 ----------------------------------------------------------------------------------------
+def _largest_unstable(vr: VesselResults) -> float:
+    """The largest fit_unstable of any front of ``vr`` (the normalisation's ideal)."""
+    return -float(vr.normalisation.ideal[1])
+
+
 def reaching_the_top(vr: VesselResults, approach: str) -> tuple[int, int]:
     """``(reaching, runs)``: how many of ``vr``'s runs of ``approach`` have a front (``vr.front``)
     that reaches the largest fit_unstable of any front of the vessel's campaign.
@@ -71,7 +76,7 @@ def reaching_the_top(vr: VesselResults, approach: str) -> tuple[int, int]:
     larger hypervolume than those that do not, and a comparison of two approaches can turn on how
     many of their runs found it (on the AUVs: a plan on which the vehicle never reaches WP2).
     """
-    top = -float(vr.normalisation.ideal[1])
+    top = _largest_unstable(vr)
     runs = vr.runs.get(approach, ())
     reaching = sum(max((c.unstable for c in r.front_of(vr.front)), default=-np.inf) >= top - 1e-9 * abs(top)
                    for r in runs)
@@ -83,7 +88,7 @@ def _top_evidence(vr: VesselResults, a: str, b: str) -> str:
     (ka, na), (kb, nb) = reaching_the_top(vr, a), reaching_the_top(vr, b)
     if ka * nb == kb * na:
         return ""
-    top = -float(vr.normalisation.ideal[1])
+    top = _largest_unstable(vr)
     return (f"; fronts reaching the largest fit_unstable ({top:.2f}): {approach_label(a)} {ka} of {na}, "
             f"{approach_label(b)} {kb} of {nb}")
 
@@ -159,6 +164,13 @@ def _rq3_reason(values: Sequence[tuple[Reading, float | None]], target: float, v
     return f"{shown} vs {target:.1f}{unit}; no reading agrees; {_design(vr_of(off[0][0]))}"
 
 
+def _off(values, target: float, above: bool):
+    """The ``(reading, value)`` pairs more than AGREEMENT_POINTS above (or below) ``target``."""
+    for reading, value in values:
+        if value is not None and (value - target if above else target - value) > AGREEMENT_POINTS:
+            yield reading, value
+
+
 def out_of_time(vr: VesselResults, approach: str) -> tuple[int, int, float] | None:
     """``(missing, timed_out, t_final)`` over the front members of ``vr``'s runs of ``approach``
     (its front and classifier): how many miss a waypoint, how many of those ran until the
@@ -180,9 +192,7 @@ def out_of_time(vr: VesselResults, approach: str) -> tuple[int, int, float] | No
 
 def _missing_evidence(readings: Sequence[Reading], values, target: float, vessel: str, approach: str) -> str:
     """Why a reading's missing share is above the paper's: its members that ran out of time."""
-    for reading, value in values:
-        if value is None or value - target <= AGREEMENT_POINTS:
-            continue
+    for reading, _ in _off(values, target, above=True):
         counts = out_of_time(reading.vessel(vessel), approach)
         if counts is not None:
             missing, timed_out, t_final = counts
@@ -226,15 +236,13 @@ def most_unique_types(vr: VesselResults, approach: str) -> tuple[float, float] |
     runs = vr.runs.get(approach, ())
     if not runs:
         return None
-    sizes = np.array([len(r.front_of(vr.front)) for r in runs], dtype=float)
-    return float(sizes.mean()), float(100.0 * np.mean(sizes) / vr.max_types)
+    members = float(np.mean([len(r.front_of(vr.front)) for r in runs]))
+    return members, 100.0 * members / vr.max_types
 
 
 def _front_size_evidence(readings: Sequence[Reading], values, target: float, vessel: str, approach: str) -> str:
     """Why a reading's unique share is below the paper's: its fronts cannot hold that many types."""
-    for reading, value in values:
-        if value is None or target - value <= AGREEMENT_POINTS:
-            continue
+    for reading, _ in _off(values, target, above=False):
         bound = most_unique_types(reading.vessel(vessel), approach)
         if bound is not None and bound[1] < target:
             members, most = bound
