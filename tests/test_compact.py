@@ -11,7 +11,7 @@ import pytest
 
 from pytest_wpgen import profiles, run_search, vessels
 from pytest_wpgen.analysis.campaign import CampaignSpec, execute_task, finished_result, load_manifest, run_campaign
-from pytest_wpgen.analysis.compact import COMPACT_FORMAT, CompactResult, compact_result
+from pytest_wpgen.analysis.compact import COMPACT_FORMAT, CompactResult, compact_result, member_classes
 from pytest_wpgen.analysis.report import write_report
 from pytest_wpgen.oracles.classify import classify_trajectory
 
@@ -58,6 +58,18 @@ def test_the_members_are_classified_under_every_profile_by_re_simulation(searche
             assert compact.classes[name][k] == classify_trajectory(traj, settings, remus.r_switch)
         assert case.leg_classes == compact.classes["run"][k] == compact.classes["paper"][k]
 
+
+def test_members_classified_with_the_mss_noise_on_are_those_simulate_gives_with_that_seed(searched):
+    res, compact = searched
+    remus = profiles.get("paper").vessel_for(vessels.get("remus100"))
+    members = compact.members[:4]
+    noisy = member_classes(remus, members, compact.settings, ["paper"], noise_seed=11)
+    quiet = member_classes(remus, members, compact.settings, ["paper"])
+    settings = profiles.get("paper").classifier_for("remus100")
+    for k, case in enumerate(members):
+        traj = remus.simulate(case.waypoints, stop_at_last_waypoint=False, noise_seed=11)
+        assert noisy["paper"][k] == classify_trajectory(traj, settings, remus.r_switch)
+        assert quiet["paper"][k] == compact.classes["paper"][k]
 
 def test_the_history_has_one_row_per_generation_and_a_hypervolume_that_never_drops(searched):
     res, compact = searched

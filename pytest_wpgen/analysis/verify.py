@@ -1,13 +1,14 @@
 """Do a campaign's committed results hold on this engine?  Every stored front member simulated again.
 
-A compact result stores the members of a run's two fronts: their waypoints (to
-1 µm), objectives, leg counts and their classes under every profile.
+A compact result stores the members of a run's two fronts: their waypoints (exactly;
+files written before 2026-12-19 to 10 significant digits), objectives, leg counts and
+their classes under every profile.
 :func:`check_result` simulates each member again with the run's vessel (the
 registry's, under the run's profile) and compares:
 
 * ``diverged`` and the leg counts, exactly;
 * fit_unstable to 1e-9 (relative: it is counts over the plan's legs);
-* fit_distWPs to 1e-5 m (the stored waypoints are rounded to 1 µm);
+* fit_distWPs to 1e-5 m (older files' waypoints are rounded, by up to about 1 µm);
 * the classes under every stored classifier, exactly.
 
 A campaign resumed in another session, on another machine or after an engine
@@ -32,7 +33,7 @@ from ..validation import integer
 
 __all__ = ["DIST_TOLERANCE", "UNSTABLE_RTOL", "FileCheck", "check_result", "summary_line", "verify_campaign"]
 
-#: fit_distWPs agreement (m): the compact form stores waypoints to 1 µm.
+#: fit_distWPs agreement (m): older compact files store waypoints rounded by up to about 1 µm.
 DIST_TOLERANCE = 1e-5
 #: fit_unstable agreement (relative).
 UNSTABLE_RTOL = 1e-9
