@@ -71,6 +71,18 @@ def test_members_classified_with_the_mss_noise_on_are_those_simulate_gives_with_
         assert noisy["paper"][k] == classify_trajectory(traj, settings, remus.r_switch)
         assert quiet["paper"][k] == compact.classes["paper"][k]
 
+
+def test_members_classified_over_another_simulated_time_are_those_simulate_gives_over_it(searched):
+    res, compact = searched
+    remus = profiles.get("paper").vessel_for(vessels.get("remus100"))
+    members = compact.members[:3]
+    short = member_classes(remus, members, compact.settings, ["paper"], t_final=400.0)
+    settings = profiles.get("paper").classifier_for("remus100")
+    for k, case in enumerate(members):
+        traj = remus.simulate(case.waypoints, stop_at_last_waypoint=False, t_final=400.0)
+        assert short["paper"][k] == classify_trajectory(traj, settings, remus.r_switch)
+        assert short["paper"][k][-1] == "missing" != compact.classes["paper"][k][-1]
+
 def test_the_history_has_one_row_per_generation_and_a_hypervolume_that_never_drops(searched):
     res, compact = searched
     h = compact.history

@@ -58,31 +58,32 @@ def _run_profile(settings: Mapping[str, Any]):
         return profiles.get(data.get("name")) if data.get("name") in profiles.names() else profiles.get(None)
 
 
-def _simulated(vessel: Any, cases: Sequence[Any], stop_at_last_waypoint: bool, noise_seed: int | None = None):
+def _simulated(vessel: Any, cases: Sequence[Any], stop_at_last_waypoint: bool, noise_seed: int | None = None,
+               t_final: float | None = None):
     """``(index, full trajectory)`` of each non-diverged case, simulated in lockstep calls of
-    :func:`~pytest_wpgen.evaluate.lane_groups` (each lane is what ``simulate`` gives, with
-    ``noise_seed`` as its ``noise_seed``)."""
+    :func:`~pytest_wpgen.evaluate.lane_groups` (each lane is what ``simulate`` gives with that
+    ``noise_seed`` and ``t_final``)."""
     from ..evaluate import lane_groups
     from ..vessels import Vessel
     from ..vessels.vecmath import vector_width
 
     alive = [i for i, case in enumerate(cases) if not case.diverged]
-    noise = {} if noise_seed is None else {"noise_seed": noise_seed}
+    options = {k: v for k, v in (("noise_seed", noise_seed), ("t_final", t_final)) if v is not None}
     if not hasattr(vessel, "simulate_batch"):             # a vessel of one's own: one run at a time
         for i in alive:
-            yield i, vessel.simulate(cases[i].waypoints, stop_at_last_waypoint=stop_at_last_waypoint, **noise)
+            yield i, vessel.simulate(cases[i].waypoints, stop_at_last_waypoint=stop_at_last_waypoint, **options)
         return
     plans = [cases[i].waypoints for i in alive]
     for group in lane_groups(plans, vector_width(), getattr(vessel, "call_lanes", Vessel.call_lanes)):
         runs = vessel.simulate_batch([plans[k] for k in group], stop_at_last_waypoint=stop_at_last_waypoint,
-                                     noise_seeds=[noise_seed] * len(group))
+                                     noise_seeds=[noise_seed] * len(group), t_final=t_final)
         for k, trajectory in sorted(zip(group, runs), key=lambda pair: pair[0]):
             yield alive[k], trajectory
 
 
 def member_classes(vessel: Any, cases: Sequence[Any], settings: Mapping[str, Any],
                    profile_names: Sequence[str] | None = None,
-                   noise_seed: int | None = None) -> dict[str, list[tuple[str, ...]]]:
+                   noise_seed: int | None = None, t_final: float | None = None) -> dict[str, list[tuple[str, ...]]]:
     """Leg classes of ``cases`` under each profile's classifier and the run's own (key ``"run"``).
 
     The cases are re-simulated once with ``vessel`` (as the run simulated them; in
@@ -90,6 +91,7 @@ def member_classes(vessel: Any, cases: Sequence[Any], settings: Mapping[str, Any
     the search) is missing on every leg.  With a ``noise_seed`` each case is simulated
     with the MSS script's noise on, every case with the same draws (the vessel's
     ``simulate(noise_seed=...)``); a case that diverges then is missing on every leg too.
+    ``t_final`` (s) replaces the vessel's simulated time (the MSS script's by default).
     """
     from .. import profiles
     from ..oracles.classify import ClassifierSettings, LaneRecord, classify_lanes
@@ -103,7 +105,8 @@ def member_classes(vessel: Any, cases: Sequence[Any], settings: Mapping[str, Any
     # the authors' leg split looks for the last waypoint within R_switch: run on past the switch
     run_on = any(c.leg_split == "r-switch" for c in classifiers.values())
     lanes, alive = [], []
-    for i, trajectory in _simulated(vessel, cases, stop_at_last_waypoint=not run_on, noise_seed=noise_seed):
+    for i, trajectory in _simulated(vessel, cases, stop_at_last_waypoint=not run_on, noise_seed=noise_seed,
+                                    t_final=t_final):
         if trajectory.diverged:
             continue
         lanes.append(LaneRecord.from_trajectory(trajectory, wanted))

@@ -1,0 +1,164 @@
+"""RQ3 as the authors may have run MSS: the campaign's fronts with the scripts' noise on and a doubled horizon.
+
+    python benchmarks/rq3_noise_horizon.py --out docs/campaign        # runs 0..29 of docs/campaign/full, 2 noise seeds
+    python benchmarks/rq3_noise_horizon.py --runs 3 --noise-seeds 1 --vessels mariner --out /tmp/n
+
+Two ways in which the authors' simulations may differ from the campaign's:
+
+* **Noise.**  MSS's scripts, as published, switch their random disturbances on: the
+  Mariner's measurement noise on r, x, y and psi, the Remus 100's noisy ocean current
+  (its 3-D ALOS mode), the NPS AUV's random-walk current.  Our vessels, like the MSS
+  reference runs they are checked against, run without them unless ``simulate`` is
+  given a ``noise_seed``, and the campaign ran without them.  The authors' Mariner
+  wrapper (``marinerPath.m`` in their repository) keeps the noise on, unseeded; their
+  AUV wrappers are not in the repository.
+* **Horizon.**  The same wrapper simulates up to twice the script's T_final
+  (``N = round(t_f/h)*2``), so a plan that needs more than T_final is not cut short.
+
+This script takes PlatEMO's fronts (the report's primary reading: the non-dominated
+members of the final population) of runs 0..R-1 of every WPgen approach of the
+committed campaign and classifies their members under the paper's and the authors'
+classifier four ways: as the campaign did (no noise, the script's T_final), with the
+noise on (seeds 0..S-1; every member of a run gets the same draws for one seed), over
+2 × T_final, and both.  A cell is the mean share of stable, unstable or missing
+sub-paths over the runs (a run's share pools its noise seeds).  The first reading
+must give the campaign's stored classes; the last column checks it.
+
+The plans stay the campaign's searches'.  A search under other simulations would
+find other fronts, so this measures what the noise and the horizon do to the
+classification of the same plans, not the campaign the authors ran.  Written to
+``<out>/rq3_noise_horizon.md`` and ``.csv``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import sys
+import time
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+
+from pytest_wpgen import profiles, vessels  # noqa: E402
+from pytest_wpgen.analysis import paper  # noqa: E402
+from pytest_wpgen.analysis.campaign import CampaignSpec  # noqa: E402
+from pytest_wpgen.analysis.compact import CompactResult, member_classes  # noqa: E402
+from pytest_wpgen.analysis.pathtypes import mean_shares, subpath_shares  # noqa: E402
+from pytest_wpgen.oracles.classify import LEG_CLASSES  # noqa: E402
+
+APPROACHES = ("seed", "comb", "rnd")          # the paper's RQ3 has the WPgen approaches only
+CLASSIFIERS = ("paper", "authors-code")
+#: reading -> (noise on, horizon in multiples of T_final)
+READINGS = {"campaign": (False, 1), "noise": (True, 1), "2T": (False, 2), "noise_2T": (True, 2)}
+TITLES = {"campaign": "as the campaign", "noise": "noise on", "2T": "2 × T_final", "noise_2T": "noise on, 2 × T_final"}
+COLUMNS = ("vessel", "approach", "class", "paper_pct", *(f"{c}_{r}_pct" for c in CLASSIFIERS for r in READINGS),
+           "runs", "members", "noise_seeds", "campaign_equals_stored")
+
+
+def _run_shares(vessel, compact: CompactResult, noise_seeds: range) -> tuple[dict, int, bool]:
+    """``({(classifier, reading): shares}, front members, the campaign reading == the stored classes)``."""
+    members = compact.front_of("final-population")
+    shares, same = {}, True
+    for reading, (noisy, horizon) in READINGS.items():
+        t_final = horizon * vessel.t_final
+        pooled = {c: [] for c in CLASSIFIERS}
+        for seed in (noise_seeds if noisy else [None]):
+            got = member_classes(vessel, members, compact.settings, CLASSIFIERS, noise_seed=seed, t_final=t_final)
+            for c in CLASSIFIERS:
+                pooled[c] += got[c]
+        for c in CLASSIFIERS:
+            shares[(c, reading)] = subpath_shares(pooled[c])
+            if reading == "campaign":
+                same = same and tuple(map(tuple, pooled[c])) == compact.classes_of("final-population", c)
+    return shares, len(members), same
+
+
+def _table(rows: list[dict], classifier: str) -> list[str]:
+    head = ["AV", "approach", "class", "paper", *(TITLES[r] for r in READINGS)]
+    lines = ["| " + " | ".join(head) + " |", "|" + "|".join(" --- " for _ in head) + "|"]
+    for r in rows:
+        cells = " | ".join(f"{r[f'{classifier}_{k}_pct']:.1f}%" for k in READINGS)
+        lines.append(f"| {r['vessel']} | {r['approach']} | {r['class']} | {r['paper_pct']:.2f}% | {cells} |")
+    return lines
+
+
+def _write(rows: list[dict], args, out: Path, seconds: float) -> None:
+    with open(out / "rq3_noise_horizon.csv", "w", newline="") as f:
+        writer = csv.DictWriter(f, fieldnames=COLUMNS)
+        writer.writeheader()
+        writer.writerows(rows)
+    fronts = {(r["vessel"], r["approach"]): (r["runs"], r["members"], r["campaign_equals_stored"]) for r in rows}
+    lines = [
+        "# RQ3 with the MSS scripts' noise on and a doubled horizon",
+        "",
+        f"Written by `python benchmarks/rq3_noise_horizon.py --campaign {args.campaign} --runs {args.runs} "
+        f"--noise-seeds {args.noise_seeds} --vessels {args.vessels} --out {args.out}` ({seconds:.0f} s). PlatEMO's "
+        f"fronts of runs 0..{args.runs - 1} of each WPgen approach of `{args.campaign}` (searched without noise, "
+        f"over the script's T_final), their members simulated again and classified four ways: as the campaign "
+        f"did, with the MSS scripts' random disturbances on (noise seeds 0..{args.noise_seeds - 1}), over twice "
+        "the script's T_final (as the authors' Mariner wrapper runs), and both. A cell is the mean share of the "
+        "sub-paths over the runs (%). T_final: Mariner 3000 s, Remus 100 1400 s, NPS AUV 1500 s.",
+        "",
+        "## Under the paper's classifier",
+        "",
+        *_table(rows, "paper"),
+        "",
+        "## Under the authors' classifier (authors-code profile)",
+        "",
+        *_table(rows, "authors-code"),
+        "",
+        "## The fronts",
+        "",
+        "| AV | approach | runs | members | \"as the campaign\" = the stored classes |",
+        "| --- | --- | --- | --- | --- |",
+        *(f"| {v} | {a} | {n} | {m} | {ok} |" for (v, a), (n, m, ok) in fronts.items()),
+        "",
+        "The noise is the vessel's `simulate(noise_seed=...)`: the MSS scripts' draws, scaled as the scripts "
+        "scale them (see each vessel's module). A member that diverges in a reading counts as missing on every leg.",
+    ]
+    (out / "rq3_noise_horizon.md").write_text("\n".join(lines) + "\n")
+    print("\n".join(lines))
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--campaign", default="docs/campaign/full", help="the committed campaign to read")
+    parser.add_argument("--runs", type=int, default=30, help="runs 0 .. runs-1 of each vessel and approach")
+    parser.add_argument("--noise-seeds", type=int, default=2, help="noise seeds 0 .. S-1 per run")
+    parser.add_argument("--vessels", default="mariner,remus100,npsauv")
+    parser.add_argument("--out", default="docs/campaign")
+    args = parser.parse_args(argv)
+    if args.runs < 1 or args.noise_seeds < 1:
+        parser.error("--runs and --noise-seeds must be at least 1")
+    campaign, names = Path(args.campaign), args.vessels.split(",")
+    spec = CampaignSpec(vessels=tuple(names), approaches=APPROACHES, runs=args.runs, budget=10_000)
+    missing = [t.relpath for t in spec.tasks() if not (campaign / t.relpath).exists()]
+    if missing:
+        parser.error(f"{campaign} has no result file for {len(missing)} tasks, e.g. {missing[0]}")
+    rows, started = [], time.perf_counter()
+    for name in names:
+        vessel = profiles.get("paper").vessel_for(vessels.get(name))
+        for approach in APPROACHES:
+            per_run, members, same = [], 0, True
+            for task in (t for t in spec.tasks() if t.vessel == name and t.approach == approach):
+                shares, n, ok = _run_shares(vessel, CompactResult.load(campaign / task.relpath),
+                                            range(args.noise_seeds))
+                per_run.append(shares)
+                members, same = members + n, same and ok
+            means = {key: mean_shares([s[key] for s in per_run]).as_tuple() for key in per_run[0]}
+            for k, cls in enumerate(LEG_CLASSES):
+                rows.append({"vessel": name, "approach": approach, "class": cls,
+                             "paper_pct": paper.RQ3_SUBPATHS[(name, approach, cls)],
+                             **{f"{c}_{r}_pct": means[(c, r)][k] for c in CLASSIFIERS for r in READINGS},
+                             "runs": len(per_run), "members": members, "noise_seeds": args.noise_seeds,
+                             "campaign_equals_stored": "yes" if same else "no"})
+            print(f"{name} {approach}: {members} members [{time.perf_counter() - started:.0f} s]", flush=True)
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    _write(rows, args, out, time.perf_counter() - started)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
