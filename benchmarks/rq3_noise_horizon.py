@@ -51,15 +51,25 @@ APPROACHES = ("seed", "comb", "rnd")          # the paper's RQ3 has the WPgen ap
 CLASSIFIERS = ("paper", "authors-code")
 #: reading -> (noise on, horizon in multiples of T_final)
 READINGS = {"campaign": (False, 1), "noise": (True, 1), "2T": (False, 2), "noise_2T": (True, 2)}
-TITLES = {"campaign": "as the campaign", "noise": "noise on", "2T": "2 × T_final", "noise_2T": "noise on, 2 × T_final"}
+TITLES = {"campaign": "as the campaign", "noise": "noise on", "2T": "2 × T_final",
+          "noise_2T": "noise on, 2 × T_final"}
 COLUMNS = ("vessel", "approach", "class", "paper_pct", *(f"{c}_{r}_pct" for c in CLASSIFIERS for r in READINGS),
-           "runs", "members", "noise_seeds", "campaign_equals_stored")
+           "runs", "members", "missing_a_waypoint", "reach_it_within_2T", "noise_seeds", "campaign_equals_stored")
 
 
-def _run_shares(vessel, compact: CompactResult, noise_seeds: range) -> tuple[dict, int, bool]:
-    """``({(classifier, reading): shares}, front members, the campaign reading == the stored classes)``."""
+def _first_missing(classes) -> int:
+    """The index of the first missing leg (the number of legs when none is)."""
+    return list(classes).index("missing") if "missing" in classes else len(classes)
+
+
+def _run_shares(vessel, compact: CompactResult, noise_seeds: range) -> tuple[dict, dict, bool]:
+    """``({(classifier, reading): shares}, member counts, the campaign reading == the stored classes)``.
+
+    The counts: front ``members``, those ``missing_a_waypoint`` as the campaign reads them
+    (the paper's classifier), and of those, how many ``reach_it_within_2T`` (without noise).
+    """
     members = compact.front_of("final-population")
-    shares, same = {}, True
+    shares, same, paper_classes = {}, True, {}
     for reading, (noisy, horizon) in READINGS.items():
         t_final = horizon * vessel.t_final
         pooled = {c: [] for c in CLASSIFIERS}
@@ -71,7 +81,11 @@ def _run_shares(vessel, compact: CompactResult, noise_seeds: range) -> tuple[dic
             shares[(c, reading)] = subpath_shares(pooled[c])
             if reading == "campaign":
                 same = same and tuple(map(tuple, pooled[c])) == compact.classes_of("final-population", c)
-    return shares, len(members), same
+        paper_classes[reading] = pooled["paper"]
+    short = [k for k, c in enumerate(paper_classes["campaign"]) if "missing" in c]
+    reach = [k for k in short
+             if _first_missing(paper_classes["2T"][k]) > _first_missing(paper_classes["campaign"][k])]
+    return shares, {"members": len(members), "missing_a_waypoint": len(short), "reach_it_within_2T": len(reach)}, same
 
 
 def _table(rows: list[dict], classifier: str) -> list[str]:
@@ -88,7 +102,8 @@ def _write(rows: list[dict], args, out: Path, seconds: float) -> None:
         writer = csv.DictWriter(f, fieldnames=COLUMNS)
         writer.writeheader()
         writer.writerows(rows)
-    fronts = {(r["vessel"], r["approach"]): (r["runs"], r["members"], r["campaign_equals_stored"]) for r in rows}
+    fronts = {(r["vessel"], r["approach"]): (r["runs"], r["members"], r["missing_a_waypoint"], r["reach_it_within_2T"],
+                                             r["campaign_equals_stored"]) for r in rows}
     lines = [
         "# RQ3 with the MSS scripts' noise on and a doubled horizon",
         "",
@@ -110,9 +125,16 @@ def _write(rows: list[dict], args, out: Path, seconds: float) -> None:
         "",
         "## The fronts",
         "",
-        "| AV | approach | runs | members | \"as the campaign\" = the stored classes |",
-        "| --- | --- | --- | --- | --- |",
-        *(f"| {v} | {a} | {n} | {m} | {ok} |" for (v, a), (n, m, ok) in fronts.items()),
+        "| AV | approach | runs | members | of them missing a waypoint | of those, reaching it within 2 × T_final "
+        "| \"as the campaign\" = the stored classes |",
+        "| --- | --- | --- | --- | --- | --- | --- |",
+        *(f"| {v} | {a} | {n} | {m} | {short} | {reach} | {ok} |"
+          for (v, a), (n, m, short, reach, ok) in fronts.items()),
+        "",
+        "Missing a waypoint: a member with a missing sub-path under the paper's classifier, as the campaign reads it. "
+        "Reaching it within 2 × T_final: the same member without noise over twice the time gets further (its first "
+        "missing sub-path comes later); the others do not reach it within 2 × T_final either, so more time does "
+        "not help them.",
         "",
         "The noise is the vessel's `simulate(noise_seed=...)`: the MSS scripts' draws, scaled as the scripts "
         "scale them (see each vessel's module). A member that diverges in a reading counts as missing on every leg.",
@@ -140,20 +162,20 @@ def main(argv=None) -> int:
     for name in names:
         vessel = profiles.get("paper").vessel_for(vessels.get(name))
         for approach in APPROACHES:
-            per_run, members, same = [], 0, True
+            per_run, counts, same = [], {"members": 0, "missing_a_waypoint": 0, "reach_it_within_2T": 0}, True
             for task in (t for t in spec.tasks() if t.vessel == name and t.approach == approach):
                 shares, n, ok = _run_shares(vessel, CompactResult.load(campaign / task.relpath),
                                             range(args.noise_seeds))
                 per_run.append(shares)
-                members, same = members + n, same and ok
+                counts, same = {k: counts[k] + n[k] for k in counts}, same and ok
             means = {key: mean_shares([s[key] for s in per_run]).as_tuple() for key in per_run[0]}
             for k, cls in enumerate(LEG_CLASSES):
                 rows.append({"vessel": name, "approach": approach, "class": cls,
                              "paper_pct": paper.RQ3_SUBPATHS[(name, approach, cls)],
                              **{f"{c}_{r}_pct": means[(c, r)][k] for c in CLASSIFIERS for r in READINGS},
-                             "runs": len(per_run), "members": members, "noise_seeds": args.noise_seeds,
+                             "runs": len(per_run), **counts, "noise_seeds": args.noise_seeds,
                              "campaign_equals_stored": "yes" if same else "no"})
-            print(f"{name} {approach}: {members} members [{time.perf_counter() - started:.0f} s]", flush=True)
+            print(f"{name} {approach}: {counts['members']} members [{time.perf_counter() - started:.0f} s]", flush=True)
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     _write(rows, args, out, time.perf_counter() - started)
