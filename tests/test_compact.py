@@ -179,24 +179,24 @@ def smoke_tables(tmp_path_factory):
     return write_report(SMOKE, tmp_path_factory.mktemp("smoke") / "r", plots=False).out / "tables"
 
 
-def test_a_missing_share_above_the_papers_says_how_many_members_ran_out_of_time(smoke_tables):
+def test_a_missing_share_above_the_papers_says_how_many_members_ran_until_t_final(smoke_tables):
     # the committed smoke campaign: the NPS AUV's fronts miss waypoints (MSS's T_final = 1500 s)
     rows = [line for line in (smoke_tables / "paper_rq3_subpaths.csv").read_text().splitlines()
             if line.startswith("npsauv,seed,missing")]
     assert len(rows) == 1
     # counted here from the files: members of the final-population fronts with a missing leg,
     # and of those the ones whose samples span T_final
-    missing = timed_out = 0
+    missing = until_t_final = 0
     for file in sorted((SMOKE / "runs" / "paper" / "npsauv" / "seed").glob("run-*.json")):
         data = json.loads(file.read_text())
         h, t_final = data["settings"]["vessel_h"], data["settings"]["vessel_t_final"]
         for k in data["final_front"]:
             if "M" in data["classes"]["paper"][k]:
                 missing += 1
-                timed_out += sum(data["members"][k]["leg_counts"]) * h >= t_final
+                until_t_final += sum(data["members"][k]["leg_counts"]) * h >= t_final
     assert missing > 0
-    assert (f"ours: paper: {timed_out} of the {missing} front members that miss a waypoint ran until "
-            f"T_final = 1500 s") in rows[0]
+    assert (f"ours: paper: {until_t_final} of the {missing} front members that miss a waypoint ran until "
+            f"T_final = 1500 s without reaching it") in rows[0]
 
 
 def test_a_verdict_that_disagrees_says_how_many_runs_reach_the_largest_fit_unstable(smoke_tables):

@@ -22,7 +22,7 @@ from .rq import VesselResults
 from .statistics import NO_DIFFERENCE
 from .tables import Table, approach_label, vessel_label
 
-__all__ = ["Reading", "AGREEMENT_POINTS", "most_unique_types", "out_of_time", "reaching_the_top",
+__all__ = ["Reading", "AGREEMENT_POINTS", "most_unique_types", "ran_to_t_final", "reaching_the_top",
            "rq1_rq2_side_by_side", "rq3_subpaths_side_by_side", "rq3_unique_side_by_side"]
 
 #: Percentage points within which an RQ3 share counts as agreeing with the paper.
@@ -171,12 +171,14 @@ def _off(values, target: float, above: bool):
             yield reading, value
 
 
-def out_of_time(vr: VesselResults, approach: str) -> tuple[int, int, float] | None:
-    """``(missing, timed_out, t_final)`` over the front members of ``vr``'s runs of ``approach``
+def ran_to_t_final(vr: VesselResults, approach: str) -> tuple[int, int, float] | None:
+    """``(missing, until_t_final, t_final)`` over the front members of ``vr``'s runs of ``approach``
     (its front and classifier): how many miss a waypoint, how many of those ran until the
-    vessel's T_final (s; their samples span it), and T_final.  None without such members or
-    without the settings that say T_final and the step."""
-    missing = timed_out = 0
+    vessel's T_final (s; their samples span it: they neither diverged nor stopped early), and
+    T_final.  Whether more time would bring them to the waypoint is not in the files (for the
+    full campaign, ``benchmarks/rq3_simulation.py`` measures it).  None without such members
+    or without the settings that say T_final and the step."""
+    missing = until_t_final = 0
     t_final = None
     for run in vr.runs.get(approach, ()):
         types = run.path_types(vr.front, vr.classifier)
@@ -186,18 +188,18 @@ def out_of_time(vr: VesselResults, approach: str) -> tuple[int, int, float] | No
         for member, classes in zip(run.front_of(vr.front), types):
             if "missing" in classes:
                 missing += 1
-                timed_out += sum(member.leg_counts) * h >= t_final
-    return (missing, timed_out, float(t_final)) if missing else None
+                until_t_final += sum(member.leg_counts) * h >= t_final
+    return (missing, until_t_final, float(t_final)) if missing else None
 
 
 def _missing_evidence(readings: Sequence[Reading], values, target: float, vessel: str, approach: str) -> str:
-    """Why a reading's missing share is above the paper's: its members that ran out of time."""
+    """Where a reading's missing share above the paper's comes from: members that ran until T_final."""
     for reading, _ in _off(values, target, above=True):
-        counts = out_of_time(reading.vessel(vessel), approach)
+        counts = ran_to_t_final(reading.vessel(vessel), approach)
         if counts is not None:
-            missing, timed_out, t_final = counts
-            return (f"{reading.label}: {timed_out} of the {missing} front members that miss a waypoint ran "
-                    f"until T_final = {t_final:g} s (a diverged case is never on a front)")
+            missing, until_t_final, t_final = counts
+            return (f"{reading.label}: {until_t_final} of the {missing} front members that miss a waypoint ran "
+                    f"until T_final = {t_final:g} s without reaching it (a diverged case is never on a front)")
     return ""
 
 
@@ -205,7 +207,7 @@ def rq3_subpaths_side_by_side(readings: Sequence[Reading]) -> Table:
     """Per vessel, approach and class: the paper's % of sub-paths on the fronts, ours, the reason.
 
     A missing share above the paper's also says how many of the front members that miss a
-    waypoint ran until the vessel's T_final (:func:`out_of_time`)."""
+    waypoint ran until the vessel's T_final (:func:`ran_to_t_final`)."""
     rows, csv_rows = [], []
     for (vessel, approach, cls), target in paper.RQ3_SUBPATHS.items():
         values = [(r, _share(r.vessel(vessel), approach, cls)) for r in readings]
