@@ -467,6 +467,17 @@ def test_report_is_the_same_from_the_files_alone(campaign, tmp_path):
         assert (b.out / rel).read_text() == p.read_text()
 
 
+def test_the_report_says_how_much_searching_the_campaign_took(campaign, tmp_path):
+    files = sorted((campaign / "runs").rglob("run-*.json"))
+    timings = [json.loads(f.read_text())["timing"] for f in files]
+    total = sum(t["wall"] / t.get("searches", 1) for t in timings)
+    write_report(campaign, tmp_path / "r", plots=False)
+    page = (tmp_path / "r" / "report.md").read_text()
+    assert total < 3600                                              # a small campaign says seconds
+    assert (f"- compute: {total:.0f} worker-seconds of searching over {len(files)} runs (a batch's wall "
+            f"time shared equally among its searches); median per run: Remus100 ") in page
+
+
 def test_report_of_a_folder_without_results_exits_2(tmp_path, capsys):
     (tmp_path / "junk.json").write_text("[]")
     assert main(["report", str(tmp_path)]) == 2

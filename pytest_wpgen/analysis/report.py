@@ -27,7 +27,9 @@ from __future__ import annotations
 
 import dataclasses
 import json
+import math
 import os
+import statistics
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -129,6 +131,22 @@ def _typical_paths(vr: VesselResults, path: Path) -> tuple[Path | None, list[str
 
 
 # ---- the Markdown page ---------------------------------------------------------------------
+def _compute_line(data: CampaignData) -> str:
+    """The searches' worker time: each run's share of its batch's wall time, summed and per vessel."""
+    per_vessel: dict[str, list[float]] = {}
+    for run in data.runs:
+        if math.isfinite(run.wall):
+            per_vessel.setdefault(run.vessel, []).append(run.wall / run.searches)
+    if not per_vessel:
+        return ""
+    total = sum(sum(walls) for walls in per_vessel.values())
+    medians = ", ".join(f"{vessel_label(v)} {statistics.median(per_vessel[v]):.0f} s"
+                        for v in data.vessels if v in per_vessel)
+    amount = f"{total / 3600:.1f} worker-hours" if total >= 3600 else f"{total:.0f} worker-seconds"
+    return (f"- compute: {amount} of searching over {sum(map(len, per_vessel.values()))} runs (a batch's wall "
+            f"time shared equally among its searches); median per run: {medians}")
+
+
 def _campaign_section(data: CampaignData) -> list[str]:
     lines = ["## Campaign", ""]
     manifest = data.manifest
@@ -168,6 +186,9 @@ def _campaign_section(data: CampaignData) -> list[str]:
                         f"command to complete them)" if absent else ""))
     else:
         lines.append("- no manifest.json: the runs are whatever result files the folder holds")
+    compute = _compute_line(data)
+    if compute:
+        lines.append(compute)
     lines += ["", "Usable runs per vessel and approach:", ""]
     approaches = data.approaches()
     lines.append("| AV | " + " | ".join(approach_label(a) for a in approaches) + " |")
