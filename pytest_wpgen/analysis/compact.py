@@ -68,15 +68,19 @@ def _simulated(vessel: Any, cases: Sequence[Any], stop_at_last_waypoint: bool, n
     from ..vessels.vecmath import vector_width
 
     alive = [i for i, case in enumerate(cases) if not case.diverged]
-    options = {k: v for k, v in (("noise_seed", noise_seed), ("t_final", t_final)) if v is not None}
+    # only the options asked for: a vessel of one's own need not take them
+    given = {k: v for k, v in (("noise_seed", noise_seed), ("t_final", t_final)) if v is not None}
     if not hasattr(vessel, "simulate_batch"):             # a vessel of one's own: one run at a time
         for i in alive:
-            yield i, vessel.simulate(cases[i].waypoints, stop_at_last_waypoint=stop_at_last_waypoint, **options)
+            yield i, vessel.simulate(cases[i].waypoints, stop_at_last_waypoint=stop_at_last_waypoint, **given)
         return
     plans = [cases[i].waypoints for i in alive]
     for group in lane_groups(plans, vector_width(), getattr(vessel, "call_lanes", Vessel.call_lanes)):
+        options = dict(given)
+        if "noise_seed" in options:
+            options["noise_seeds"] = [options.pop("noise_seed")] * len(group)
         runs = vessel.simulate_batch([plans[k] for k in group], stop_at_last_waypoint=stop_at_last_waypoint,
-                                     noise_seeds=[noise_seed] * len(group), t_final=t_final)
+                                     **options)
         for k, trajectory in sorted(zip(group, runs), key=lambda pair: pair[0]):
             yield alive[k], trajectory
 
