@@ -60,7 +60,7 @@ def test_the_members_are_classified_under_every_profile_by_re_simulation(searche
 
 
 def test_members_classified_with_the_mss_noise_on_are_those_simulate_gives_with_that_seed(searched):
-    res, compact = searched
+    _, compact = searched
     remus = profiles.get("paper").vessel_for(vessels.get("remus100"))
     members = compact.members[:4]
     noisy = member_classes(remus, members, compact.settings, ["paper"], noise_seed=11)
@@ -70,10 +70,11 @@ def test_members_classified_with_the_mss_noise_on_are_those_simulate_gives_with_
         traj = remus.simulate(case.waypoints, stop_at_last_waypoint=False, noise_seed=11)
         assert noisy["paper"][k] == classify_trajectory(traj, settings, remus.r_switch)
         assert quiet["paper"][k] == compact.classes["paper"][k]
+    assert noisy["paper"] != quiet["paper"]                  # the noise is felt: a class changes
 
 
 def test_members_classified_over_another_simulated_time_are_those_simulate_gives_over_it(searched):
-    res, compact = searched
+    _, compact = searched
     remus = profiles.get("paper").vessel_for(vessels.get("remus100"))
     members = compact.members[:3]
     short = member_classes(remus, members, compact.settings, ["paper"], t_final=400.0)
@@ -82,6 +83,7 @@ def test_members_classified_over_another_simulated_time_are_those_simulate_gives
         traj = remus.simulate(case.waypoints, stop_at_last_waypoint=False, t_final=400.0)
         assert short["paper"][k] == classify_trajectory(traj, settings, remus.r_switch)
         assert short["paper"][k][-1] == "missing" != compact.classes["paper"][k][-1]
+
 
 def test_the_history_has_one_row_per_generation_and_a_hypervolume_that_never_drops(searched):
     res, compact = searched
