@@ -334,12 +334,13 @@ def test_each_session_records_its_vector_path_and_the_report_tells_mixed_paths_a
     folder = tmp_path / "mixed"
     shutil.copytree(campaign, folder)
     manifest = load_manifest(folder)
-    first = dict(manifest["sessions"][0], versions={**manifest["sessions"][0]["versions"], "vector_path": "512"})
+    other = "256" if vector_path() == "512" else "512"                  # a path this machine is not on
+    first = dict(manifest["sessions"][0], versions={**manifest["sessions"][0]["versions"], "vector_path": other})
     manifest["sessions"] = [first, *manifest["sessions"]]
     (folder / "manifest.json").write_text(json.dumps(manifest))
     write_report(folder, tmp_path / "report", plots=False)
     report = (tmp_path / "report" / "report.md").read_text()
-    assert f"- vector paths: 512 in session(s) 1; {vector_path()} in session(s) 2" in report
+    assert f"- vector paths: {other} in session(s) 1; {vector_path()} in session(s) 2" in report
 
 
 def test_sharing_needs_the_default_searches(tmp_path):
