@@ -164,6 +164,17 @@ def test_two_profiles_in_one_campaign_share_seeds_and_both_appear_side_by_side(t
     assert "Primary reading: the runs under **authors-code**" in (other.out / "report.md").read_text()
 
 
+def test_the_usable_runs_are_counted_per_profile_when_a_campaign_has_two(tmp_path):
+    # a campaign resumed with a second profile: 2 runs under paper, 1 so far under authors-code
+    base = dict(vessels=("remus100",), approaches=("comb", "random"), budget=20)
+    assert run_campaign(CampaignSpec(runs=2, **base), tmp_path / "c").complete
+    assert run_campaign(CampaignSpec(runs=1, profiles=("paper", "authors-code"), **base), tmp_path / "c").complete
+    page = (write_report(tmp_path / "c", tmp_path / "r", plots=False).out / "report.md").read_text()
+    assert "| AV | Profile | WPgen_comb | RS |" in page
+    assert "| Remus100 | paper | 2 | 2 |" in page
+    assert "| Remus100 | authors-code | 1 | 1 |" in page
+
+
 def test_a_report_elsewhere_does_not_read_the_folders_own_report(compact_campaign, tmp_path):
     folder = tmp_path / "c"
     shutil.copytree(compact_campaign, folder)

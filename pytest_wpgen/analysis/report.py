@@ -147,6 +147,21 @@ def _compute_line(data: CampaignData) -> str:
             f"time shared equally among its searches); median per run: {medians}")
 
 
+def _usable_runs_lines(data: CampaignData) -> list[str]:
+    """The usable runs per vessel and approach: a row per vessel, or per vessel and profile when the
+    campaign has runs under several (a profile's runs are a search of their own, not more of the other's)."""
+    approaches = data.approaches()
+    several = len(data.profiles) > 1
+    keys = [(v, p) for v in data.vessels for p in data.profiles] if several else [(v, None) for v in data.vessels]
+    lines = ["Usable runs per vessel" + (", profile" if several else "") + " and approach:", "",
+             "| AV | " + ("Profile | " if several else "") + " | ".join(approach_label(a) for a in approaches) + " |",
+             "|" + "|".join(" --- " for _ in range(len(approaches) + 1 + several)) + "|"]
+    for v, profile in keys:
+        counts = " | ".join(str(len(data.runs_of(v, a, profile))) for a in approaches)
+        lines.append(f"| {vessel_label(v)} | " + (f"{profile} | " if several else "") + counts + " |")
+    return lines
+
+
 def _campaign_section(data: CampaignData) -> list[str]:
     lines = ["## Campaign", ""]
     manifest = data.manifest
@@ -189,13 +204,7 @@ def _campaign_section(data: CampaignData) -> list[str]:
     compute = _compute_line(data)
     if compute:
         lines.append(compute)
-    lines += ["", "Usable runs per vessel and approach:", ""]
-    approaches = data.approaches()
-    lines.append("| AV | " + " | ".join(approach_label(a) for a in approaches) + " |")
-    lines.append("|" + "|".join(" --- " for _ in range(len(approaches) + 1)) + "|")
-    for v in data.vessels:
-        lines.append(f"| {vessel_label(v)} | " + " | ".join(str(len(data.runs_of(v, a))) for a in approaches) + " |")
-    lines.append("")
+    lines += ["", *_usable_runs_lines(data), ""]
     if data.skipped:
         lines.append(f"Skipped {len(data.skipped)} file(s):")
         lines.append("")
