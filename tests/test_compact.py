@@ -164,6 +164,24 @@ def test_two_profiles_in_one_campaign_share_seeds_and_both_appear_side_by_side(t
     assert "Primary reading: the runs under **authors-code**" in (other.out / "report.md").read_text()
 
 
+def test_the_runs_of_a_second_profile_get_their_own_hv_rq1_rq2_and_rq3_tables(tmp_path):
+    spec = CampaignSpec(vessels=("remus100",), approaches=("comb", "random"), runs=2, budget=20,
+                        profiles=("paper", "authors-code"))
+    assert run_campaign(spec, tmp_path / "c").complete
+    summary = write_report(tmp_path / "c", tmp_path / "r")
+    page = (summary.out / "report.md").read_text()
+    assert "## The runs under the authors-code profile (final-population front)" in page
+    for table in ("hypervolume", "rq1_rq2", "rq3_subpaths", "rq3_unique_paths", "runs"):
+        assert (summary.out / "tables" / f"authors-code_runs__{table}.csv").is_file()
+    own = (summary.out / "tables" / "authors-code_runs__rq1_rq2.md").read_text()
+    assert "runs under the authors-code profile" in own and "| Remus100 | RS | WPgen_comb |" in own
+    assert (summary.out / "plots" / "hv_boxplots_authors-code.png").stat().st_size > 0
+    assert "![hv_boxplots_authors-code](plots/hv_boxplots_authors-code.png)" in page
+    # RQ3 side by side: the authors' classifier on the paper runs and the authors-code runs, apart
+    side = (summary.out / "tables" / "paper_rq3_subpaths.md").read_text()
+    assert "| ours: paper, archive | ours: authors-code classifier | ours: authors-code |" in side
+
+
 def test_the_usable_runs_are_counted_per_profile_when_a_campaign_has_two(tmp_path):
     # a campaign resumed with a second profile: 2 runs under paper, 1 so far under authors-code
     base = dict(vessels=("remus100",), approaches=("comb", "random"), budget=20)

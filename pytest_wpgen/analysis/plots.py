@@ -50,7 +50,8 @@ def _save(fig, path: str | os.PathLike) -> Path:
     return out
 
 
-def plot_hv_boxplots(results: Sequence[VesselResults], path: str | os.PathLike) -> Path:
+def plot_hv_boxplots(results: Sequence[VesselResults], path: str | os.PathLike,
+                     title: str = "HV per approach (larger is better)") -> Path:
     """One boxplot panel per vessel: the runs' HV (normalised, in [0, 1]) per approach, runs as dots."""
     plt = _pyplot()
     n = max(1, len(results))
@@ -67,7 +68,7 @@ def plot_hv_boxplots(results: Sequence[VesselResults], path: str | os.PathLike) 
         ax.set_title(f"{vessel_label(vr.vessel)} ({lo if lo == hi else f'{lo}–{hi}'} runs each)")
         ax.set_ylabel("hypervolume (normalised)")
         ax.grid(True, axis="y", alpha=0.3)
-    fig.suptitle("HV per approach (larger is better)")
+    fig.suptitle(title)
     fig.tight_layout()
     return _save(fig, path)
 

@@ -9,8 +9,10 @@ numbers (:mod:`~pytest_wpgen.analysis.rq`) and writes::
                                       paper's figures next to ours, with a reason per disagreement);
                                       rq1_rq2, rq3_subpaths, rq3_unique_paths, hypervolume, runs (the
                                       profile's front); the same with _archive / _final_population
-                                      for the other front; rq3_*__<profile> under other classifiers
-    <out>/plots/hv_boxplots.png       HV per approach, a panel per vessel
+                                      for the other front; rq3_*__<profile> under other classifiers;
+                                      <profile>_runs__* for the runs under another profile
+    <out>/plots/hv_boxplots.png       HV per approach, a panel per vessel (hv_boxplots_<profile>.png
+                                      for the runs under another profile)
     <out>/plots/front_<vessel>.png    the median-HV run's front of each approach
     <out>/plots/paths_<vessel>.png    a typical stable / unstable / missing case, re-simulated
 
@@ -331,20 +333,27 @@ def write_report(folder: str | os.PathLike, out: str | os.PathLike | None = None
     rq3_readings = list(readings) + [Reading(f"ours: {primary}, archive" if front != "archive" else
                                              f"ours: {primary}, final population", results_other,
                                              f"the same runs, {other_front} front")]
+    own_runs: list[tuple[str, str, list[VesselResults]]] = []     # (profile, its front, its results)
     for name in profiles.names():
         if name == primary:
             continue
-        if name in data.profiles:
-            own = data.only(name)
-            own_front = str((own.runs[0].settings.get("profile") or {}).get("front", "archive"))
-            reading = Reading(f"ours: {name}", analyse(own, alpha, own_front, "run", name),
-                              f"runs under the {name} profile, {own_front} front")
-            readings.append(reading)
-            rq3_readings.append(reading)
-        elif name in reclassified:
+        if name in reclassified:          # the classifier's share of a difference, apart from the objectives'
             rq3_readings.append(Reading(f"ours: {name} classifier", reclassified[name],
                                         f"the {primary} runs' {front} fronts re-simulated and classified as the "
                                         f"{name} profile does"))
+        if name in data.profiles:
+            own = data.only(name)
+            own_front = str((own.runs[0].settings.get("profile") or {}).get("front", "archive"))
+            own_results = analyse(own, alpha, own_front, "run", name)
+            reading = Reading(f"ours: {name}", own_results, f"runs under the {name} profile, {own_front} front")
+            readings.append(reading)
+            rq3_readings.append(reading)
+            own_runs.append((name, own_front, own_results))
+            made += [dataclasses.replace(t, name=f"{name}_runs__{t.name}",
+                                         title=f"{t.title} — runs under the {name} profile, {own_front} front")
+                     for t in (hypervolume_table(own_results), rq1_rq2_table(own_results, alpha),
+                               rq3_subpath_table(own_results), rq3_unique_table(own_results),
+                               runs_table(own_results))]
     made += [rq1_rq2_side_by_side(readings), rq3_subpaths_side_by_side(rq3_readings),
              rq3_unique_side_by_side(rq3_readings)]
     tables = {t.name: t for t in made}
@@ -358,6 +367,10 @@ def write_report(folder: str | os.PathLike, out: str | os.PathLike | None = None
         from .plots import plot_example_fronts, plot_hv_boxplots
 
         pictures["hv_boxplots"] = plot_hv_boxplots(results, out / "plots" / "hv_boxplots.png")
+        for name, own_front, own_results in own_runs:
+            pictures[f"hv_boxplots_{name}"] = plot_hv_boxplots(
+                own_results, out / "plots" / f"hv_boxplots_{name}.png",
+                title=f"HV per approach, runs under the {name} profile (larger is better)")
         for vr in results:
             pictures[f"front_{vr.vessel}"] = plot_example_fronts(vr, out / "plots" / f"front_{vr.vessel}.png")
             png, more = _typical_paths(vr, out / "plots" / f"paths_{vr.vessel}.png")
@@ -381,6 +394,13 @@ def write_report(folder: str | os.PathLike, out: str | os.PathLike | None = None
         (f"The other front: {other_front}", [f"hypervolume_{slug}", f"rq1_rq2_{slug}", f"rq3_subpaths_{slug}",
                                              f"rq3_unique_paths_{slug}"]),
     ]
+    for name, own_front, own_results in own_runs:
+        sections.append((f"The runs under the {name} profile ({own_front} front)",
+                         [f"!The {name} profile's own searches (its objectives and search space, the same task "
+                          f"seeds), normalised over their own fronts, so their HV is not comparable with the "
+                          f"{primary} runs' above.", "!" + "\n".join(_normalisation_lines(own_results))]
+                         + [f"{name}_runs__{t}" for t in ("hypervolume",)] + [f"hv_boxplots_{name}"]
+                         + [f"{name}_runs__{t}" for t in ("rq1_rq2", "rq3_subpaths", "rq3_unique_paths")]))
     if stored:
         sections.append(("RQ3 under the other profiles' classifiers",
                          [f"{t}__{name}" for name in stored for t in ("rq3_subpaths", "rq3_unique_paths")]))
