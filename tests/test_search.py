@@ -18,6 +18,7 @@ import pytest
 import pytest_wpgen as wpgen
 from pytest_wpgen import Case, SearchResult, SearchSpace, vessels
 from pytest_wpgen.search import SearchProgress, non_dominated
+from pytest_wpgen.vessels.vecmath import vector_path
 
 BUDGET = 25          # not a multiple of the population: the last generation is truncated
 
@@ -215,6 +216,7 @@ def test_the_json_keeps_all_settings_and_seeds(result, tmp_path):
     assert settings["classifier"]["threshold"] == 0.1
     assert settings["unstable_denominator"] == "plan"
     assert settings["navigation"]["r_switch"] == 400.0
+    assert settings["versions"]["vector_path"] == vector_path()      # reproducible bit for bit on it only
     assert len(data["cases"]) == BUDGET and data["cases"][0]["leg_counts"]
 
 

@@ -10,11 +10,16 @@ from pathlib import Path
 
 import pytest
 
+from pytest_wpgen.analysis.verify import verify_campaign
 from pytest_wpgen.cli import main
+from pytest_wpgen.vessels import vecmath
+from pytest_wpgen.vessels.vecmath import supported_paths, vector_path
 
 SMOKE = Path(__file__).resolve().parents[1] / "docs" / "campaign" / "smoke"
 #: a small committed run (12 members) of the smoke campaign
 RUN = "runs/paper/remus100/rnd/run-000.json"
+#: what the summary adds for a file that does not say which vector path it was made on
+UNRECORDED = f"; 1 made on an unrecorded vector path, checked on {vector_path()}"
 
 
 def _verify(folder) -> tuple[int, str, str]:
@@ -41,8 +46,8 @@ def _edit(folder: Path, change) -> None:
 def test_the_committed_members_agree_with_this_engine(campaign):
     status, out, err = _verify(campaign)
     assert status == 0, err
-    assert out == "all 12 members of 1 result files agree with this engine\n"
-    assert f"[1/1] {RUN}: 12 members, ok" in err
+    assert out == f"all 12 members of 1 result files agree with this engine{UNRECORDED}\n"
+    assert f"[1/1] {RUN}: 12 members, ok (made on an unrecorded path, checked on {vector_path()})" in err
 
 
 @pytest.mark.parametrize("change, problem", [
@@ -70,7 +75,7 @@ def test_a_file_that_is_not_compact_is_reported_as_not_checked(campaign):
     other.write_text(json.dumps({"format": "pytest-wpgen/search-result/1"}))
     status, out, err = _verify(campaign)
     assert status == 0
-    assert out == "all 12 members of 1 result files agree with this engine; 1 not checked\n"
+    assert out == f"all 12 members of 1 result files agree with this engine; 1 not checked{UNRECORDED}\n"
     assert "not checked runs/paper/remus100/rnd/run-001.json: not a compact result" in err
 
 
@@ -100,3 +105,55 @@ def test_workers_check_files_side_by_side_with_the_same_outcome(campaign):
 def test_a_bad_worker_count_is_a_usage_error(campaign, capsys):
     assert main(["verify", str(campaign), "--workers", "0"], stdout=io.StringIO(), stderr=io.StringIO()) == 2
     assert "error: argument --workers: workers must be >= 1; got 0" in capsys.readouterr().err
+
+
+# ---- vector paths: a result is reproducible bit for bit on the path it was made on -------------------
+def _stamp(folder: Path, path: str) -> None:
+    _edit(folder, lambda d: d["settings"]["versions"].__setitem__("vector_path", path))
+
+
+def test_a_file_made_on_this_path_is_checked_here_without_a_remark(campaign):
+    _stamp(campaign, vector_path())
+    status, out, err = _verify(campaign)
+    assert status == 0, err
+    assert out == "all 12 members of 1 result files agree with this engine\n"
+    assert f"[1/1] {RUN}: 12 members, ok (on {vector_path()})" in err
+
+
+def test_a_file_made_on_another_path_this_cpu_has_is_checked_on_that_path(campaign):
+    other = next(p for p in supported_paths() if p != vector_path())      # there is always "scalar"
+    _stamp(campaign, other)
+    [check] = verify_campaign(campaign)
+    assert (check.made_on, check.checked_on, check.ok) == (other, other, True), check.problems
+    status, out, err = _verify(campaign)
+    assert (status, out) == (0, "all 12 members of 1 result files agree with this engine\n")
+    assert f"[1/1] {RUN}: 12 members, ok (on {other})" in err
+
+
+def test_a_file_made_on_a_path_this_cpu_lacks_is_checked_here_and_the_summary_says_so(campaign, monkeypatch):
+    other = "256" if vector_path() == "512" else "512"
+    monkeypatch.setattr(vecmath, "supported_paths", lambda: (vector_path(), "scalar"))
+    _stamp(campaign, other)
+    status, out, err = _verify(campaign)
+    assert status == 0, err
+    assert out == (f"all 12 members of 1 result files agree with this engine; 1 made on the {other} vector path, "
+                   f"checked on {vector_path()} (this CPU has no {other} path: a difference there may be the "
+                   f"last bits of the vector maths)\n")
+    assert f"[1/1] {RUN}: 12 members, ok (made on {other}, checked on {vector_path()})" in err
+
+
+def test_this_path_checks_every_file_here(campaign):
+    other = next(p for p in supported_paths() if p != vector_path())
+    _stamp(campaign, other)
+    out, err = io.StringIO(), io.StringIO()
+    assert main(["verify", str(campaign), "--this-path"], stdout=out, stderr=err) == 0, err.getvalue()
+    assert f"1 made on the {other} vector path, checked on {vector_path()} (as asked: " in out.getvalue()
+
+
+def test_the_manifest_tells_the_path_of_a_file_that_does_not(campaign):
+    manifest = json.loads((SMOKE / "manifest.json").read_text())
+    session = next(s for s in manifest["sessions"] if s["started"] <= "2026-12-18T00:28:33" <= s["finished"])
+    session["versions"] = {"vector_path": vector_path()}      # the smoke sessions predate the record
+    (campaign / "manifest.json").write_text(json.dumps(manifest))
+    [check] = verify_campaign(campaign)
+    assert (check.made_on, check.checked_on, check.ok) == (vector_path(), vector_path(), True)

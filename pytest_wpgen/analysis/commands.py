@@ -6,7 +6,7 @@
                      --runs 30 --budget 10000 --out campaign/          [--scheduler tcp://host:8786]
                      [--profile paper[,authors-code]] [--result-form compact|full] [--share K]
     wpgen report campaign/ [--out campaign/report] [--profile NAME]
-    wpgen verify campaign/ [--workers K]
+    wpgen verify campaign/ [--workers K] [--this-path]
 
 ``experiment`` runs (or resumes: run the same command again) a campaign and
 shows a progress bar with ETA on stderr; ``report`` rebuilds the tables and
@@ -171,6 +171,9 @@ def add_subcommands(subparsers: Any) -> None:
     ver.add_argument("--workers", type=_integer_at_least("workers", 1), default=1,
                      help="processes checking files side by side (default: 1)")
     ver.add_argument("--quiet", action="store_true", help="print the summary line and the problems only")
+    ver.add_argument("--this-path", action="store_true",
+                     help="check every file on this machine's vector path, not on the one it was made on "
+                          "(results are reproducible bit for bit on their own path only)")
     ver.set_defaults(handler=verify_command)
 
 
@@ -299,11 +302,13 @@ def verify_command(args: argparse.Namespace, stdout: TextIO | None = None, stder
         for problem in check.problems:
             err.write(f"wpgen verify: {check.file}: {problem}\n")
         if not args.quiet:
+            path = f" (made on {check.made_on or 'an unrecorded path'}, checked on {check.checked_on})" \
+                if check.made_on != check.checked_on else f" (on {check.checked_on})"
             err.write(f"[{done}/{total}] {check.file}: {check.members} members, "
-                      f"{'ok' if check.ok else 'not checked' if check.skipped else 'DIFFERS'}\n")
+                      f"{'ok' if check.ok else 'not checked' if check.skipped else 'DIFFERS'}{path}\n")
 
     try:
-        checks = verify_campaign(folder, progress, workers=args.workers)
+        checks = verify_campaign(folder, progress, workers=args.workers, own_path=not args.this_path)
     except (ValueError, OSError) as exc:
         err.write(f"wpgen verify: error: {_one_line(exc)}\n")
         return 2

@@ -15,23 +15,36 @@ A campaign resumed in another session, on another machine or after an engine
 change is checked this way before its runs are mixed with new ones
 (``wpgen verify CAMPAIGN``).  A full result file is not checked (it is
 reported as such): its members are in it, but a campaign writes compact ones.
+
+Results are reproducible bit for bit on the vector path they were made on
+(:mod:`~pytest_wpgen.vessels.vecmath`): on another, the transcendentals differ in
+their last bits, and a member that just grazes a switching circle or a classifier
+threshold can come out otherwise.  So each file is checked on its own path when this
+CPU has it (in worker processes started with ``WPGEN_VECMATH`` set): the path is in
+the file's ``settings.versions.vector_path`` (files written since 2026-12-20) or,
+failing that, in the manifest's session that wrote it.  A file whose path this CPU
+lacks, or whose path is not recorded, is checked on this process's path, and the
+summary says so.
 """
 
 from __future__ import annotations
 
+import contextlib
 import json
 import math
 import multiprocessing
 import os
-from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Callable, Iterator, Mapping, Sequence
 from concurrent.futures import ProcessPoolExecutor, as_completed
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
+from datetime import datetime
 from pathlib import Path
 from typing import Any
 
 from ..validation import integer
 
-__all__ = ["DIST_TOLERANCE", "UNSTABLE_RTOL", "FileCheck", "check_result", "summary_line", "verify_campaign"]
+__all__ = ["DIST_TOLERANCE", "UNSTABLE_RTOL", "FileCheck", "check_result", "summary_line", "verify_campaign",
+           "vector_paths_from_manifest"]
 
 #: fit_distWPs agreement (m): older compact files store waypoints rounded by up to about 1 µm.
 DIST_TOLERANCE = 1e-5
@@ -42,12 +55,15 @@ UNSTABLE_RTOL = 1e-9
 @dataclass(frozen=True)
 class FileCheck:
     """The outcome for one result file: ``members`` checked, ``problems`` found (one line each),
-    ``skipped`` the reason it was not checked ("" when it was)."""
+    ``skipped`` the reason it was not checked ("" when it was); ``made_on`` the vector path
+    the file was made on ("" when not recorded), ``checked_on`` the one it was checked on."""
 
     file: str
     members: int
     problems: tuple[str, ...] = ()
     skipped: str = ""
+    made_on: str = ""
+    checked_on: str = ""
 
     @property
     def ok(self) -> bool:
@@ -105,25 +121,112 @@ def check_result(data: Mapping[str, Any], file: str) -> FileCheck:
     return FileCheck(file, len(members), tuple(problems))
 
 
-def _check_file(folder: Path, path: Path) -> FileCheck:
+def _check_file(folder: Path, path: Path, made_on: str) -> FileCheck:
+    from ..vessels.vecmath import vector_path
+
     rel = path.relative_to(folder).as_posix()
     try:
         data = json.loads(path.read_text())
     except (OSError, ValueError) as exc:
-        return FileCheck(rel, 0, problems=(f"unreadable: {exc}",))
-    return check_result(data, rel)
+        return FileCheck(rel, 0, problems=(f"unreadable: {exc}",), made_on=made_on, checked_on=vector_path())
+    return replace(check_result(data, rel), made_on=_stamped_path(data) or made_on, checked_on=vector_path())
+
+
+def _stamped_path(data: Any) -> str:
+    """The vector path a result file records (``settings.versions.vector_path``), "" when none."""
+    try:
+        path = data["settings"]["versions"]["vector_path"]
+    except (KeyError, TypeError):
+        return ""
+    return path if isinstance(path, str) else ""
+
+
+def _instant(text: Any) -> datetime | None:
+    try:
+        return datetime.fromisoformat(text)
+    except (TypeError, ValueError):
+        return None
+
+
+def vector_paths_from_manifest(manifest: Mapping[str, Any] | None) -> dict[str, str]:
+    """Result file (relative to the campaign folder) -> the vector path of the session that wrote it.
+
+    A task's ``finished`` instant falls in one session (from ``started`` to ``finished``, or
+    to ``updated`` when it was cut off); that session's ``versions.vector_path`` is the
+    file's.  Files whose session or path is not recorded are left out.
+    """
+    if not manifest:
+        return {}
+    windows = []
+    for session in manifest.get("sessions") or ():
+        if not isinstance(session, Mapping):
+            continue
+        path = (session.get("versions") or {}).get("vector_path")
+        start = _instant(session.get("started"))
+        end = _instant(session.get("finished")) or _instant(session.get("updated"))
+        if isinstance(path, str) and start is not None:
+            windows.append((start, end, path))
+    out = {}
+    for task in manifest.get("tasks") or ():
+        if not isinstance(task, Mapping) or task.get("status") != "done":
+            continue
+        finished = _instant(task.get("finished"))
+        paths = [path for start, end, path in windows
+                 if finished is not None and start <= finished and (end is None or finished <= end)]
+        if paths and isinstance(task.get("file"), str):
+            out[task["file"]] = paths[-1]          # the latest session started before it, if two overlap
+    return out
+
+
+@contextlib.contextmanager
+def _environment(name: str, value: str | None) -> Iterator[None]:
+    """``os.environ[name]`` set to ``value`` (removed for None) for the block: what a spawned worker inherits."""
+    before = os.environ.get(name)
+    if value is None:
+        os.environ.pop(name, None)
+    else:
+        os.environ[name] = value
+    try:
+        yield
+    finally:
+        if before is None:
+            os.environ.pop(name, None)
+        else:
+            os.environ[name] = before
+
+
+def _path_to_check_on(made_on: str, own_path: bool) -> str:
+    from ..vessels.vecmath import supported_paths, vector_path
+
+    return made_on if own_path and made_on and made_on in supported_paths() else vector_path()
 
 
 def verify_campaign(folder: str | os.PathLike, progress: Callable[[int, int, FileCheck], Any] | None = None,
-                    workers: int = 1) -> list[FileCheck]:
+                    workers: int = 1, own_path: bool = True) -> list[FileCheck]:
     """:func:`check_result` of every ``runs/**/run-*.json`` of a campaign folder, in path order;
     ``progress(done, total, check)`` after each file (in the order they finish); ``workers``
-    processes check files side by side.  Raises ``ValueError`` when there is no file."""
+    processes check files side by side.  Each file is checked on the vector path it was made
+    on when this CPU has it (``own_path``; False: all on this process's path).  Raises
+    ``ValueError`` when there is no file or the manifest is unreadable."""
+    from ..vessels.vecmath import vector_path
+    from .campaign import load_manifest
+
     folder = Path(folder)
     files = sorted((folder / "runs").rglob("run-*.json"))
     if not files:
         raise ValueError(f"{folder} has no result files (runs/**/run-*.json)")
     workers = integer("workers", workers, 1)
+    from_manifest = vector_paths_from_manifest(load_manifest(folder))
+    made_on = {}
+    for path in files:
+        rel = path.relative_to(folder).as_posix()
+        try:
+            made_on[path] = _stamped_path(json.loads(path.read_text())) or from_manifest.get(rel, "")
+        except (OSError, ValueError):
+            made_on[path] = from_manifest.get(rel, "")      # _check_file reports it unreadable
+    groups: dict[str, list[Path]] = {}
+    for path in files:
+        groups.setdefault(_path_to_check_on(made_on[path], own_path), []).append(path)
     checks: dict[Path, FileCheck] = {}
 
     def done(path: Path, check: FileCheck) -> None:
@@ -131,25 +234,50 @@ def verify_campaign(folder: str | os.PathLike, progress: Callable[[int, int, Fil
         if progress is not None:
             progress(len(checks), len(files), check)
 
-    if workers == 1:
-        for path in files:
-            done(path, _check_file(folder, path))
-    else:
-        with ProcessPoolExecutor(max_workers=min(workers, len(files)),
-                                 mp_context=multiprocessing.get_context("spawn")) as pool:
-            futures = {pool.submit(_check_file, folder, path): path for path in files}
+    here = vector_path()
+    for on, group in sorted(groups.items(), key=lambda item: item[0] != here):
+        if on == here and workers == 1:
+            for path in group:
+                done(path, _check_file(folder, path, made_on[path]))
+            continue
+        # a worker takes its vector path from its environment when it starts (vessels.vecmath)
+        with _environment("WPGEN_VECMATH", on), \
+                ProcessPoolExecutor(max_workers=min(workers, len(group)),
+                                    mp_context=multiprocessing.get_context("spawn")) as pool:
+            futures = {pool.submit(_check_file, folder, path, made_on[path]): path for path in group}
             for future in as_completed(futures):
                 done(futures[future], future.result())
     return [checks[path] for path in files]
 
 
+def _path_notes(checked: Sequence[FileCheck]) -> str:
+    from ..vessels.vecmath import supported_paths
+
+    notes = []
+    unrecorded: dict[str, int] = {}
+    crossed: dict[tuple[str, str], int] = {}
+    for c in checked:
+        if not c.made_on:
+            unrecorded[c.checked_on] = unrecorded.get(c.checked_on, 0) + 1
+        elif c.made_on != c.checked_on:
+            crossed[c.made_on, c.checked_on] = crossed.get((c.made_on, c.checked_on), 0) + 1
+    for on, n in unrecorded.items():
+        notes.append(f"{n} made on an unrecorded vector path, checked on {on}")
+    for (made, on), n in crossed.items():
+        why = "as asked" if made in supported_paths() else f"this CPU has no {made} path"
+        notes.append(f"{n} made on the {made} vector path, checked on {on} ({why}: a difference "
+                     f"there may be the last bits of the vector maths)")
+    return "".join(f"; {note}" for note in notes)
+
+
 def summary_line(checks: Sequence[FileCheck]) -> str:
-    """One line: files and members checked, and how many disagree."""
+    """One line: files and members checked, how many disagree, and the files not checked on
+    the vector path they were made on."""
     checked = [c for c in checks if not c.skipped]
     bad = [c for c in checked if c.problems]
     members = sum(c.members for c in checked)
     skipped = len(checks) - len(checked)
-    tail = f"; {skipped} not checked" if skipped else ""
+    tail = (f"; {skipped} not checked" if skipped else "") + _path_notes(checked)
     if bad:
         return (f"{len(bad)} of {len(checked)} result files disagree with this engine "
                 f"({sum(len(c.problems) for c in bad)} problems; {members} members checked{tail})")

@@ -32,6 +32,7 @@ from ..validation import integer
 from ..vessels import Vessel, is_vessel
 from ..vessels import get as get_vessel
 from ..vessels.contract import check_vessel
+from ..vessels.vecmath import vector_path
 from .operators import PM_ETA, SBX_ETA, SBX_PROB, WaypointPM, WaypointSBX
 from .problem import WPgenProblem
 from .result import Case, SearchResult, non_dominated
@@ -638,5 +639,7 @@ def _settings(vessel: Vessel, space: SearchSpace, strategy: str, classifier: Cla
         "vessel_h": vessel.h,
         "vessel_t_final": vessel.t_final,
         "navigation": dataclasses.asdict(navigation) if dataclasses.is_dataclass(navigation) else repr(navigation),
-        "versions": {"pytest_wpgen": __version__, "pymoo": pymoo.__version__, "numpy": np.__version__},
+        # the vector path changes results in the last bits (vessels.vecmath): a run is reproducible on its own
+        "versions": {"pytest_wpgen": __version__, "pymoo": pymoo.__version__, "numpy": np.__version__,
+                     "vector_path": vector_path()},
     })

@@ -50,7 +50,7 @@ from numba.core import cgutils, config
 from numba.extending import intrinsic
 
 __all__ = ["sqrt", "sin", "cos", "tan", "asin", "acos", "atan", "atan2", "exp", "log", "sinh", "cosh", "tanh",
-           "pow", "hypot", "wide_vectors", "vector_path", "vector_width", "PATHS"]
+           "pow", "hypot", "wide_vectors", "vector_path", "vector_width", "supported_paths", "PATHS"]
 
 #: the vector paths, widest first: (name, libmvec ISA letter, doubles per vector, CPU feature needed)
 PATHS = (("512", "e", 8, "avx512f"), ("256", "d", 4, "avx2"), ("128", "b", 2, "sse2"))
@@ -94,6 +94,18 @@ def vector_path() -> str:
         if feature in features:
             return name
     return "scalar"
+
+
+def supported_paths() -> tuple[str, ...]:
+    """The vector paths a process on this machine can take, widest first, ``"scalar"`` last.
+
+    A result is reproducible bit for bit on the path it was made on; a process gets
+    another supported path with ``WPGEN_VECMATH`` set in its environment before it starts.
+    """
+    if not _libmvec():
+        return ("scalar",)
+    features = _target_features()
+    return (*(name for name, _, _, feature in PATHS if feature in features), "scalar")
 
 
 def vector_width() -> int:
