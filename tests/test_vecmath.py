@@ -99,3 +99,10 @@ def test_a_bad_path_setting_is_refused(monkeypatch):
         monkeypatch.undo()
         vm.vector_path.cache_clear()
         vm.vector_path()
+
+
+def test_the_supported_paths_are_widest_first_and_hold_this_process_path():
+    paths = vm.supported_paths()
+    assert vm.vector_path() in paths and paths[-1] == "scalar"
+    widths = [next(w for name, _, w, _ in vm.PATHS if name == p) for p in paths[:-1]]
+    assert widths == sorted(widths, reverse=True)
