@@ -191,6 +191,9 @@ def test_the_usable_runs_are_counted_per_profile_when_a_campaign_has_two(tmp_pat
     assert "| AV | Profile | WPgen_comb | RS |" in page
     assert "| Remus100 | paper | 2 | 2 |" in page
     assert "| Remus100 | authors-code | 1 | 1 |" in page
+    # and the searching is counted per profile too
+    assert "- compute of the paper runs: " in page and " searching over 4 runs (" in page
+    assert "- compute of the authors-code runs: " in page and " searching over 2 runs (" in page
 
 
 def test_a_report_elsewhere_does_not_read_the_folders_own_report(compact_campaign, tmp_path):

@@ -133,11 +133,12 @@ def _typical_paths(vr: VesselResults, path: Path) -> tuple[Path | None, list[str
 
 
 # ---- the Markdown page ---------------------------------------------------------------------
-def _compute_line(data: CampaignData) -> str:
-    """The searches' worker time: each run's share of its batch's wall time, summed and per vessel."""
+def _compute_line(data: CampaignData, profile: str | None = None) -> str:
+    """The searches' worker time (of the runs under ``profile``, or all): each run's share of its
+    batch's wall time, summed and per vessel."""
     per_vessel: dict[str, list[float]] = {}
     for run in data.runs:
-        if math.isfinite(run.wall):
+        if math.isfinite(run.wall) and (profile is None or run.profile == profile):
             per_vessel.setdefault(run.vessel, []).append(run.wall / run.searches)
     if not per_vessel:
         return ""
@@ -145,8 +146,16 @@ def _compute_line(data: CampaignData) -> str:
     medians = ", ".join(f"{vessel_label(v)} {statistics.median(per_vessel[v]):.0f} s"
                         for v in data.vessels if v in per_vessel)
     amount = f"{total / 3600:.1f} worker-hours" if total >= 3600 else f"{total:.0f} worker-seconds"
-    return (f"- compute: {amount} of searching over {sum(map(len, per_vessel.values()))} runs (a batch's wall "
-            f"time shared equally among its searches); median per run: {medians}")
+    whose = f" of the {profile} runs" if profile else ""
+    return (f"- compute{whose}: {amount} of searching over {sum(map(len, per_vessel.values()))} runs (a batch's "
+            f"wall time shared equally among its searches); median per run: {medians}")
+
+
+def _compute_lines(data: CampaignData) -> list[str]:
+    """A compute line for the campaign, or one per profile when it has runs under several (they may
+    have run on other machines, and they search other objectives)."""
+    lines = [_compute_line(data, p) for p in data.profiles] if len(data.profiles) > 1 else [_compute_line(data)]
+    return [line for line in lines if line]
 
 
 def _usable_runs_lines(data: CampaignData) -> list[str]:
@@ -203,9 +212,7 @@ def _campaign_section(data: CampaignData) -> list[str]:
                         f"command to complete them)" if absent else ""))
     else:
         lines.append("- no manifest.json: the runs are whatever result files the folder holds")
-    compute = _compute_line(data)
-    if compute:
-        lines.append(compute)
+    lines += _compute_lines(data)
     lines += ["", *_usable_runs_lines(data), ""]
     if data.skipped:
         lines.append(f"Skipped {len(data.skipped)} file(s):")
