@@ -77,6 +77,7 @@ def test_a_file_that_is_not_compact_is_reported_as_not_checked(campaign):
     assert status == 0
     assert out == f"all 12 members of 1 result files agree with this engine; 1 not checked{UNRECORDED}\n"
     assert "not checked runs/paper/remus100/rnd/run-001.json: not a compact result" in err
+    assert "[2/2] runs/paper/remus100/rnd/run-001.json: 0 members, not checked\n" in err   # no path: not checked
 
 
 def test_a_folder_without_results_is_a_clear_error(tmp_path):

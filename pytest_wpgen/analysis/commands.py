@@ -302,8 +302,8 @@ def verify_command(args: argparse.Namespace, stdout: TextIO | None = None, stder
         for problem in check.problems:
             err.write(f"wpgen verify: {check.file}: {problem}\n")
         if not args.quiet:
-            path = f" (made on {check.made_on or 'an unrecorded path'}, checked on {check.checked_on})" \
-                if check.made_on != check.checked_on else f" (on {check.checked_on})"
+            path = "" if check.skipped else f" (on {check.checked_on})" if check.made_on == check.checked_on \
+                else f" (made on {check.made_on or 'an unrecorded path'}, checked on {check.checked_on})"
             err.write(f"[{done}/{total}] {check.file}: {check.members} members, "
                       f"{'ok' if check.ok else 'not checked' if check.skipped else 'DIFFERS'}{path}\n")
 
