@@ -406,7 +406,7 @@ def write_report(folder: str | os.PathLike, out: str | os.PathLike | None = None
                          [f"!The {name} profile's own searches (its objectives and search space, the same task "
                           f"seeds), normalised over their own fronts, so their HV is not comparable with the "
                           f"{primary} runs' above.", "!" + "\n".join(_normalisation_lines(own_results))]
-                         + [f"{name}_runs__{t}" for t in ("hypervolume",)] + [f"hv_boxplots_{name}"]
+                         + [f"{name}_runs__hypervolume", f"hv_boxplots_{name}"]
                          + [f"{name}_runs__{t}" for t in ("rq1_rq2", "rq3_subpaths", "rq3_unique_paths")]))
     if stored:
         sections.append(("RQ3 under the other profiles' classifiers",

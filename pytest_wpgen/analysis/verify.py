@@ -34,6 +34,7 @@ import json
 import math
 import multiprocessing
 import os
+from collections import Counter
 from collections.abc import Callable, Iterator, Mapping, Sequence
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import dataclass, replace
@@ -129,7 +130,7 @@ def _check_file(folder: Path, path: Path, made_on: str) -> FileCheck:
         data = json.loads(path.read_text())
     except (OSError, ValueError) as exc:
         return FileCheck(rel, 0, problems=(f"unreadable: {exc}",), made_on=made_on, checked_on=vector_path())
-    return replace(check_result(data, rel), made_on=_stamped_path(data) or made_on, checked_on=vector_path())
+    return replace(check_result(data, rel), made_on=made_on, checked_on=vector_path())
 
 
 def _stamped_path(data: Any) -> str:
@@ -179,13 +180,10 @@ def vector_paths_from_manifest(manifest: Mapping[str, Any] | None) -> dict[str, 
 
 
 @contextlib.contextmanager
-def _environment(name: str, value: str | None) -> Iterator[None]:
-    """``os.environ[name]`` set to ``value`` (removed for None) for the block: what a spawned worker inherits."""
+def _environment(name: str, value: str) -> Iterator[None]:
+    """``os.environ[name]`` set to ``value`` for the block: what a spawned worker inherits."""
     before = os.environ.get(name)
-    if value is None:
-        os.environ.pop(name, None)
-    else:
-        os.environ[name] = value
+    os.environ[name] = value
     try:
         yield
     finally:
@@ -254,13 +252,8 @@ def _path_notes(checked: Sequence[FileCheck]) -> str:
     from ..vessels.vecmath import supported_paths
 
     notes = []
-    unrecorded: dict[str, int] = {}
-    crossed: dict[tuple[str, str], int] = {}
-    for c in checked:
-        if not c.made_on:
-            unrecorded[c.checked_on] = unrecorded.get(c.checked_on, 0) + 1
-        elif c.made_on != c.checked_on:
-            crossed[c.made_on, c.checked_on] = crossed.get((c.made_on, c.checked_on), 0) + 1
+    unrecorded = Counter(c.checked_on for c in checked if not c.made_on)
+    crossed = Counter((c.made_on, c.checked_on) for c in checked if c.made_on and c.made_on != c.checked_on)
     for on, n in unrecorded.items():
         notes.append(f"{n} made on an unrecorded vector path, checked on {on}")
     for (made, on), n in crossed.items():
