@@ -233,21 +233,26 @@ def test_a_missing_share_above_the_papers_says_how_many_members_ran_until_t_fina
             f"T_final = 1500 s without reaching it") in rows[0]
 
 
-def test_a_verdict_that_disagrees_says_how_many_runs_reach_the_largest_fit_unstable(smoke_tables):
+def test_a_verdict_that_disagrees_says_how_many_runs_are_in_the_upper_cluster_of_fit_unstable(smoke_tables):
     # the committed smoke campaign: some Remus 100 fronts reach the all-legs-on-leg-1 plan, some not
     row = next(line for line in (smoke_tables / "paper_rq1_rq2.csv").read_text().splitlines()
                if line.startswith("remus100,random,seed"))
-    # counted here from the files: each run's largest fit_unstable on its final-population front
+    # counted here from the files: each run's largest fit_unstable on its final-population front;
+    # sorted, they split at the widest gap, which is more than a quarter of the largest
     largest = {}
     for file in sorted((SMOKE / "runs" / "paper" / "remus100").glob("*/run-*.json")):
         data = json.loads(file.read_text())
         largest.setdefault(data["strategy"], []).append(max(data["members"][k]["unstable"]
                                                             for k in data["final_front"]))
-    top = max(max(v) for v in largest.values())
-    reaching = {a: sum(u >= top - 1e-9 * top for u in v) for a, v in largest.items()}
-    assert reaching["random"] != reaching["seed"]
-    assert (f"fronts reaching the largest fit_unstable ({top:.2f}): RS {reaching['random']} of 2, "
-            f"WPgen_seed {reaching['seed']} of 2") in row
+    values = sorted(u for v in largest.values() for u in v)
+    widest = max(range(len(values) - 1), key=lambda i: values[i + 1] - values[i])
+    assert values[widest + 1] - values[widest] > 0.25 * values[-1]
+    edge = values[widest + 1]
+    in_it = {a: sum(u >= edge for u in v) for a, v in largest.items()}
+    assert in_it["random"] != in_it["seed"]
+    assert edge == values[-1]                          # one plan: every sample on leg 1
+    assert (f"fronts in the upper cluster of fit_unstable ({edge:.2f}): "
+            f"RS {in_it['random']} of 2, WPgen_seed {in_it['seed']} of 2") in row
 
 
 def test_a_unique_share_below_the_papers_says_when_the_fronts_cannot_hold_it(smoke_tables):

@@ -22,8 +22,9 @@ from .rq import VesselResults
 from .statistics import NO_DIFFERENCE
 from .tables import Table, approach_label, vessel_label
 
-__all__ = ["Reading", "AGREEMENT_POINTS", "most_unique_types", "ran_to_t_final", "reaching_the_top",
-           "rq1_rq2_side_by_side", "rq3_subpaths_side_by_side", "rq3_unique_side_by_side"]
+__all__ = ["Reading", "AGREEMENT_POINTS", "CLUSTER_GAP", "cluster_edge", "in_the_upper_cluster",
+           "most_unique_types", "ran_to_t_final", "rq1_rq2_side_by_side", "rq3_subpaths_side_by_side",
+           "rq3_unique_side_by_side", "upper_cluster"]
 
 #: Percentage points within which an RQ3 share counts as agreeing with the paper.
 AGREEMENT_POINTS = 5.0
@@ -63,41 +64,71 @@ def _pct(value: float | None) -> str:
 
 
 # ---- RQ1 / RQ2 ----------------------------------------------------------------------------------------
-def _largest_unstable(vr: VesselResults) -> float:
-    """The largest fit_unstable of any front of ``vr`` (the normalisation's ideal)."""
-    return -float(vr.normalisation.ideal[1])
+#: The share of a vessel's largest fit_unstable by which two groups of its runs must lie apart
+#: for the upper group to count as a cluster of its own (:func:`upper_cluster`).
+CLUSTER_GAP = 0.25
 
 
-def reaching_the_top(vr: VesselResults, approach: str) -> tuple[int, int]:
-    """``(reaching, runs)``: how many of ``vr``'s runs of ``approach`` have a front (``vr.front``)
-    that reaches the largest fit_unstable of any front of the vessel's campaign.
+def _largest_per_run(vr: VesselResults, approach: str) -> list[float]:
+    """The largest fit_unstable on the front (``vr.front``) of each of ``vr``'s runs of ``approach``."""
+    return [max((c.unstable for c in r.front_of(vr.front)), default=-np.inf) for r in vr.runs.get(approach, ())]
 
-    That case spans the normalised fit_unstable axis alone, so the runs that find it have a far
-    larger hypervolume than those that do not, and a comparison of two approaches can turn on how
-    many of their runs found it (on the AUVs: a plan on which the vehicle never reaches WP2).
+
+def cluster_edge(largest: Sequence[float]) -> float | None:
+    """The lower edge of the upper cluster of ``largest`` (runs' largest fit_unstable), or ``None``.
+
+    Sorted, the values split at their widest gap when that gap exceeds :data:`CLUSTER_GAP` of the
+    largest value; the edge is then the smallest value above the gap.  Values that are not finite
+    (a run without a front) take no part.
     """
-    top = _largest_unstable(vr)
-    runs = vr.runs.get(approach, ())
-    reaching = sum(max((c.unstable for c in r.front_of(vr.front)), default=-np.inf) >= top - 1e-9 * abs(top)
-                   for r in runs)
-    return int(reaching), len(runs)
+    values = np.sort(np.asarray([u for u in largest if np.isfinite(u)], dtype=float))
+    if values.size < 2:
+        return None
+    gaps = np.diff(values)
+    widest = int(np.argmax(gaps))
+    return float(values[widest + 1]) if gaps[widest] > CLUSTER_GAP * abs(values[-1]) else None
 
 
-def _top_evidence(vr: VesselResults, a: str, b: str) -> str:
-    """The runs of ``a`` and ``b`` that reach the largest fit_unstable, when their counts differ."""
-    (ka, na), (kb, nb) = reaching_the_top(vr, a), reaching_the_top(vr, b)
+def upper_cluster(vr: VesselResults) -> float | None:
+    """The lower edge of the upper cluster of ``vr``'s runs, or ``None`` when they form one group.
+
+    Each run's front has a largest fit_unstable; :func:`cluster_edge` splits these values, over
+    every run of the vessel, at a wide gap.  The cases of the runs above it span most of the
+    normalised fit_unstable axis, so their hypervolume lies far above the others', and a comparison
+    of two approaches can turn on how many of their runs are in it: on the AUVs under the paper
+    profile, the runs that found a plan on which the vehicle never reaches WP2; on the NPS AUV
+    under the authors' code, a loiter.
+    """
+    return cluster_edge([u for a in vr.approaches for u in _largest_per_run(vr, a)])
+
+
+def in_the_upper_cluster(vr: VesselResults, approach: str) -> tuple[int, int]:
+    """``(in_it, runs)``: how many of ``vr``'s runs of ``approach`` are in the :func:`upper_cluster`
+    (none when the vessel's runs form one group)."""
+    largest = _largest_per_run(vr, approach)
+    edge = upper_cluster(vr)
+    return (0 if edge is None else sum(u >= edge for u in largest)), len(largest)
+
+
+def _cluster_evidence(vr: VesselResults, a: str, b: str) -> str:
+    """The runs of ``a`` and ``b`` in the upper cluster of fit_unstable, when their shares differ."""
+    edge = upper_cluster(vr)
+    if edge is None:
+        return ""
+    (ka, na), (kb, nb) = in_the_upper_cluster(vr, a), in_the_upper_cluster(vr, b)
     if ka * nb == kb * na:
         return ""
-    top = _largest_unstable(vr)
-    return (f"; fronts reaching the largest fit_unstable ({top:.2f}): {approach_label(a)} {ka} of {na}, "
-            f"{approach_label(b)} {kb} of {nb}")
+    top = max(u for x in vr.approaches for u in _largest_per_run(vr, x))
+    span = f"{edge:.2f}" if f"{edge:.2f}" == f"{top:.2f}" else f"{edge:.2f} to {top:.2f}"
+    return (f"; fronts in the upper cluster of fit_unstable ({span}): "
+            f"{approach_label(a)} {ka} of {na}, {approach_label(b)} {kb} of {nb}")
 
 
 def rq1_rq2_side_by_side(readings: Sequence[Reading]) -> Table:
     """Per vessel and pair: the paper's verdict, ours under each reading, the reason for a disagreement.
 
-    A reason also says how many runs of each approach reach the largest fit_unstable
-    (:func:`reaching_the_top`) when those counts differ."""
+    A reason also says how many runs of each approach are in the upper cluster of fit_unstable
+    (:func:`upper_cluster`) when those shares differ."""
     rows, csv_rows = [], []
     for (vessel, a, b), (p_best, p_strength) in paper.RQ1_RQ2.items():
         cells, reasons, raw = [], [], []
@@ -122,7 +153,7 @@ def rq1_rq2_side_by_side(readings: Sequence[Reading]) -> Table:
                        f"p = {c.p_value:.2g})")
             else:
                 why = f"same winner, strength {c.strength} (Â12 = {c.a12:.2f})"
-            reasons.append(f"{reading.label}: {why}{_top_evidence(vr, a, b)}")
+            reasons.append(f"{reading.label}: {why}{_cluster_evidence(vr, a, b)}")
         verdict = "; ".join(reasons) or ("agrees" if any(c != "–" for c in cells) else NOT_RUN)
         rows.append((vessel_label(vessel), approach_label(a), approach_label(b), _verdict(p_best, p_strength),
                      *cells, verdict))
@@ -136,9 +167,10 @@ def rq1_rq2_side_by_side(readings: Sequence[Reading]) -> Table:
         csv_columns=("vessel", "a", "b", "paper_best", "paper_strength",
                      *(f"{r.label} {k}" for r in readings for k in ("best", "strength", "p_value")), "reason"),
         csv_rows=tuple(csv_rows),
-        notes=("Fronts reaching the largest fit_unstable: the runs whose front holds the largest fit_unstable of "
-               "any front of the vessel; that case alone spans the normalised fit_unstable axis, so their "
-               "hypervolume is far above the others'.",
+        notes=("Fronts in the upper cluster of fit_unstable: a vessel's runs, by the largest fit_unstable on "
+               f"their front, split at the widest gap when it exceeds {CLUSTER_GAP:.0%} of the largest (the "
+               "upper group's range is given, or its one value); that group's cases span most of the "
+               "normalised fit_unstable axis, so its runs' hypervolume is far above the others'.",
                *(f"{r.label}: {r.how}." for r in readings)),
     )
 
