@@ -105,8 +105,10 @@ def upper_cluster(vr: VesselResults) -> float | None:
 def in_the_upper_cluster(vr: VesselResults, approach: str) -> tuple[int, int]:
     """``(in_it, runs)``: how many of ``vr``'s runs of ``approach`` are in the :func:`upper_cluster`
     (none when the vessel's runs form one group)."""
-    largest = _largest_per_run(vr, approach)
-    edge = upper_cluster(vr)
+    return _count_above(upper_cluster(vr), _largest_per_run(vr, approach))
+
+
+def _count_above(edge: float | None, largest: Sequence[float]) -> tuple[int, int]:
     return (0 if edge is None else sum(u >= edge for u in largest)), len(largest)
 
 
@@ -115,7 +117,7 @@ def _cluster_evidence(vr: VesselResults, a: str, b: str) -> str:
     edge = upper_cluster(vr)
     if edge is None:
         return ""
-    (ka, na), (kb, nb) = in_the_upper_cluster(vr, a), in_the_upper_cluster(vr, b)
+    (ka, na), (kb, nb) = (_count_above(edge, _largest_per_run(vr, x)) for x in (a, b))
     if ka * nb == kb * na:
         return ""
     top = max(u for x in vr.approaches for u in _largest_per_run(vr, x))
