@@ -22,9 +22,8 @@ from .rq import VesselResults
 from .statistics import NO_DIFFERENCE
 from .tables import Table, approach_label, vessel_label
 
-__all__ = ["Reading", "AGREEMENT_POINTS", "CLUSTER_GAP", "cluster_edge", "in_the_upper_cluster",
-           "most_unique_types", "ran_to_t_final", "rq1_rq2_side_by_side", "rq3_subpaths_side_by_side",
-           "rq3_unique_side_by_side", "upper_cluster"]
+__all__ = ["Reading", "AGREEMENT_POINTS", "CLUSTER_GAP", "cluster_edge", "most_unique_types", "ran_to_t_final",
+           "rq1_rq2_side_by_side", "rq3_subpaths_side_by_side", "rq3_unique_side_by_side"]
 
 #: Percentage points within which an RQ3 share counts as agreeing with the paper.
 AGREEMENT_POINTS = 5.0
@@ -65,7 +64,7 @@ def _pct(value: float | None) -> str:
 
 # ---- RQ1 / RQ2 ----------------------------------------------------------------------------------------
 #: The share of a vessel's largest fit_unstable by which two groups of its runs must lie apart
-#: for the upper group to count as a cluster of its own (:func:`upper_cluster`).
+#: for the upper group to count as a cluster of its own (:func:`cluster_edge`).
 CLUSTER_GAP = 0.25
 
 
@@ -89,38 +88,24 @@ def cluster_edge(largest: Sequence[float]) -> float | None:
     return float(values[widest + 1]) if gaps[widest] > CLUSTER_GAP * abs(values[-1]) else None
 
 
-def upper_cluster(vr: VesselResults) -> float | None:
-    """The lower edge of the upper cluster of ``vr``'s runs, or ``None`` when they form one group.
+def _cluster_evidence(vr: VesselResults, a: str, b: str) -> str:
+    """The runs of ``a`` and ``b`` in the upper cluster of fit_unstable, when their shares differ.
 
     Each run's front has a largest fit_unstable; :func:`cluster_edge` splits these values, over
     every run of the vessel, at a wide gap.  The cases of the runs above it span most of the
     normalised fit_unstable axis, so their hypervolume lies far above the others', and a comparison
     of two approaches can turn on how many of their runs are in it: on the AUVs under the paper
-    profile, the runs that found a plan on which the vehicle never reaches WP2; on the NPS AUV
-    under the authors' code, a loiter.
+    profile, the runs that found a plan on which the vehicle never reaches WP2.
     """
-    return cluster_edge([u for a in vr.approaches for u in _largest_per_run(vr, a)])
-
-
-def in_the_upper_cluster(vr: VesselResults, approach: str) -> tuple[int, int]:
-    """``(in_it, runs)``: how many of ``vr``'s runs of ``approach`` are in the :func:`upper_cluster`
-    (none when the vessel's runs form one group)."""
-    return _count_above(upper_cluster(vr), _largest_per_run(vr, approach))
-
-
-def _count_above(edge: float | None, largest: Sequence[float]) -> tuple[int, int]:
-    return (0 if edge is None else sum(u >= edge for u in largest)), len(largest)
-
-
-def _cluster_evidence(vr: VesselResults, a: str, b: str) -> str:
-    """The runs of ``a`` and ``b`` in the upper cluster of fit_unstable, when their shares differ."""
-    edge = upper_cluster(vr)
+    largest = {x: _largest_per_run(vr, x) for x in vr.approaches}
+    values = [u for per_run in largest.values() for u in per_run]
+    edge = cluster_edge(values)
     if edge is None:
         return ""
-    (ka, na), (kb, nb) = (_count_above(edge, _largest_per_run(vr, x)) for x in (a, b))
+    (ka, na), (kb, nb) = ((sum(u >= edge for u in largest[x]), len(largest[x])) for x in (a, b))
     if ka * nb == kb * na:
         return ""
-    top = max(u for x in vr.approaches for u in _largest_per_run(vr, x))
+    top = max(values)
     span = f"{edge:.2f}" if f"{edge:.2f}" == f"{top:.2f}" else f"{edge:.2f} to {top:.2f}"
     return (f"; fronts in the upper cluster of fit_unstable ({span}): "
             f"{approach_label(a)} {ka} of {na}, {approach_label(b)} {kb} of {nb}")
@@ -130,7 +115,7 @@ def rq1_rq2_side_by_side(readings: Sequence[Reading]) -> Table:
     """Per vessel and pair: the paper's verdict, ours under each reading, the reason for a disagreement.
 
     A reason also says how many runs of each approach are in the upper cluster of fit_unstable
-    (:func:`upper_cluster`) when those shares differ."""
+    (:func:`cluster_edge`) when those shares differ."""
     rows, csv_rows = [], []
     for (vessel, a, b), (p_best, p_strength) in paper.RQ1_RQ2.items():
         cells, reasons, raw = [], [], []

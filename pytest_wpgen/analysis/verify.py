@@ -193,12 +193,6 @@ def _environment(name: str, value: str) -> Iterator[None]:
             os.environ[name] = before
 
 
-def _path_to_check_on(made_on: str, own_path: bool) -> str:
-    from ..vessels.vecmath import supported_paths, vector_path
-
-    return made_on if own_path and made_on and made_on in supported_paths() else vector_path()
-
-
 def verify_campaign(folder: str | os.PathLike, progress: Callable[[int, int, FileCheck], Any] | None = None,
                     workers: int = 1, own_path: bool = True) -> list[FileCheck]:
     """:func:`check_result` of every ``runs/**/run-*.json`` of a campaign folder, in path order;
@@ -206,7 +200,7 @@ def verify_campaign(folder: str | os.PathLike, progress: Callable[[int, int, Fil
     processes check files side by side.  Each file is checked on the vector path it was made
     on when this CPU has it (``own_path``; False: all on this process's path).  Raises
     ``ValueError`` when there is no file or the manifest is unreadable."""
-    from ..vessels.vecmath import vector_path
+    from ..vessels.vecmath import supported_paths, vector_path
     from .campaign import load_manifest
 
     folder = Path(folder)
@@ -222,9 +216,11 @@ def verify_campaign(folder: str | os.PathLike, progress: Callable[[int, int, Fil
             made_on[path] = _stamped_path(json.loads(path.read_text())) or from_manifest.get(rel, "")
         except (OSError, ValueError):
             made_on[path] = from_manifest.get(rel, "")      # _check_file reports it unreadable
+    here, supported = vector_path(), supported_paths()
     groups: dict[str, list[Path]] = {}
     for path in files:
-        groups.setdefault(_path_to_check_on(made_on[path], own_path), []).append(path)
+        on = made_on[path] if own_path and made_on[path] in supported else here
+        groups.setdefault(on, []).append(path)
     checks: dict[Path, FileCheck] = {}
 
     def done(path: Path, check: FileCheck) -> None:
@@ -232,7 +228,6 @@ def verify_campaign(folder: str | os.PathLike, progress: Callable[[int, int, Fil
         if progress is not None:
             progress(len(checks), len(files), check)
 
-    here = vector_path()
     for on, group in sorted(groups.items(), key=lambda item: item[0] != here):
         if on == here and workers == 1:
             for path in group:
