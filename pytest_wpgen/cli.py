@@ -35,7 +35,9 @@ class ProgressBar:
     """A ``run_search`` progress callback writing to a stream.
 
     On a terminal it redraws one line; otherwise it writes a plain line at
-    every 10 % of the budget (and at the end).
+    every 10 % of the budget (and at the end).  The time left is extrapolated from the
+    batches after the first one: the first may include compiling the simulator (once per
+    machine) or starting worker processes, which later batches do not pay again.
     """
 
     def __init__(self, stream: TextIO, width: int = 30):
@@ -43,15 +45,27 @@ class ProgressBar:
         self.width = width
         self.tty = bool(getattr(stream, "isatty", lambda: False)())
         self._next_report = 0.0
+        self._first: tuple[int, float] | None = None     # (evaluations, elapsed s) at the first report
+
+    def seconds_left(self, n_evaluations: int, budget: int, elapsed: float) -> float | None:
+        """The time left at the rate since the first report (None before a second one)."""
+        if self._first is None:
+            self._first = (n_evaluations, elapsed)
+            return None
+        n0, t0 = self._first
+        if n_evaluations <= n0:
+            return None
+        return (elapsed - t0) / (n_evaluations - n0) * max(budget - n_evaluations, 0)
 
     def __call__(self, p) -> None:
         done = p.n_evaluations / p.budget
-        eta = p.elapsed / done * (1.0 - done) if done > 0 else float("nan")
+        left = self.seconds_left(p.n_evaluations, p.budget, p.elapsed)
+        eta = f"~{left:.0f} s left" if left is not None else "time left known after the next batch"
         missed = getattr(p, "best_missed_waypoint", None)
         best = f"best unstable {p.best_unstable:.4f}" + (f" (missed WP {missed})" if missed else "")
         text = (f"{p.n_evaluations}/{p.budget} evaluations, front {p.front_size}, "
                 f"{best}, {p.n_diverged} diverged, "
-                f"{p.elapsed:.0f} s elapsed, ~{eta:.0f} s left")
+                f"{p.elapsed:.0f} s elapsed, {eta}")
         if self.tty:
             filled = int(round(self.width * done))
             self.stream.write(f"\r[{'#' * filled}{'.' * (self.width - filled)}] {text}\033[K")
@@ -154,12 +168,19 @@ def _simulate(args: argparse.Namespace, out: TextIO) -> int:
 def _search(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
     from . import profiles, run_search, vessels
     from .files import check_writable_folder
+    from .validation import integer
 
     out_dir = check_writable_folder(args.out)          # before the search, not after it
     # as the profile simulates it (the paper's depth range may pass the Remus 100's 100 m rating),
     # so that the picture can re-simulate any case the search found
     vessel = profiles.get(args.profile).vessel_for(vessels.get(args.vessel))
     progress = None if args.quiet else ProgressBar(err)
+    integer("budget", args.budget, 1)                 # before the notice: a bad count is one line
+    batches = [(integer("pop_size", args.pop_size, 2), "lean")] + ([] if args.no_plot else [(1, "full")])    # the picture re-simulates
+    notice = None if args.quiet else vessels.compile_notice(vessel, *batches)
+    if notice:
+        err.write(f"wpgen: {notice}\n")
+        err.flush()
     res = run_search(vessel, strategy=args.strategy, budget=args.budget, pop_size=args.pop_size,
                      seed=args.seed, workers=args.workers, progress=progress, profile=args.profile)
     written = [res.save(out_dir / "result.json")]

@@ -335,6 +335,12 @@ def _search_result(config: pytest.Config, run: EffectiveSearch, vessel: Any, tes
     classify = "front" if selection == "front" else "all"
     key = (run, repr(vessel), profile)          # the vessel with its parameters and its navigation
     if key not in state.searches:
+        if writer is not None and writer.enabled:
+            from .vessels import compile_notice
+
+            notice = compile_notice(vessel, (run.pop_size, "lean"), (1, "full"))
+            if notice:
+                writer(TestProgress(test_id, "compiling", 0, None, 0, 0.0, notice))
         began = time.perf_counter()
         progress = None if writer is None else _search_progress(writer, test_id, began if started is None else started)
         try:

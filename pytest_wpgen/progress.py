@@ -1,6 +1,8 @@
 """Progress of one marked test, phase by phase, for the terminal and for CI logs (pytest-free).
 
-A marked test goes through four phases: ``search`` (k of N evaluations), ``checking``
+A marked test may first announce ``compiling`` (its vessel's simulator is compiled before
+the search, once per machine: always shown, it explains a long silence), then goes
+through four phases: ``search`` (k of N evaluations), ``checking``
 (i of M cases the oracle was called on), ``shrinking`` (simulations spent moving the
 closest failing case toward the plan) and ``recording`` (recordings written).  Each
 step is a :class:`TestProgress`; a :class:`Throttle` decides which ones a person sees:
@@ -18,7 +20,7 @@ from typing import Any
 
 __all__ = ["PHASES", "TestProgress", "Throttle"]
 
-PHASES = ("search", "checking", "shrinking", "recording")
+PHASES = ("compiling", "search", "checking", "shrinking", "recording")
 
 
 @dataclass(frozen=True)
@@ -55,12 +57,14 @@ class TestProgress:
 
     def line(self) -> str:
         """One line: ``[gw0] wpgen test_x: checking 3/8 cases, 1 failure so far, 12 s``."""
+        prefix = f"[{self.worker}] " if self.worker else ""
+        if self.phase == "compiling":
+            return f"{prefix}wpgen {self.test_id}: {self.detail}"
         unit = {"search": " evaluations", "checking": " cases", "shrinking": " simulations",
                 "recording": " recordings"}[self.phase]
         count = f"{self.done}/{self.total}" if self.total is not None else f"{self.done}"
         failures = f"{self.failures} failure{'s' if self.failures != 1 else ''} so far"
         detail = f" ({self.detail})" if self.detail else ""
-        prefix = f"[{self.worker}] " if self.worker else ""
         return f"{prefix}wpgen {self.test_id}: {self.phase} {count}{unit}{detail}, {failures}, {self.elapsed:.0f} s"
 
     def to_dict(self) -> dict[str, Any]:
@@ -87,6 +91,10 @@ class Throttle:
         self._last_phase: tuple[str, str] | None = None
 
     def __call__(self, progress: TestProgress) -> bool:
+        if progress.phase == "compiling":
+            self._last_phase = (progress.test_id, progress.phase)
+            self._last_shown = self.clock()
+            return True
         if progress.elapsed < self.quiet_start:
             return False
         now = self.clock()

@@ -166,3 +166,16 @@ def test_search_checks_that_out_is_writable_before_searching(tmp_path):
     assert proc.returncode == 2
     assert proc.stderr.strip() == (f"wpgen search: error: cannot write to '{blocker / 'run'}': "
                                    f"'{blocker}' is not a folder")
+
+
+def test_time_left_is_extrapolated_from_the_batches_after_the_first():
+    # the finding: 19 s of compiling in the first batch made a 39 s search announce 1919 s
+    stream = io.StringIO()
+    bar = ProgressBar(stream)
+    for n, elapsed in ((10, 19.0), (110, 20.0), (1000, 28.9)):
+        bar(SearchProgress(n_evaluations=n, budget=1000, front_size=1, best_dist=0.0, best_unstable=1.0,
+                           n_diverged=0, elapsed=elapsed))
+    first, second, last = stream.getvalue().splitlines()
+    assert "time left known after the next batch" in first
+    assert "~9 s left" in second                # 890 evaluations at 100 per second
+    assert "~0 s left" in last

@@ -131,3 +131,67 @@ def test_kernels_cached_by_two_processes_run_right_in_a_third(tmp_path):
     out = subprocess.run([sys.executable, "-c", _LOAD_BOTH], env=env, check=True, timeout=300,
                          capture_output=True, text=True).stdout.split()
     assert out[-1] == "same"
+
+
+# ---- a first run that talks: is the machine code there before we run? ------------------------
+_TOY_KERNEL = '''
+import sys
+from pytest_wpgen.vessels.jit import compiled, is_cached
+
+@compiled
+def double(x):
+    return 2.0 * x
+
+print("cached" if is_cached(double, (1.0,)) else "compiles")
+double(1.0)
+print("cached" if is_cached(double, (1.0,)) else "compiles")
+print("cached" if is_cached(double, (1,)) else "compiles")      # another signature: compiles
+'''
+
+
+def test_is_cached_tells_a_compile_from_a_load_without_doing_either(tmp_path):
+    import subprocess
+
+    (tmp_path / "toy_kernel.py").write_text(_TOY_KERNEL)
+    env = dict(os.environ, NUMBA_CACHE_DIR=str(tmp_path / "cache"))
+
+    def run() -> list[str]:
+        return subprocess.run([sys.executable, "toy_kernel.py"], cwd=tmp_path, env=env, check=True, timeout=120,
+                              capture_output=True, text=True).stdout.split()
+
+    assert run() == ["compiles", "cached", "compiles"]      # an empty cache; then compiled in-process
+    assert run() == ["cached", "cached", "compiles"]        # a new process finds it on disk
+
+
+def test_is_cached_says_may_compile_when_numba_cannot_tell():
+    from pytest_wpgen.vessels.jit import is_cached
+
+    assert is_cached(object(), (1.0,)) is False
+
+
+def test_a_vessel_says_it_will_compile_only_until_its_loop_is_loaded():
+    from pytest_wpgen import vessels
+
+    mariner = vessels.get("mariner")
+    mariner.simulate(mariner.default_waypoints, t_final=1.0)
+    assert mariner.kernel_ready(1, "full")
+    assert vessels.compile_notice(mariner, (1, "full")) is None
+
+
+def test_the_notice_names_the_vessel_and_what_compiling_costs():
+    from pytest_wpgen import vessels
+
+    class NeverCompiled(type(vessels.get("mariner"))):
+        def kernel_ready(self, lanes=1, log="lean"):
+            return False
+
+    notice = vessels.compile_notice(NeverCompiled(), (10, "lean"), (1, "full"), (10, "lean"))
+    assert notice == "compiling the mariner simulator (once per machine, ~20 s)"     # two loops, 10 s each
+
+
+def test_a_vessel_simulated_in_python_has_nothing_to_compile():
+    from nomoto import NomotoShip
+
+    from pytest_wpgen import vessels
+
+    assert vessels.compile_notice(NomotoShip(), (10, "lean")) is None

@@ -46,6 +46,18 @@ def test_a_terminal_is_redrawn_at_most_twice_a_second():
     assert shown(event(done=3))
 
 
+def test_a_compiling_notice_is_always_shown_at_once_and_says_what_happens():
+    # the finding: the first search printed nothing for 19 s (compiling) - a silence the
+    # quiet start of 2 s must never hide the reason of
+    for tty in (True, False):
+        shown = Throttle(tty=tty, clock=Clock())
+        notice = TestProgress("t::x", "compiling", 0, None, 0, 0.0,
+                              "compiling the mariner simulator (once per machine, ~10 s)", "gw0")
+        assert shown(notice)
+        assert notice.line() == "[gw0] wpgen t::x: compiling the mariner simulator (once per machine, ~10 s)"
+        assert not shown(event("search", 10, 100, elapsed=0.5))      # the search itself: quiet start as before
+
+
 def test_a_progress_line_names_the_phase_counts_and_failures():
     line = TestProgress("t::x", "shrinking", 4, 30, 2, 12.4, "from search case #7, 112.3 m", "gw1").line()
     assert line == "[gw1] wpgen t::x: shrinking 4/30 simulations (from search case #7, 112.3 m), 2 failures so far, 12 s"

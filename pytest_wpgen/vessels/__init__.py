@@ -30,6 +30,7 @@ from .registry import ENTRY_POINT_GROUP, VesselRegistry, VesselRegistryError, is
 from .simulated import SimulatedVessel
 
 __all__ = ["Vessel", "SimulatedVessel", "Trajectory", "LeanTrajectory", "get", "names", "register", "is_vessel",
+           "compile_notice",
            "VesselContractError", "VesselRegistryError", "ENTRY_POINT_GROUP", "Adaptation", "AdaptationError",
            "Observation", "ObservationWindow"]
 
@@ -62,3 +63,19 @@ def register(name: str, factory: Callable[[], Any]) -> None:
     factories is a :class:`VesselRegistryError`.
     """
     _REGISTRY.register(name, factory)
+
+
+def compile_notice(vessel: Any, *batches: tuple[int, str]) -> str | None:
+    """What to tell a person before ``vessel`` runs ``batches`` (``(lanes, log)`` pairs, as
+    :meth:`Vessel.simulate_batch` takes them) when one of them compiles its simulator first;
+    None when every one loads compiled code (or the vessel has nothing to compile).
+
+    >>> compile_notice(get("mariner"), (10, "lean"), (1, "full"))     # doctest: +SKIP
+    'compiling the mariner simulator (once per machine, ~10 s)'
+    """
+    ready = getattr(vessel, "kernel_ready", None)
+    to_compile = 0 if ready is None else sum(not ready(lanes, log) for lanes, log in set(batches))
+    if not to_compile:
+        return None
+    return (f"compiling the {vessel.name} simulator (once per machine, "
+            f"~{to_compile * vessel.compile_seconds:.0f} s)")

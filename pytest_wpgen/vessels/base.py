@@ -267,13 +267,41 @@ class ClosedLoopLog:
     diverged: bool
 
 
+@dataclass(eq=False)
+class _Lanes:
+    """The arrays of one lockstep run (lane-last layout) and its compiled loop with the vessel's arguments."""
+
+    n_lanes: int
+    n_steps: int
+    wpt: np.ndarray
+    n_wpt: np.ndarray
+    noise: np.ndarray
+    has_noise: bool
+    carry: np.ndarray
+    log: np.ndarray
+    legs: np.ndarray
+    status: np.ndarray
+    rows: np.ndarray
+    k_end: np.ndarray
+    stop_early: bool
+    loop: Any
+    args: tuple
+
+    def call(self, start: int, period: int, hook: Any, args: tuple) -> tuple:
+        """The loop's arguments: run from step ``start``, calling ``hook`` every ``period`` steps (0: never)."""
+        return (start, self.n_steps, period, hook, self.n_lanes, self.carry, self.log, self.legs, self.n_wpt,
+                self.stop_early, self.has_noise, self.status, self.rows, self.k_end, args)
+
+
 class Vessel(abc.ABC):
     """A simulated vessel with its MSS navigation (guidance + autopilots).
 
     Subclasses are frozen dataclasses whose fields are the model parameters and
     the navigation parameters (``navigation``); class attributes describe the
     vessel for the search: ``name``, ``dim`` (2 or 3), ``h`` (s), ``t_final`` (s),
-    ``delta`` (search half-width, m), ``max_depth`` (m, None for a ship).
+    ``delta`` (search half-width, m), ``max_depth`` (m, None for a ship), ``compile_seconds``
+    (about how long compiling one of its closed loops takes, once per machine: s, measured
+    on a quiet 2-core machine).
     """
 
     name: ClassVar[str]
@@ -282,6 +310,7 @@ class Vessel(abc.ABC):
     t_final: ClassVar[float]
     delta: ClassVar[float]
     max_depth: ClassVar[float | None] = None
+    compile_seconds: ClassVar[float] = 30.0
     navigation: Any
 
     # ---- what subclasses provide -----------------------------------------
@@ -465,43 +494,18 @@ class Vessel(abc.ABC):
             return [result for j in range(0, len(plans), MAX_LANES)
                     for result in self._run_lanes(plans[j:j + MAX_LANES], n_steps, stop_at_last_waypoint,
                                                   noise_seeds[j:j + MAX_LANES], nav, lean, adaptation, period)]
-        n_lanes = len(plans)
-        capacity = lane_capacity(n_lanes)
-        n_max = max(plan.n for plan in plans)
-        wpt = np.empty((capacity, n_max, self.dim))
-        n_wpt = np.empty(capacity, dtype=np.int64)
-        for b in range(capacity):
-            plan = plans[b] if b < n_lanes else plans[0]     # spare lanes hold a valid plan, never run
-            wpt[b, :plan.n] = plan.array
-            wpt[b, plan.n:] = plan.array[-1]                # padding, never read
-            n_wpt[b] = plan.n
-        has_noise = any(seed is not None for seed in noise_seeds)
-        n_noise = self._noise(np.random.default_rng(0), 1).shape[1]
-        noise = np.zeros((n_steps if has_noise else 1, n_noise, capacity))
-        for b, seed in enumerate(noise_seeds):
-            if seed is not None:
-                noise[:, :, b] = self._noise(np.random.default_rng(seed), n_steps)
-        n_rows = len(self._lean) if lean else self._n_rows
-        log = np.empty((n_steps, n_rows, capacity))
-        legs = np.empty((n_steps, capacity), dtype=LEG_DTYPE)
-        carry = np.empty((self._n_carry, capacity))
-        status = np.full(capacity, RUNNING, dtype=np.int64)
-        rows = np.zeros(capacity, dtype=np.int64)
-        k_end = np.zeros(capacity, dtype=np.int64)
-        self._initial_lanes(wpt, n_wpt, nav, carry)
-        loop, args = self._lockstep(lean, wpt, n_wpt, noise, nav)
-        stop_early = bool(stop_at_last_waypoint)
+        lanes = self._lanes(plans, n_steps, stop_at_last_waypoint, noise_seeds, nav, lean)
+        carry, log, legs, status, rows, k_end = lanes.carry, lanes.log, lanes.legs, lanes.status, lanes.rows, lanes.k_end
 
         def run(start, period, hook, args):
-            loop(start, n_steps, period, hook, n_lanes, carry, log, legs, n_wpt, stop_early, has_noise, status,
-                 rows, k_end, args)
+            lanes.loop(*lanes.call(start, period, hook, args))
 
         adaptations: tuple = ()
         if adaptation is None:
-            run(0, 0, NO_HOOK, args)
+            run(0, 0, NO_HOOK, lanes.args)
         else:
             adaptations = self._run_adapted(plans[0], nav, adaptation, period, log, legs, carry, status, rows,
-                                            k_end, run, wpt, n_wpt, noise)
+                                            k_end, run, lanes.wpt, lanes.n_wpt, lanes.noise)
         results = []
         for b, plan in enumerate(plans):
             r = int(rows[b])
@@ -530,6 +534,53 @@ class Vessel(abc.ABC):
                     signals=MappingProxyType({key: _readonly(v) for key, v in signals.items()}),
                     **common, **{key: _readonly(v) for key, v in packed.items()}))
         return results
+
+    def _lanes(self, plans: list, n_steps: int, stop_at_last_waypoint: bool, noise_seeds: list, nav: Any,
+               lean: bool) -> "_Lanes":
+        """The arrays and the compiled loop of one lockstep run of validated ``plans`` (at most ``MAX_LANES``)."""
+        n_lanes = len(plans)
+        capacity = lane_capacity(n_lanes)
+        n_max = max(plan.n for plan in plans)
+        wpt = np.empty((capacity, n_max, self.dim))
+        n_wpt = np.empty(capacity, dtype=np.int64)
+        for b in range(capacity):
+            plan = plans[b] if b < n_lanes else plans[0]     # spare lanes hold a valid plan, never run
+            wpt[b, :plan.n] = plan.array
+            wpt[b, plan.n:] = plan.array[-1]                # padding, never read
+            n_wpt[b] = plan.n
+        has_noise = any(seed is not None for seed in noise_seeds)
+        n_noise = self._noise(np.random.default_rng(0), 1).shape[1]
+        noise = np.zeros((n_steps if has_noise else 1, n_noise, capacity))
+        for b, seed in enumerate(noise_seeds):
+            if seed is not None:
+                noise[:, :, b] = self._noise(np.random.default_rng(seed), n_steps)
+        n_rows = len(self._lean) if lean else self._n_rows
+        carry = np.empty((self._n_carry, capacity))
+        self._initial_lanes(wpt, n_wpt, nav, carry)
+        loop, args = self._lockstep(lean, wpt, n_wpt, noise, nav)
+        return _Lanes(n_lanes=n_lanes, n_steps=n_steps, wpt=wpt, n_wpt=n_wpt, noise=noise, has_noise=has_noise,
+                      carry=carry, log=np.empty((n_steps, n_rows, capacity)),
+                      legs=np.empty((n_steps, capacity), dtype=LEG_DTYPE),
+                      status=np.full(capacity, RUNNING, dtype=np.int64), rows=np.zeros(capacity, dtype=np.int64),
+                      k_end=np.zeros(capacity, dtype=np.int64), stop_early=bool(stop_at_last_waypoint),
+                      loop=loop, args=args)
+
+    def kernel_ready(self, lanes: int = 1, log: str = "lean") -> bool:
+        """Whether a batch of ``lanes`` plans (``log`` as in :meth:`simulate_batch`) runs without compiling:
+        its compiled closed loop is loaded in this process or in numba's cache on disk.
+
+        False means the next such batch first compiles the simulator (tens of seconds, once
+        per machine); callers say so before they start.  A vessel that simulates in Python
+        (its class overrides :meth:`simulate`) has nothing to compile.
+        """
+        from .jit import is_cached
+
+        if type(self).simulate is not Vessel.simulate:
+            return True
+        plan = self.validate_plan(self.default_waypoints, self.navigation)
+        count = min(max(int(lanes), 1), MAX_LANES)
+        run = self._lanes([plan] * count, 2, True, [None] * count, self.navigation, log == "lean")
+        return is_cached(run.loop, run.call(0, 0, NO_HOOK, run.args))
 
     def _run_adapted(self, plan, nav, adaptation, period, log, legs, carry, status, rows, k_end, run,
                      wpt, n_wpt, noise) -> tuple:

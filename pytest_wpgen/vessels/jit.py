@@ -30,7 +30,7 @@ try:
 except ImportError:  # pragma: no cover - Windows: saves are not serialised there
     fcntl = None
 
-__all__ = ["compiled", "refresh_stale_cache", "SerialisedCacheFile", "source_tag"]
+__all__ = ["compiled", "is_cached", "refresh_stale_cache", "SerialisedCacheFile", "source_tag"]
 
 
 def compiled(function=None, **options):
@@ -131,6 +131,10 @@ class SerialisedCacheFile(IndexDataCacheFile):
     def load(self, key):
         return super().load((key, self._variant))
 
+    def has(self, key) -> bool:
+        """Whether the index names machine code for ``key`` on this process's vector path (nothing loaded)."""
+        return (key, self._variant) in self._load_index()
+
     def save(self, key, data) -> None:
         key = (key, self._variant)
         with _locked(self._index_path + ".lock"):
@@ -142,6 +146,26 @@ class SerialisedCacheFile(IndexDataCacheFile):
             self._save_data(name, data)
             overloads[key] = name
             self._save_index(overloads)
+
+
+def is_cached(dispatcher, args: tuple) -> bool:
+    """Whether calling ``dispatcher(*args)`` loads machine code instead of compiling it: the
+    signature of ``args`` is compiled in this process, or numba's cache on disk holds it.
+
+    Only a question (nothing is compiled or loaded); numba's cache layout is private, so an
+    answer it cannot give is False ("may compile"), which only makes a caller announce a
+    compilation that then does not take place.
+    """
+    try:
+        signature = tuple(dispatcher.typeof_pyval(a) for a in args)
+        if signature in dispatcher.overloads:
+            return True
+        cache = dispatcher._cache
+        key = cache._index_key(signature, dispatcher.targetctx.codegen())
+        files = cache._cache_file
+        return files.has(key) if isinstance(files, SerialisedCacheFile) else key in files._load_index()
+    except Exception:  # noqa: BLE001 - numba's private cache API changed: say "may compile"
+        return False
 
 
 def source_tag() -> str:

@@ -576,6 +576,7 @@ class Mariner(Vessel):
     h = 0.05
     t_final = 3000.0
     delta = 400.0
+    compile_seconds = 10.0
     max_depth = None
 
     parameters: MarinerParameters = field(default_factory=MarinerParameters)

@@ -661,6 +661,7 @@ class NPSAUV(Vessel):
     t_final = 1500.0
     delta = 150.0
     max_depth = 1000.0
+    compile_seconds = 30.0
     #: its block loop gains nothing from more lanes per call: populations of 10 on AVX2 took
     #: 11.0 ms per lane in calls of 4 or 8 lanes, 12.0 in one call (bench_search, A/B/A/B)
     call_lanes = 8

@@ -1116,6 +1116,7 @@ class Remus100(Vessel):
     h = 0.05
     t_final = 1400.0
     delta = 150.0
+    compile_seconds = 15.0
     depth_rating = 100.0
 
     max_depth: float | None = depth_rating
