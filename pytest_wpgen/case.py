@@ -15,9 +15,13 @@ from .waypoints import Waypoints
 __all__ = ["CaseUnderTest", "waypoints_literal"]
 
 
-def waypoints_literal(waypoints: Waypoints) -> str:
-    """A copyable Python literal that rebuilds ``waypoints`` exactly."""
-    rows = ", ".join("[" + ", ".join(repr(float(c)) for c in p) + "]" for p in waypoints.array)
+def waypoints_literal(waypoints: Waypoints, decimals: int | None = None) -> str:
+    """A copyable Python literal that rebuilds ``waypoints`` exactly, or rounded to ``decimals``
+    digits (3: the millimetre) where a short message must carry it."""
+    def number(c: float) -> str:
+        return repr(float(c)) if decimals is None else repr(round(float(c), decimals))
+
+    rows = ", ".join("[" + ", ".join(number(c) for c in p) + "]" for p in waypoints.array)
     return f"Waypoints([{rows}])"
 
 

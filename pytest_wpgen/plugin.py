@@ -430,7 +430,7 @@ def pytest_runtest_makereport(item: pytest.Item, call: pytest.CallInfo):
     report = yield
     verdict = item.stash.get(VERDICT_KEY, None)
     if verdict is not None and report.when == "call" and report.failed:
-        report.longrepr = failure_representation(verdict.report(), report.longrepr)
+        report.longrepr = failure_representation(verdict.report(), report.longrepr, verdict.headline())
     return report
 
 

@@ -18,7 +18,7 @@ from _pytest._code.code import ExceptionChainRepr, ReprEntry, ReprEntryNative, R
 
 from .progress import Throttle, TestProgress
 
-__all__ = ["failure_representation", "ProgressWriter", "PROGRESS_WHEN", "ARRAYS_LEFT_OUT"]
+__all__ = ["failure_representation", "crash_message", "MESSAGE_BUDGET", "ProgressWriter", "PROGRESS_WHEN", "ARRAYS_LEFT_OUT"]
 
 #: ``TestReport.when`` of the progress reports an xdist worker sends to the controller.
 PROGRESS_WHEN = "wpgen-progress"
@@ -63,15 +63,41 @@ def _message_without_arrays(message: str) -> str:
     return "\n".join(lines) if dropped else message
 
 
-def failure_representation(report_text: str, longrepr: Any) -> Any:
+#: Characters of a failure's ``message`` attribute that pytest >= 9.2 writes to JUnit XML.
+MESSAGE_BUDGET = 500
+
+
+def crash_message(headline: str, oracle_message: str, budget: int = MESSAGE_BUDGET) -> str:
+    """wpgen's ``headline`` then the oracle's message, within ``budget`` characters.
+
+    The headline comes whole; the oracle's message (numpy array lines left out) follows,
+    line by line while it fits, its first line cut with "..." if it alone does not.
+    """
+    lines = [*headline.splitlines(), "The oracle's failure:"]
+    size = sum(len(line) + 1 for line in lines)
+    for line in _message_without_arrays(oracle_message).splitlines() or [""]:
+        room = budget - size - 1
+        if len(line) <= room:
+            lines.append(line)
+            size += len(line) + 1
+            continue
+        if room > 20:
+            lines.append(line[:room - 3] + "...")
+        break
+    return "\n".join(lines)
+
+
+def failure_representation(report_text: str, longrepr: Any, headline: str | None = None) -> Any:
     """pytest's ``longrepr`` of a failed marked test with wpgen's report first.
 
     The result is an :class:`ExceptionChainRepr` (it travels from xdist workers as is): a
     first element holding the report, then the original chain, its entries cleaned of
-    numpy array reprs; the crash message (JUnit's failure ``message``; pytest's short summary
-    keeps its first line) gets the report appended.  A ``longrepr`` of another kind is returned with the report prepended
-    as text.
+    numpy array reprs.  The crash message (JUnit's failure ``message``, cut to 500
+    characters by pytest >= 9.2; the line of pytest's short summary) is :func:`crash_message`:
+    ``headline`` (default: the report's first line) before the oracle's message.  A
+    ``longrepr`` of another kind is returned with the report prepended as text.
     """
+    headline = report_text.splitlines()[0] if headline is None else headline
     lines = [line + "\n" for line in report_text.splitlines()]
     header = (ReprTraceback([ReprEntryNative(lines)], None, "native"), None,
               "The oracle's failure on that case:")
@@ -80,8 +106,7 @@ def failure_representation(report_text: str, longrepr: Any) -> Any:
                  for tb, crash, descr in longrepr.chain]
         tb, crash, descr = chain[-1]
         if crash is not None:            # what JUnit XML and CI systems show as the failure message
-            message = _message_without_arrays(crash.message)
-            chain[-1] = (tb, dataclasses.replace(crash, message=f"{message}\n\n{report_text}"), descr)
+            chain[-1] = (tb, dataclasses.replace(crash, message=crash_message(headline, crash.message)), descr)
         rebuilt = ExceptionChainRepr([header, *chain])
         for title, content, sep in longrepr.sections:
             rebuilt.addsection(title, content, sep)

@@ -24,7 +24,7 @@ from pathlib import Path
 from typing import Any
 
 from . import timelimit
-from .case import CaseUnderTest
+from .case import CaseUnderTest, waypoints_literal
 from .checking import CaseFailure, CaseSkip, check_case, closest_failure, failure_note, select_cases
 from .database import ExampleDatabase, StoredExample
 from .gating import SearchStatistics
@@ -134,6 +134,17 @@ class Verdict:
                             settings=self.search.describe(), recording=self.recording,
                             recording_problem=self.recording_problem, recordings=self.recordings,
                             shrinking=self.shrinking, n_skipped=len(self.skips))
+
+    def headline(self) -> str:
+        """What a CI's failure message shows first (JUnit XML keeps 500 characters of it under
+        pytest >= 9.2): the counts, the closest failing case (or the minimal failing change) as
+        a literal rounded to the millimetre, and its recording."""
+        worst = closest_failure(self._all_failures).case
+        what = "Minimal failing change" if worst.shrunk_from is not None else "Closest failing case"
+        lines = [self.report().splitlines()[0], f"{what}: {waypoints_literal(worst.waypoints, decimals=3)}"]
+        if self.recording:
+            lines.append(f"Recording: {self.recording}")
+        return "\n".join(lines)
 
     def error(self, notes: bool = True) -> BaseException:
         """The closest failing case's exception; with ``notes``, the case and the report are added

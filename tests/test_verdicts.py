@@ -285,6 +285,28 @@ def test_the_junit_failure_message_carries_the_wpgen_report(pytester):
     assert re.search(r"Recording: \S+\.rrd", message)
 
 
+LONG_ORACLE_MESSAGE = FAILING.replace('"cross-track error above 1 m"',
+                                      '"cross-track error above 1 m\\n" + "\\n".join(f"leg {i}: " + "x" * 70 for i in range(40))')
+
+
+def test_the_junit_message_keeps_the_wpgen_summary_within_pytests_500_characters(pytester):
+    # the finding: pytest 9.2 cuts the message attribute to 500 characters; the oracle's long
+    # message came first, so neither the Waypoints literal nor the .rrd path survived
+    pytester.makepyfile(LONG_ORACLE_MESSAGE)
+    result = pytester.runpytest("-p", "no:cacheprovider", "--wpgen-no-shrink", "--junitxml=junit.xml")
+    result.assert_outcomes(failed=1)
+    (failure,) = ET.parse(pytester.path / "junit.xml").getroot().iter("failure")
+    message = failure.get("message")
+    assert len(message) <= 500 and "more lines" not in message      # nothing left for pytest to cut
+    lines = message.splitlines()
+    assert lines[0].startswith("wpgen: 3 of 3 checked cases failed")
+    literal = re.fullmatch(r"Closest failing case: (Waypoints\(.*\))", lines[1]).group(1)
+    assert all(len(number.split(".")[-1]) <= 3 for number in re.findall(r"-?\d+\.\d+", literal))   # millimetres
+    assert re.fullmatch(r"Recording: \S+\.rrd", lines[2])
+    assert "cross-track error above 1 m" in message and "leg 0: xxx" in message
+    assert "leg 39" in failure.text                  # the element text keeps the oracle's whole message
+
+
 # ---- a plugin that costs nothing when unused --------------------------------------------------
 HEAVY = ("numba", "pymoo", "scipy", "numpy", "pytest_wpgen.vessels", "pytest_wpgen.search.runner", "pytest_wpgen.evaluate")
 
