@@ -75,7 +75,9 @@ def check_case(oracle: Callable[[CaseUnderTest], Any], case: CaseUnderTest, *,
 
     A failure is any ``Exception`` or one of ``failure_types``; a skip one of
     ``skip_types``.  An oracle that returns an awaitable (an ``async def`` test) has
-    not checked anything: that is a failure, never a pass.  ``timeout`` (s) fails a
+    not checked anything: that is a failure, never a pass; so is one that returns anything
+    but None (``return case.dist < 0.5`` checks nothing), as under Hypothesis' ``@given``.
+    ``timeout`` (s) fails a
     case that runs longer with :class:`~pytest_wpgen.timelimit.CaseTimeout`.
     """
     try:
@@ -86,11 +88,20 @@ def check_case(oracle: Callable[[CaseUnderTest], Any], case: CaseUnderTest, *,
                 outcome.close()                 # no "never awaited" warning: the failure says it
             raise TypeError("the test returned an awaitable (an async def test?): it was never awaited, "
                             "so nothing was checked; write a synchronous test")
+        if outcome is not None:
+            raise TypeError(f"the test returned {_short_repr(outcome)} instead of None: an oracle checks a "
+                            f"case by asserting or raising, and a returned value is never looked at "
+                            f"(write 'assert ...' where you wrote 'return ...')")
     except skip_types as skip:
         return CaseSkip(case, str(getattr(skip, "msg", skip)))
     except (Exception, *failure_types) as error:
         return CaseFailure(case, error)
     return None
+
+
+def _short_repr(value: Any, limit: int = 60) -> str:
+    text = repr(value)
+    return text if len(text) <= limit else text[:limit - 3] + "..."
 
 
 def check_cases(oracle: Callable[[CaseUnderTest], Any], cases: Sequence[CaseUnderTest],

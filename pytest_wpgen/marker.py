@@ -1,20 +1,27 @@
-"""``@wpgen.search(...)``: mark a test function as an oracle over generated cases.
+"""``@wpgen.search(...)``: make a test function an oracle over generated cases.
 
 The decorator validates its arguments when the test module is imported (a bad
-argument is a collection error naming it) and attaches a ``wpgen_search`` pytest
-mark carrying a :class:`SearchSpec`.  pytest is imported only when the decorator is
-applied, i.e. inside a test module: the core package never imports it.
+argument is a collection error naming it), wraps the function in the test pytest
+runs - as Hypothesis' ``@given`` does - and attaches a ``wpgen_search`` pytest mark
+carrying a :class:`SearchSpec`.  pytest calls the wrapper through its own machinery
+(fixtures, warnings filters, ``-W error``, its return-value and async checks, other
+plugins' ``pytest_pyfunc_call``); the wrapper runs the search and calls the user's
+function once per case (:func:`pytest_wpgen.plugin.run_marked_test`).  pytest is
+imported only when the decorator is applied, i.e. inside a test module: the core
+package never imports it.
 """
 
 from __future__ import annotations
 
+import functools
+import inspect
 from dataclasses import dataclass
 from typing import Any, Callable
 
 from . import approaches
 from .validation import integer
 
-__all__ = ["SearchSpec", "search", "CASE_SELECTIONS", "STRATEGIES", "MARK_NAME"]
+__all__ = ["SearchSpec", "search", "oracle_of", "CASE_SELECTIONS", "STRATEGIES", "MARK_NAME"]
 
 MARK_NAME = "wpgen_search"
 CASE_SELECTIONS = ("front", "unstable", "all")
@@ -91,6 +98,38 @@ def search(vessel: Any, *, strategy: str | None = None, budget: int | None = Non
 
         if not callable(function):
             raise TypeError("@wpgen.search(...) decorates a test function")
-        return getattr(pytest.mark, MARK_NAME)(spec)(function)
+        mark = getattr(pytest.mark, MARK_NAME)(spec)
+        if oracle_of(function) is not None:      # stacked markers: one test, one search per marker
+            return mark(function)
+        return mark(_searching_test(function))
 
     return decorate
+
+
+def oracle_of(test: Any) -> Callable | None:
+    """The user's function inside a test that ``@wpgen.search`` made (None for any other)."""
+    return getattr(test, "_wpgen_oracle", None)
+
+
+def _searching_test(oracle: Callable) -> Callable:
+    """The test pytest runs for ``oracle``: the same fixtures, plus pytest's ``request`` (for
+    the item being run), calling the oracle once per case and returning None."""
+    signature = inspect.signature(oracle)
+    parameters = list(signature.parameters.values())
+    added_request = "request" not in signature.parameters
+    if added_request:
+        position = next((i for i, p in enumerate(parameters) if p.kind is inspect.Parameter.VAR_KEYWORD),
+                        len(parameters))
+        parameters.insert(position, inspect.Parameter("request", inspect.Parameter.KEYWORD_ONLY))
+
+    @functools.wraps(oracle)
+    def searching_test(*args: Any, **kwargs: Any) -> None:
+        from .plugin import run_marked_test
+
+        request = kwargs.pop("request") if added_request else kwargs["request"]
+        run_marked_test(request.node, oracle, args, kwargs)
+
+    # inspect and pytest read this signature (``__wrapped__`` still gives the test's file and line)
+    searching_test.__signature__ = signature.replace(parameters=parameters)
+    searching_test._wpgen_oracle = oracle
+    return searching_test

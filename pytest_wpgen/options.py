@@ -22,13 +22,12 @@ from pathlib import Path
 from typing import Any
 
 from . import approaches
-from .files import check_writable_folder
 from .validation import integer
 from .workers import parse_workers
 
 __all__ = ["Option", "Settings", "option", "options", "flag", "parse_settings", "EffectiveSearch", "effective_search",
            "DEFAULT_BUDGET", "DEFAULT_SEED", "DEFAULT_STRATEGY", "DEFAULT_POP_SIZE", "DEFAULT_SHRINK_BUDGET",
-           "RECORD_CHOICES"]
+           "RECORD_CHOICES", "EMPTY_CHOICES"]
 
 DEFAULT_BUDGET = 200
 DEFAULT_SEED = 0
@@ -38,6 +37,9 @@ DEFAULT_SHRINK_BUDGET = 30
 #: ``--wpgen-record``: the closest failing case and its minimal failing change (default), every
 #: failing case, every checked case, or nothing.
 RECORD_CHOICES = ("closest", "failures", "all", "none")
+#: ``--wpgen-empty``: what a marked test that checked no case is (pytest's ``empty_parameter_set_mark``
+#: in spirit): it fails (default) or is skipped, never passed.
+EMPTY_CHOICES = ("fail", "skip")
 
 #: ``parse(flag, raw value, rootdir) -> value``; raw is None when the option was not given.
 Parser = Callable[[str, Any, Path], Any]
@@ -101,17 +103,15 @@ def _workers(flag: str, value: Any, rootdir: Path) -> int | str:
     return parse_workers(value, name=flag)
 
 
-def _writable_dir(default: str, none_disables: bool = False) -> Parser:
+def _folder(default: str, none_disables: bool = False) -> Parser:
+    """A folder relative to the rootdir.  Whether it is writable is checked when a marked test
+    first writes there (:func:`pytest_wpgen.plugin.run_marked_test`), never at configuration:
+    a session without marked tests must run in a read-only project."""
     def parse(flag: str, value: Any, rootdir: Path) -> Path | None:
         if none_disables and value == "none":
             return None
         path = Path(value or default)
-        if not path.is_absolute():
-            path = rootdir / path
-        try:
-            return check_writable_folder(path)
-        except ValueError as exc:
-            raise ValueError(f"{flag}: {exc}") from None
+        return path if path.is_absolute() else rootdir / path
     return parse
 
 
@@ -177,10 +177,10 @@ class Settings:
         "or 'none'", "WHICH", _choice(lambda: RECORD_CHOICES, "closest"))
     record_dir: Path = option(
         "--wpgen-record-dir", "folder for recordings (default .wpgen/recordings)",
-        "DIR", _writable_dir(".wpgen/recordings"))
+        "DIR", _folder(".wpgen/recordings"))
     db_dir: Path | None = option(
         "--wpgen-db", "folder of the failing-example database (default .wpgen/examples); 'none' disables it",
-        "DIR|none", _writable_dir(".wpgen/examples", none_disables=True))
+        "DIR|none", _folder(".wpgen/examples", none_disables=True))
     show_statistics: bool = option(
         "--wpgen-show-statistics", "show per-test search statistics in the terminal summary", None)
     save: str | None = option(
@@ -201,6 +201,9 @@ class Settings:
     case_timeout: float | None = option(
         "--wpgen-case-timeout", "fail a case whose oracle runs longer than S seconds (default: no limit)",
         "S", _seconds)
+    empty: str = option(
+        "--wpgen-empty", "a marked test whose search gave no case to check: 'fail' (default) or 'skip'; never a pass",
+        "fail|skip", _choice(lambda: EMPTY_CHOICES, "fail"))
     profile: str = option(
         "--wpgen-profile", "the reading of the method: 'paper' (default) or 'authors-code' (pytest_wpgen.profiles)",
         "NAME", _choice(lambda: _profiles().names(), "paper"))
@@ -239,7 +242,12 @@ def parse_settings(lookup: Callable[[str], tuple[Any, bool]], rootdir: str | os.
             continue
         opt: Option = f.metadata["option"]
         raw, given_on_cli = lookup(opt.flag)
-        values[f.name] = opt.parse(opt.flag, raw, rootdir)
+        try:
+            values[f.name] = opt.parse(opt.flag, raw, rootdir)
+        except ValueError as exc:
+            if given_on_cli:
+                raise
+            raise ValueError(str(exc).replace(opt.flag, f"ini setting {opt.ini}", 1)) from None
         if given_on_cli:
             from_cli.add(f.name)
     settings = Settings(**values, rootdir=rootdir, from_cli=frozenset(from_cli))

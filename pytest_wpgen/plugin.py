@@ -23,7 +23,7 @@ from typing import Any
 
 import pytest
 
-from .marker import MARK_NAME, SearchSpec
+from .marker import MARK_NAME, SearchSpec, oracle_of
 from .options import EffectiveSearch, Settings, effective_search, flag, options
 from .options import parse_settings as _parse_settings
 
@@ -248,13 +248,18 @@ def pytest_collection_modifyitems(session: pytest.Session, config: pytest.Config
         if "case" not in item.fixturenames:
             problems.append(f"{item.nodeid}: a test decorated with @wpgen.search must take a 'case' argument")
             continue
+        if oracle_of(item.function) is None:
+            problems.append(f"{item.nodeid}: marked with pytest.mark.{MARK_NAME} directly; decorate it with "
+                            f"@wpgen.search(...) (the mark alone would run the test once, on no case)")
+            continue
         try:
             effective_search(_item_spec(item), settings)
         except ValueError as exc:
             problems.append(f"{item.nodeid}: {exc}")
     if problems:
         raise pytest.UsageError("\n".join(problems))
-    if any(isinstance(i, pytest.Function) and i.get_closest_marker(MARK_NAME) for i in items):
+    if not config.option.collectonly and any(isinstance(i, pytest.Function) and i.get_closest_marker(MARK_NAME)
+                                             for i in items):
         _search_workers(config)                  # an unreachable Dask scheduler: a usage error before any test
 
 
@@ -377,51 +382,74 @@ def _reference_unstable(config: pytest.Config, reference: Any) -> float:
     return cache[key]
 
 
-@pytest.hookimpl(tryfirst=True)
-def pytest_pyfunc_call(pyfuncitem: pytest.Function):
-    marker = pyfuncitem.get_closest_marker(MARK_NAME)
-    if marker is None:
-        return None
-    config = pyfuncitem.config
-    if inspect.iscoroutinefunction(pyfuncitem.obj) or inspect.isasyncgenfunction(pyfuncitem.obj):
-        pytest.fail(f"{pyfuncitem.nodeid}: async def functions are not supported by @wpgen.search (nothing would "
+def run_marked_test(item: pytest.Function, oracle: Any, args: tuple, kwargs: dict) -> None:
+    """Run a ``@wpgen.search`` test: its search, then ``oracle(*args, **kwargs)`` once per case.
+
+    Called by the test that the decorator made (:mod:`pytest_wpgen.marker`), which pytest
+    runs as any other test; ``kwargs`` are the test's fixtures (``case`` among them).
+    Returns None when every checked case passed; raises the closest failing case's
+    error, ``pytest.skip`` when the oracle skipped itself on every case, and fails a test
+    that checked no case unless ``wpgen_empty = skip`` (:data:`EMPTY_CHOICES`).
+    """
+    if inspect.iscoroutinefunction(oracle) or inspect.isasyncgenfunction(oracle):
+        pytest.fail(f"{item.nodeid}: async def functions are not supported by @wpgen.search (nothing would "
                     f"be awaited, nothing checked); write a synchronous test and run your coroutine inside it "
                     f"with asyncio.run(...)", pytrace=False)
+    config = item.config
     settings = config.stash[SETTINGS_KEY]
-    spec = _item_spec(pyfuncitem)
+    spec = _item_spec(item)
     search = effective_search(spec, settings)        # its ValueError is a usage error at collection
     from .verdict import OracleRun
 
-    slot: _CaseSlot = pyfuncitem.funcargs["case"]
+    slot: _CaseSlot = kwargs["case"]
     from . import profiles
 
+    _check_writable_folders(settings)
     reference = spec.resolve_vessel()          # a registered name's vessel, or the instance given
     # the profile's vessel: the paper's reading searches (and so simulates) beyond a depth rating
     vessel = profiles.get(settings.profile).vessel_for(apply_navigation(reference, slot.navigation))
 
     started = time.perf_counter()
-    writer = ProgressWriter(config, pyfuncitem, enabled=not settings.no_progress)
-    run = OracleRun(pyfuncitem.nodeid, vessel, search, settings, failure_types=(pytest.fail.Exception,),
+    writer = ProgressWriter(config, item, enabled=not settings.no_progress)
+    run = OracleRun(item.nodeid, vessel, search, settings, failure_types=(pytest.fail.Exception,),
                     skip_types=(pytest.skip.Exception,), reference_unstable=_reference_unstable(config, reference),
                     progress=writer, started=started)
-    result, wall = _search_result(config, search, vessel, pyfuncitem.nodeid, writer, started, spec.cases)
-    arguments = {name: pyfuncitem.funcargs[name] for name in pyfuncitem._fixtureinfo.argnames}
+    result, wall = _search_result(config, search, vessel, item.nodeid, writer, started, spec.cases)
 
-    def oracle(case: Any) -> None:
-        pyfuncitem.obj(**{**arguments, "case": case})
+    def check(case: Any) -> Any:
+        return oracle(*args, **{**kwargs, "case": case})
 
     try:
-        verdict = run.run(oracle, result, wall=wall, selection=spec.cases, max_cases=spec.max_cases)
+        verdict = run.run(check, result, wall=wall, selection=spec.cases, max_cases=spec.max_cases)
     finally:
         writer.close()
     config.stash[STATE_KEY].problems.extend(verdict.problems)
-    pyfuncitem.user_properties.append(("wpgen", verdict.statistics.to_dict()))
+    item.user_properties.append(("wpgen", verdict.statistics.to_dict()))
     if verdict.failed:
-        pyfuncitem.stash[VERDICT_KEY] = verdict
+        item.stash[VERDICT_KEY] = verdict
         raise verdict.error(notes=False)       # the report comes first, see pytest_runtest_makereport
+    if not verdict.cases:
+        reason = verdict.empty_reason(spec.cases)
+        if settings.empty == "skip":
+            pytest.skip(reason)
+        pytest.fail(f"{reason}; or set wpgen_empty = skip to skip such a test instead", pytrace=False)
     if verdict.skipped:
         pytest.skip(verdict.skip_reason)
-    return True
+
+
+def _check_writable_folders(settings: Settings) -> None:
+    """The folders a marked test writes, checked before its search (a failure naming the option)."""
+    from .files import check_writable_folder
+
+    wanted = [("record_dir", settings.record_dir)] if settings.record != "none" else []
+    if settings.db_dir is not None:
+        wanted.append(("db_dir", settings.db_dir))
+    for name, folder in wanted:
+        try:
+            check_writable_folder(folder)
+        except ValueError as exc:
+            pytest.fail(f"wpgen {flag(name)}: {exc} (failing cases and recordings would be lost: choose a "
+                        f"writable folder, or {flag('db_dir')}=none / {flag('record')}=none)", pytrace=False)
 
 
 @pytest.hookimpl(wrapper=True)

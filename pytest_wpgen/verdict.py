@@ -119,6 +119,17 @@ class Verdict:
         """The oracle skipped itself on every checked case (and there was one)."""
         return bool(self.cases) and len(self.skips) == len(self.cases)
 
+    def empty_reason(self, selection: str) -> str:
+        """Why nothing was checked, and what to do about it (for a test with no case)."""
+        s = self.statistics
+        pct = s.class_percentages()
+        legs = ", ".join(f"{pct.get(k, 0):.0f}% {k}" for k in ("stable", "unstable", "missing") if pct.get(k, 0))
+        wanted = {"unstable": "unstable case", "front": "front case", "all": "case"}.get(selection, "case")
+        advice = (f"raise {flag('budget')}, or select cases='front'" if selection == "unstable"
+                  else f"raise {flag('budget')}")
+        return (f"wpgen: nothing was checked: the search found no {wanted} at budget {s.budget} "
+                f"(front: {s.front_size} cases, legs {legs or 'none'}); {advice}")
+
     @property
     def skip_reason(self) -> str:
         reasons = sorted({s.reason for s in self.skips if s.reason})

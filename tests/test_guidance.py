@@ -98,8 +98,10 @@ def test_two_simulations_never_share_guidance_state():
     np.testing.assert_array_equal(first.position, again.position)
 
 
-def test_the_compiled_cache_is_cleared_when_a_kernel_source_changes(tmp_path):
+def test_the_compiled_cache_is_cleared_when_a_kernel_source_changes(tmp_path, monkeypatch):
     from pytest_wpgen.vessels.jit import refresh_stale_cache
+
+    monkeypatch.delenv("NUMBA_CACHE_DIR", raising=False)     # the in-tree cache (a cache of yours is left alone)
 
     (tmp_path / "guidance.py").write_text("x = 1\n")
     cache = tmp_path / "__pycache__"

@@ -212,13 +212,48 @@ def test_options_are_also_ini_settings(pytester):
     ("--wpgen-workers=-2", "--wpgen-workers must be >= 1; got -2"),
     ("--wpgen-compare-fail=hv5", "*--wpgen-compare-fail: cannot read the gate 'hv5'*"),
     ("--wpgen-compare=nothing-saved", "*no saved wpgen statistics named 'nothing-saved'*"),
-    ("--wpgen-record-dir=/proc/1/nope", "*--wpgen-record-dir: cannot write to '/proc/1/nope'*"),
 ])
 def test_bad_option_values_are_usage_errors(pytester, option, message):
     pytester.makepyfile(PASSING)
     result = _run(pytester, option)
     assert result.ret == pytest.ExitCode.USAGE_ERROR
     result.stderr.fnmatch_lines([f"*{message}*"])
+
+
+@pytest.mark.parametrize("value, message", [
+    ("lots", "ini setting wpgen_budget must be an integer; got 'lots'"),
+    ("0", "ini setting wpgen_budget must be >= 1; got 0"),
+])
+def test_a_bad_ini_value_names_the_ini_key_not_the_flag(pytester, value, message):
+    pytester.makepyfile(PASSING)
+    pytester.makeini(f"[pytest]\nwpgen_budget = {value}\n")
+    result = _run(pytester)
+    assert result.ret == pytest.ExitCode.USAGE_ERROR
+    result.stderr.fnmatch_lines([f"*{message}*"])
+    assert "--wpgen-budget" not in result.stderr.str()
+
+
+UNWRITABLE = "/proc/1/nope"          # not writable even for root
+
+
+@pytest.mark.parametrize("args", [(), ("--collect-only",), ("--help",)], ids=["run", "collect-only", "help"])
+def test_a_session_without_marked_tests_never_checks_the_folders(pytester, args):
+    # the finding: in a read-only project every pytest, even --collect-only and --help, failed
+    # with "--wpgen-record-dir: cannot write to ...", checked in pytest_configure
+    pytester.makepyfile("def test_ok():\n    assert 1\n")
+    pytester.makeini(f"[pytest]\nwpgen_record_dir = {UNWRITABLE}\nwpgen_db = {UNWRITABLE}\n")
+    result = pytester.runpytest("-p", "no:cacheprovider", *args)
+    assert result.ret == pytest.ExitCode.OK, result.stdout.str() + result.stderr.str()
+    assert "cannot write" not in result.stdout.str() + result.stderr.str()
+
+
+@pytest.mark.parametrize("option", ["--wpgen-record-dir", "--wpgen-db"])
+def test_a_marked_test_that_cannot_store_its_failures_fails_before_its_search(pytester, option):
+    pytester.makepyfile(PASSING)
+    result = pytester.runpytest("-p", "no:cacheprovider", f"{option}={UNWRITABLE}")
+    result.assert_outcomes(failed=1)
+    result.stdout.fnmatch_lines([f"*wpgen {option}: cannot write to '{UNWRITABLE}'*would be lost*"])
+    assert "evaluations" not in result.stdout.str()          # no search ran
 
 
 def test_bad_marker_arguments_name_the_problem(pytester):

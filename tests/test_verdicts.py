@@ -370,3 +370,148 @@ def test_an_unreachable_dask_scheduler_is_a_usage_error(pytester):
     assert result.ret == pytest.ExitCode.USAGE_ERROR
     result.stderr.fnmatch_lines(["*--wpgen-workers: cannot reach the Dask scheduler at tcp://127.0.0.1:9 within*"])
     assert "Traceback" not in result.stderr.str()
+
+
+# ---- every verdict earned (issue 21) ------------------------------------------------------------
+NOTHING_UNSTABLE = """
+import pytest_wpgen as wpgen
+
+@wpgen.search(vessel="mariner", budget=20, seed=1, cases="unstable")
+def test_monitor_flags_unstable_legs(case):
+    raise AssertionError("never reached: no case is unstable at this budget")
+"""
+
+
+def test_a_marked_test_that_checked_no_case_fails_and_says_why(pytester):
+    # the finding: PASSED, even with -rA -W error; only --wpgen-show-statistics said "0 of 0"
+    pytester.makepyfile(NOTHING_UNSTABLE)
+    result = _run(pytester, "-W", "error")
+    result.assert_outcomes(failed=1)
+    result.stdout.fnmatch_lines(["*wpgen: nothing was checked: the search found no unstable case at budget 20 "
+                                 "(front: * cases, legs 100% stable); raise --wpgen-budget, or select "
+                                 "cases='front'*"])
+
+
+@pytest.mark.parametrize("where", ["option", "ini"])
+def test_an_empty_selection_may_be_skipped_never_passed(pytester, where):
+    pytester.makepyfile(NOTHING_UNSTABLE)
+    if where == "ini":
+        pytester.makeini("[pytest]\nwpgen_empty = skip\n")
+    result = _run(pytester, "-rs", *(["--wpgen-empty=skip"] if where == "option" else []))
+    result.assert_outcomes(skipped=1)
+    result.stdout.fnmatch_lines(["*nothing was checked: the search found no unstable case*"])
+
+
+def test_an_oracle_that_returns_a_value_fails_that_case(pytester):
+    # the finding: `return case.dist < 0.5` passed on every case, while a plain test returning
+    # False in the same run got pytest's PytestReturnNotNoneWarning
+    pytester.makepyfile("""
+        import pytest_wpgen as wpgen
+
+        @wpgen.search(vessel="mariner", budget=10, seed=1, cases="all", max_cases=2)
+        def test_close(case):
+            return case.dist < 0.5
+    """)
+    result = _run(pytester, "--wpgen-no-shrink")
+    result.assert_outcomes(failed=1)
+    result.stdout.fnmatch_lines(["*wpgen: 2 of 2 checked cases failed*",
+                                 "*the test returned * instead of None: an oracle checks a case by asserting*"])
+
+
+def test_pytests_own_checks_apply_to_the_test_that_runs_the_oracles(pytester):
+    # the search's test is an ordinary pytest test: pytest calls it (no pytest_pyfunc_call of
+    # ours returning True), applies -W error and filterwarnings inside the oracle, and checks it
+    pytester.makepyfile("""
+        import warnings
+
+        import pytest
+        import pytest_wpgen as wpgen
+
+        @wpgen.search(vessel="mariner", budget=10, seed=1, cases="all", max_cases=1)
+        def test_warns(case):
+            warnings.warn("the oracle saw something odd", UserWarning)
+
+        @pytest.mark.filterwarnings("ignore:the oracle saw")
+        @wpgen.search(vessel="mariner", budget=10, seed=1, cases="all", max_cases=1)
+        def test_warning_filtered(case):
+            warnings.warn("the oracle saw something odd", UserWarning)
+
+        def test_plain_returns():
+            return False
+    """)
+    result = _run(pytester, "--wpgen-no-shrink", "-W", "error::UserWarning", "-W",
+                  "error::pytest.PytestReturnNotNoneWarning")
+    result.assert_outcomes(failed=2, passed=1)
+    out = result.stdout.str()
+    assert "FAILED test_pytests_own_checks_apply_to_the_test_that_runs_the_oracles.py::test_warns" in out
+    assert "UserWarning: the oracle saw something odd" in out
+    assert "test_plain_returns" in out and "PytestReturnNotNoneWarning" in out
+    assert "test_warning_filtered" not in out.split("short test summary info")[-1]
+
+
+def test_the_search_runs_in_pytests_call_so_another_plugins_pyfunc_call_sees_it(pytester):
+    pytester.makeconftest("""
+        import pytest
+
+        @pytest.hookimpl(wrapper=True)
+        def pytest_pyfunc_call(pyfuncitem):
+            print("pyfunc_call of", pyfuncitem.name)
+            return (yield)
+    """)
+    pytester.makepyfile("""
+        import pytest_wpgen as wpgen
+
+        @wpgen.search(vessel="mariner", budget=10, seed=1, max_cases=1)
+        def test_sees(case):
+            pass
+    """)
+    result = _run(pytester, "-s")
+    result.assert_outcomes(passed=1)
+    result.stdout.fnmatch_lines(["*pyfunc_call of test_sees*"])
+
+
+def test_a_method_and_its_fixtures_are_called_once_per_case(pytester):
+    pytester.makepyfile("""
+        import pytest
+        import pytest_wpgen as wpgen
+
+        @pytest.fixture
+        def bound():
+            return 1e9
+
+        class TestNavigation:
+            @wpgen.search(vessel="mariner", budget=10, seed=1, cases="all", max_cases=2)
+            def test_method(self, case, bound):
+                assert isinstance(self, TestNavigation)
+                print("checked", type(case).__name__, bound)
+    """)
+    result = _run(pytester, "-s")
+    result.assert_outcomes(passed=1)
+    assert result.stdout.str().count("checked CaseUnderTest 1000000000.0") == 2
+
+
+def test_the_bare_mark_without_the_decorator_is_a_usage_error(pytester):
+    pytester.makepyfile("""
+        import pytest
+        from pytest_wpgen.marker import SearchSpec
+
+        @pytest.mark.wpgen_search(SearchSpec(vessel="mariner", budget=10))
+        def test_bare(case):
+            pass
+    """)
+    result = _run(pytester)
+    assert result.ret == pytest.ExitCode.USAGE_ERROR
+    result.stderr.fnmatch_lines(["*test_bare: marked with pytest.mark.wpgen_search directly; decorate it with "
+                                 "@wpgen.search(...)*"])
+
+
+def test_collect_only_never_connects_to_a_dask_scheduler(pytester):
+    # the finding: --collect-only waited 10 s for tcp://127.0.0.1:1, then gave a usage error
+    import time
+
+    pytester.makepyfile(FAILING)
+    began = time.perf_counter()
+    result = pytester.runpytest("-p", "no:cacheprovider", "--collect-only", "--wpgen-workers=tcp://127.0.0.1:1")
+    assert result.ret == pytest.ExitCode.OK
+    result.stdout.fnmatch_lines(["*<Function test_tracking>*"])
+    assert time.perf_counter() - began < 8.0
