@@ -8,6 +8,7 @@ failure of that case (the search is never re-run per case).
 from __future__ import annotations
 
 import inspect
+import shlex
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import Any
@@ -167,5 +168,5 @@ def failure_note(failures: Sequence[CaseFailure], n_checked: int, *, test_id: st
         lines += [f"    {path} ({what})" for path, what in shown]
     if recording_problem:
         lines.append(f"Recording not written: {recording_problem}")
-    lines.append(f"Failing cases are stored and replayed first: pytest {test_id!s}")
+    lines.append(f"Failing cases are stored and replayed first: pytest {shlex.quote(str(test_id))}")
     return "\n".join(lines)

@@ -34,7 +34,7 @@ from dataclasses import asdict, dataclass, replace
 from pathlib import Path
 from typing import Any
 
-from .files import atomic_write_text
+from .files import atomic_write_text, read_json
 from .recording import safe_file_stem
 
 __all__ = ["ExampleDatabase", "StoredExample", "KEEP_PASSING_RUNS", "MAX_EXAMPLES", "configuration_key"]
@@ -111,7 +111,7 @@ class ExampleDatabase:
 
     def _read(self, path: Path, test_id: str) -> tuple[list[StoredExample], list[str]]:
         try:
-            data = json.loads(path.read_text())
+            data = read_json(path)
             if not isinstance(data, dict) or data.get("version") != _VERSION:
                 raise ValueError("not a pytest-wpgen example file of version 1")
             items = data["examples"]
@@ -154,7 +154,7 @@ class ExampleDatabase:
     def _readable_examples(path: Path) -> bool:
         """Whether ``path`` is an example file at all (a file with bad entries is one; garbage is not)."""
         try:
-            data = json.loads(path.read_text())
+            data = read_json(path)
         except (OSError, ValueError):
             return False
         return isinstance(data, dict) and data.get("version") == _VERSION and isinstance(data.get("examples"), list)

@@ -14,7 +14,7 @@ import tempfile
 from pathlib import Path
 from typing import Any
 
-__all__ = ["atomic_write_text", "atomic_write_json", "check_writable_folder", "TMP_SUFFIX"]
+__all__ = ["atomic_write_text", "atomic_write_json", "check_writable_folder", "parse_json", "read_json", "TMP_SUFFIX"]
 
 #: Suffix of the temporary files of an unfinished write.
 TMP_SUFFIX = ".tmp"
@@ -44,6 +44,24 @@ def atomic_write_text(path: str | os.PathLike, text: str) -> Path:
 def atomic_write_json(path: str | os.PathLike, data: Any, indent: int | None = 1) -> Path:
     """:func:`atomic_write_text` of ``json.dumps(data, indent=indent)`` (NaN refused)."""
     return atomic_write_text(path, json.dumps(data, indent=indent, allow_nan=False) + "\n")
+
+
+def parse_json(text: str) -> Any:
+    """``json.loads(text)``, where a crafted text is malformed JSON like any other.
+
+    Nesting too deep for the decoder (``'[' * 100000``) raises ``RecursionError`` from
+    :mod:`json`; here it is a :class:`json.JSONDecodeError` (a ``ValueError``), which every
+    reader of untrusted files reports and sets aside.
+    """
+    try:
+        return json.loads(text)
+    except RecursionError:
+        raise json.JSONDecodeError("nested too deeply to be read", text[:0], 0) from None
+
+
+def read_json(path: str | os.PathLike) -> Any:
+    """:func:`parse_json` of the UTF-8 file ``path`` (``OSError``, ``ValueError`` if malformed)."""
+    return parse_json(Path(path).read_text(encoding="utf-8"))
 
 
 def check_writable_folder(path: str | os.PathLike) -> Path:

@@ -30,7 +30,7 @@ from dataclasses import MISSING, asdict, dataclass, field
 from pathlib import Path
 from typing import Any
 
-from .files import atomic_write_text
+from .files import atomic_write_text, read_json
 from .validation import integer
 
 __all__ = ["SearchStatistics", "FailCriterion", "ComparisonRow", "parse_fail_criteria", "save_statistics",
@@ -152,10 +152,10 @@ def load_statistics(root: str | os.PathLike, name: str) -> dict[str, SearchStati
     """Read ``root/.wpgen/stats/NAME.json``; ``ValueError`` naming the file if absent or unreadable."""
     path = Path(root) / STATS_DIR / f"{check_name(name)}.json"
     try:
-        data = json.loads(path.read_text())
-        tests = data["tests"] if isinstance(data, dict) else None
+        data = read_json(path)
+        tests = data.get("tests") if isinstance(data, dict) else None
         if not isinstance(tests, dict):
-            raise ValueError("no 'tests' object")
+            raise ValueError("it has no 'tests' object (not a file written by --wpgen-save)")
     except FileNotFoundError:
         raise ValueError(f"no saved wpgen statistics named {name!r} (looked for {str(path)!r}); "
                          f"save some first with --wpgen-save={name}") from None

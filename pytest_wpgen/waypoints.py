@@ -14,6 +14,8 @@ from typing import Any
 
 import numpy as np
 
+from .files import parse_json
+
 __all__ = ["Waypoints"]
 
 
@@ -137,7 +139,7 @@ class Waypoints:
     @classmethod
     def from_json(cls, text: str) -> "Waypoints":
         """Inverse of :meth:`to_json` (a bare list of points is accepted too)."""
-        data = json.loads(text)
+        data = parse_json(text)
         if isinstance(data, dict):
             if "points" not in data:
                 raise ValueError("waypoint JSON object has no 'points' entry")

@@ -498,3 +498,40 @@ def test_the_reports_fast_reader_agrees_with_search_result(campaign):
     assert {("final-population", "authors-code"), ("archive", "paper")} <= set(fast.classes)
     assert fast.front == SearchResult.load(path).front and fast.run == 0
     assert fast.final_front == SearchResult.load(path).final_front
+
+
+# ---- untrusted files stay untrusted (issue 21) ------------------------------------------------
+DEEP = "[" * 100_000 + "]" * 100_000
+
+
+def test_a_crafted_vessel_name_never_writes_outside_the_campaign(campaign, tmp_path):
+    # the finding: a run file whose "vessel" was "x/../../../../../elsewhere/PWNED" made
+    # `wpgen report` write PWNED.png outside the campaign folder
+    folder = tmp_path / "nest" / "deeper" / "c"
+    shutil.copytree(campaign, folder)
+    run = folder / "runs" / "paper" / "remus100" / "comb" / "run-000.json"
+    data = json.loads(run.read_text())
+    data["vessel"] = "x/../../../../../elsewhere/PWNED"
+    run.write_text(json.dumps(data))
+    summary = write_report(folder, plots=True)
+    reasons = {s.file: s.reason for s in summary.skipped}
+    assert "is not a plain name" in reasons["runs/paper/remus100/comb/run-000.json"]
+    assert not [p for p in tmp_path.rglob("*PWNED*")]
+    assert not (tmp_path / "elsewhere").exists()
+
+
+def test_a_deeply_nested_run_file_is_skipped_and_the_campaign_resumes(campaign, tmp_path, capsys):
+    # the finding: '[' * 100000 + ']' * 100000 as a run file: a RecursionError traceback from
+    # wpgen report, verify and the resumed experiment - the campaign could not resume
+    from pytest_wpgen.cli import main as wpgen
+
+    folder = tmp_path / "c"
+    shutil.copytree(campaign, folder)
+    run = folder / "runs" / "paper" / "remus100" / "random" / "run-001.json"
+    run.write_text(DEEP)
+    summary = write_report(folder, plots=False)
+    assert "not valid JSON" in {s.file: s.reason for s in summary.skipped}["runs/paper/remus100/random/run-001.json"]
+    assert wpgen(["verify", str(folder)]) in (0, 1)
+    outcome = run_campaign(CampaignSpec(runs=2, **TINY), folder)
+    assert outcome.complete and tuple(outcome.ran) == ("paper/remus100/random/run-001",)
+    assert "RecursionError" not in capsys.readouterr().err

@@ -56,3 +56,15 @@ def test_a_corrupted_file_is_reported_not_fatal_and_kept_aside(tmp_path):
     db.save("t::a", CONFIG, [StoredExample.new([[0, 0], [1, 2]])])
     assert path.with_suffix(".json.corrupt").read_text() == "{ not json"
     assert json.loads(path.read_text())["version"] == 1
+
+
+def test_a_deeply_nested_file_is_set_aside_like_any_corrupted_one(tmp_path):
+    # the finding: '[' * 100000 + ']' * 100000 raised RecursionError before any case was
+    # checked, on every run (the file was never set aside)
+    db = ExampleDatabase(tmp_path)
+    path = db.path_for("t::a", CONFIG)
+    path.write_text("[" * 100_000 + "]" * 100_000)
+    examples, problems = db.load("t::a", CONFIG)
+    assert examples == [] and "skipped corrupted example file" in problems[0]
+    db.save("t::a", CONFIG, [StoredExample.new([[0, 0], [1, 2]])])
+    assert path.with_suffix(".json.corrupt").exists() and json.loads(path.read_text())["version"] == 1

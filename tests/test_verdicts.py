@@ -154,6 +154,19 @@ def test_a_bad_baseline_is_a_one_line_usage_error(pytester, field, value, messag
     assert "Traceback" not in result.stderr.str() + result.stdout.str()
 
 
+@pytest.mark.parametrize("text, message", [
+    ("[" * 100_000 + "]" * 100_000, "nested too deeply to be read"),       # the finding: INTERNALERROR (exit 3)
+    ('{"version": 1}', "it has no 'tests' object (not a file written by --wpgen-save)"),   # said only 'tests'
+])
+def test_a_crafted_baseline_is_a_usage_error_never_an_internal_error(pytester, text, message):
+    path = _save_baseline(pytester)
+    path.write_text(text)
+    result = _run(pytester, "--wpgen-compare=base", "--wpgen-db=none")
+    assert result.ret == pytest.ExitCode.USAGE_ERROR
+    result.stderr.fnmatch_lines([f"*--wpgen-compare*{message}*"])
+    assert "INTERNALERROR" not in result.stdout.str() + result.stderr.str()
+
+
 def test_failing_cases_count_the_checked_cases_only(pytester):
     pytester.makepyfile("""
         import pytest_wpgen as wpgen
@@ -515,3 +528,19 @@ def test_collect_only_never_connects_to_a_dask_scheduler(pytester):
     assert result.ret == pytest.ExitCode.OK
     result.stdout.fnmatch_lines(["*<Function test_tracking>*"])
     assert time.perf_counter() - began < 8.0
+
+
+def test_the_replay_hint_is_a_command_a_shell_runs_as_is(pytester):
+    pytester.makepyfile("""
+        import pytest
+        import pytest_wpgen as wpgen
+
+        @pytest.mark.parametrize("limit", [1.0], ids=["a b"])
+        @wpgen.search(vessel="mariner", budget=10, seed=1, cases="all", max_cases=1)
+        def test_p(case, limit):
+            assert abs(case.trajectory.cross_track).max() < limit
+    """)
+    result = _run(pytester, "--wpgen-no-shrink")
+    result.assert_outcomes(failed=1)
+    assert ("replayed first: pytest 'test_the_replay_hint_is_a_command_a_shell_runs_as_is.py::test_p[a b]'"
+            in result.stdout.str())

@@ -53,7 +53,7 @@ from typing import Any
 import numpy as np
 
 from .. import approaches
-from ..files import atomic_write_json
+from ..files import atomic_write_json, read_json
 from ..validation import integer
 from ..workers import parse_workers
 from .progress import CampaignProgress
@@ -298,7 +298,7 @@ def finished_result(task: CampaignTask, path: str | os.PathLike) -> tuple[bool, 
     if not path.exists():
         return False, "missing"
     try:
-        data = json.loads(path.read_text(encoding="utf-8"))
+        data = read_json(path)
     except (json.JSONDecodeError, UnicodeDecodeError, OSError) as exc:
         return False, f"unreadable ({str(exc).splitlines()[0] if str(exc) else type(exc).__name__})"
     wanted = COMPACT_FORMAT if task.result_form == "compact" else RESULT_FORMAT
@@ -541,7 +541,7 @@ def load_manifest(folder: str | os.PathLike) -> dict[str, Any] | None:
     if not path.exists():
         return None
     try:
-        data = json.loads(path.read_text(encoding="utf-8"))
+        data = read_json(path)
     except (json.JSONDecodeError, UnicodeDecodeError) as exc:
         raise ValueError(f"{path} is not valid JSON ({exc})") from None
     if not isinstance(data, dict) or data.get("format") != CAMPAIGN_FORMAT:

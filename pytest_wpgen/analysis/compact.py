@@ -33,7 +33,7 @@ from typing import Any
 
 import numpy as np
 
-from ..files import atomic_write_text
+from ..files import atomic_write_text, read_json
 
 __all__ = ["COMPACT_FORMAT", "RESULT_FORMS", "CompactResult", "FullResult", "compact_result", "full_result",
            "member_classes", "convergence_history", "history_frame"]
@@ -261,7 +261,7 @@ class CompactResult:
     @classmethod
     def load(cls, path: str | os.PathLike) -> "CompactResult":
         """Read a file written by :meth:`save`."""
-        return cls.from_dict(json.loads(Path(path).read_text(encoding="utf-8")))
+        return cls.from_dict(read_json(path))
 
 
 def _lean_case(case: Any) -> dict[str, Any]:

@@ -44,6 +44,8 @@ def _pyplot():
 
 def _save(fig, path: str | os.PathLike) -> Path:
     out = Path(path)
+    if ".." in out.parts:                 # names come from files: never write outside the folder asked for
+        raise ValueError(f"refusing to write {str(out)!r}: the name leaves its folder")
     out.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(out, dpi=110)
     _pyplot().close(fig)

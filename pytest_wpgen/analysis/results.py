@@ -31,7 +31,8 @@ from typing import Any
 import numpy as np
 
 from .. import approaches
-from ..files import TMP_SUFFIX
+from ..files import TMP_SUFFIX, read_json
+from ..validation import file_name_part
 from .campaign import MANIFEST_NAME, load_manifest
 
 __all__ = ["RunSummary", "Skipped", "CampaignData", "load_campaign", "summarise_result", "summarise_result_json",
@@ -192,6 +193,7 @@ def _summary(file: str, *, vessel: str, approach: str, seed: int, budget: int, p
              timing: Mapping[str, Any], final_front: tuple[Any, ...] = (),
              classes: Mapping[tuple[str, str], tuple] | None = None, history: Mapping[str, Any] | None = None,
              result_form: str = "full") -> RunSummary:
+    vessel, approach = file_name_part("vessel", vessel), file_name_part("strategy", approach)   # they name files
     settings = dict(settings)
     profile = str((settings.get("profile") or {}).get("name", "paper"))
     if classes is None:
@@ -301,7 +303,7 @@ def _read(path: Path, rel: str) -> RunSummary | Skipped:
     if not name.endswith(".json"):
         return Skipped(rel, "foreign file: not a JSON search result")
     try:
-        data = json.loads(path.read_text(encoding="utf-8"))
+        data = read_json(path)
     except (json.JSONDecodeError, UnicodeDecodeError) as exc:
         return Skipped(rel, f"not valid JSON (truncated or corrupt): {str(exc).splitlines()[0]}")
     except OSError as exc:

@@ -30,7 +30,6 @@ summary says so.
 from __future__ import annotations
 
 import contextlib
-import json
 import math
 import multiprocessing
 import os
@@ -42,6 +41,7 @@ from datetime import datetime
 from pathlib import Path
 from typing import Any
 
+from ..files import read_json
 from ..validation import integer
 
 __all__ = ["DIST_TOLERANCE", "UNSTABLE_RTOL", "FileCheck", "check_result", "summary_line", "verify_campaign",
@@ -127,7 +127,7 @@ def _check_file(folder: Path, path: Path, made_on: str) -> FileCheck:
 
     rel = path.relative_to(folder).as_posix()
     try:
-        data = json.loads(path.read_text())
+        data = read_json(path)
     except (OSError, ValueError) as exc:
         return FileCheck(rel, 0, problems=(f"unreadable: {exc}",), made_on=made_on, checked_on=vector_path())
     return replace(check_result(data, rel), made_on=made_on, checked_on=vector_path())
@@ -213,7 +213,7 @@ def verify_campaign(folder: str | os.PathLike, progress: Callable[[int, int, Fil
     for path in files:
         rel = path.relative_to(folder).as_posix()
         try:
-            made_on[path] = _stamped_path(json.loads(path.read_text())) or from_manifest.get(rel, "")
+            made_on[path] = _stamped_path(read_json(path)) or from_manifest.get(rel, "")
         except (OSError, ValueError):
             made_on[path] = from_manifest.get(rel, "")      # _check_file reports it unreadable
     here, supported = vector_path(), supported_paths()

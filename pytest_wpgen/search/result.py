@@ -18,7 +18,7 @@ from typing import Any
 
 import numpy as np
 
-from ..files import atomic_write_text
+from ..files import atomic_write_text, parse_json
 from ..waypoints import Waypoints
 
 __all__ = ["Case", "SearchResult", "non_dominated", "RESULT_FORMAT"]
@@ -235,7 +235,7 @@ class SearchResult:
         """Read a result written by :meth:`save`."""
         with open(path, encoding="utf-8") as f:
             try:
-                data = json.load(f)
+                data = parse_json(f.read())
             except json.JSONDecodeError as exc:
                 raise ValueError(f"{path} is not a JSON search result: {exc}") from None
         return cls.from_dict(data)
