@@ -261,10 +261,17 @@ def test_an_interrupt_ends_the_running_worker_processes_at_once(tmp_path):
     # the finding: `kill` of `wpgen experiment` printed "interrupted" and then waited for the
     # running searches to end (the pool had forgotten its processes when asked to end them)
     spec = CampaignSpec(runs=2, **TINY)
-    previous = signal.signal(signal.SIGALRM, lambda *_: (_ for _ in ()).throw(KeyboardInterrupt()))
+
+    def interrupt_once_both_workers_sleep(*_):
+        # a loaded machine (or Python 3.13's slower start) may take long to start them: wait for both
+        if len(list(tmp_path.glob("pid-*"))) >= 2:
+            signal.setitimer(signal.ITIMER_REAL, 0.0)
+            raise KeyboardInterrupt
+
+    previous = signal.signal(signal.SIGALRM, interrupt_once_both_workers_sleep)
     started = time.perf_counter()
     try:
-        signal.setitimer(signal.ITIMER_REAL, 8.0)         # the workers are sleeping by then
+        signal.setitimer(signal.ITIMER_REAL, 1.0, 0.2)
         outcome = run_campaign(spec, tmp_path / "c", backend=LocalBackend(2), execute=Sleeping(tmp_path))
     finally:
         signal.setitimer(signal.ITIMER_REAL, 0.0)
