@@ -49,6 +49,14 @@ class CaseUnderTest:
         self.replayed = replayed
         self.replay_number = replay_number
         self._trajectory = None
+        self._sealed = True
+
+    def __setattr__(self, name: str, value: Any) -> None:
+        # the oracle's case is the one that is stored and recorded: nobody may change it
+        if getattr(self, "_sealed", False):
+            raise AttributeError(f"a case is read-only: cannot set {name!r} (build a new waypoint set with "
+                                 f"Waypoints(...) and simulate it with case.vessel.simulate(...) instead)")
+        object.__setattr__(self, name, value)
 
     # the search's summary
     @property
@@ -81,7 +89,7 @@ class CaseUnderTest:
     def trajectory(self):
         """The case's :class:`~pytest_wpgen.vessels.Trajectory` (simulated on first access)."""
         if self._trajectory is None:
-            self._trajectory = self.vessel.simulate(self.waypoints)
+            object.__setattr__(self, "_trajectory", self.vessel.simulate(self.waypoints))
         return self._trajectory
 
     @property

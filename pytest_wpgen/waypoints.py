@@ -15,6 +15,7 @@ from typing import Any
 import numpy as np
 
 from .files import parse_json
+from .frozen import frozen
 
 __all__ = ["Waypoints"]
 
@@ -24,7 +25,8 @@ class Waypoints:
 
     Construction validates the input and raises :class:`ValueError` naming the
     problem (wrong shape, fewer than two waypoints, NaN or infinite values).
-    The underlying array is a read-only float64 copy (:attr:`array`).
+    The underlying array is a float64 copy that no one can write (:attr:`array`, see
+    :mod:`pytest_wpgen.frozen`).
     """
 
     __slots__ = ("_array",)
@@ -50,8 +52,7 @@ class Waypoints:
             raise ValueError(
                 f"waypoint {row} has a non-finite coordinate {'xyz'[col]} = {array[row, col]!r}"
             )
-        array.setflags(write=False)
-        self._array = array
+        self._array = frozen(array)          # setflags(write=True) cannot lift it
 
     # --- array protocol -------------------------------------------------
     @property

@@ -544,3 +544,55 @@ def test_the_replay_hint_is_a_command_a_shell_runs_as_is(pytester):
     result.assert_outcomes(failed=1)
     assert ("replayed first: pytest 'test_the_replay_hint_is_a_command_a_shell_runs_as_is.py::test_p[a b]'"
             in result.stdout.str())
+
+
+VANDAL = """
+import numpy as np
+import pytest_wpgen as wpgen
+from pytest_wpgen import vessels
+
+@wpgen.search(vessel="mariner", budget=10, seed=1, cases="all", max_cases=2)
+def test_vandal(case):
+    for array in (case.waypoints.array, case.plan.array, case.trajectory.position,
+                  case.vessel.default_waypoints.array, vessels.get("mariner").default_waypoints.array):
+        try:
+            array.setflags(write=True)
+            array[...] = 1234.0
+        except ValueError:
+            pass
+    assert False, "fails so that its cases are stored and recorded"
+
+@wpgen.search(vessel="mariner", budget=10, seed=1, cases="all", max_cases=2)
+def test_after_the_vandal(case):
+    assert 1234.0 not in case.waypoints.array and 1234.0 not in case.plan.array
+    assert vessels.get("mariner").default_waypoints.array[1].tolist() == [2000.0, 0.0]
+"""
+
+
+def test_an_oracle_cannot_change_a_case_its_plan_or_its_vessel(pytester):
+    # the finding: an oracle that lifted the flags (setflags(write=True)) and wrote changed the
+    # waypoints the next test saw, the vessel's default plan for the session, and the stored examples
+    pytester.makepyfile(VANDAL)
+    result = _run(pytester, "--wpgen-no-shrink")
+    result.assert_outcomes(failed=1, passed=1)
+    stored = pytester.path / ".wpgen" / "examples"
+    text = "".join(f.read_text() for f in stored.rglob("*") if f.is_file())
+    assert text and "1234" not in text
+
+
+def test_every_array_handed_to_an_oracle_stays_read_only_after_setflags():
+    from pytest_wpgen import vessels
+    from pytest_wpgen.case import CaseUnderTest
+    from pytest_wpgen.verdict import evaluate_waypoints
+
+    mariner = vessels.get("mariner")
+    case = CaseUnderTest(evaluate_waypoints(mariner, mariner.default_waypoints), vessel=mariner,
+                         plan=mariner.default_waypoints, seed=1)
+    traj = case.trajectory
+    arrays = [case.waypoints.array, case.plan.array, traj.t, traj.position, traj.attitude, traj.velocity,
+              traj.leg, traj.cross_track, *traj.signals.values()]
+    for array in arrays:
+        with pytest.raises(ValueError, match="WRITEABLE"):
+            array.setflags(write=True)
+    with pytest.raises(AttributeError, match="a case is read-only"):
+        case.plan = mariner.default_waypoints

@@ -33,6 +33,7 @@ from typing import Any, Callable, ClassVar
 
 import numpy as np
 
+from ..frozen import frozen
 from ..waypoints import Waypoints
 from .adaptation import (DIVERGED, HOOK_STOP, HOOK_TYPE, NO_HOOK, Adaptation, AdaptationError, Supervisor,
                          adaptation_steps, release_hook)
@@ -80,7 +81,13 @@ def leg_counts(leg: np.ndarray, n_legs: int) -> np.ndarray:
 
 
 def _readonly(a: np.ndarray) -> np.ndarray:
-    """A read-only view of ``a`` (no copy: logs are large)."""
+    """``a`` as an array that ``setflags(write=True)`` cannot make writable again
+    (:func:`~pytest_wpgen.frozen.frozen`, no copy): what a :class:`Trajectory` holds."""
+    return frozen(a)
+
+
+def _read_only_view(a: np.ndarray) -> np.ndarray:
+    """A read-only view of ``a`` (no copy: the search reads thousands of lean logs)."""
     a = a.view()
     a.setflags(write=False)
     return a
@@ -506,6 +513,8 @@ class Vessel(abc.ABC):
         else:
             adaptations = self._run_adapted(plans[0], nav, adaptation, period, log, legs, carry, status, rows,
                                             k_end, run, lanes.wpt, lanes.n_wpt, lanes.noise)
+        if not lean:            # full trajectories reach oracles: their views must stay read-only (no copy)
+            log, legs = frozen(log), frozen(legs)
         results = []
         for b, plan in enumerate(plans):
             r = int(rows[b])
@@ -515,14 +524,16 @@ class Vessel(abc.ABC):
             if r > 0 and k_end[b] > lane_legs[-1]:
                 t_switch.append((r - 1) * self.h)
             leg = np.where(lane_legs < plan.n - 1, lane_legs, -1).astype(np.int64)
-            common = dict(vessel=self.name, waypoints=plan, h=self.h, leg=_readonly(leg),
+            common = dict(vessel=self.name, waypoints=plan, h=self.h,
+                          leg=(_read_only_view if lean else _readonly)(leg),
                           switch_times=tuple(t_switch), reached_all=bool(r > 0 and k_end[b] == plan.n - 1),
                           diverged=bool(status[b] == DIVERGED))
             lane = log[:r, :, b].T                       # (rows, samples) views
             if lean:
                 index = lean_rows(self._lean)
-                zeros = _readonly(np.zeros(r))
-                fields = {name: (_readonly(lane[index[name]]) if name in index else zeros) for name in LEAN_NAMES}
+                zeros = _read_only_view(np.zeros(r))
+                fields = {name: (_read_only_view(lane[index[name]]) if name in index else zeros)
+                          for name in LEAN_NAMES}
                 results.append(LeanTrajectory(**common, **fields))
             else:
                 closed = ClosedLoopLog(lane, lane_legs, lane_legs, common["diverged"])

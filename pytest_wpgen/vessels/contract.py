@@ -29,6 +29,8 @@ from typing import Any
 
 import numpy as np
 
+from ..frozen import frozen
+
 from ..waypoints import Waypoints
 
 __all__ = ["VesselContractError", "check_plan", "check_vessel", "trajectory_fields", "check_trajectory",
@@ -161,9 +163,7 @@ def track_errors(plan: Waypoints, position: np.ndarray, leg: np.ndarray) -> tupl
 
 
 def _readonly(a: np.ndarray) -> np.ndarray:
-    a = a.view()
-    a.setflags(write=False)
-    return a
+    return frozen(a)              # a user vessel's trajectory: no oracle may make it writable (no copy)
 
 
 def _samples(what: str, value: Any, k: int, columns: int | None, dtype=np.float64) -> np.ndarray:

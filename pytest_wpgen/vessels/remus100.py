@@ -53,6 +53,7 @@ from typing import NamedTuple
 
 import numpy as np
 
+from ..frozen import frozen
 from ..waypoints import Waypoints
 from . import vecmath as vm
 from .base import Vessel, check_parameters, record_type, to_record
@@ -158,9 +159,7 @@ class Remus100Parameters:
             "linear_damping": damping,
         }
         for key, value in derived.items():
-            if isinstance(value, np.ndarray):
-                value.setflags(write=False)
-            object.__setattr__(self, "_" + key, value)
+            object.__setattr__(self, "_" + key, frozen(value) if isinstance(value, np.ndarray) else value)
 
     # derived, read-only ------------------------------------------------------
     @property
