@@ -1,26 +1,34 @@
 """The example database: failing waypoint sets kept on disk and replayed first next time.
 
-One JSON file per (test id, search configuration) under the database folder
-(default ``.wpgen/examples``)::
+A directory database, after Hypothesis' ``DirectoryBasedExampleDatabase``.  Under the
+database folder (default ``.wpgen/examples``) each test and search configuration has a
+folder, named by a readable stem of the test id and a digest of the test id and the
+configuration; in it, each failing waypoint set has a file named by a digest of its
+waypoints, and a small file with its replay history::
 
-    {"version": 1, "test": "<node id>", "configuration": {...},
-     "examples": [{"waypoints": [[x, y(, z)], ...], "first_failed": "<ISO time>",
-                   "last_failed": "<ISO time>", "passes": 0}, ...]}
+    .wpgen/examples/test_nav.py__test_x-3f9c0e1a2b4d5e6f/
+        5d41402abc4b2a76b9719d91.json      {"version": 2, "test": "<node id>", "configuration": {...},
+                                            "waypoints": [[x, y(, z)], ...], "first_failed": "<ISO time>"}
+        5d41402abc4b2a76b9719d91.history   {"last_failed": "<ISO time>", "passes": 0}
 
-Policy (like Hypothesis's database, but visible): a failing case is stored; on the
-next run it is replayed before any new search.  A replayed example that fails again
-has its ``passes`` reset to 0; one that passes has ``passes`` incremented and is
-dropped after :data:`KEEP_PASSING_RUNS` consecutive passing runs, so a fix is
-confirmed a few times before the evidence is forgotten.  At most
-:data:`MAX_EXAMPLES` examples are kept per key (the most recent failures).
+An example file is created once and never rewritten (create-only, :func:`~pytest_wpgen.files.create_once`):
+two pytest processes that store failures of one test at the same time keep each other's,
+and the folders of two CI jobs merge by copying one into the other.  A history file is
+replaced atomically; two runs replaying one example at once may count one pass instead of
+two, never lose the example.
 
-The file name holds a readable stem of the test id and a digest of the full id, so
-ids that sanitise alike (``"a b"``, ``"a_b"``) never share a file; the stored
-``test`` field is checked on load.  Examples are validated one by one: a malformed
-one is reported and skipped, the others are replayed and kept.  Writes are atomic
-(temporary file + ``os.replace``); the plugin writes after every failing case, so an
-interrupt loses nothing.  A file that is not an example file at all is reported and
-skipped - renamed to ``*.corrupt`` when it is next written - never fatal.
+Policy (like Hypothesis's database, but visible): a failing case is stored; on the next
+run it is replayed before any new search.  A replayed example that fails again has its
+``passes`` reset to 0; one that passes has ``passes`` incremented and is dropped after
+:data:`KEEP_PASSING_RUNS` consecutive passing runs, so a fix is confirmed a few times
+before the evidence is forgotten.  At most :data:`MAX_EXAMPLES` examples are kept per
+test and configuration (the most recent failures).  Saving never removes an example it
+was not given (another process's).
+
+Each example is validated on its own: a malformed file - deep nesting included - is
+reported, set aside as ``*.corrupt`` and skipped; an example of another test is not
+replayed.  The single-file layout of version 1 (``<stem>-<digest>-<configuration>.json``)
+is still read, and moved into the folder on the next save.
 """
 
 from __future__ import annotations
@@ -30,28 +38,35 @@ import hashlib
 import json
 import os
 from collections.abc import Iterable, Mapping
-from dataclasses import asdict, dataclass, replace
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any
 
-from .files import atomic_write_text, read_json
+from .files import atomic_write_text, create_once, read_json
 from .recording import safe_file_stem
 
 __all__ = ["ExampleDatabase", "StoredExample", "KEEP_PASSING_RUNS", "MAX_EXAMPLES", "configuration_key"]
 
 KEEP_PASSING_RUNS = 3
 MAX_EXAMPLES = 20
-_VERSION = 1
+_VERSION = 2
+_V1 = 1
+HISTORY_SUFFIX = ".history"
+CORRUPT_SUFFIX = ".corrupt"
 
 
 def _now() -> str:
-    return _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds")
+    # microseconds: the failures of one run, stored one after the other, replay in that order
+    return _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="microseconds")
+
+
+def _digest(text: str, length: int) -> str:
+    return hashlib.sha256(text.encode("utf-8", "surrogatepass")).hexdigest()[:length]
 
 
 def configuration_key(configuration: Mapping[str, Any]) -> str:
     """A short stable hash of a JSON-able configuration mapping."""
-    text = json.dumps(configuration, sort_keys=True, default=str)
-    return hashlib.sha256(text.encode()).hexdigest()[:12]
+    return _digest(json.dumps(configuration, sort_keys=True, default=str), 12)
 
 
 @dataclass(frozen=True)
@@ -78,94 +93,164 @@ class StoredExample:
     def expired(self) -> bool:
         return self.passes >= KEEP_PASSING_RUNS
 
+    @property
+    def name(self) -> str:
+        """The file name stem: a digest of the waypoints (the same waypoints, the same file)."""
+        return _digest(json.dumps([list(p) for p in self.waypoints]), 24)
+
 
 class ExampleDatabase:
-    """Failing examples under ``root``, one JSON file per test and configuration."""
+    """Failing examples under ``root``: a folder per test and configuration, a file per example."""
 
     def __init__(self, root: str | os.PathLike):
         self.root = Path(root)
 
-    def path_for(self, test_id: str, configuration: Mapping[str, Any]) -> Path:
-        """The file of ``test_id`` under ``configuration``: readable stem, keyed by the full test id."""
-        return self.root / (f"{safe_file_stem(test_id, 100)}-{_digest(test_id)}-"
-                            f"{configuration_key(configuration)}.json")
+    def folder_for(self, test_id: str, configuration: Mapping[str, Any]) -> Path:
+        """The folder of ``test_id`` under ``configuration``: readable stem, keyed by the full test id."""
+        key = _digest(json.dumps([test_id, configuration], sort_keys=True, default=str), 16)
+        return self.root / f"{safe_file_stem(test_id, 80)}-{key}"
 
-    def _legacy_path_for(self, test_id: str, configuration: Mapping[str, Any]) -> Path:
-        # before 0.1.1 the name had no digest of the test id: ids that sanitise alike shared a file
-        return self.root / f"{safe_file_stem(test_id, 100)}-{configuration_key(configuration)}.json"
+    def path_for(self, test_id: str, configuration: Mapping[str, Any], example: StoredExample) -> Path:
+        """The file of one stored example."""
+        return self.folder_for(test_id, configuration) / f"{example.name}.json"
 
+    def _v1_paths(self, test_id: str, configuration: Mapping[str, Any]) -> list[Path]:
+        stem, key = safe_file_stem(test_id, 100), configuration_key(configuration)
+        return [self.root / f"{stem}-{_digest(test_id, 8)}-{key}.json",     # version 1
+                self.root / f"{stem}-{key}.json"]                           # before 0.1.1: ids could share it
+
+    # ---- reading ----------------------------------------------------------------------------
     def load(self, test_id: str, configuration: Mapping[str, Any]) -> tuple[list[StoredExample], list[str]]:
-        """The stored examples (oldest first) and a list of problems found (empty if none).
+        """The stored examples (oldest failure first) and the problems found (empty if none)."""
+        examples: dict[str, StoredExample] = {}
+        problems: list[str] = []
+        folder = self.folder_for(test_id, configuration)
+        for path in sorted(folder.glob("*.json")) if folder.is_dir() else ():
+            example, problem = self._read_example(path, test_id)
+            if problem:
+                problems.append(problem)
+            if example is not None:
+                examples[example.name] = example
+        for path in self._v1_paths(test_id, configuration):
+            if path.exists():
+                old, old_problems = _read_v1(path, test_id)
+                problems += old_problems
+                for example in old:
+                    examples.setdefault(example.name, example)
+        return sorted(examples.values(), key=lambda e: (e.first_failed, e.name)), problems
 
-        Each example is validated on its own: a malformed one is reported and skipped,
-        the others are kept.  A file whose ``test`` field names another test is not replayed.
-        """
-        path = self.path_for(test_id, configuration)
-        if not path.exists():
-            legacy = self._legacy_path_for(test_id, configuration)
-            if not legacy.exists():
-                return [], []
-            examples, problems = self._read(legacy, test_id)
-            return ([], []) if problems else (examples, [])        # another test's legacy file: not ours
-        return self._read(path, test_id)
-
-    def _read(self, path: Path, test_id: str) -> tuple[list[StoredExample], list[str]]:
+    def _read_example(self, path: Path, test_id: str) -> tuple[StoredExample | None, str | None]:
         try:
             data = read_json(path)
             if not isinstance(data, dict) or data.get("version") != _VERSION:
-                raise ValueError("not a pytest-wpgen example file of version 1")
-            items = data["examples"]
-            if not isinstance(items, list):
-                raise ValueError("'examples' is not a list")
+                raise ValueError(f"not a pytest-wpgen example file of version {_VERSION}")
+            example = _example(data)
         except (OSError, ValueError, KeyError, TypeError) as exc:
-            return [], [f"skipped corrupted example file {str(path)!r}: {exc}"]
+            _set_aside(path)
+            return None, f"skipped corrupted example file {str(path)!r} (set aside as *{CORRUPT_SUFFIX}): {exc}"
         if data.get("test") != test_id:
-            return [], [f"skipped example file {str(path)!r}: it belongs to {data.get('test')}, not to {test_id}"]
-        examples, problems = [], []
-        for number, item in enumerate(items, start=1):
-            try:
-                examples.append(_example(item))
-            except ValueError as exc:
-                problems.append(f"skipped stored example {number} of {str(path)!r}: {exc}")
-        return examples, problems
+            return None, f"skipped example file {str(path)!r}: it belongs to {data.get('test')}, not to {test_id}"
+        if path.stem != example.name:            # written or edited by hand: file it under its digest
+            history = path.with_suffix(HISTORY_SUFFIX)
+            target = path.with_name(f"{example.name}.json")
+            if target.exists():
+                _remove(path)                         # the same waypoints are stored already
+                return None, None
+            os.replace(path, target)
+            if history.exists():
+                os.replace(history, target.with_suffix(HISTORY_SUFFIX))
+            path = target
+        return _with_history(example, path.with_suffix(HISTORY_SUFFIX)), None
 
+    # ---- writing ----------------------------------------------------------------------------
     def save(self, test_id: str, configuration: Mapping[str, Any], examples: Iterable[StoredExample]) -> Path | None:
-        """Write the examples atomically (removing the file when none is left)."""
-        path = self.path_for(test_id, configuration)
-        legacy = self._legacy_path_for(test_id, configuration)
-        if legacy.exists() and not self._read(legacy, test_id)[1]:
-            legacy.unlink()                     # this test's legacy file: its examples are in ``examples``
-        kept = [e for e in examples if not e.expired]
-        kept = sorted(kept, key=lambda e: e.last_failed)[-MAX_EXAMPLES:]
-        if not kept:
-            if path.exists():
-                path.unlink()
+        """Store ``examples`` (create-only) with their histories; remove the expired ones and,
+        beyond :data:`MAX_EXAMPLES`, the oldest.  Examples not given are left alone.
+
+        Returns the test's folder (None when it holds no example afterwards).
+        """
+        folder = self.folder_for(test_id, configuration)
+        for example in examples:
+            path = folder / f"{example.name}.json"
+            if example.expired:
+                _remove(path)
+                continue
+            create_once(path, json.dumps({"version": _VERSION, "test": test_id,
+                                          "configuration": dict(configuration),
+                                          "waypoints": [list(p) for p in example.waypoints],
+                                          "first_failed": example.first_failed}, indent=1, default=str) + "\n")
+            atomic_write_text(path.with_suffix(HISTORY_SUFFIX),
+                              json.dumps({"last_failed": example.last_failed, "passes": example.passes}) + "\n")
+        for old in self._v1_paths(test_id, configuration):    # moved into the folder above
+            if old.exists() and not _read_v1(old, test_id)[1]:
+                old.unlink(missing_ok=True)
+        if not folder.is_dir():
             return None
-        self.root.mkdir(parents=True, exist_ok=True)
-        if path.exists():
-            _, problems = self._read(path, test_id)
-            if problems and not self._readable_examples(path):
-                os.replace(path, path.with_suffix(".json.corrupt"))
-        payload = {"version": _VERSION, "test": test_id, "configuration": dict(configuration),
-                   "examples": [asdict(e) for e in kept]}
-        return atomic_write_text(path, json.dumps(payload, indent=1, default=str))
+        kept, _ = self.load(test_id, configuration)
+        for example in sorted(kept, key=lambda e: e.last_failed)[:-MAX_EXAMPLES]:
+            _remove(folder / f"{example.name}.json")
+        if not any(folder.glob("*.json")):
+            for leftover in folder.glob(f"*{HISTORY_SUFFIX}"):
+                leftover.unlink(missing_ok=True)
+            try:
+                folder.rmdir()
+            except OSError:                       # set-aside files, or another process's example meanwhile
+                pass
+            return None
+        return folder
 
-    @staticmethod
-    def _readable_examples(path: Path) -> bool:
-        """Whether ``path`` is an example file at all (a file with bad entries is one; garbage is not)."""
+
+def _remove(path: Path) -> None:
+    path.unlink(missing_ok=True)
+    path.with_suffix(HISTORY_SUFFIX).unlink(missing_ok=True)
+
+
+def _set_aside(path: Path) -> None:
+    try:
+        os.replace(path, path.with_name(path.name + CORRUPT_SUFFIX))
+    except OSError:
+        pass
+
+
+def _with_history(example: StoredExample, path: Path) -> StoredExample:
+    """``example`` with the history stored beside it (a missing or bad history: never passed since)."""
+    try:
+        data = read_json(path)
+        passes, last = data["passes"], data["last_failed"]
+        if isinstance(passes, bool) or not isinstance(passes, int) or passes < 0 or not isinstance(last, str):
+            raise ValueError
+    except (OSError, ValueError, KeyError, TypeError):
+        return example
+    return replace(example, last_failed=last, passes=passes)
+
+
+def _read_v1(path: Path, test_id: str) -> tuple[list[StoredExample], list[str]]:
+    """The examples of a version-1 file (one file per test and configuration)."""
+    try:
+        data = read_json(path)
+        if not isinstance(data, dict) or data.get("version") != _V1 or not isinstance(data.get("examples"), list):
+            raise ValueError("not a pytest-wpgen example file of version 1")
+    except (OSError, ValueError) as exc:
+        return [], [f"skipped corrupted example file {str(path)!r}: {exc}"]
+    if data.get("test") != test_id:
+        return [], [f"skipped example file {str(path)!r}: it belongs to {data.get('test')}, not to {test_id}"]
+    examples, problems = [], []
+    for number, item in enumerate(data["examples"], start=1):
         try:
-            data = read_json(path)
-        except (OSError, ValueError):
-            return False
-        return isinstance(data, dict) and data.get("version") == _VERSION and isinstance(data.get("examples"), list)
-
-
-def _digest(text: str) -> str:
-    return hashlib.sha256(text.encode()).hexdigest()[:8]
+            example = _example(item)
+            passes = item.get("passes", 0)
+            if isinstance(passes, bool) or not isinstance(passes, int) or passes < 0:
+                raise ValueError(f"'passes' must be a non-negative integer; got {passes!r}")
+            if not isinstance(item.get("last_failed"), str):
+                raise ValueError("'last_failed' is not a time stamp")
+            examples.append(replace(example, last_failed=item["last_failed"], passes=passes))
+        except ValueError as exc:
+            problems.append(f"skipped stored example {number} of {str(path)!r}: {exc}")
+    return examples, problems
 
 
 def _example(item: Any) -> StoredExample:
-    """One stored example from its JSON; ``ValueError`` saying what is wrong with it."""
+    """One stored example (its waypoints and first failure) from its JSON; ``ValueError`` saying what is wrong."""
     if not isinstance(item, Mapping):
         raise ValueError(f"expected an object with 'waypoints', got {type(item).__name__}")
     points = item.get("waypoints")
@@ -175,14 +260,10 @@ def _example(item: Any) -> StoredExample:
     for point in points:
         if not isinstance(point, list) or not point or not all(
                 isinstance(c, (int, float)) and not isinstance(c, bool) for c in point):
-            raise ValueError(f"'waypoints' must be a list of [x, y(, z)] numbers; found {json.dumps(point)}")
+            raise ValueError(f"'waypoints' must be a list of [x, y(, z)] numbers; found {json.dumps(point)[:80]}")
         waypoints.append(tuple(float(c) for c in point))
     if len({len(p) for p in waypoints}) != 1:
         raise ValueError("its waypoints have different numbers of coordinates")
-    for key in ("first_failed", "last_failed"):
-        if not isinstance(item.get(key), str):
-            raise ValueError(f"'{key}' is not a time stamp")
-    passes = item.get("passes", 0)
-    if isinstance(passes, bool) or not isinstance(passes, int) or passes < 0:
-        raise ValueError(f"'passes' must be a non-negative integer; got {passes!r}")
-    return StoredExample(tuple(waypoints), item["first_failed"], item["last_failed"], passes)
+    if not isinstance(item.get("first_failed"), str):
+        raise ValueError("'first_failed' is not a time stamp")
+    return StoredExample(tuple(waypoints), item["first_failed"], item["first_failed"], 0)

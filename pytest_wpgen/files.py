@@ -14,7 +14,7 @@ import tempfile
 from pathlib import Path
 from typing import Any
 
-__all__ = ["atomic_write_text", "atomic_write_json", "check_writable_folder", "parse_json", "read_json", "TMP_SUFFIX"]
+__all__ = ["atomic_write_text", "atomic_write_json", "create_once", "check_writable_folder", "parse_json", "read_json", "TMP_SUFFIX"]
 
 #: Suffix of the temporary files of an unfinished write.
 TMP_SUFFIX = ".tmp"
@@ -39,6 +39,31 @@ def atomic_write_text(path: str | os.PathLike, text: str) -> Path:
             os.unlink(tmp)
         raise
     return path
+
+
+def create_once(path: str | os.PathLike, text: str) -> bool:
+    """Write ``text`` to ``path`` unless the file exists: create-only, never a rewrite.
+
+    The text is written to a temporary file and hard-linked to ``path`` (``os.link`` fails
+    if it exists), so a reader sees no file or the complete one, and of two writers at
+    once exactly one creates it.  Returns True when this call created the file.
+    """
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=path.name + ".", suffix=TMP_SUFFIX, dir=path.parent)
+    try:
+        with os.fdopen(fd, "w", encoding="utf-8") as f:
+            f.write(text)
+            f.flush()
+            os.fsync(f.fileno())
+        os.chmod(tmp, FILE_MODE)
+        try:
+            os.link(tmp, path)
+        except FileExistsError:
+            return False
+        return True
+    finally:
+        os.unlink(tmp)
 
 
 def atomic_write_json(path: str | os.PathLike, data: Any, indent: int | None = 1) -> Path:

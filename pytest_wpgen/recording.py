@@ -40,7 +40,7 @@ from .colours import (AFTER_LAST_COLOUR, LEG_CLASS_COLOURS, PLAN_COLOUR, SWITCH_
                       WAYPOINT_COLOUR, class_colour)
 from .describe import NUMBERING, format_seconds, leg_rows, missed_waypoint, waypoint_offsets
 
-__all__ = ["RecordingError", "write_recording", "case_summary", "safe_file_stem", "LEG_CLASS_COLOURS",
+__all__ = ["RecordingError", "write_recording", "case_summary", "safe_file_stem", "test_file_stem", "LEG_CLASS_COLOURS",
            "LEGEND", "focus_leg", "recording_file_name", "remove_recordings"]
 
 #: The legend's swatches: (label, colour), in the order shown.
@@ -71,6 +71,23 @@ def safe_file_stem(text: str, max_length: int = 120) -> str:
         digest = hashlib.sha1(text.encode()).hexdigest()[:10]
         stem = f"{stem[: max_length - 11]}_{digest}"
     return stem
+
+
+#: Characters of a test id kept readable in its file names (the digest that follows tells ids apart).
+STEM_LENGTH = 60
+
+
+def test_file_stem(test_id: str) -> str:
+    """The file stem of one test's files (recordings, example folder): readable, and keyed by a
+    digest of the full test id, so that ids that sanitise alike (``a b``, ``a_b``, ``a/b``,
+    ``a/b/test_x.py`` and ``a_b/test_x.py``, ``..``) never share a name.  The same for the same
+    test in every run, so that a report's paths stay valid."""
+    digest = hashlib.sha256(test_id.encode("utf-8", "surrogatepass")).hexdigest()[:10]
+    readable = safe_file_stem(test_id, 10**6)[:STEM_LENGTH].rstrip("._-") or "test"
+    return f"{readable}-{digest}"
+
+
+test_file_stem.__test__ = False            # not a test, despite its name
 
 
 def recording_file_name(stem: str, case: Any) -> str:

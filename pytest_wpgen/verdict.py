@@ -30,7 +30,7 @@ from .database import ExampleDatabase, StoredExample
 from .gating import SearchStatistics
 from .options import EffectiveSearch, Settings, flag
 from .progress import TestProgress
-from .recording import (RecordingError, case_summary, recording_file_name, remove_recordings, safe_file_stem,
+from .recording import (RecordingError, case_summary, recording_file_name, remove_recordings, test_file_stem,
                         write_recording)
 
 __all__ = ["OracleRun", "Verdict", "evaluate_waypoints", "plan_unstable"]
@@ -387,7 +387,7 @@ class OracleRun:
         error_of = {id(f.case): f.error for f in failures}
         closest = closest_failure(failures).case if failures else None
         folder = Path(self.settings.record_dir)
-        stem = safe_file_stem(self.test_id)
+        stem = test_file_stem(self.test_id)
         closest_path, problem, written = None, None, []
         try:
             remove_recordings(folder, stem)

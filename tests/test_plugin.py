@@ -10,6 +10,8 @@ import json
 
 import pytest
 
+from pytest_wpgen.recording import test_file_stem
+
 PASSING = """
 import pytest_wpgen as wpgen
 
@@ -50,7 +52,9 @@ def test_a_failing_oracle_names_the_closest_case_as_a_literal(pytester):
     pytester.makepyfile(FAILING)
     result = _run(pytester, record=True)
     result.assert_outcomes(failed=1)
-    stem = "test_a_failing_oracle_names_the_closest_case_as_a_literal.py_test_cross_track_error_is_small"
+    stem = test_file_stem("test_a_failing_oracle_names_the_closest_case_as_a_literal.py::"
+                          "test_cross_track_error_is_small")
+    assert stem.startswith("test_a_failing_oracle_names_the_closest_case_as_a_literal.py") and len(stem) == 71
     result.stdout.fnmatch_lines([
         "wpgen: * of * checked cases failed (vessel mariner, strategy comb, budget 20, seed 1).",
         "Closest failing case: search case #*, fit_distWPs = * m (waypoints numbered from 1, WP1 = the start*",
@@ -101,10 +105,10 @@ def test_the_failing_case_is_recorded_as_a_readable_rrd(pytester):
 def test_failing_cases_are_replayed_first_on_the_next_run(pytester):
     pytester.makepyfile(FAILING)
     _run(pytester).assert_outcomes(failed=1)
-    stored = list((pytester.path / ".wpgen" / "examples").glob("*.json"))
-    assert len(stored) == 1
-    examples = json.loads(stored[0].read_text())["examples"]
-    assert examples and examples[0]["passes"] == 0
+    stored = list((pytester.path / ".wpgen" / "examples").glob("*/*.json"))
+    assert len({path.parent for path in stored}) == 1                  # one folder: the test's
+    examples = [json.loads(path.read_text()) for path in stored]
+    assert examples and all(json.loads(path.with_suffix(".history").read_text())["passes"] == 0 for path in stored)
 
     again = _run(pytester, "--wpgen-show-statistics")
     again.assert_outcomes(failed=1)
@@ -117,14 +121,14 @@ def test_a_fixed_case_is_forgotten_after_three_passing_runs(pytester):
     pytester.makepyfile(FAILING.replace("< 50.0", "< 1e9"))
     for _ in range(3):
         _run(pytester).assert_outcomes(passed=1)
-    assert not list((pytester.path / ".wpgen" / "examples").glob("*.json"))
+    assert not list((pytester.path / ".wpgen" / "examples").rglob("*.json"))
 
 
 def test_a_corrupted_example_file_is_reported_and_skipped(pytester):
     pytester.makepyfile(FAILING)
     _run(pytester).assert_outcomes(failed=1)
-    stored = next((pytester.path / ".wpgen" / "examples").glob("*.json"))
-    stored.write_text("{ not json")
+    for stored in (pytester.path / ".wpgen" / "examples").glob("*/*.json"):
+        stored.write_text("{ not json")
     result = _run(pytester)
     result.assert_outcomes(failed=1)
     result.stdout.fnmatch_lines(["*wpgen problems*", "*skipped corrupted example file*"])
@@ -399,7 +403,7 @@ def test_by_default_the_closest_failure_and_its_shrunk_version_are_recorded_repl
             assert case.dist < 150.0
     """)
     folder = pytester.path / ".wpgen" / "recordings"
-    stem = "test_volume.py_test_plan_is_not_modified_much"
+    stem = test_file_stem("test_volume.py::test_plan_is_not_modified_much")
     other = folder / f"{stem}_and_more__case1.rrd"          # another test whose stem starts alike
     folder.mkdir(parents=True)
     other.write_bytes(b"")

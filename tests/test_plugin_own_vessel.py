@@ -55,8 +55,8 @@ def test_a_user_vessel_is_searched_checked_recorded_and_replayed(pytester):
     for entity in ("/world/plan", "/world/waypoints", "/world/path/leg_1", "/attitude/yaw", "/tracking/cross_track"):
         assert entity in schema
 
-    stored = list((pytester.path / ".wpgen" / "examples").glob("*.json"))
-    assert len(stored) == 1
+    stored = list((pytester.path / ".wpgen" / "examples").glob("*/*.json"))
+    assert stored and len({path.parent for path in stored}) == 1
     data = json.loads(stored[0].read_text())
     assert data["configuration"]["vessel"] == "nomoto"
     assert "NomotoNavigation(" in data["configuration"]["navigation"]

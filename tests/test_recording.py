@@ -191,7 +191,7 @@ def test_the_summary_is_short_verdict_message_legs_and_offsets():
     case = Case(waypoints=moved, dist=111.8, unstable=13.1, leg_counts=(1, 2, 3, 4, 5), leg_classes=MARINER_CLASSES,
                 switch_times=(), switch_positions=(), reached_all=False, diverged=False)
     under_test = CaseUnderTest(case, vessel=ship, plan=ship.default_waypoints, seed=0, index=7)
-    under_test._trajectory = ship.simulate(moved, t_final=300.0)
+    object.__setattr__(under_test, "_trajectory", ship.simulate(moved, t_final=300.0))   # a short run
     error = AssertionError("\n".join(f"line {i}" for i in range(40)))
     text = case_summary("test_x[case 7]", under_test, error=error)
     assert "**Verdict: failed**" in text and "AssertionError" in text
@@ -244,3 +244,16 @@ def test_recording_names_use_the_reports_case_numbers_and_only_the_tests_files_a
     removed = remove_recordings(tmp_path, "t_x")
     assert sorted(p.name for p in removed) == sorted(names[:3])
     assert sorted(p.name for p in tmp_path.iterdir()) == sorted(names[3:])
+
+
+def test_ids_that_sanitise_alike_get_recordings_of_their_own():
+    # the finding: parametrize ids "a b", "a_b", "a/b" (and a/b/test_x.py against a_b/test_x.py)
+    # named one .rrd: one test's recording was deleted by the other's run; ".." got the plain stem
+    from pytest_wpgen.recording import test_file_stem
+
+    ids = ["test_x.py::test_nav[a b]", "test_x.py::test_nav[a_b]", "test_x.py::test_nav[a/b]",
+           "a/b/test_x.py::test_nav", "a_b/test_x.py::test_nav", "test_x.py::test_nav[..]", "test_x.py::test_nav"]
+    stems = [test_file_stem(i) for i in ids]
+    assert len(set(stems)) == len(ids)
+    assert stems == [test_file_stem(i) for i in ids]              # the same in every run: report paths stay valid
+    assert all(set(s) <= set("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789._-") for s in stems)

@@ -27,14 +27,12 @@ def _run(pytester, *args):
     return pytester.runpytest("-p", "no:cacheprovider", "--wpgen-record=none", *args)
 
 
+def _example_files(pytester) -> list:
+    return sorted((pytester.path / ".wpgen" / "examples").glob("*/*.json"))
+
+
 def _examples(pytester) -> list[dict]:
-    files = sorted((pytester.path / ".wpgen" / "examples").glob("*.json"))
-    return [e for f in files for e in json.loads(f.read_text())["examples"]]
-
-
-def _example_file(pytester):
-    (path,) = (pytester.path / ".wpgen" / "examples").glob("*.json")
-    return path
+    return [json.loads(f.read_text()) for f in _example_files(pytester)]
 
 
 # ---- silent wrong verdicts ----------------------------------------------------------------
@@ -124,10 +122,10 @@ def test_tests_whose_ids_sanitise_alike_keep_separate_examples(pytester):
 def test_an_example_file_of_another_test_is_not_replayed(pytester):
     pytester.makepyfile(FAILING)
     _run(pytester, "--wpgen-no-shrink").assert_outcomes(failed=1)
-    path = _example_file(pytester)
-    data = json.loads(path.read_text())
-    data["test"] = "test_other.py::test_other"
-    path.write_text(json.dumps(data))
+    for path in _example_files(pytester):
+        data = json.loads(path.read_text())
+        data["test"] = "test_other.py::test_other"
+        path.write_text(json.dumps(data))
     again = _run(pytester, "--wpgen-no-shrink", "--wpgen-show-statistics")
     again.stdout.fnmatch_lines(["*belongs to test_other.py::test_other*", "*3 of 3 checked cases failed; 0 replayed"])
 
@@ -210,24 +208,23 @@ def test_an_interrupt_keeps_the_failures_found_so_far(pytester):
 def test_one_malformed_example_does_not_discard_the_others(pytester):
     pytester.makepyfile(FAILING)
     _run(pytester, "--wpgen-no-shrink").assert_outcomes(failed=1)
-    path = _example_file(pytester)
-    data = json.loads(path.read_text())
-    good = len(data["examples"])
-    data["examples"].append({**data["examples"][0], "waypoints": [[[0.0, 0.0]]]})
-    path.write_text(json.dumps(data))
+    files = _example_files(pytester)
+    good = len(files)
+    data = json.loads(files[0].read_text())
+    (files[0].parent / "ill-typed.json").write_text(json.dumps({**data, "waypoints": [[[0.0, 0.0]]]}))
     again = _run(pytester, "--wpgen-no-shrink", "--wpgen-show-statistics")
-    again.stdout.fnmatch_lines([f"*skipped stored example {good + 1}*", f"*{good} replayed"])
-    assert not list(path.parent.glob("*.corrupt"))
-    assert len(json.loads(path.read_text())["examples"]) == good
+    again.stdout.fnmatch_lines(["*skipped corrupted example file*ill-typed.json*", f"*{good} replayed"])
+    assert [p.name for p in files[0].parent.glob("*.corrupt")] == ["ill-typed.json.corrupt"]
+    assert len(_example_files(pytester)) == good
 
 
 def test_a_stored_example_of_the_wrong_size_says_what_is_wrong(pytester):
     pytester.makepyfile(FAILING)
     _run(pytester, "--wpgen-no-shrink").assert_outcomes(failed=1)
-    path = _example_file(pytester)
-    data = json.loads(path.read_text())
-    data["examples"][0]["waypoints"] = data["examples"][0]["waypoints"][:3]
-    path.write_text(json.dumps(data))
+    for path in _example_files(pytester):
+        data = json.loads(path.read_text())
+        data["waypoints"] = data["waypoints"][:3]
+        path.write_text(json.dumps(data))
     again = _run(pytester, "--wpgen-no-shrink")
     again.stdout.fnmatch_lines(["*dropped stored example 1: it has 3 waypoints, the plan has 6*"])
     assert "leg_counts" not in again.stdout.str()
@@ -575,8 +572,7 @@ def test_an_oracle_cannot_change_a_case_its_plan_or_its_vessel(pytester):
     pytester.makepyfile(VANDAL)
     result = _run(pytester, "--wpgen-no-shrink")
     result.assert_outcomes(failed=1, passed=1)
-    stored = pytester.path / ".wpgen" / "examples"
-    text = "".join(f.read_text() for f in stored.rglob("*") if f.is_file())
+    text = "".join(f.read_text() for f in _example_files(pytester))
     assert text and "1234" not in text
 
 
