@@ -31,6 +31,7 @@ from typing import Any, Protocol, runtime_checkable
 import numpy as np
 
 from .fitness import UNSTABLE_DENOMINATORS, fit_dist_wps, fit_unstable
+from .timelimit import time_limit
 from .oracles.classify import SIGNALS, ClassifierSettings, LaneRecord, classify_lanes
 from .search.result import Case
 from .vessels.base import LeanTrajectory, Vessel
@@ -40,7 +41,7 @@ from .validation import integer
 from .workers import AUTO, available_cores, parse_workers
 
 __all__ = [
-    "EvaluationTask", "evaluate_case", "evaluate_batch", "simulate_lanes", "summarise", "summarise_lanes", "lane_groups", "shares",
+    "EvaluationTask", "evaluate_case", "evaluate_batch", "timed_out", "SIMULATION_TIMED_OUT", "check_picklable", "simulate_lanes", "summarise", "summarise_lanes", "lane_groups", "shares",
     "Evaluator", "SerialEvaluator", "ProcessEvaluator", "DaskEvaluator", "make_evaluator", "available_cores",
 ]
 
@@ -59,6 +60,11 @@ class EvaluationTask:
     unstable_denominator : ``"plan"`` (paper) or ``"switch"`` (authors' code).
     classify : classify every case's legs (False: ``leg_classes`` stays empty; a
         campaign classifies only the front members afterwards, by re-simulation).
+    simulation_timeout : seconds one waypoint set's simulation may take (None: no limit);
+        a simulation that runs longer is stopped (``SIGALRM``, in the process that runs
+        it) and its case is a failed one whose ``error`` says so.  Compiled kernels are
+        interrupted only when they return (the MSS vessels' always do); a Python
+        ``simulate()`` that loops forever is stopped where it is.
     """
 
     vessel: Any
@@ -67,6 +73,7 @@ class EvaluationTask:
     classifier: ClassifierSettings = field(default_factory=ClassifierSettings)
     unstable_denominator: str = "plan"
     classify: bool = True
+    simulation_timeout: float | None = None
 
     def __post_init__(self) -> None:
         if self.unstable_denominator not in UNSTABLE_DENOMINATORS:
@@ -199,6 +206,15 @@ def lane_groups(waypoints: Sequence[Waypoints], width: int, call_lanes: int = Ve
     return [order[i:i + size] for i in range(0, len(order), size)]
 
 
+#: The start of a timed-out case's ``error`` (after ``CaseTimeout: ``).
+SIMULATION_TIMED_OUT = "the simulation ran longer than"
+
+
+def timed_out(case: Case) -> bool:
+    """Whether ``case``'s simulation was stopped by its time limit (``simulation_timeout``)."""
+    return case.error.startswith(f"CaseTimeout: {SIMULATION_TIMED_OUT}")
+
+
 class _BrokenContract(RuntimeError):
     """A simulator returned something else than one run per waypoint set (a bug to report, not a lane's failure)."""
 
@@ -211,8 +227,12 @@ def simulate_lanes(task: EvaluationTask, waypoints: Sequence[Waypoints]) -> list
     stop_early = not (task.classify and task.classifier.leg_split == "r-switch")
     lanes: list[Any] = [None] * len(waypoints)
     for group in lane_groups(waypoints, vector_width(), getattr(task.vessel, "call_lanes", Vessel.call_lanes)):
-        runs = list(task.vessel.simulate_batch([waypoints[i] for i in group], log=task.log,
-                                               stop_at_last_waypoint=stop_early))
+        limit, timeout = None, task.simulation_timeout
+        if timeout is not None:
+            limit = timeout * len(group)
+        with time_limit(limit, f"{SIMULATION_TIMED_OUT} {timeout:g} s" if timeout is not None else ""):
+            runs = list(task.vessel.simulate_batch([waypoints[i] for i in group], log=task.log,
+                                                   stop_at_last_waypoint=stop_early))
         if len(runs) != len(group):
             raise _BrokenContract(f"{task.vessel.name}.simulate_batch returned {len(runs)} runs for "
                                f"{len(group)} waypoint sets")
@@ -308,23 +328,106 @@ class SerialEvaluator(_ContextManager):
         return evaluate_batch(task, points)
 
 
+def check_picklable(task: EvaluationTask) -> None:
+    """``ValueError`` naming the field of the task's vessel that cannot be sent to worker processes.
+
+    Worker processes get the vessel by pickling; a lambda, a local function or an open
+    file in one of its fields would fail inside ``concurrent.futures`` with a long
+    traceback (a test failure, not the usage error it is).
+    """
+    import dataclasses
+    import pickle
+
+    try:
+        pickle.dumps(task)
+        return
+    except Exception as exc:  # noqa: BLE001 - pickle raises PicklingError, TypeError, AttributeError...
+        problem = exc
+    vessel = task.vessel
+    path = _unpicklable_field(vessel, type(vessel).__name__, dataclasses, pickle)
+    where = f"its field {path}" if path else "it"
+    raise ValueError(f"the vessel {vessel.name!r} cannot be sent to worker processes: {where} does not pickle "
+                     f"({type(problem).__name__}: {str(problem).splitlines()[0] if str(problem) else ''}); "
+                     f"use a module-level function or class there, or run with one worker "
+                     f"(--wpgen-workers=1, workers=1)") from None
+
+
+def _unpicklable_field(value: Any, path: str, dataclasses: Any, pickle: Any, depth: int = 0) -> str | None:
+    """The dotted path of the first (data class or ``__dict__``) field under ``value`` that does not pickle."""
+    if depth > 4:
+        return None
+    if dataclasses.is_dataclass(value) and not isinstance(value, type):
+        items = [(f.name, getattr(value, f.name)) for f in dataclasses.fields(value)]
+    else:
+        items = list(getattr(value, "__dict__", {}).items())
+    for name, item in items:
+        try:
+            pickle.dumps(item)
+        except Exception:  # noqa: BLE001
+            return _unpicklable_field(item, f"{path}.{name}", dataclasses, pickle, depth + 1) or f"{path}.{name}"
+    return None
+
+
+def _end_with_parent() -> None:
+    """In a worker process: be sent SIGTERM when the parent dies (Linux), so that no worker
+    outlives a killed pytest or ``wpgen`` (orphaned workers kept simulating at full CPU)."""
+    try:
+        import ctypes
+        import signal
+
+        libc = ctypes.CDLL(None, use_errno=True)
+        libc.prctl(1, int(signal.SIGTERM))           # PR_SET_PDEATHSIG
+    except (OSError, AttributeError):             # not Linux: close() still ends the workers
+        pass
+
+
+#: Seconds :meth:`ProcessEvaluator.close` waits for idle workers to exit before it terminates them.
+WORKER_EXIT_GRACE = 2.0
+
+
 class ProcessEvaluator(_ContextManager):
-    """Evaluate in a pool of ``workers`` spawned processes, each a contiguous share of the batch (:func:`shares`)."""
+    """Evaluate in a pool of ``workers`` spawned processes, each a contiguous share of the batch (:func:`shares`).
+
+    :meth:`close` never waits without bound: after a timeout (pytest-timeout's), Ctrl-C or
+    an error, the workers may still be simulating; they are terminated, then killed.
+    """
 
     backend = "processes"
 
     def __init__(self, workers: int):
         self.n_workers = integer("workers", workers, 1)
-        self._pool = ProcessPoolExecutor(max_workers=workers, mp_context=multiprocessing.get_context("spawn"))
+        self._pool = ProcessPoolExecutor(max_workers=workers, mp_context=multiprocessing.get_context("spawn"),
+                                         initializer=_end_with_parent)
 
     def evaluate(self, task: EvaluationTask, points: Sequence[Any]) -> list[Case]:
+        check_picklable(task)
         points = [np.asarray(p) for p in points]
         futures = [self._pool.submit(evaluate_batch, task, points[share])
                    for share in shares(len(points), self.n_workers)]
         return [case for f in futures for case in f.result()]
 
     def close(self) -> None:
-        self._pool.shutdown(wait=True, cancel_futures=True)
+        processes = list((getattr(self._pool, "_processes", None) or {}).values())
+        self._pool.shutdown(wait=False, cancel_futures=True)
+        end_processes(processes, grace=WORKER_EXIT_GRACE)
+
+
+def end_processes(processes: Sequence[Any], grace: float) -> None:
+    """Let ``processes`` exit for ``grace`` seconds, then terminate them, then kill what is left."""
+    import time
+
+    deadline = time.monotonic() + grace
+    for process in processes:
+        process.join(max(0.0, deadline - time.monotonic()))
+    for ending, wait in ((lambda p: p.terminate(), 3.0), (lambda p: p.kill(), 3.0)):
+        alive = [p for p in processes if p.is_alive()]
+        if not alive:
+            return
+        for process in alive:
+            ending(process)
+        deadline = time.monotonic() + wait
+        for process in alive:
+            process.join(max(0.0, deadline - time.monotonic()))
 
 
 class DaskEvaluator(_ContextManager):

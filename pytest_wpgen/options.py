@@ -199,7 +199,8 @@ class Settings:
         "--wpgen-shrink-budget", f"simulations spent shrinking a failing case (default {DEFAULT_SHRINK_BUDGET})",
         "N", _int_at_least(0))
     case_timeout: float | None = option(
-        "--wpgen-case-timeout", "fail a case whose oracle runs longer than S seconds (default: no limit)",
+        "--wpgen-case-timeout", "fail a case whose simulation or oracle runs longer than S seconds, each "
+        "(in worker processes too; default: no limit)",
         "S", _seconds)
     empty: str = option(
         "--wpgen-empty", "a marked test whose search gave no case to check: 'fail' (default) or 'skip'; never a pass",

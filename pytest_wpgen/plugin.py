@@ -351,7 +351,8 @@ def _search_result(config: pytest.Config, run: EffectiveSearch, vessel: Any, tes
         try:
             result = run_search(vessel, strategy=run.strategy, budget=run.budget, pop_size=run.pop_size,
                                 seed=run.seed, workers=_search_workers(config),
-                                progress=progress, profile=profile, classify_cases=classify)
+                                progress=progress, profile=profile, classify_cases=classify,
+                                simulation_timeout=config.stash[SETTINGS_KEY].case_timeout)
         finally:
             if writer is not None:
                 writer.close()
@@ -378,7 +379,7 @@ def _reference_unstable(config: pytest.Config, reference: Any) -> float:
     profile = config.stash[SETTINGS_KEY].profile
     key = (repr(reference), profile)
     if key not in cache:
-        cache[key] = plan_unstable(reference, profile)
+        cache[key] = plan_unstable(reference, profile, config.stash[SETTINGS_KEY].case_timeout)
     return cache[key]
 
 
@@ -414,7 +415,10 @@ def run_marked_test(item: pytest.Function, oracle: Any, args: tuple, kwargs: dic
     run = OracleRun(item.nodeid, vessel, search, settings, failure_types=(pytest.fail.Exception,),
                     skip_types=(pytest.skip.Exception,), reference_unstable=_reference_unstable(config, reference),
                     progress=writer, started=started)
-    result, wall = _search_result(config, search, vessel, item.nodeid, writer, started, spec.cases)
+    try:
+        result, wall = _search_result(config, search, vessel, item.nodeid, writer, started, spec.cases)
+    except ValueError as exc:               # what run_search refuses (a vessel workers cannot get, ...)
+        pytest.fail(f"wpgen: {exc}", pytrace=False)
 
     def check(case: Any) -> Any:
         return oracle(*args, **{**kwargs, "case": case})

@@ -42,9 +42,10 @@ Oracle = Callable[[CaseUnderTest], Any]
 MIN_SHRINK = 0.05
 
 
-def _evaluation_task(vessel: Any, profile: Any = None):
+def _evaluation_task(vessel: Any, profile: Any = None, simulation_timeout: float | None = None):
     """The search space and evaluation task of ``vessel`` under ``profile`` (a name; default the paper's):
-    its depth bounds and rating, its classifier and fit_unstable denominator."""
+    its depth bounds and rating, its classifier and fit_unstable denominator; each simulation
+    limited to ``simulation_timeout`` seconds (None: no limit)."""
     from . import profiles
     from .evaluate import EvaluationTask
     from .search import SearchSpace
@@ -54,7 +55,8 @@ def _evaluation_task(vessel: Any, profile: Any = None):
     space = SearchSpace.for_vessel(vessel, depth_bounds=profile.depth_bounds)
     return space, EvaluationTask(vessel=vessel, plan=space.plan, worst_dist=space.max_distance,
                                  classifier=profile.classifier_for(vessel.name),
-                                 unstable_denominator=profile.unstable_denominator)
+                                 unstable_denominator=profile.unstable_denominator,
+                                 simulation_timeout=simulation_timeout)
 
 
 def evaluate_waypoints(vessel: Any, waypoints: Any, profile: Any = None):
@@ -67,7 +69,7 @@ def evaluate_waypoints(vessel: Any, waypoints: Any, profile: Any = None):
     return evaluate_case(task, waypoints)
 
 
-def plan_unstable(vessel: Any, profile: Any = None) -> float:
+def plan_unstable(vessel: Any, profile: Any = None, simulation_timeout: float | None = None) -> float:
     """fit_unstable of a vessel's own plan under its own navigation (the hypervolume's scale), under
     ``profile`` (default the paper's).
 
@@ -76,9 +78,12 @@ def plan_unstable(vessel: Any, profile: Any = None) -> float:
     """
     from . import vessels
 
+    from .evaluate import evaluate_case
+
     if isinstance(vessel, str):
         vessel = vessels.get(vessel)
-    return float(evaluate_waypoints(vessel, vessel.default_waypoints, profile).unstable)
+    _, task = _evaluation_task(vessel, profile, simulation_timeout)
+    return float(evaluate_case(task, vessel.default_waypoints).unstable)
 
 
 @dataclass(frozen=True)
@@ -198,7 +203,8 @@ class OracleRun:
         self.failure_types = tuple(failure_types)
         self.skip_types = tuple(skip_types)
         self.reference_unstable = float(reference_unstable)
-        self.space, self.task = _evaluation_task(vessel, getattr(settings, "profile", None))
+        self.space, self.task = _evaluation_task(vessel, getattr(settings, "profile", None),
+                                                 getattr(settings, "case_timeout", None))
         self.problems: list[str] = []
         self.shrinking: str | None = None        # why shrinking gave no minimal failing change
 
@@ -263,7 +269,17 @@ class OracleRun:
 
     # ---- the oracle ---------------------------------------------------------------------
     def check_one(self, oracle: Oracle, case: CaseUnderTest) -> CaseFailure | CaseSkip | None:
-        """The oracle on one case: None (passed), a failure or a skip (within the case time limit)."""
+        """The oracle on one case: None (passed), a failure or a skip (within the case time limit).
+
+        A case whose simulation ran out of the time limit fails as such: the oracle, whose
+        ``case.trajectory`` would simulate it again, is not called.
+        """
+        from .evaluate import timed_out
+
+        if timed_out(case.case):
+            return CaseFailure(case, timelimit.CaseTimeout(
+                f"{case.case.error.removeprefix('CaseTimeout: ')} on this case ({flag('case_timeout')}); "
+                f"the oracle was not called"))
         return check_case(oracle, case, failure_types=self.failure_types, skip_types=self.skip_types,
                           timeout=self.settings.case_timeout,
                           timeout_message=f"the oracle ran longer than {self.settings.case_timeout:g} s on this "
@@ -381,6 +397,8 @@ class OracleRun:
     def record(self, cases: Sequence[CaseUnderTest], failures: Sequence[CaseFailure]):
         """Replace the test's previous recordings with those of :meth:`to_record`; return (path of
         the closest failing case's recording, problem, (path, what it shows) of each recording)."""
+        from .evaluate import timed_out
+
         chosen = self.to_record(cases, failures)
         if self.settings.record == "none":
             return None, None, ()
@@ -393,14 +411,21 @@ class OracleRun:
             remove_recordings(folder, stem)
         except OSError as exc:
             self.problems.append(f"{self.test_id}: previous recordings not removed: {exc}")
+        limit = self.settings.case_timeout
         for number, case in enumerate(chosen, start=1):
             self._report("recording", number - 1, len(chosen), case.label)
+            too_long = (f"simulating {case.label} for its recording took longer than {limit:g} s "
+                        f"({flag('case_timeout')})" if limit is not None else "")
             summary = case_summary(f"{self.test_id}: {case.label}", case, error=error_of.get(id(case)))
             try:
-                path = write_recording(folder / recording_file_name(stem, case), case.trajectory, plan=case.plan,
+                if timed_out(case.case):
+                    raise RecordingError(f"{case.label}: its simulation ran out of {flag('case_timeout')}")
+                with timelimit.time_limit(self.settings.case_timeout, too_long):
+                    trajectory = case.trajectory
+                path = write_recording(folder / recording_file_name(stem, case), trajectory, plan=case.plan,
                                        leg_classes=case.leg_classes, summary=summary,
                                        r_switch=self.vessel.r_switch)
-            except (RecordingError, OSError) as exc:
+            except (RecordingError, OSError, timelimit.CaseTimeout) as exc:
                 problem = str(exc)
                 self.problems.append(f"{self.test_id}: {exc}")
                 break

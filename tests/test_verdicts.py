@@ -9,6 +9,8 @@ from __future__ import annotations
 import json
 import math
 import re
+import sys
+import time
 import xml.etree.ElementTree as ET
 
 import pytest
@@ -592,3 +594,94 @@ def test_every_array_handed_to_an_oracle_stays_read_only_after_setflags():
             array.setflags(write=True)
     with pytest.raises(AttributeError, match="a case is read-only"):
         case.plan = mariner.default_waypoints
+
+
+# ---- every time limit is a real one (issue 21) ---------------------------------------------------
+HANGING_VESSEL = """
+import pytest_wpgen as wpgen
+from tests.user_vessels import HangsOffPlan
+
+@wpgen.search(vessel=HangsOffPlan(), budget=4, pop_size=2, seed=1, cases="all")
+def test_navigation(case):
+    pass
+"""
+
+
+def _user_vessel_project(pytester, source):
+    import shutil
+    from pathlib import Path
+
+    root = Path(__file__).resolve().parents[1]
+    shutil.copytree(root / "tests", pytester.path / "tests", ignore=shutil.ignore_patterns("test_*.py", "__pycache__",
+                                                                                           "data"))
+    (pytester.path / "tests" / "conftest.py").unlink()
+    pytester.makeconftest(f"import sys\nsys.path.insert(0, {str(root / 'example_tests' / 'own_vessel')!r})\n")
+    pytester.makepyfile(test_project=source)
+
+
+@pytest.mark.timeout(300)
+def test_the_case_timeout_covers_a_hanging_simulation_serially(pytester):
+    # the finding: serially, --wpgen-case-timeout covered only the oracle: the session hung silently
+    _user_vessel_project(pytester, HANGING_VESSEL)
+    result = pytester.runpytest_subprocess("-p", "no:cacheprovider", "--wpgen-record=none", "--wpgen-no-shrink",
+                                           "--wpgen-case-timeout=1", "--wpgen-workers=1", "test_project.py",
+                                           timeout=240)
+    result.assert_outcomes(failed=1)
+    result.stdout.fnmatch_lines(["*the simulation ran longer than 1 s on this case (--wpgen-case-timeout); "
+                                 "the oracle was not called*"])
+
+
+@pytest.mark.timeout(300)
+@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="reads /proc")
+def test_workers_never_outlive_a_test_stopped_by_pytest_timeout(pytester):
+    # the finding: the session hung in ProcessEvaluator.close() (shutdown(wait=True)) after
+    # pytest-timeout fired; after Ctrl-C the workers kept running at 80 % CPU with parent 1
+    pytest.importorskip("pytest_timeout")
+    _user_vessel_project(pytester, HANGING_VESSEL)
+    began = time.monotonic()
+    result = pytester.runpytest_subprocess("-p", "no:cacheprovider", "--wpgen-record=none", "--wpgen-no-shrink",
+                                           "--wpgen-workers=2", "--timeout=20", "--timeout-method=signal",
+                                           "test_project.py", timeout=240)
+    result.assert_outcomes(failed=1)
+    result.stdout.fnmatch_lines(["*Timeout*"])
+    assert time.monotonic() - began < 120
+    deadline = time.monotonic() + 10
+    while _processes_running("test_project") and time.monotonic() < deadline:
+        time.sleep(0.2)
+    assert not _processes_running("test_project"), "a worker outlived the session"
+
+
+def _processes_running(marker: str) -> list[int]:
+    """Pids of processes whose command line or environment-free cwd names the pytester project."""
+    import os
+    from pathlib import Path
+
+    found = []
+    for proc in Path("/proc").iterdir():
+        if not proc.name.isdigit() or int(proc.name) == os.getpid():
+            continue
+        try:
+            cwd = os.readlink(proc / "cwd")
+        except OSError:
+            continue
+        if "test_workers_never_outlive" in cwd:
+            found.append(int(proc.name))
+    return found
+
+
+def test_a_vessel_workers_cannot_get_is_named_before_the_search(pytester):
+    # the finding: a 93-line traceback through concurrent.futures ending in PicklingError
+    _user_vessel_project(pytester, """
+import pytest_wpgen as wpgen
+from tests.user_vessels import CarriesALambda
+
+@wpgen.search(vessel=CarriesALambda(), budget=4, pop_size=2, seed=1)
+def test_navigation(case):
+    pass
+""")
+    result = pytester.runpytest_subprocess("-p", "no:cacheprovider", "--wpgen-record=none", "--wpgen-workers=2",
+                                           "test_project.py", timeout=240)
+    result.assert_outcomes(failed=1)
+    result.stdout.fnmatch_lines(["*wpgen: the vessel 'carries-a-lambda' cannot be sent to worker processes: its "
+                                 "field CarriesALambda.on_step does not pickle*--wpgen-workers=1*"])
+    assert "concurrent.futures" not in result.stdout.str()

@@ -105,3 +105,28 @@ class NoTimeLimit(NomotoShip):
 
     def simulate(self, waypoints=None, t_final=None, stop_at_last_waypoint=True):
         return super().simulate(waypoints, 2000.0 if t_final is None else t_final, stop_at_last_waypoint)
+
+
+@dataclass(frozen=True)
+class HangsOffPlan(NomotoShip):
+    """Loops forever (in Python) on any waypoint set but its own plan."""
+
+    name = "hangs-off-plan"
+
+    def simulate(self, waypoints=None, t_final=None, stop_at_last_waypoint=True):
+        if waypoints is not None and Waypoints(waypoints) != self.default_waypoints:
+            while True:
+                pass
+        return super().simulate(waypoints, t_final, stop_at_last_waypoint)
+
+
+def _keep(observation):
+    return None
+
+
+@dataclass(frozen=True)
+class CarriesALambda(NomotoShip):
+    """Holds a lambda in a field: it cannot be sent to worker processes."""
+
+    name = "carries-a-lambda"
+    on_step: object = dataclasses.field(default=lambda state: state)

@@ -432,19 +432,20 @@ class _Request:
     profile: Any
     modified: tuple[str, ...]       # the profile's settings overridden by arguments
     classify: str                   # one of CLASSIFY_CASES
+    simulation_timeout: float | None = None
 
     def task(self) -> EvaluationTask:
         """What every evaluation of the search shares (it classifies only with ``"all"``)."""
         return EvaluationTask(vessel=self.vessel, plan=self.space.plan, worst_dist=self.space.max_distance,
                               classifier=self.classifier, unstable_denominator=self.unstable_denominator,
-                              classify=self.classify == "all")
+                              classify=self.classify == "all", simulation_timeout=self.simulation_timeout)
 
 
 def _request(vessel: Any, strategy: str = "comb", budget: int = 10_000, pop_size: int = 10,
              seed: int | None = 0, progress: Callable[[SearchProgress], Any] | None = None, *,
              plan: Any = None, delta: float | None = None, classifier: ClassifierSettings | None = None,
              unstable_denominator: str | None = None, profile: Any = None,
-             classify_cases: bool | str = True) -> _Request:
+             classify_cases: bool | str = True, simulation_timeout: float | None = None) -> _Request:
     """Validate one search's arguments (``run_search``'s, but ``workers``)."""
     approaches.get(strategy)                         # ValueError listing the known strategies
     classify = _classification(classify_cases)
@@ -470,13 +471,17 @@ def _request(vessel: Any, strategy: str = "comb", budget: int = 10_000, pop_size
         classifier = profile.classifier_for(vessel.name)
     space = SearchSpace.for_vessel(vessel, plan=plan, delta=delta, depth_bounds=profile.depth_bounds)
     vessel.validate_plan(space.plan)
+    if simulation_timeout is not None and not (isinstance(simulation_timeout, (int, float))
+                                               and not isinstance(simulation_timeout, bool)
+                                               and 0 < simulation_timeout < float("inf")):
+        raise ValueError(f"simulation_timeout must be a positive number of seconds or None; got {simulation_timeout!r}")
     return _Request(vessel, space, strategy, budget, pop_size, seed, progress, classifier, unstable_denominator,
-                    profile, modified, classify)
+                    profile, modified, classify, simulation_timeout)
 
 
 #: The keyword arguments of one search (``run_search``'s, but ``workers``).
 _REQUEST_ARGUMENTS = ("vessel", "strategy", "budget", "pop_size", "seed", "progress", "plan", "delta", "classifier",
-                      "unstable_denominator", "profile", "classify_cases")
+                      "unstable_denominator", "profile", "classify_cases", "simulation_timeout")
 
 
 def _run_requests(requests: Sequence[_Request], workers: Any) -> list[SearchResult]:
@@ -514,7 +519,8 @@ def run_search(vessel: Any, strategy: str = "comb", budget: int = 10_000, pop_si
                plan: Any = None, delta: float | None = None,
                classifier: ClassifierSettings | None = None,
                unstable_denominator: str | None = None,
-               profile: Any = None, classify_cases: bool | str = True) -> SearchResult:
+               profile: Any = None, classify_cases: bool | str = True,
+               simulation_timeout: float | None = None) -> SearchResult:
     """Search for waypoint sets near ``plan`` that make ``vessel`` navigate unstably.
 
     Parameters
@@ -548,13 +554,16 @@ def run_search(vessel: Any, strategy: str = "comb", budget: int = 10_000, pop_si
         need the classes; it saves the classification's share of an evaluation,
         a fifth to a third, less the front's second simulation); ``False`` / ``"none"`` nobody's (campaigns classify their
         fronts afterwards).  Unclassified cases have empty ``leg_classes``.
+    simulation_timeout : seconds one simulation may take (None: no limit); a longer one
+        is stopped and its case is diverged, with ``error`` saying it timed out
+        (:func:`pytest_wpgen.evaluate.timed_out`).
 
     Raises ``ValueError`` naming the value for bad arguments (unknown strategy or
     vessel, budget <= 0 or < pop_size, pop_size < 2, Δ <= 0, an infeasible plan).
     """
     request = _request(vessel, strategy, budget, pop_size, seed, progress, plan=plan, delta=delta,
                        classifier=classifier, unstable_denominator=unstable_denominator, profile=profile,
-                       classify_cases=classify_cases)
+                       classify_cases=classify_cases, simulation_timeout=simulation_timeout)
     return _run_requests([request], workers)[0]
 
 
