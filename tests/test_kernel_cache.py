@@ -12,6 +12,7 @@ from __future__ import annotations
 import os
 import sys
 import threading
+from pathlib import Path
 
 import pytest
 
@@ -195,3 +196,42 @@ def test_a_vessel_simulated_in_python_has_nothing_to_compile():
     from pytest_wpgen import vessels
 
     assert vessels.compile_notice(NomotoShip(), (10, "lean")) is None
+
+
+# ---- a cache even where the package and HOME are read-only ------------------------------------
+_NO_LOCATOR = '''
+import os, sys, warnings
+warnings.simplefilter("always")
+import numba.core.caching as caching
+
+writable = os.environ["TMPDIR"]
+ensure = caching._CacheLocator.ensure_cache_path
+
+
+def read_only_but_the_temporary_folder(self):
+    # what a read-only site-packages and HOME do to numba's locators (root could write anywhere)
+    if not self.get_cache_path().startswith(writable):
+        raise PermissionError(13, "Read-only file system", self.get_cache_path())
+    return ensure(self)
+
+
+caching._CacheLocator.ensure_cache_path = read_only_but_the_temporary_folder
+from pytest_wpgen.vessels.adaptation import step_status
+print("status", step_status(True, 0, 2, True))
+'''
+
+
+def test_a_read_only_package_and_home_fall_back_to_a_per_user_temporary_cache(tmp_path):
+    # the finding: with site-packages and HOME read-only, "RuntimeError: cannot cache function
+    # 'step_status': no locator available" as a raw traceback; nothing said NUMBA_CACHE_DIR fixes it
+    import subprocess
+
+    env = {k: v for k, v in os.environ.items() if k != "NUMBA_CACHE_DIR"}
+    env["TMPDIR"] = str(tmp_path)
+    proc = subprocess.run([sys.executable, "-c", _NO_LOCATOR], env=env, capture_output=True, text=True, timeout=300)
+    assert proc.returncode == 0, proc.stderr
+    assert proc.stdout.startswith("status ")
+    assert "no locator available" not in proc.stderr
+    folder = tmp_path / f"pytest-wpgen-numba-{os.getuid()}"
+    assert f"caching the compiled simulators in {folder}" in proc.stderr and "NUMBA_CACHE_DIR" in proc.stderr
+    assert list(folder.rglob("*.nbi"))

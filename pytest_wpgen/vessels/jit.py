@@ -30,7 +30,7 @@ try:
 except ImportError:  # pragma: no cover - Windows: saves are not serialised there
     fcntl = None
 
-__all__ = ["compiled", "is_cached", "refresh_stale_cache", "SerialisedCacheFile", "source_tag"]
+__all__ = ["compiled", "ensure_cache_location", "is_cached", "refresh_stale_cache", "SerialisedCacheFile", "source_tag"]
 
 
 def compiled(function=None, **options):
@@ -41,6 +41,7 @@ def compiled(function=None, **options):
     simulators are first needed, never when pytest merely loads the plugin.
     """
     _refresh_once()
+    _cache_location_once()
     options = {"cache": True, "error_model": "numpy", **options}
     if function is None:
         return lambda f: _serialised(njit(**options)(_named_apart(f)))
@@ -192,6 +193,55 @@ def _digest_of(folder: Path) -> str:
 @functools.cache
 def _refresh_once() -> bool:
     return refresh_stale_cache()
+
+
+@functools.cache
+def _cache_location_once() -> str | None:
+    return ensure_cache_location()
+
+
+def _probe() -> None:
+    """A function of this package for asking numba where it would cache (never compiled)."""
+
+
+def ensure_cache_location() -> str | None:
+    """Make sure numba can cache the simulators; returns the fallback folder it was pointed to, or None.
+
+    numba caches next to the sources (``__pycache__``) or, when the package is read-only,
+    in the user's cache (``~/.cache/numba``); with both read-only (a read-only
+    site-packages and ``HOME``, as in some CI containers) it raises "no locator
+    available" from deep inside the first compilation.  Then the cache goes to a
+    per-user folder under the temporary directory instead, with a warning saying how to
+    choose one (``NUMBA_CACHE_DIR``); if even that cannot be written, the error says so.
+    """
+    import tempfile
+    import warnings
+
+    from numba.core import config
+    from numba.core.caching import FunctionCache
+
+    if os.environ.get("NUMBA_CACHE_DIR") or config.CACHE_DIR:
+        return None
+    try:
+        FunctionCache(_probe)
+        return None
+    except RuntimeError:
+        pass
+    folder = Path(tempfile.gettempdir()) / f"pytest-wpgen-numba-{os.getuid() if hasattr(os, 'getuid') else 'user'}"
+    try:
+        folder.mkdir(mode=0o700, exist_ok=True)
+        if hasattr(os, "getuid") and folder.stat().st_uid != os.getuid():
+            raise OSError(f"{folder} belongs to another user")
+        tempfile.TemporaryFile(dir=folder).close()
+    except OSError as exc:
+        raise RuntimeError(f"numba cannot cache the compiled simulators: neither the package folder nor the "
+                           f"user's cache (HOME) nor {folder} is writable ({exc}); set NUMBA_CACHE_DIR to a "
+                           f"writable folder") from None
+    config.CACHE_DIR = str(folder)
+    warnings.warn(f"pytest-wpgen: numba cannot cache next to the package nor in the user's cache (HOME is not "
+                  f"writable); caching the compiled simulators in {folder} (set NUMBA_CACHE_DIR to choose a folder)",
+                  RuntimeWarning, stacklevel=2)
+    return str(folder)
 
 
 def refresh_stale_cache(package_dir: str | os.PathLike | None = None) -> bool:
