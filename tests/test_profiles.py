@@ -128,4 +128,4 @@ def test_the_plugin_takes_a_profile_option_and_ini(pytester):
     pytester.makeini("[pytest]\nwpgen_profile = matlab\n")
     bad = pytester.runpytest("-p", "no:cacheprovider")
     assert bad.ret != 0
-    bad.stderr.fnmatch_lines(["*--wpgen-profile must be one of paper, authors-code; got 'matlab'*"])
+    bad.stderr.fnmatch_lines(["*ini setting wpgen_profile must be one of paper, authors-code; got 'matlab'*"])

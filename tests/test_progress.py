@@ -69,7 +69,11 @@ def test_a_progress_line_names_the_phase_counts_and_failures():
 
 def test_checking_reports_each_case_with_the_failures_so_far():
     seen = []
-    failures = check_cases(lambda c: 1 / c, [1, 0, 2, 0], on_checked=lambda i, n: seen.append((i, n)))
+
+    def oracle(c):
+        assert 1 / c
+
+    failures = check_cases(oracle, [1, 0, 2, 0], on_checked=lambda i, n: seen.append((i, n)))
     assert len(failures) == 2 and seen == [(1, 0), (2, 1), (3, 1), (4, 2)]
 
 
