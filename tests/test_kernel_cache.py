@@ -113,6 +113,7 @@ print("same" if same else "different")
 """
 
 
+@pytest.mark.slow          # two processes compile from empty caches (~30 s)
 @pytest.mark.timeout(600)
 def test_kernels_cached_by_two_processes_run_right_in_a_third(tmp_path):
     # the finding: the steps of one factory shared a symbol name; two processes that each compiled

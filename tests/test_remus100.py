@@ -415,7 +415,8 @@ def test_every_lane_of_a_batch_matches_mss_signals_closely():
             assert_signals_match(traj, ref, pairs)
 
 
-@pytest.mark.parametrize("size, lane", [(1, 0), (7, 6), (8, 7), (9, 8), (17, 16), (16, 3)])
+@pytest.mark.parametrize("size, lane", [(1, 0), (7, 6), (8, 7), (9, 8), (16, 3),
+                                        pytest.param(17, 16, marks=pytest.mark.slow)])   # 32 lanes: a kernel of its own
 def test_a_lane_does_not_depend_on_batch_size_position_or_neighbours(remus, size, lane):
     """The same plan anywhere in a batch of any size (around the vector width, where spare lanes
     fill the last vector) gives the run of ``simulate`` (to 1e-6 m; in fact bit for bit)."""

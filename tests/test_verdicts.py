@@ -397,7 +397,7 @@ def test_monitor_flags_unstable_legs(case):
 def test_a_marked_test_that_checked_no_case_fails_and_says_why(pytester):
     # the finding: PASSED, even with -rA -W error; only --wpgen-show-statistics said "0 of 0"
     pytester.makepyfile(NOTHING_UNSTABLE)
-    result = _run(pytester, "-W", "error")
+    result = _run(pytester, "-W", "error", "-p", "no:benchmark")     # pytest-benchmark warns under xdist
     result.assert_outcomes(failed=1)
     result.stdout.fnmatch_lines(["*wpgen: nothing was checked: the search found no unstable case at budget 20 "
                                  "(front: * cases, legs 100% stable); raise --wpgen-budget, or select "
@@ -452,7 +452,7 @@ def test_pytests_own_checks_apply_to_the_test_that_runs_the_oracles(pytester):
             return False
     """)
     result = _run(pytester, "--wpgen-no-shrink", "-W", "error::UserWarning", "-W",
-                  "error::pytest.PytestReturnNotNoneWarning")
+                  "error::pytest.PytestReturnNotNoneWarning", "-p", "no:benchmark")
     result.assert_outcomes(failed=2, passed=1)
     out = result.stdout.str()
     assert "FAILED test_pytests_own_checks_apply_to_the_test_that_runs_the_oracles.py::test_warns" in out
@@ -633,14 +633,15 @@ def test_the_case_timeout_covers_a_hanging_simulation_serially(pytester):
 
 @pytest.mark.timeout(300)
 @pytest.mark.skipif(not sys.platform.startswith("linux"), reason="reads /proc")
-def test_workers_never_outlive_a_test_stopped_by_pytest_timeout(pytester):
+def test_workers_never_outlive_a_test_stopped_by_pytest_timeout(pytester, monkeypatch):
     # the finding: the session hung in ProcessEvaluator.close() (shutdown(wait=True)) after
     # pytest-timeout fired; after Ctrl-C the workers kept running at 80 % CPU with parent 1
     pytest.importorskip("pytest_timeout")
+    monkeypatch.delenv("PYTEST_XDIST_WORKER_COUNT", raising=False)     # else our xdist share caps it at 1 worker
     _user_vessel_project(pytester, HANGING_VESSEL)
     began = time.monotonic()
     result = pytester.runpytest_subprocess("-p", "no:cacheprovider", "--wpgen-record=none", "--wpgen-no-shrink",
-                                           "--wpgen-workers=2", "--timeout=20", "--timeout-method=signal",
+                                           "--wpgen-workers=2", "--timeout=12", "--timeout-method=signal",
                                            "test_project.py", timeout=240)
     result.assert_outcomes(failed=1)
     result.stdout.fnmatch_lines(["*Timeout*"])
@@ -669,8 +670,9 @@ def _processes_running(marker: str) -> list[int]:
     return found
 
 
-def test_a_vessel_workers_cannot_get_is_named_before_the_search(pytester):
+def test_a_vessel_workers_cannot_get_is_named_before_the_search(pytester, monkeypatch):
     # the finding: a 93-line traceback through concurrent.futures ending in PicklingError
+    monkeypatch.delenv("PYTEST_XDIST_WORKER_COUNT", raising=False)     # else our xdist share caps it at 1 worker
     _user_vessel_project(pytester, """
 import pytest_wpgen as wpgen
 from tests.user_vessels import CarriesALambda

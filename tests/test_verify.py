@@ -121,6 +121,7 @@ def test_a_file_made_on_this_path_is_checked_here_without_a_remark(campaign):
     assert f"[1/1] {RUN}: 12 members, ok (on {vector_path()})" in err
 
 
+@pytest.mark.slow          # compiles every kernel again for the other vector path (~40 s)
 def test_a_file_made_on_another_path_this_cpu_has_is_checked_on_that_path(campaign):
     other = next(p for p in supported_paths() if p != vector_path())      # there is always "scalar"
     _stamp(campaign, other)
