@@ -22,9 +22,8 @@ TMP_SUFFIX = ".tmp"
 FILE_MODE = 0o644
 
 
-def atomic_write_text(path: str | os.PathLike, text: str) -> Path:
-    """Write ``text`` (UTF-8) to ``path`` atomically; creates parent directories; returns the path."""
-    path = Path(path)
+def _temporary_copy(path: Path, text: str) -> str:
+    """A complete, flushed, shareable (rw-r--r--) temporary file of ``text`` beside ``path``; its name."""
     path.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(prefix=path.name + ".", suffix=TMP_SUFFIX, dir=path.parent)
     try:
@@ -33,6 +32,17 @@ def atomic_write_text(path: str | os.PathLike, text: str) -> Path:
             f.flush()
             os.fsync(f.fileno())
         os.chmod(tmp, FILE_MODE)             # mkstemp makes 0600; results are meant to be shared
+    except BaseException:
+        os.unlink(tmp)
+        raise
+    return tmp
+
+
+def atomic_write_text(path: str | os.PathLike, text: str) -> Path:
+    """Write ``text`` (UTF-8) to ``path`` atomically; creates parent directories; returns the path."""
+    path = Path(path)
+    tmp = _temporary_copy(path, text)
+    try:
         os.replace(tmp, path)
     except BaseException:
         if os.path.exists(tmp):
@@ -49,21 +59,14 @@ def create_once(path: str | os.PathLike, text: str) -> bool:
     once exactly one creates it.  Returns True when this call created the file.
     """
     path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=path.name + ".", suffix=TMP_SUFFIX, dir=path.parent)
+    tmp = _temporary_copy(path, text)
     try:
-        with os.fdopen(fd, "w", encoding="utf-8") as f:
-            f.write(text)
-            f.flush()
-            os.fsync(f.fileno())
-        os.chmod(tmp, FILE_MODE)
-        try:
-            os.link(tmp, path)
-        except FileExistsError:
-            return False
-        return True
+        os.link(tmp, path)
+    except FileExistsError:
+        return False
     finally:
         os.unlink(tmp)
+    return True
 
 
 def atomic_write_json(path: str | os.PathLike, data: Any, indent: int | None = 1) -> Path:

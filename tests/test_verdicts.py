@@ -285,12 +285,17 @@ def test_marker_misuse_is_a_usage_error_not_a_test_failure(pytester, source, mes
 
 
 # ---- what CI shows ------------------------------------------------------------------------------
-def test_the_junit_failure_message_carries_the_wpgen_report(pytester):
-    pytester.makepyfile(FAILING)
+def _junit_failure(pytester, source: str):
+    """The one ``<failure>`` element of the JUnit XML of a run of ``source`` (one failing test)."""
+    pytester.makepyfile(source)
     result = pytester.runpytest("-p", "no:cacheprovider", "--wpgen-no-shrink", "--junitxml=junit.xml")
     result.assert_outcomes(failed=1)
     (failure,) = ET.parse(pytester.path / "junit.xml").getroot().iter("failure")
-    message = failure.get("message")
+    return failure
+
+
+def test_the_junit_failure_message_carries_the_wpgen_report(pytester):
+    message = _junit_failure(pytester, FAILING).get("message")
     assert "cross-track error above 1 m" in message
     assert "wpgen: 3 of 3 checked cases failed (vessel mariner, strategy comb, budget 10, seed 1)" in message
     assert "Waypoints([[" in message
@@ -304,10 +309,7 @@ LONG_ORACLE_MESSAGE = FAILING.replace('"cross-track error above 1 m"',
 def test_the_junit_message_keeps_the_wpgen_summary_within_pytests_500_characters(pytester):
     # the finding: pytest 9.2 cuts the message attribute to 500 characters; the oracle's long
     # message came first, so neither the Waypoints literal nor the .rrd path survived
-    pytester.makepyfile(LONG_ORACLE_MESSAGE)
-    result = pytester.runpytest("-p", "no:cacheprovider", "--wpgen-no-shrink", "--junitxml=junit.xml")
-    result.assert_outcomes(failed=1)
-    (failure,) = ET.parse(pytester.path / "junit.xml").getroot().iter("failure")
+    failure = _junit_failure(pytester, LONG_ORACLE_MESSAGE)
     message = failure.get("message")
     assert len(message) <= 500 and "more lines" not in message      # nothing left for pytest to cut
     lines = message.splitlines()
