@@ -5,11 +5,19 @@ call runs longer than ``seconds``.  An interval timer another tool set before (t
 ``signal`` method of pytest-timeout arms one for the whole test) keeps its deadline:
 when it is due first ours is not armed at all, otherwise its handler and remaining
 time are put back when the call returns.
+
+Time spent compiling (numba's compiler lock held by this thread) or importing (the
+import lock held) is not the limited code's own: a limit that runs out there waits until
+it is done (re-armed every :data:`DEFER_SECONDS`).  An exception thrown into numba's
+compiler or a half-done import would break them (under Python 3.13 a simulation's first
+call failed with "generator raised StopIteration"), and the next call would compile again.
 """
 
 from __future__ import annotations
 
+import _imp
 import signal
+import sys
 import threading
 import time
 from collections.abc import Iterator
@@ -18,8 +26,18 @@ from contextlib import contextmanager
 __all__ = ["CaseTimeout", "time_limit", "supported", "timer_armed", "outer_deadline_passed"]
 
 
+#: Seconds between two looks at whether the compiling or importing that holds up a due limit is done.
+DEFER_SECONDS = 0.1
+
+
 class CaseTimeout(Exception):
-    """The oracle ran longer than its per-case time limit."""
+    """A simulation or the oracle ran longer than its per-case time limit."""
+
+
+def _compiling_or_importing() -> bool:
+    """Whether this thread is inside numba's compiler or an import (not the limited code itself)."""
+    lock = getattr(sys.modules.get("numba.core.compiler_lock"), "global_compiler_lock", None)
+    return bool(lock is not None and lock.is_locked()) or _imp.lock_held()
 
 
 def supported() -> bool:
@@ -51,6 +69,9 @@ def time_limit(seconds: float | None, message: str) -> Iterator[None]:
 
     def expired(signum, frame):
         __tracebackhide__ = True                # pytest: show the user's frame, not this one
+        if _compiling_or_importing():
+            signal.setitimer(signal.ITIMER_REAL, DEFER_SECONDS)
+            return
         raise CaseTimeout(message)
 
     previous = signal.signal(signal.SIGALRM, expired)

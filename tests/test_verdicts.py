@@ -689,3 +689,23 @@ def test_navigation(case):
     result.stdout.fnmatch_lines(["*wpgen: the vessel 'carries-a-lambda' cannot be sent to worker processes: its "
                                  "field CarriesALambda.on_step does not pickle*--wpgen-workers=1*"])
     assert "concurrent.futures" not in result.stdout.str()
+
+
+def test_a_time_limit_waits_while_numba_compiles_and_then_holds():
+    # the finding (Python 3.13, cold cache): a limit that ran out inside numba's compiler broke the
+    # first simulation ("generator raised StopIteration"); compiling is not the limited code's time
+    from numba.core.compiler_lock import global_compiler_lock
+
+    from pytest_wpgen.timelimit import CaseTimeout, time_limit
+
+    began = time.monotonic()
+    compiled_until = None
+    with pytest.raises(CaseTimeout, match="too slow"):
+        with time_limit(0.2, "too slow"):
+            with global_compiler_lock:                     # as numba holds it while compiling
+                while time.monotonic() - began < 0.6:
+                    pass
+                compiled_until = time.monotonic()
+            while True:                                      # the limited code itself
+                pass
+    assert compiled_until is not None and time.monotonic() - compiled_until < 0.5
