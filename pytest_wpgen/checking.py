@@ -81,6 +81,7 @@ def check_case(oracle: Callable[[CaseUnderTest], Any], case: CaseUnderTest, *,
     ``timeout`` (s) fails a
     case that runs longer with :class:`~pytest_wpgen.timelimit.CaseTimeout`.
     """
+    __tracebackhide__ = True                  # pytest: the traceback starts in the oracle
     try:
         with time_limit(timeout, timeout_message):
             outcome = oracle(case)

@@ -124,6 +124,7 @@ def _searching_test(oracle: Callable) -> Callable:
 
     @functools.wraps(oracle)
     def searching_test(*args: Any, **kwargs: Any) -> None:
+        __tracebackhide__ = True              # a failure's traceback starts in the user's function
         from .plugin import run_marked_test
 
         request = kwargs.pop("request") if added_request else kwargs["request"]

@@ -392,6 +392,7 @@ def run_marked_test(item: pytest.Function, oracle: Any, args: tuple, kwargs: dic
     error, ``pytest.skip`` when the oracle skipped itself on every case, and fails a test
     that checked no case unless ``wpgen_empty = skip`` (:data:`EMPTY_CHOICES`).
     """
+    __tracebackhide__ = True                  # pytest shows the oracle's frames, not ours
     if inspect.iscoroutinefunction(oracle) or inspect.isasyncgenfunction(oracle):
         pytest.fail(f"{item.nodeid}: async def functions are not supported by @wpgen.search (nothing would "
                     f"be awaited, nothing checked); write a synchronous test and run your coroutine inside it "
@@ -421,6 +422,7 @@ def run_marked_test(item: pytest.Function, oracle: Any, args: tuple, kwargs: dic
         pytest.fail(f"wpgen: {exc}", pytrace=False)
 
     def check(case: Any) -> Any:
+        __tracebackhide__ = True
         return oracle(*args, **{**kwargs, "case": case})
 
     try:

@@ -86,6 +86,8 @@ def test_the_failure_report_comes_first_without_numpy_reprs(pytester, monkeypatc
     assert "introspection of numpy arrays left out" in out
     assert "<Trajectory mariner: " in out                  # the short repr pytest may still print
     assert section.count("checked cases failed") == 1      # not repeated as exception notes
+    # the traceback starts in the user's function: the wrapper that runs the search is hidden
+    assert "searching_test" not in section and "run_marked_test" not in section and "check_case" not in section
 
 
 def test_the_failing_case_is_recorded_as_a_readable_rrd(pytester):
