@@ -387,6 +387,11 @@ def test_an_unreachable_dask_scheduler_is_a_usage_error(pytester):
 
 
 # ---- every verdict earned (issue 21) ------------------------------------------------------------
+#: What the run's environment, not the test, warns about under ``-W error``: pytest-benchmark under
+#: xdist (installed on some machines), and pytest's assertion rewriting of the already imported
+#: plugin in an in-process pytester run (seen with a uv editable install on Python 3.12).
+ENVIRONMENT_WARNINGS_IGNORED = ("-p", "no:benchmark", "-W", "ignore::pytest.PytestAssertRewriteWarning")
+
 NOTHING_UNSTABLE = """
 import pytest_wpgen as wpgen
 
@@ -399,7 +404,7 @@ def test_monitor_flags_unstable_legs(case):
 def test_a_marked_test_that_checked_no_case_fails_and_says_why(pytester):
     # the finding: PASSED, even with -rA -W error; only --wpgen-show-statistics said "0 of 0"
     pytester.makepyfile(NOTHING_UNSTABLE)
-    result = _run(pytester, "-W", "error", "-p", "no:benchmark")     # pytest-benchmark warns under xdist
+    result = _run(pytester, "-W", "error", *ENVIRONMENT_WARNINGS_IGNORED)
     result.assert_outcomes(failed=1)
     result.stdout.fnmatch_lines(["*wpgen: nothing was checked: the search found no unstable case at budget 20 "
                                  "(front: * cases, legs 100% stable); raise --wpgen-budget, or select "
@@ -454,7 +459,7 @@ def test_pytests_own_checks_apply_to_the_test_that_runs_the_oracles(pytester):
             return False
     """)
     result = _run(pytester, "--wpgen-no-shrink", "-W", "error::UserWarning", "-W",
-                  "error::pytest.PytestReturnNotNoneWarning", "-p", "no:benchmark")
+                  "error::pytest.PytestReturnNotNoneWarning", *ENVIRONMENT_WARNINGS_IGNORED)
     result.assert_outcomes(failed=2, passed=1)
     out = result.stdout.str()
     assert "FAILED test_pytests_own_checks_apply_to_the_test_that_runs_the_oracles.py::test_warns" in out
