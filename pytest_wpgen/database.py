@@ -186,9 +186,10 @@ class ExampleDatabase:
                 old.unlink(missing_ok=True)
         if not folder.is_dir():
             return None
-        kept, _ = self.load(test_id, configuration)
-        for example in sorted(kept, key=lambda e: e.last_failed)[:-MAX_EXAMPLES]:
-            _remove(folder / f"{example.name}.json")
+        if len(list(folder.glob("*.json"))) > MAX_EXAMPLES:     # read the histories only when trimming
+            kept, _ = self.load(test_id, configuration)
+            for example in sorted(kept, key=lambda e: e.last_failed)[:-MAX_EXAMPLES]:
+                _remove(folder / f"{example.name}.json")
         if not any(folder.glob("*.json")):
             for leftover in folder.glob(f"*{HISTORY_SUFFIX}"):
                 leftover.unlink(missing_ok=True)

@@ -398,9 +398,12 @@ class ProcessEvaluator(_ContextManager):
         self.n_workers = integer("workers", workers, 1)
         self._pool = ProcessPoolExecutor(max_workers=workers, mp_context=multiprocessing.get_context("spawn"),
                                          initializer=_end_with_parent)
+        self._sendable: list[EvaluationTask] = []        # tasks checked by check_picklable (once each)
 
     def evaluate(self, task: EvaluationTask, points: Sequence[Any]) -> list[Case]:
-        check_picklable(task)
+        if not any(task is known for known in self._sendable):     # once per search, not per generation
+            check_picklable(task)
+            self._sendable.append(task)
         points = [np.asarray(p) for p in points]
         futures = [self._pool.submit(evaluate_batch, task, points[share])
                    for share in shares(len(points), self.n_workers)]

@@ -59,12 +59,12 @@ def _evaluation_task(vessel: Any, profile: Any = None, simulation_timeout: float
                                  simulation_timeout=simulation_timeout)
 
 
-def evaluate_waypoints(vessel: Any, waypoints: Any, profile: Any = None):
+def evaluate_waypoints(vessel: Any, waypoints: Any, profile: Any = None, simulation_timeout: float | None = None):
     """The search's summary (a :class:`~pytest_wpgen.search.Case`) of one waypoint set on the plan,
-    under ``profile`` (default the paper's)."""
+    under ``profile`` (default the paper's), its simulation limited to ``simulation_timeout`` s."""
     from .evaluate import evaluate_case
 
-    _, task = _evaluation_task(vessel, profile)
+    _, task = _evaluation_task(vessel, profile, simulation_timeout)
     task.vessel.validate_plan(waypoints)
     return evaluate_case(task, waypoints)
 
@@ -78,12 +78,9 @@ def plan_unstable(vessel: Any, profile: Any = None, simulation_timeout: float | 
     """
     from . import vessels
 
-    from .evaluate import evaluate_case
-
     if isinstance(vessel, str):
         vessel = vessels.get(vessel)
-    _, task = _evaluation_task(vessel, profile, simulation_timeout)
-    return float(evaluate_case(task, vessel.default_waypoints).unstable)
+    return float(evaluate_waypoints(vessel, vessel.default_waypoints, profile, simulation_timeout).unstable)
 
 
 @dataclass(frozen=True)

@@ -71,7 +71,7 @@ def test_checking_reports_each_case_with_the_failures_so_far():
     seen = []
 
     def oracle(c):
-        assert 1 / c
+        assert c != 0, "division by zero"
 
     failures = check_cases(oracle, [1, 0, 2, 0], on_checked=lambda i, n: seen.append((i, n)))
     assert len(failures) == 2 and seen == [(1, 0), (2, 1), (3, 1), (4, 2)]
