@@ -7,18 +7,24 @@ import sys
 from pathlib import Path
 
 import pytest
-from hypothesis import settings
+from hypothesis import HealthCheck, settings
 
 from pytest_wpgen import vessels
 
 # Compiled kernels pay their (cached) compile cost on first call: no per-example
-# deadline.  On CI (CI=true) start from Hypothesis's own "ci" profile.
+# deadline.  On CI (CI set) the examples are also derandomized, kept out of the example
+# database and printed as reproduction blobs -- what Hypothesis' own "ci" profile does, written
+# out here because that profile only exists from Hypothesis 6.131 on and we support 6.100.2.
+settings.register_profile("wpgen", deadline=None)
 settings.register_profile(
-    "wpgen",
-    parent=settings.get_profile("ci") if os.environ.get("CI") else settings.get_profile("default"),
+    "wpgen-ci",
     deadline=None,
+    derandomize=True,
+    database=None,
+    print_blob=True,
+    suppress_health_check=[HealthCheck.too_slow],
 )
-settings.load_profile("wpgen")
+settings.load_profile("wpgen-ci" if os.environ.get("CI") else "wpgen")
 
 pytest_plugins = ["pytester"]
 
