@@ -31,9 +31,9 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from pytest_wpgen import profiles, vessels  # noqa: E402
-from pytest_wpgen.oracles.classify import (LaneRecord, classify_lanes, leg_classes,  # noqa: E402
+from pytest_wpgen.engine.classify import (LaneRecord, classify_lanes, leg_classes,  # noqa: E402
                                            trajectory_signals)
-from pytest_wpgen.search.space import SearchSpace  # noqa: E402
+from pytest_wpgen.engine.space import SearchSpace  # noqa: E402
 
 
 def reference(trajectories, settings):

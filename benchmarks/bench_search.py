@@ -72,7 +72,7 @@ POP_SIZE = 10
 # ---- what runs in the measuring process ---------------------------------------------------
 def _one_case(task, point):
     """Today's unit of work: one simulation with its full log, summarised (importable by workers)."""
-    from pytest_wpgen.evaluate import summarise
+    from pytest_wpgen.engine.evaluate import summarise
     from pytest_wpgen.waypoints import Waypoints
 
     return summarise(task, task.vessel.simulate(Waypoints(point)))
@@ -103,7 +103,7 @@ class PerCaseEvaluator:
 def _evaluator(engine: str, workers: int):
     if engine in ("today", "per-case"):
         return PerCaseEvaluator(workers)
-    from pytest_wpgen.evaluate import ProcessEvaluator, SerialEvaluator
+    from pytest_wpgen.engine.evaluate import ProcessEvaluator, SerialEvaluator
 
     return SerialEvaluator() if workers == 1 else ProcessEvaluator(workers)
 
@@ -133,15 +133,15 @@ def _started(engine: str, workers: int, task, plan):
 
 def _breakdown(engine: str, task, cases, sample: int) -> tuple[float, float]:
     """(simulation, summary) CPU seconds per case, re-simulating the first ``sample`` cases the engine's way."""
-    from pytest_wpgen.evaluate import summarise
+    from pytest_wpgen.engine.evaluate import summarise
 
     points = [c.waypoints for c in cases[:sample]]
     vessel = task.vessel
     sim = summ = 0.0
     if engine in ("batch", "gate"):
-        from pytest_wpgen.evaluate import summarise_lanes
+        from pytest_wpgen.engine.evaluate import summarise_lanes
 
-        from pytest_wpgen.evaluate import simulate_lanes
+        from pytest_wpgen.engine.evaluate import simulate_lanes
 
         for i in range(0, len(points), POP_SIZE):
             t0 = time.process_time()
@@ -171,8 +171,8 @@ def measure(vessel_name: str, engine: str, workers: int, budget: int, strategy: 
             sample: int) -> dict:
     """One search of ``budget`` evaluations with ``workers``: wall and CPU seconds (and, serially, the breakdown)."""
     from pytest_wpgen import run_search, vessels
-    from pytest_wpgen.evaluate import EvaluationTask
-    from pytest_wpgen.search.space import SearchSpace
+    from pytest_wpgen.engine.evaluate import EvaluationTask
+    from pytest_wpgen.engine.space import SearchSpace
 
     vessel = vessels.get(vessel_name)
     try:                                  # the search's own reading of the method (not in older packages)

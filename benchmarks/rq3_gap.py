@@ -23,7 +23,7 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from pytest_wpgen import profiles, run_search, vessels  # noqa: E402
-from pytest_wpgen.oracles.classify import ClassifierSettings, LaneRecord, classify_lanes  # noqa: E402
+from pytest_wpgen.engine.classify import ClassifierSettings, LaneRecord, classify_lanes  # noqa: E402
 
 PAPER = ClassifierSettings()
 RAW_GUIDANCE = ClassifierSettings.authors_code("mariner").replace(leg_split="guidance", peak_rule="paper")

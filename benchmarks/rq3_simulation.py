@@ -54,7 +54,7 @@ from pytest_wpgen.analysis import paper  # noqa: E402
 from pytest_wpgen.analysis.campaign import CampaignSpec  # noqa: E402
 from pytest_wpgen.analysis.compact import CompactResult, member_classes  # noqa: E402
 from pytest_wpgen.analysis.pathtypes import mean_shares, subpath_shares  # noqa: E402
-from pytest_wpgen.oracles.classify import LEG_CLASSES  # noqa: E402
+from pytest_wpgen.engine.classify import LEG_CLASSES  # noqa: E402
 
 APPROACHES = ("seed", "comb", "rnd")          # the paper's RQ3 has the WPgen approaches only
 CLASSIFIERS = ("paper", "authors-code")

@@ -34,7 +34,7 @@ from typing import Any
 
 import numpy as np
 
-from pytest_wpgen.oracles.classify import ClassifierSettings, signal_is_unstable
+from pytest_wpgen.oracles import ClassifierSettings, signal_is_unstable
 
 __all__ = ["AdaptiveNavigation", "PLANS", "BOUNDS"]
 

@@ -22,7 +22,7 @@ import pytest_wpgen as wpgen
 from pytest_wpgen import vessels
 from pytest_wpgen.oracles import (Verdict, adaptation_fired_within, adaptation_legitimate, all_of, no_adaptation,
                                   reached_all_waypoints)
-from pytest_wpgen.oracles.classify import classify_leg, classify_trajectory, trajectory_signals
+from pytest_wpgen.oracles import classify_leg, classify_trajectory, trajectory_signals
 
 from adaptive_navigation import BOUNDS, MONITOR_CLASSIFIER, AdaptiveNavigation
 

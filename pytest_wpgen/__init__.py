@@ -1,6 +1,6 @@
 """pytest-wpgen: search for the waypoint changes that make a maritime autonomous vessel navigate badly.
 
-The core (this package without :mod:`pytest_wpgen.plugin`) never imports pytest:
+The core (this package without :mod:`pytest_wpgen.plugin.hooks`) never imports pytest:
 it is usable from scripts and notebooks.  Importing the package is cheap: the
 simulators (numba), the search (pymoo) and the analysis (scipy) are imported when
 first used (``wpgen.run_search``, ``wpgen.vessels.get(...)``), so a pytest session
@@ -12,12 +12,9 @@ from __future__ import annotations
 import importlib
 from typing import Any
 
-# ``search`` is the test decorator ``@wpgen.search(...)``.  The engine is the subpackage
-# of the same name: ``from pytest_wpgen.search import ...``.  Importing that (light)
-# subpackage first and binding the decorator afterwards lets the decorator shadow the
-# subpackage as an attribute of this package.
-from . import search as _search_package  # noqa: F401
-from .marker import search  # noqa: E402
+# ``search`` is the test decorator ``@wpgen.search(...)``; the search engine is
+# :mod:`pytest_wpgen.engine`.
+from .plugin.marker import search
 
 __all__ = ["Waypoints", "Trajectory", "Vessel", "vessels", "Adaptation", "AdaptationError", "Observation",
            "run_search", "run_searches", "SearchResult", "Case", "SearchSpace", "CaseUnderTest", "search"]
@@ -32,12 +29,12 @@ _LAZY = {
     "Trajectory": "pytest_wpgen.vessels",
     "Vessel": "pytest_wpgen.vessels",
     "Waypoints": "pytest_wpgen.waypoints",
-    "Case": "pytest_wpgen.search",
-    "SearchResult": "pytest_wpgen.search",
-    "SearchSpace": "pytest_wpgen.search",
-    "run_search": "pytest_wpgen.search",
-    "run_searches": "pytest_wpgen.search",
-    "CaseUnderTest": "pytest_wpgen.case",
+    "Case": "pytest_wpgen.engine",
+    "SearchResult": "pytest_wpgen.engine",
+    "SearchSpace": "pytest_wpgen.engine",
+    "run_search": "pytest_wpgen.engine",
+    "run_searches": "pytest_wpgen.engine",
+    "CaseUnderTest": "pytest_wpgen.testing.case",
 }
 
 

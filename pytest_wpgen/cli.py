@@ -87,7 +87,8 @@ class _Parser(argparse.ArgumentParser):
 
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of ``wpgen``."""
-    from . import approaches, profiles, vessels
+    from .engine import approaches
+    from . import profiles, vessels
 
     parser = _Parser(prog="wpgen", description=__doc__.split("\n\n")[0])
     sub = parser.add_subparsers(dest="command", required=True, metavar="{simulate,search,experiment,report,verify}")
@@ -120,7 +121,7 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def _workers(text: str) -> int | str:
-    from .workers import parse_workers
+    from .engine.workers import parse_workers
 
     try:
         return parse_workers(text)
@@ -130,7 +131,7 @@ def _workers(text: str) -> int | str:
 
 def _simulate(args: argparse.Namespace, out: TextIO) -> int:
     from . import Waypoints, vessels
-    from .oracles.classify import classify_trajectory
+    from .engine.classify import classify_trajectory
 
     vessel = vessels.get(args.vessel)
     plan = vessel.default_waypoints
@@ -158,7 +159,7 @@ def _simulate(args: argparse.Namespace, out: TextIO) -> int:
         + f"; wall time {t2 - t1:.3f} s (+{t1 - t0:.2f} s loading compiled code).\n"
     )
     if args.plot:
-        from .plotting import plot_simulation
+        from .evidence.plotting import plot_simulation
 
         written = plot_simulation(traj, args.plot, r_switch=vessel.r_switch)
         out.write(f"wrote {written}\n")
@@ -185,7 +186,7 @@ def _search(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
                      seed=args.seed, workers=args.workers, progress=progress, profile=args.profile)
     written = [res.save(out_dir / "result.json")]
     if not args.no_plot:
-        from .plotting import plot_search
+        from .evidence.plotting import plot_search
 
         written.append(plot_search(res, vessel, out_dir / "search.png"))
     # printed once every file is written: a reader that stops reading (| head) loses no file

@@ -41,8 +41,8 @@ from dataclasses import dataclass
 from types import MappingProxyType
 from typing import Any
 
-from .fitness import UNSTABLE_DENOMINATORS
-from .oracles.classify import LEG_SPLITS, PEAK_RULES, SIGNALS, ClassifierSettings
+from .engine.fitness import UNSTABLE_DENOMINATORS
+from .engine.classify import LEG_SPLITS, PEAK_RULES, SIGNALS, ClassifierSettings
 
 __all__ = ["FRONTS", "DEPTH_BOUNDS", "DEFAULT", "Profile", "PAPER", "AUTHORS_CODE", "names", "get"]
 
@@ -64,8 +64,8 @@ class Profile:
     signals : classified signals of every vessel not in ``vessel_signals``.
     vessel_signals : ``(vessel name, signals)`` pairs overriding ``signals``.
     threshold, remove_mean, peak_rule, leg_split, min_peak_distance : the
-        classifier (:class:`~pytest_wpgen.oracles.classify.ClassifierSettings`).
-    unstable_denominator : fit_unstable's ``"plan"`` or ``"switch"`` (:mod:`pytest_wpgen.fitness`).
+        classifier (:class:`~pytest_wpgen.engine.classify.ClassifierSettings`).
+    unstable_denominator : fit_unstable's ``"plan"`` or ``"switch"`` (:mod:`pytest_wpgen.engine.fitness`).
     depth_bounds : one of :data:`DEPTH_BOUNDS`.
     depth_rating : clip the searched depth to the vessel's rating (``max_depth``,
         e.g. the Remus 100's 100 m) and refuse deeper plans; off: search the

@@ -18,7 +18,7 @@ from typing import Any
 import numpy as np
 from hypothesis import strategies as st
 
-from .search import SearchSpace
+from .engine import SearchSpace
 from .waypoints import Waypoints
 
 __all__ = ["waypoint_sets"]

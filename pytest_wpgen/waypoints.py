@@ -3,7 +3,7 @@
 A waypoint set is an (N, 2) array (surface vessel: x north, y east) or an
 (N, 3) array (underwater vehicle: x north, y east, z down), float64, metres,
 NED frame, N >= 2.  The search space around a plan lives in
-:mod:`pytest_wpgen.search.space`.
+:mod:`pytest_wpgen.engine.space`.
 """
 
 from __future__ import annotations

@@ -52,10 +52,10 @@ def _engine_loaded():
     imported once, here (session-scoped, so before pytester's first snapshot).
     """
     from pytest_wpgen import vessels
-    from pytest_wpgen.search import run_search
+    from pytest_wpgen.engine import run_search
 
     import pytest_wpgen.analysis  # noqa: F401 - hypervolume, statistics
-    import pytest_wpgen.verdict  # noqa: F401 - the plugin's core
+    import pytest_wpgen.testing.verdict  # noqa: F401 - the plugin's core
 
     # dask.distributed too: imported inside a test that uses pytester, it would be dropped
     # from sys.modules at that test's end with importlib.metadata's helpers it brought in,

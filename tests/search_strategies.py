@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 from hypothesis import strategies as st
 
-from pytest_wpgen.search.space import SearchSpace
+from pytest_wpgen.engine.space import SearchSpace
 
 
 @st.composite

@@ -14,9 +14,9 @@ import pytest
 from rerun.chunk import RrdReader
 
 from pytest_wpgen import Waypoints, vessels
-from pytest_wpgen.evaluate import EvaluationTask, evaluate_case
+from pytest_wpgen.engine.evaluate import EvaluationTask, evaluate_case
 from pytest_wpgen.oracles import adaptation_fired_within, adaptation_legitimate, no_adaptation
-from pytest_wpgen.recording import write_recording
+from pytest_wpgen.evidence.recording import write_recording
 from pytest_wpgen.vessels import Adaptation, AdaptationError, Observation
 from pytest_wpgen.vessels.adaptation import NO_HOOK
 from pytest_wpgen.vessels.lockstep import RUNNING
@@ -402,7 +402,7 @@ def test_the_reference_navigation_leaves_the_mss_plan_alone(name):
 
 
 def test_the_reference_navigation_adapts_in_time_and_legitimately_on_an_unstable_leg():
-    from pytest_wpgen.oracles.classify import ClassifierSettings, classify_trajectory
+    from pytest_wpgen.engine.classify import ClassifierSettings, classify_trajectory
 
     ship = vessels.get("mariner")
     static = ship.simulate(UNSTABLE_CASE)

@@ -19,7 +19,7 @@ from hypothesis import strategies as st
 
 import pytest_wpgen as wpgen
 from pytest_wpgen import SearchSpace, vessels
-from pytest_wpgen.evaluate import (
+from pytest_wpgen.engine.evaluate import (
     DaskEvaluator,
     EvaluationTask,
     ProcessEvaluator,

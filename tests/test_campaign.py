@@ -20,7 +20,7 @@ from pytest_wpgen.analysis.campaign import (
 )
 from pytest_wpgen.analysis.commands import main
 from pytest_wpgen.analysis.report import write_report
-from pytest_wpgen.search import SearchResult, run_search
+from pytest_wpgen.engine import SearchResult, run_search
 
 TINY = dict(vessels=("remus100",), approaches=("comb", "random"), budget=20, result_form="full")
 

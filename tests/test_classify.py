@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 from scipy.signal import correlate
 
-from pytest_wpgen.oracles.classify import (
+from pytest_wpgen.engine.classify import (
     ClassifierSettings,
     classify_leg,
     count_peaks,

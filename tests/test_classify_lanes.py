@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 from pytest_wpgen import vessels
-from pytest_wpgen.oracles.classify import (
+from pytest_wpgen.engine.classify import (
     ClassifierSettings,
     LaneRecord,
     classify_lanes,

@@ -16,7 +16,7 @@ import pytest
 
 from pytest_wpgen import SearchResult, vessels
 from pytest_wpgen.cli import ProgressBar, main
-from pytest_wpgen.search import SearchProgress
+from pytest_wpgen.engine import SearchProgress
 
 PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
 
@@ -148,8 +148,8 @@ def test_progress_lines_say_when_the_most_unstable_case_missed_a_waypoint():
 
 
 def test_a_search_reports_the_waypoint_its_most_unstable_case_missed():
-    from pytest_wpgen.describe import missed_waypoint
-    from pytest_wpgen.search import run_search
+    from pytest_wpgen.testing.describe import missed_waypoint
+    from pytest_wpgen.engine import run_search
 
     seen = []
     result = run_search(vessels.get("remus100"), strategy="rnd", budget=10, seed=1, progress=seen.append)

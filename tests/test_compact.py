@@ -13,7 +13,7 @@ from pytest_wpgen import profiles, run_search, vessels
 from pytest_wpgen.analysis.campaign import CampaignSpec, execute_task, finished_result, load_manifest, run_campaign
 from pytest_wpgen.analysis.compact import COMPACT_FORMAT, CompactResult, compact_result, member_classes
 from pytest_wpgen.analysis.report import write_report
-from pytest_wpgen.oracles.classify import classify_trajectory
+from pytest_wpgen.engine.classify import classify_trajectory
 
 SPEC = dict(vessels=("remus100",), approaches=("comb", "random"), budget=30)
 

@@ -6,7 +6,7 @@ from __future__ import annotations
 import json
 import multiprocessing
 
-from pytest_wpgen.database import KEEP_PASSING_RUNS, MAX_EXAMPLES, ExampleDatabase, StoredExample
+from pytest_wpgen.testing.database import KEEP_PASSING_RUNS, MAX_EXAMPLES, ExampleDatabase, StoredExample
 
 CONFIG = {"vessel": "mariner", "navigation": "MarinerNavigation()"}
 

@@ -15,7 +15,7 @@ import pytest
 
 import pytest_wpgen as wpgen
 from pytest_wpgen import SearchSpace, vessels
-from pytest_wpgen.evaluate import (
+from pytest_wpgen.engine.evaluate import (
     DaskEvaluator,
     EvaluationTask,
     ProcessEvaluator,
@@ -24,8 +24,8 @@ from pytest_wpgen.evaluate import (
     evaluate_case,
     make_evaluator,
 )
-from pytest_wpgen.fitness import fit_unstable
-from pytest_wpgen.oracles.classify import classify_trajectory
+from pytest_wpgen.engine.fitness import fit_unstable
+from pytest_wpgen.engine.classify import classify_trajectory
 from pytest_wpgen.vessels.mariner import Mariner
 
 

@@ -9,7 +9,7 @@ import pytest
 from hypothesis import given
 
 from pytest_wpgen import Waypoints
-from pytest_wpgen.fitness import MIN_SPAN, fit_dist_wps, fit_distWPs, fit_unstable, leg_spans
+from pytest_wpgen.engine.fitness import MIN_SPAN, fit_dist_wps, fit_distWPs, fit_unstable, leg_spans
 
 from .search_strategies import generator, seeds, spaces
 

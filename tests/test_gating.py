@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import pytest
 
-from pytest_wpgen.analysis import hypervolume_2d
-from pytest_wpgen.gating import (SearchStatistics, compare_statistics, load_statistics, parse_fail_criteria,
+from pytest_wpgen.engine.hypervolume import hypervolume_2d
+from pytest_wpgen.testing.gating import (SearchStatistics, compare_statistics, load_statistics, parse_fail_criteria,
                                  save_statistics)
 
 

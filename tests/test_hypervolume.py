@@ -7,7 +7,7 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
-from pytest_wpgen.analysis.hypervolume import (
+from pytest_wpgen.engine.hypervolume import (
     PLATEMO_MARGIN, CampaignNormalisation, campaign_normalisation, hypervolume_2d, minimisation_form,
     normalised_objectives,
 )

@@ -16,7 +16,7 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 from pytest_wpgen import SearchSpace
-from pytest_wpgen.search.operators import (
+from pytest_wpgen.engine.operators import (
     WaypointPM,
     WaypointSBX,
     crossover_feasible,

@@ -18,9 +18,10 @@ import numpy as np
 import pytest
 from nomoto import NomotoNavigation, NomotoShip
 
-from pytest_wpgen import Waypoints, approaches, run_search, vessels
-from pytest_wpgen.evaluate import EvaluationTask, evaluate_case
-from pytest_wpgen.search import SearchSpace
+from pytest_wpgen import Waypoints, run_search, vessels
+from pytest_wpgen.engine import approaches
+from pytest_wpgen.engine.evaluate import EvaluationTask, evaluate_case
+from pytest_wpgen.engine import SearchSpace
 from pytest_wpgen.vessels import SimulatedVessel, Trajectory, VesselContractError, VesselRegistryError
 from pytest_wpgen.vessels.registry import VesselRegistry
 

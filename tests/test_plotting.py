@@ -15,11 +15,11 @@ import pytest  # noqa: E402
 
 from pytest_wpgen import vessels  # noqa: E402
 from pytest_wpgen.analysis.plots import CLASS_COLOURS  # noqa: E402
-from pytest_wpgen.colours import LEG_CLASS_COLOURS, hex_colour  # noqa: E402
-from pytest_wpgen.describe import case_label, missed_waypoint  # noqa: E402
-from pytest_wpgen.plotting import (draw_objective_space, front_sample, front_selection,  # noqa: E402
+from pytest_wpgen.evidence.colours import LEG_CLASS_COLOURS, hex_colour  # noqa: E402
+from pytest_wpgen.testing.describe import case_label, missed_waypoint  # noqa: E402
+from pytest_wpgen.evidence.plotting import (draw_objective_space, front_sample, front_selection,  # noqa: E402
                                    simulation_figure)
-from pytest_wpgen.search.result import Case  # noqa: E402
+from pytest_wpgen.engine.result import Case  # noqa: E402
 
 PLAN = vessels.get("remus100").default_waypoints
 
@@ -114,8 +114,8 @@ def test_the_search_picture_draws_the_front_wpgen_search_reports(tmp_path):
     # "paper") while the picture drew the archive front, so the two disagreed on the front's size
     from pytest_wpgen import profiles
     from pytest_wpgen.cli import main
-    from pytest_wpgen.plotting import search_figure
-    from pytest_wpgen.search import SearchResult
+    from pytest_wpgen.evidence.plotting import search_figure
+    from pytest_wpgen.engine import SearchResult
 
     out = tmp_path / "run"
     printed = io.StringIO()

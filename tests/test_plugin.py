@@ -10,7 +10,7 @@ import json
 
 import pytest
 
-from pytest_wpgen.recording import test_file_stem
+from pytest_wpgen.evidence.recording import test_file_stem
 
 PASSING = """
 import pytest_wpgen as wpgen
@@ -153,7 +153,7 @@ def test_an_error_inside_the_oracle_counts_as_a_failure_of_that_case(pytester):
 def test_every_test_of_one_configuration_shares_one_search(pytester):
     pytester.makepyfile("""
         import pytest_wpgen as wpgen
-        from pytest_wpgen.search import runner
+        from pytest_wpgen.engine import runner
 
         calls = []
         original = runner.run_search
@@ -435,7 +435,7 @@ def test_by_default_the_closest_failure_and_its_shrunk_version_are_recorded_repl
 
 
 def test_inner_process_pools_never_oversubscribe_the_cores(monkeypatch):
-    from pytest_wpgen.plugin import _inner_workers
+    from pytest_wpgen.plugin.hooks import _inner_workers
 
     monkeypatch.setattr("os.cpu_count", lambda: 8)
     monkeypatch.delenv("PYTEST_XDIST_WORKER_COUNT", raising=False)
@@ -447,8 +447,8 @@ def test_inner_process_pools_never_oversubscribe_the_cores(monkeypatch):
 def test_progress_on_a_terminal_redraws_one_line():
     from types import SimpleNamespace
 
-    from pytest_wpgen.progress import TestProgress
-    from pytest_wpgen.terminal import ProgressWriter
+    from pytest_wpgen.testing.progress import TestProgress
+    from pytest_wpgen.plugin.terminal import ProgressWriter
 
     lines = []
     reporter = SimpleNamespace(isatty=True, write_line=lines.append,

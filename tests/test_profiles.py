@@ -9,8 +9,8 @@ import pytest
 import pytest_wpgen as wpgen
 from pytest_wpgen import profiles, vessels
 from pytest_wpgen.cli import main as wpgen_main
-from pytest_wpgen.oracles.classify import ClassifierSettings
-from pytest_wpgen.search.space import SearchSpace
+from pytest_wpgen.engine.classify import ClassifierSettings
+from pytest_wpgen.engine.space import SearchSpace
 
 
 def test_two_profiles_are_registered_the_paper_first():

@@ -5,9 +5,9 @@ from __future__ import annotations
 import pytest
 
 from pytest_wpgen import vessels
-from pytest_wpgen.checking import check_cases
-from pytest_wpgen.describe import WaypointOffset, waypoint_offsets
-from pytest_wpgen.progress import TestProgress, Throttle
+from pytest_wpgen.testing.checking import check_cases
+from pytest_wpgen.testing.describe import WaypointOffset, waypoint_offsets
+from pytest_wpgen.testing.progress import TestProgress, Throttle
 
 
 class Clock:

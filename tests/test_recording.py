@@ -8,9 +8,9 @@ import pytest
 from rerun.chunk import RrdReader
 
 from pytest_wpgen import vessels
-from pytest_wpgen.case import CaseUnderTest
-from pytest_wpgen.colours import LEG_CLASS_COLOURS, PLAN_COLOUR, VESSEL_COLOUR
-from pytest_wpgen.recording import (LEGEND, RecordingError, case_summary, focus_leg, safe_file_stem,
+from pytest_wpgen.testing.case import CaseUnderTest
+from pytest_wpgen.evidence.colours import LEG_CLASS_COLOURS, PLAN_COLOUR, VESSEL_COLOUR
+from pytest_wpgen.evidence.recording import (LEGEND, RecordingError, case_summary, focus_leg, safe_file_stem,
                                     write_recording)
 
 NS = 1_000_000_000
@@ -186,7 +186,7 @@ def test_an_auv_recording_has_a_depth_plot_with_each_legs_target_depth(tmp_path)
 def test_the_summary_is_short_verdict_message_legs_and_offsets():
     ship = vessels.get("mariner")
     moved = ship.default_waypoints.with_points(2, (5100.0, 4950.0))
-    from pytest_wpgen.search.result import Case
+    from pytest_wpgen.engine.result import Case
 
     case = Case(waypoints=moved, dist=111.8, unstable=13.1, leg_counts=(1, 2, 3, 4, 5), leg_classes=MARINER_CLASSES,
                 switch_times=(), switch_positions=(), reached_all=False, diverged=False)
@@ -230,7 +230,7 @@ def test_file_stems_are_safe_on_every_os(node_id):
 def test_recording_names_use_the_reports_case_numbers_and_only_the_tests_files_are_replaced(tmp_path):
     from types import SimpleNamespace
 
-    from pytest_wpgen.recording import recording_file_name, remove_recordings
+    from pytest_wpgen.evidence.recording import recording_file_name, remove_recordings
 
     search_case = SimpleNamespace(shrunk_from=None, replayed=False, index=17, replay_number=None)
     replayed = SimpleNamespace(shrunk_from=None, replayed=True, index=None, replay_number=2)
@@ -249,7 +249,7 @@ def test_recording_names_use_the_reports_case_numbers_and_only_the_tests_files_a
 def test_ids_that_sanitise_alike_get_recordings_of_their_own():
     # the finding: parametrize ids "a b", "a_b", "a/b" (and a/b/test_x.py against a_b/test_x.py)
     # named one .rrd: one test's recording was deleted by the other's run; ".." got the plain stem
-    from pytest_wpgen.recording import test_file_stem
+    from pytest_wpgen.evidence.recording import test_file_stem
 
     ids = ["test_x.py::test_nav[a b]", "test_x.py::test_nav[a_b]", "test_x.py::test_nav[a/b]",
            "a/b/test_x.py::test_nav", "a_b/test_x.py::test_nav", "test_x.py::test_nav[..]", "test_x.py::test_nav"]

@@ -17,7 +17,7 @@ import pytest
 
 import pytest_wpgen as wpgen
 from pytest_wpgen import Case, SearchResult, SearchSpace, vessels
-from pytest_wpgen.search import SearchProgress, non_dominated
+from pytest_wpgen.engine import SearchProgress, non_dominated
 from pytest_wpgen.vessels.vecmath import vector_path
 
 BUDGET = 25          # not a multiple of the population: the last generation is truncated
@@ -168,7 +168,7 @@ def test_classify_front_reports_the_same_missed_waypoints_while_searching():
 @pytest.mark.parametrize("mode", ["front", "none"])
 def test_classify_all_completes_a_result_to_what_classify_all_gives(mode):
     from pytest_wpgen import profiles
-    from pytest_wpgen.search import classify_all
+    from pytest_wpgen.engine import classify_all
 
     every = wpgen.run_search("remus100", strategy="rnd", budget=20, pop_size=10, seed=5)
     partial = wpgen.run_search("remus100", strategy="rnd", budget=20, pop_size=10, seed=5, classify_cases=mode)
@@ -188,7 +188,7 @@ def test_classify_all_completes_a_result_to_what_classify_all_gives(mode):
 
 
 def test_an_unstable_selection_of_a_front_classified_search_is_a_clear_error(ship):
-    from pytest_wpgen.checking import select_cases
+    from pytest_wpgen.testing.checking import select_cases
 
     res = wpgen.run_search(ship, strategy="comb", budget=20, pop_size=10, seed=0, classify_cases="front")
     assert select_cases(res, "front")
@@ -234,7 +234,7 @@ def test_loading_something_else_is_a_value_error(tmp_path):
 
 # ---- options --------------------------------------------------------------------------------------------
 def test_a_custom_plan_delta_and_authors_settings(ship):
-    from pytest_wpgen.oracles.classify import ClassifierSettings
+    from pytest_wpgen.engine.classify import ClassifierSettings
 
     plan = [[0, 0], [2000, 0], [4000, 2000]]
     res = wpgen.run_search(ship, strategy="rnd", budget=4, pop_size=2, seed=0, plan=plan, delta=100.0,

@@ -8,7 +8,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from pytest_wpgen import Waypoints
-from pytest_wpgen.shrinking import shrink
+from pytest_wpgen.testing.shrinking import shrink
 
 PLAN = Waypoints([[0, 0], [1000, 0], [2000, 500], [3000, 0]])
 

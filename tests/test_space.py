@@ -13,8 +13,8 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 from pytest_wpgen import SearchSpace, Waypoints
-from pytest_wpgen.search.seeding import SEEDINGS, closeness_seed_raw, closeness_seeds, initial_population
-from pytest_wpgen.search.space import InfeasibleDraw
+from pytest_wpgen.engine.seeding import SEEDINGS, closeness_seed_raw, closeness_seeds, initial_population
+from pytest_wpgen.engine.space import InfeasibleDraw
 
 from .search_strategies import generator, seeds, spaces
 

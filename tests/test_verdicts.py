@@ -322,7 +322,7 @@ def test_the_junit_message_keeps_the_wpgen_summary_within_pytests_500_characters
 
 
 # ---- a plugin that costs nothing when unused --------------------------------------------------
-HEAVY = ("numba", "pymoo", "scipy", "numpy", "pytest_wpgen.vessels", "pytest_wpgen.search.runner", "pytest_wpgen.evaluate")
+HEAVY = ("numba", "pymoo", "scipy", "numpy", "pytest_wpgen.vessels", "pytest_wpgen.engine.runner", "pytest_wpgen.engine.evaluate")
 
 PLAIN_SESSION = """
 import sys
@@ -330,7 +330,7 @@ import pytest
 
 status = pytest.main(["-q", "-p", "no:cacheprovider", *sys.argv[1:]])
 heavy = sorted(name for name in {heavy!r} if name in sys.modules)
-print("wpgen-plugin-loaded", "pytest_wpgen.plugin" in sys.modules)
+print("wpgen-plugin-loaded", "pytest_wpgen.plugin.hooks" in sys.modules)
 print("heavy modules:", ",".join(heavy) or "none")
 sys.exit(status)
 """
@@ -512,7 +512,7 @@ def test_a_method_and_its_fixtures_are_called_once_per_case(pytester):
 def test_the_bare_mark_without_the_decorator_is_a_usage_error(pytester):
     pytester.makepyfile("""
         import pytest
-        from pytest_wpgen.marker import SearchSpec
+        from pytest_wpgen.plugin.marker import SearchSpec
 
         @pytest.mark.wpgen_search(SearchSpec(vessel="mariner", budget=10))
         def test_bare(case):
@@ -587,8 +587,8 @@ def test_an_oracle_cannot_change_a_case_its_plan_or_its_vessel(pytester):
 
 def test_every_array_handed_to_an_oracle_stays_read_only_after_setflags():
     from pytest_wpgen import vessels
-    from pytest_wpgen.case import CaseUnderTest
-    from pytest_wpgen.verdict import evaluate_waypoints
+    from pytest_wpgen.testing.case import CaseUnderTest
+    from pytest_wpgen.testing.verdict import evaluate_waypoints
 
     mariner = vessels.get("mariner")
     case = CaseUnderTest(evaluate_waypoints(mariner, mariner.default_waypoints), vessel=mariner,
@@ -701,7 +701,7 @@ def test_a_time_limit_waits_while_numba_compiles_and_then_holds():
     # first simulation ("generator raised StopIteration"); compiling is not the limited code's time
     from numba.core.compiler_lock import global_compiler_lock
 
-    from pytest_wpgen.timelimit import CaseTimeout, time_limit
+    from pytest_wpgen.testing.timelimit import CaseTimeout, time_limit
 
     began = time.monotonic()
     compiled_until = None

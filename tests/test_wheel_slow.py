@@ -20,7 +20,7 @@ from pathlib import Path
 
 import pytest
 
-from pytest_wpgen.search import SearchResult
+from pytest_wpgen.engine import SearchResult
 
 ROOT = Path(__file__).resolve().parents[1]
 

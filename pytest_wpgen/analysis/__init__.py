@@ -16,7 +16,7 @@ Modules, one job each:
 Only the light names are imported here; the rest load on first use.
 """
 
-from .hypervolume import CampaignNormalisation, campaign_normalisation, hypervolume_2d, normalised_objectives
+from ..engine.hypervolume import CampaignNormalisation, campaign_normalisation, hypervolume_2d, normalised_objectives
 from .statistics import compare, magnitude, mann_whitney_u, vargha_delaney_a12
 
 __all__ = [

@@ -52,10 +52,10 @@ from typing import Any
 
 import numpy as np
 
-from .. import approaches
+from ..engine import approaches
 from ..files import atomic_write_json, read_json
 from ..validation import integer
-from ..workers import parse_workers
+from ..engine.workers import parse_workers
 from .progress import CampaignProgress
 
 __all__ = [
@@ -210,7 +210,7 @@ def execute_task(task: CampaignTask) -> Any:
     """
     from .. import profiles
     from .. import vessels as _vessels
-    from ..search import run_search
+    from ..engine import run_search
     from .compact import compact_result, full_result
 
     profile = profiles.get(task.profile)
@@ -230,7 +230,7 @@ def execute_tasks(tasks: Sequence[CampaignTask]) -> list[Any]:
     """
     from .. import profiles
     from .. import vessels as _vessels
-    from ..search import run_searches
+    from ..engine import run_searches
     from .compact import compact_result, full_result
 
     chosen = [profiles.get(t.profile) for t in tasks]
@@ -291,7 +291,7 @@ def finished_result(task: CampaignTask, path: str | os.PathLike) -> tuple[bool, 
     resume).  Checked on the JSON fields (cheap: a resumed 10,000-evaluation
     campaign checks hundreds of files).
     """
-    from ..search.result import RESULT_FORMAT
+    from ..engine.result import RESULT_FORMAT
     from .compact import COMPACT_FORMAT
 
     path = Path(path)
@@ -503,7 +503,7 @@ def make_backend(workers: Any = "auto", scheduler: Any = None) -> LocalBackend |
         return DaskBackend(scheduler)
     workers = parse_workers(workers)
     if workers == "auto":
-        from ..workers import available_cores
+        from ..engine.workers import available_cores
 
         workers = available_cores()
     elif isinstance(workers, str):

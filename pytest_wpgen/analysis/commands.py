@@ -32,7 +32,7 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any, TextIO
 
-from .. import approaches
+from ..engine import approaches
 
 __all__ = ["add_subcommands", "experiment_command", "report_command", "verify_command", "build_parser", "main"]
 
@@ -81,13 +81,13 @@ def _vessel_names() -> tuple[str, ...]:
 
 
 def _strategy_names() -> tuple[str, ...]:
-    from .. import approaches
+    from ..engine import approaches
 
     return approaches.names()
 
 
 def _workers(text: str) -> int | str:
-    from ..workers import is_scheduler_address, parse_workers
+    from ..engine.workers import is_scheduler_address, parse_workers
 
     if is_scheduler_address(text):
         raise argparse.ArgumentTypeError(f"{text!r} is a scheduler address: give it with --scheduler")

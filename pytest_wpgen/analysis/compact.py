@@ -61,9 +61,9 @@ def _run_profile(settings: Mapping[str, Any]):
 def _simulated(vessel: Any, cases: Sequence[Any], stop_at_last_waypoint: bool, noise_seed: int | None = None,
                t_final: float | None = None):
     """``(index, full trajectory)`` of each non-diverged case, simulated in lockstep calls of
-    :func:`~pytest_wpgen.evaluate.lane_groups` (each lane is what ``simulate`` gives with that
+    :func:`~pytest_wpgen.engine.evaluate.lane_groups` (each lane is what ``simulate`` gives with that
     ``noise_seed`` and ``t_final``)."""
-    from ..evaluate import lane_groups
+    from ..engine.evaluate import lane_groups
     from ..vessels import Vessel
     from ..vessels.vecmath import vector_width
 
@@ -98,7 +98,7 @@ def member_classes(vessel: Any, cases: Sequence[Any], settings: Mapping[str, Any
     ``t_final`` (s) replaces the vessel's simulated time (the MSS script's by default).
     """
     from .. import profiles
-    from ..oracles.classify import ClassifierSettings, LaneRecord, classify_lanes
+    from ..engine.classify import ClassifierSettings, LaneRecord, classify_lanes
 
     names = tuple(profiles.names() if profile_names is None else profile_names)
     classifiers = {name: profiles.get(name).classifier_for(vessel.name) for name in names}
@@ -132,8 +132,8 @@ def history_frame(settings: Mapping[str, Any], plan: Any) -> dict[str, float]:
     largest fit_unstable a run of ``t_final / h`` samples can reach (all samples
     on the shortest plan leg, or on a 1 m span under the switch denominator).
     """
-    from ..fitness import MIN_SPAN
-    from ..search.space import SearchSpace
+    from ..engine.fitness import MIN_SPAN
+    from ..engine.space import SearchSpace
     from ..waypoints import Waypoints
 
     plan = Waypoints(plan)
@@ -146,8 +146,8 @@ def history_frame(settings: Mapping[str, Any], plan: Any) -> dict[str, float]:
 
 def convergence_history(cases: Sequence[Any], pop_size: int, frame: Mapping[str, Any]) -> dict[str, list]:
     """Per-generation columns of the archive front's growth (batches of ``pop_size`` cases, in order)."""
-    from ..search.result import non_dominated
-    from .hypervolume import hypervolume_2d
+    from ..engine.result import non_dominated
+    from ..engine.hypervolume import hypervolume_2d
 
     front: list[int] = []
     n_diverged = 0
@@ -230,7 +230,7 @@ class CompactResult:
     @classmethod
     def from_dict(cls, data: Mapping[str, Any]) -> "CompactResult":
         """Inverse of :meth:`to_dict`; ``ValueError`` for another format."""
-        from ..search.result import Case
+        from ..engine.result import Case
         from ..waypoints import Waypoints
 
         if data.get("format") != COMPACT_FORMAT:

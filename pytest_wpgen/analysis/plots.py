@@ -7,7 +7,7 @@
 * :func:`plot_typical_paths` — North-East views of a typical stable, unstable
   and missing case (the caller re-simulates the cases' waypoints: simulation
   is deterministic), each leg coloured by its class in the colours every
-  output uses (:mod:`pytest_wpgen.colours`).
+  output uses (:mod:`pytest_wpgen.evidence.colours`).
 
 Plan views have East to the right and North up (NED x north, y east), metres.
 """
@@ -21,15 +21,15 @@ from typing import Any
 
 import numpy as np
 
-from ..colours import LEG_CLASS_COLOURS, PLAN_COLOUR, WAYPOINT_COLOUR, hex_colour
-from ..plotting import class_legend_handles, draw_legs
+from ..evidence.colours import LEG_CLASS_COLOURS, PLAN_COLOUR, WAYPOINT_COLOUR, hex_colour
+from ..evidence.plotting import class_legend_handles, draw_legs
 from .pathtypes import PATH_CATEGORIES, short_path_type
 from .rq import VesselResults
 from .tables import approach_label, vessel_label
 
 __all__ = ["plot_hv_boxplots", "plot_example_fronts", "plot_typical_paths", "CLASS_COLOURS"]
 
-#: Colour of each sub-path class in path pictures (:data:`pytest_wpgen.colours.LEG_CLASS_COLOURS`).
+#: Colour of each sub-path class in path pictures (:data:`pytest_wpgen.evidence.colours.LEG_CLASS_COLOURS`).
 CLASS_COLOURS = {cls: hex_colour(rgb) for cls, rgb in LEG_CLASS_COLOURS.items()}
 
 

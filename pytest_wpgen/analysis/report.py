@@ -96,7 +96,7 @@ def _vessel_for(name: str, settings: dict[str, Any]):
 
 
 def _typical_paths(vr: VesselResults, path: Path) -> tuple[Path | None, list[str]]:
-    from ..oracles.classify import ClassifierSettings, classify_trajectory
+    from ..engine.classify import ClassifierSettings, classify_trajectory
 
     notes: list[str] = []
     first = next(iter(vr.runs[a][0] for a in vr.approaches))

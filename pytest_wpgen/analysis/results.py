@@ -30,7 +30,7 @@ from typing import Any
 
 import numpy as np
 
-from .. import approaches
+from ..engine import approaches
 from ..files import TMP_SUFFIX, read_json
 from ..validation import file_name_part
 from .campaign import MANIFEST_NAME, load_manifest
@@ -100,7 +100,7 @@ class RunSummary:
 
     def points_of(self, kind: str) -> np.ndarray:
         """(k, 2) minimisation-form objectives of the ``kind`` front."""
-        from .hypervolume import minimisation_form
+        from ..engine.hypervolume import minimisation_form
 
         front = self.front_of(kind)
         return minimisation_form([c.dist for c in front], [c.unstable for c in front])
@@ -119,7 +119,7 @@ class RunSummary:
     @property
     def front_points(self) -> np.ndarray:
         """(k, 2) minimisation-form objectives ``(fit_distWPs m, -fit_unstable)`` of the front."""
-        from .hypervolume import minimisation_form
+        from ..engine.hypervolume import minimisation_form
 
         return minimisation_form([c.dist for c in self.front], [c.unstable for c in self.front])
 
@@ -244,7 +244,7 @@ def summarise_result_json(data: Mapping[str, Any], file: str) -> RunSummary:
     seconds); the front is recomputed from every case's objectives, as
     ``SearchResult.front`` does.  Raises KeyError/TypeError/ValueError when malformed.
     """
-    from ..search.result import Case, non_dominated
+    from ..engine.result import Case, non_dominated
     from ..waypoints import Waypoints
 
     from .compact import COMPACT_FORMAT, CompactResult
@@ -292,7 +292,7 @@ def read_result_json(data: Mapping[str, Any], file: str) -> RunSummary:
 
 
 def _read(path: Path, rel: str) -> RunSummary | Skipped:
-    from ..search.result import RESULT_FORMAT
+    from ..engine.result import RESULT_FORMAT
     from .compact import COMPACT_FORMAT
 
     name = path.name

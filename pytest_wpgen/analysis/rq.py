@@ -3,7 +3,7 @@
 Per vessel (:class:`VesselResults`):
 
 * the global hypervolume normalisation over all runs and approaches
-  (:func:`~pytest_wpgen.analysis.hypervolume.campaign_normalisation`) and each
+  (:func:`~pytest_wpgen.engine.hypervolume.campaign_normalisation`) and each
   run's exact hypervolume;
 * the paper's six pairwise comparisons (Mann–Whitney U, Â12, magnitude),
   restricted to the approaches present, A and B in the paper's order;
@@ -23,8 +23,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .. import approaches
-from .hypervolume import CampaignNormalisation, campaign_normalisation
+from ..engine import approaches
+from ..engine.hypervolume import CampaignNormalisation, campaign_normalisation
 from .pathtypes import SubpathShares, max_path_types, mean_shares, subpath_shares, unique_path_percentage
 from .results import CampaignData, RunSummary
 from .statistics import ALPHA, Comparison, compare

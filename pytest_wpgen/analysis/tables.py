@@ -24,7 +24,7 @@ from typing import Any
 
 import numpy as np
 
-from .. import approaches
+from ..engine import approaches
 from .pathtypes import LEG_CLASSES
 from .rq import APPROACH_ORDER, VesselResults
 from .statistics import NO_DIFFERENCE

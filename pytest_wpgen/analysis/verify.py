@@ -73,7 +73,7 @@ class FileCheck:
 
 def _task_and_vessel(compact: Any):
     from .. import vessels
-    from ..search.runner import task_from_settings
+    from ..engine.runner import task_from_settings
     from .compact import _run_profile
 
     vessel = _run_profile(compact.settings).vessel_for(vessels.get(compact.vessel))
@@ -96,7 +96,7 @@ def _objective_problems(k: int, stored: Any, again: Any) -> list[str]:
 
 def check_result(data: Mapping[str, Any], file: str) -> FileCheck:
     """Check one result file's JSON ``data`` (see the module docstring)."""
-    from ..evaluate import evaluate_batch
+    from ..engine.evaluate import evaluate_batch
     from .compact import COMPACT_FORMAT, CompactResult, member_classes
 
     if data.get("format") != COMPACT_FORMAT:

@@ -1,9 +1,17 @@
-"""Oracles over simulated runs: sub-path classification (:mod:`.classify`) and ready-made checks (:mod:`.builtin`)."""
+"""Oracles over simulated runs: ready-made checks (:mod:`.builtin`) and the sub-path classifier they use.
 
+The classifier lives in the engine (:mod:`pytest_wpgen.engine.classify`, it scores every case
+of a search); the names a person composes an oracle from are re-exported here.
+"""
+
+from ..engine.classify import (LEG_CLASSES, ClassifierSettings, classify_leg, classify_trajectory, leg_classes,
+                               signal_is_unstable, trajectory_signals)
 from .builtin import (OracleFailure, Verdict, adaptation_fired_within, adaptation_legitimate, all_of,
                       attitude_within, bounded_cross_track, no_adaptation, no_sustained_oscillation,
                       reached_all_waypoints)
 
 __all__ = ["Verdict", "OracleFailure", "all_of", "reached_all_waypoints", "bounded_cross_track",
            "attitude_within", "no_sustained_oscillation", "adaptation_fired_within", "adaptation_legitimate",
-           "no_adaptation"]
+           "no_adaptation",
+           "LEG_CLASSES", "ClassifierSettings", "classify_trajectory", "classify_leg", "leg_classes",
+           "trajectory_signals", "signal_is_unstable"]

@@ -20,7 +20,7 @@ from typing import Any
 
 import numpy as np
 
-from .classify import ClassifierSettings, classify_trajectory
+from ..engine.classify import ClassifierSettings, classify_trajectory
 
 __all__ = ["Verdict", "OracleFailure", "all_of", "reached_all_waypoints", "bounded_cross_track",
            "attitude_within", "no_sustained_oscillation", "adaptation_fired_within", "adaptation_legitimate",

@@ -30,8 +30,8 @@ from dataclasses import MISSING, asdict, dataclass, field
 from pathlib import Path
 from typing import Any
 
-from .files import atomic_write_text, read_json
-from .validation import integer
+from ..files import atomic_write_text, read_json
+from ..validation import integer
 
 __all__ = ["SearchStatistics", "FailCriterion", "ComparisonRow", "parse_fail_criteria", "save_statistics",
            "load_statistics", "compare_statistics", "STATS_DIR"]

@@ -29,7 +29,7 @@ from typing import Any
 
 import numpy as np
 
-from .waypoints import Waypoints
+from ..waypoints import Waypoints
 
 __all__ = [
     "UNSTABLE_DENOMINATORS", "MIN_SPAN",

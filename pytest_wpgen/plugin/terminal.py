@@ -3,7 +3,7 @@
 * :func:`failure_representation`: wpgen's report first (counts, the minimal failing change,
   recordings, how to replay), then the oracle's traceback, with pytest's introspection lines
   that print numpy arrays of a trajectory left out.
-* :class:`ProgressWriter`: the phases of a marked test (:mod:`pytest_wpgen.progress`) on the
+* :class:`ProgressWriter`: the phases of a marked test (:mod:`pytest_wpgen.testing.progress`) on the
   terminal - one line redrawn on a terminal, plain periodic lines in a pipe (CI logs) - and,
   in an xdist worker, sent to the controller, which prints them prefixed with the worker.
 """
@@ -16,7 +16,7 @@ from typing import Any
 import pytest
 from _pytest._code.code import ExceptionChainRepr, ReprEntry, ReprEntryNative, ReprTraceback
 
-from .progress import Throttle, TestProgress
+from ..testing.progress import Throttle, TestProgress
 
 __all__ = ["failure_representation", "crash_message", "MESSAGE_BUDGET", "ProgressWriter", "PROGRESS_WHEN", "ARRAYS_LEFT_OUT"]
 
@@ -115,7 +115,7 @@ def failure_representation(report_text: str, longrepr: Any, headline: str | None
 
 
 class ProgressWriter:
-    """Shows :class:`~pytest_wpgen.progress.TestProgress` events (see the module docstring).
+    """Shows :class:`~pytest_wpgen.testing.progress.TestProgress` events (see the module docstring).
 
     In the controller (or without xdist) events go to pytest's terminal reporter, around
     pytest's output capture (as live logging does); in an xdist worker they are sent to

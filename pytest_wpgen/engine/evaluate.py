@@ -1,4 +1,4 @@
-"""Evaluating waypoint sets: a batch of simulations -> one :class:`~pytest_wpgen.search.Case` each.
+"""Evaluating waypoint sets: a batch of simulations -> one :class:`~pytest_wpgen.engine.Case` each.
 
 :func:`evaluate_batch` is the unit of work: the vessel simulates the whole
 batch in lockstep (:meth:`~pytest_wpgen.vessels.Vessel.simulate_batch`, lean
@@ -31,13 +31,13 @@ from typing import Any, Protocol, runtime_checkable
 import numpy as np
 
 from .fitness import UNSTABLE_DENOMINATORS, fit_dist_wps, fit_unstable
-from .timelimit import time_limit
-from .oracles.classify import SIGNALS, ClassifierSettings, LaneRecord, classify_lanes
-from .search.result import Case
-from .vessels.base import LeanTrajectory, Vessel
-from .vessels.contract import VesselContractError
-from .waypoints import Waypoints
-from .validation import integer
+from ..testing.timelimit import time_limit
+from .classify import SIGNALS, ClassifierSettings, LaneRecord, classify_lanes
+from .result import Case
+from ..vessels.base import LeanTrajectory, Vessel
+from ..vessels.contract import VesselContractError
+from ..waypoints import Waypoints
+from ..validation import integer
 from .workers import AUTO, available_cores, parse_workers
 
 __all__ = [
@@ -90,7 +90,7 @@ class EvaluationTask:
 
 # ---- lanes -> cases -----------------------------------------------------------------------
 def lane_signal(lane: Any, name: str) -> np.ndarray:
-    """The classification signal ``name`` (:data:`~pytest_wpgen.oracles.classify.SIGNALS`) of a lane, (K,).
+    """The classification signal ``name`` (:data:`~pytest_wpgen.engine.classify.SIGNALS`) of a lane, (K,).
 
     A lean lane holds it as a field of that name; a full
     :class:`~pytest_wpgen.vessels.Trajectory` in a column of ``attitude`` / ``velocity``.
@@ -114,7 +114,7 @@ def _positions_at(lane: Any, rows: Any, dim: int) -> np.ndarray:
 
 def _classify_lanes(lanes: Sequence[Any], settings: ClassifierSettings, r_switch: float) -> list[tuple[str, ...]]:
     """The leg classes of each (finished, non-diverged) lane: the search's one call into the
-    classifier (:func:`~pytest_wpgen.oracles.classify.classify_lanes`, batched over lanes and legs)."""
+    classifier (:func:`~pytest_wpgen.engine.classify.classify_lanes`, batched over lanes and legs)."""
     by_position = settings.leg_split == "r-switch"        # the only split that reads the positions
     records = []
     for lane in lanes:
@@ -221,7 +221,7 @@ class _BrokenContract(RuntimeError):
 
 def simulate_lanes(task: EvaluationTask, waypoints: Sequence[Waypoints]) -> list[Any]:
     """The task's simulation of each waypoint set (its log, lockstep calls by :func:`lane_groups`), in order."""
-    from .vessels.vecmath import vector_width
+    from ..vessels.vecmath import vector_width
 
     # the authors' leg split looks for the last waypoint within R_switch: run on past the switch
     stop_early = not (task.classify and task.classifier.leg_split == "r-switch")

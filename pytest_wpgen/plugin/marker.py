@@ -6,7 +6,7 @@ runs - as Hypothesis' ``@given`` does - and attaches a ``wpgen_search`` pytest m
 carrying a :class:`SearchSpec`.  pytest calls the wrapper through its own machinery
 (fixtures, warnings filters, ``-W error``, its return-value and async checks, other
 plugins' ``pytest_pyfunc_call``); the wrapper runs the search and calls the user's
-function once per case (:func:`pytest_wpgen.plugin.run_marked_test`).  pytest is
+function once per case (:func:`pytest_wpgen.plugin.hooks.run_marked_test`).  pytest is
 imported only when the decorator is applied, i.e. inside a test module: the core
 package never imports it.
 """
@@ -18,8 +18,8 @@ import inspect
 from dataclasses import dataclass
 from typing import Any, Callable
 
-from . import approaches
-from .validation import integer
+from ..engine import approaches
+from ..validation import integer
 
 __all__ = ["SearchSpec", "search", "oracle_of", "CASE_SELECTIONS", "STRATEGIES", "MARK_NAME"]
 
@@ -47,12 +47,12 @@ class SearchSpec:
 
     def resolve_vessel(self) -> Any:
         """The vessel to search (a new instance for a registered name; the instance given otherwise)."""
-        from . import vessels
+        from .. import vessels
 
         return vessels.get(self.vessel) if isinstance(self.vessel, str) else self.vessel
 
     def __post_init__(self):
-        from . import vessels
+        from .. import vessels
 
         if isinstance(self.vessel, str):
             if self.vessel not in vessels.names():
@@ -88,7 +88,7 @@ def search(vessel: Any, *, strategy: str | None = None, budget: int | None = Non
     first).  ``strategy``, ``budget``, ``pop_size`` and ``seed`` default to the
     ``--wpgen-*`` options / ini settings; ``--wpgen-budget``, ``--wpgen-seed`` and
     ``--wpgen-strategy`` given on the command line override the marker.  The test
-    function takes a ``case`` argument (:class:`~pytest_wpgen.case.CaseUnderTest`).
+    function takes a ``case`` argument (:class:`~pytest_wpgen.testing.case.CaseUnderTest`).
     """
     spec = SearchSpec(vessel=vessel, strategy=strategy, budget=budget, pop_size=pop_size, seed=seed,
                       cases=cases, max_cases=max_cases)
@@ -125,7 +125,7 @@ def _searching_test(oracle: Callable) -> Callable:
     @functools.wraps(oracle)
     def searching_test(*args: Any, **kwargs: Any) -> None:
         __tracebackhide__ = True              # a failure's traceback starts in the user's function
-        from .plugin import run_marked_test
+        from .hooks import run_marked_test
 
         request = kwargs.pop("request") if added_request else kwargs["request"]
         run_marked_test(request.node, oracle, args, kwargs)

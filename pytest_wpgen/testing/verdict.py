@@ -2,17 +2,17 @@
 
 :class:`OracleRun` is what the plugin hands a marked test to.  Given the user's
 oracle (the test function applied to one case), the search's result and the
-:class:`~pytest_wpgen.options.Settings`, :meth:`OracleRun.run`
+:class:`~pytest_wpgen.plugin.options.Settings`, :meth:`OracleRun.run`
 
-1. replays the failing examples stored for the test (:mod:`~pytest_wpgen.database`),
+1. replays the failing examples stored for the test (:mod:`~pytest_wpgen.testing.database`),
 2. calls the oracle on them and on the search's selected cases,
-3. shrinks the closest failing case toward the plan (:mod:`~pytest_wpgen.shrinking`),
+3. shrinks the closest failing case toward the plan (:mod:`~pytest_wpgen.testing.shrinking`),
 4. stores the failures and updates the replay history,
-5. writes recordings (:mod:`~pytest_wpgen.recording`),
-6. summarises the search (:class:`~pytest_wpgen.gating.SearchStatistics`),
+5. writes recordings (:mod:`~pytest_wpgen.evidence.recording`),
+6. summarises the search (:class:`~pytest_wpgen.testing.gating.SearchStatistics`),
 
 and returns a :class:`Verdict`.  Every waypoint set is evaluated with one
-:class:`~pytest_wpgen.evaluate.EvaluationTask` built once per test.
+:class:`~pytest_wpgen.engine.evaluate.EvaluationTask` built once per test.
 """
 
 from __future__ import annotations
@@ -28,9 +28,9 @@ from .case import CaseUnderTest, waypoints_literal
 from .checking import CaseFailure, CaseSkip, check_case, closest_failure, failure_note, select_cases
 from .database import ExampleDatabase, StoredExample
 from .gating import SearchStatistics
-from .options import EffectiveSearch, Settings, flag
+from ..plugin.options import EffectiveSearch, Settings, flag
 from .progress import TestProgress
-from .recording import (RecordingError, case_summary, recording_file_name, remove_recordings, test_file_stem,
+from ..evidence.recording import (RecordingError, case_summary, recording_file_name, remove_recordings, test_file_stem,
                         write_recording)
 
 __all__ = ["OracleRun", "Verdict", "evaluate_waypoints", "plan_unstable"]
@@ -46,9 +46,9 @@ def _evaluation_task(vessel: Any, profile: Any = None, simulation_timeout: float
     """The search space and evaluation task of ``vessel`` under ``profile`` (a name; default the paper's):
     its depth bounds and rating, its classifier and fit_unstable denominator; each simulation
     limited to ``simulation_timeout`` seconds (None: no limit)."""
-    from . import profiles
-    from .evaluate import EvaluationTask
-    from .search import SearchSpace
+    from .. import profiles
+    from ..engine.evaluate import EvaluationTask
+    from ..engine import SearchSpace
 
     profile = profiles.get(profile)
     vessel = profile.vessel_for(vessel)
@@ -60,9 +60,9 @@ def _evaluation_task(vessel: Any, profile: Any = None, simulation_timeout: float
 
 
 def evaluate_waypoints(vessel: Any, waypoints: Any, profile: Any = None, simulation_timeout: float | None = None):
-    """The search's summary (a :class:`~pytest_wpgen.search.Case`) of one waypoint set on the plan,
+    """The search's summary (a :class:`~pytest_wpgen.engine.Case`) of one waypoint set on the plan,
     under ``profile`` (default the paper's), its simulation limited to ``simulation_timeout`` s."""
-    from .evaluate import evaluate_case
+    from ..engine.evaluate import evaluate_case
 
     _, task = _evaluation_task(vessel, profile, simulation_timeout)
     task.vessel.validate_plan(waypoints)
@@ -76,7 +76,7 @@ def plan_unstable(vessel: Any, profile: Any = None, simulation_timeout: float | 
     ``vessel`` is a registered name (its registered navigation: MSS's for the MSS vessels)
     or a vessel instance, taken as given.
     """
-    from . import vessels
+    from .. import vessels
 
     if isinstance(vessel, str):
         vessel = vessels.get(vessel)
@@ -181,7 +181,7 @@ class OracleRun:
     failure_types : exceptions that fail a case besides ``Exception`` (``pytest.fail``'s).
     skip_types : exceptions that skip a case (``pytest.skip``'s).
     reference_unstable : fit_unstable of the plan under MSS navigation (:func:`plan_unstable`).
-    progress : called with a :class:`~pytest_wpgen.progress.TestProgress` after each case checked,
+    progress : called with a :class:`~pytest_wpgen.testing.progress.TestProgress` after each case checked,
         simulation spent shrinking and recording written; ``started`` is when the test began
         (``time.perf_counter()``, its search included).
     """
@@ -208,7 +208,7 @@ class OracleRun:
     # ---- cases --------------------------------------------------------------------------
     def evaluate(self, waypoints: Any):
         """The search's summary of one waypoint set (``ValueError`` if it is no plan for the vessel)."""
-        from .evaluate import evaluate_case
+        from ..engine.evaluate import evaluate_case
 
         self.vessel.validate_plan(waypoints)
         return evaluate_case(self.task, waypoints)
@@ -271,7 +271,7 @@ class OracleRun:
         A case whose simulation ran out of the time limit fails as such: the oracle, whose
         ``case.trajectory`` would simulate it again, is not called.
         """
-        from .evaluate import timed_out
+        from ..engine.evaluate import timed_out
 
         if timed_out(case.case):
             return CaseFailure(case, timelimit.CaseTimeout(
@@ -394,7 +394,7 @@ class OracleRun:
     def record(self, cases: Sequence[CaseUnderTest], failures: Sequence[CaseFailure]):
         """Replace the test's previous recordings with those of :meth:`to_record`; return (path of
         the closest failing case's recording, problem, (path, what it shows) of each recording)."""
-        from .evaluate import timed_out
+        from ..engine.evaluate import timed_out
 
         chosen = self.to_record(cases, failures)
         if self.settings.record == "none":
@@ -443,12 +443,12 @@ class OracleRun:
 
     def summarise(self, result: Any, wall: float, n_checked: int, n_failed: int, n_replayed: int,
                   n_skipped: int = 0) -> SearchStatistics:
-        """The search's statistics (hypervolume on the fixed scale of :mod:`~pytest_wpgen.gating`).
+        """The search's statistics (hypervolume on the fixed scale of :mod:`~pytest_wpgen.testing.gating`).
 
         ``n_failed`` counts checked cases only (never the shrunk case): the number the
         failure message reports and the ``failures:`` gate compares.
         """
-        from .analysis import hypervolume_2d, normalised_objectives
+        from ..analysis import hypervolume_2d, normalised_objectives
 
         front = list(result.front)
         objectives = normalised_objectives([c.dist for c in front], [c.unstable for c in front],

@@ -15,7 +15,7 @@ from __future__ import annotations
 import os
 from typing import Any
 
-from .validation import integer
+from ..validation import integer
 
 __all__ = ["parse_workers", "is_scheduler_address", "available_cores", "AUTO"]
 

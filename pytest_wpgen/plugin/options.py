@@ -21,9 +21,9 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from . import approaches
-from .validation import integer
-from .workers import parse_workers
+from ..engine import approaches
+from ..validation import integer
+from ..engine.workers import parse_workers
 
 __all__ = ["Option", "Settings", "option", "options", "flag", "parse_settings", "EffectiveSearch", "effective_search",
            "DEFAULT_BUDGET", "DEFAULT_SEED", "DEFAULT_STRATEGY", "DEFAULT_POP_SIZE", "DEFAULT_SHRINK_BUDGET",
@@ -105,7 +105,7 @@ def _workers(flag: str, value: Any, rootdir: Path) -> int | str:
 
 def _folder(default: str, none_disables: bool = False) -> Parser:
     """A folder relative to the rootdir.  Whether it is writable is checked when a marked test
-    first writes there (:func:`pytest_wpgen.plugin.run_marked_test`), never at configuration:
+    first writes there (:func:`pytest_wpgen.plugin.hooks.run_marked_test`), never at configuration:
     a session without marked tests must run in a read-only project."""
     def parse(flag: str, value: Any, rootdir: Path) -> Path | None:
         if none_disables and value == "none":
@@ -124,7 +124,7 @@ def _seconds(flag: str, value: Any, rootdir: Path) -> float | None:
         raise ValueError(f"{flag} must be a number of seconds; got {value!r}") from None
     if not math.isfinite(seconds) or seconds <= 0:
         raise ValueError(f"{flag} must be a positive number of seconds; got {value!r}")
-    from .timelimit import supported
+    from ..testing.timelimit import supported
 
     if not supported():
         raise ValueError(f"{flag} needs SIGALRM (a Unix main thread), which this platform does not have")
@@ -142,7 +142,7 @@ def _name(flag: str, value: Any, rootdir: Path) -> str | None:
 def _gates(flag: str, value: Any, rootdir: Path) -> tuple:
     if not value:
         return ()
-    from .gating import parse_fail_criteria
+    from ..testing.gating import parse_fail_criteria
 
     try:
         return parse_fail_criteria(value)
@@ -220,7 +220,7 @@ class Settings:
 
 
 def _profiles():
-    from . import profiles
+    from .. import profiles
 
     return profiles
 

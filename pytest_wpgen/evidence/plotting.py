@@ -2,7 +2,7 @@
 
 Plan views are North-East with East to the right and North up (x north, y east
 in NED), metres; depth panels show z (m, down) against time (s).  Paths are solid
-lines coloured by each leg's class (:mod:`pytest_wpgen.colours`, the colours of the
+lines coloured by each leg's class (:mod:`pytest_wpgen.evidence.colours`, the colours of the
 recordings); waypoint sets are dashed.  Used by the ``wpgen`` command and the
 campaign's pictures; importable on its own.
 """
@@ -17,7 +17,7 @@ from typing import Any
 import numpy as np
 
 from .colours import AFTER_LAST_COLOUR, LEG_CLASS_COLOURS, SWITCH_COLOUR, WAYPOINT_COLOUR, hex_colour
-from .describe import case_label, missed_waypoint
+from ..testing.describe import case_label, missed_waypoint
 
 __all__ = ["plot_simulation", "simulation_figure", "plot_search", "search_figure", "front_sample", "front_selection",
            "draw_legs", "draw_depth", "draw_objective_space", "class_legend_handles", "limit_to_waypoints"]
@@ -124,7 +124,7 @@ def simulation_figure(trajectory: Any, title: str | None = None, *, r_switch: fl
     """Plan (waypoints, switching circles of radius ``r_switch`` m) and the path of one run, legs
     coloured by class (classified when ``leg_classes`` is None); a depth profile with each leg's
     target depth for a 3-D plan.  Waypoint switches are marked on both panels."""
-    from .oracles.classify import classify_trajectory
+    from ..engine.classify import classify_trajectory
 
     plt = _pyplot()
     classes = tuple(leg_classes) if leg_classes is not None else classify_trajectory(trajectory)
@@ -217,7 +217,7 @@ def search_figure(result: Any, vessel: Any, max_paths: int = 8, trajectories: Se
     if trajectories is None:
         trajectories = [vessel.simulate(front[i].waypoints) for i in chosen]
     original = vessel.simulate(result.plan)
-    from .oracles.classify import ClassifierSettings, classify_trajectory
+    from ..engine.classify import ClassifierSettings, classify_trajectory
 
     classifier = result.settings.get("classifier")
     settings = ClassifierSettings() if classifier is None else ClassifierSettings.from_dict(classifier)

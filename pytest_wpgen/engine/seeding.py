@@ -14,7 +14,7 @@ from __future__ import annotations
 import numpy as np
 from pymoo.core.sampling import Sampling
 
-from .. import approaches
+from . import approaches
 from .space import SearchSpace, redraw_until_feasible
 
 __all__ = ["SEEDINGS", "closeness_seed_raw", "closeness_seeds", "initial_population", "WaypointSampling"]

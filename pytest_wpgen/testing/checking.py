@@ -79,7 +79,7 @@ def check_case(oracle: Callable[[CaseUnderTest], Any], case: CaseUnderTest, *,
     not checked anything: that is a failure, never a pass; so is one that returns anything
     but None (``return case.dist < 0.5`` checks nothing), as under Hypothesis' ``@given``.
     ``timeout`` (s) fails a
-    case that runs longer with :class:`~pytest_wpgen.timelimit.CaseTimeout`.
+    case that runs longer with :class:`~pytest_wpgen.testing.timelimit.CaseTimeout`.
     """
     __tracebackhide__ = True                  # pytest: the traceback starts in the oracle
     try:

@@ -10,7 +10,7 @@ from __future__ import annotations
 from typing import Any
 
 from .describe import NUMBERING, missed_waypoint, waypoint_offsets
-from .waypoints import Waypoints
+from ..waypoints import Waypoints
 
 __all__ = ["CaseUnderTest", "waypoints_literal"]
 
@@ -104,7 +104,7 @@ class CaseUnderTest:
 
     def offsets(self):
         """The moved waypoints and their offsets from the plan
-        (:class:`~pytest_wpgen.describe.WaypointOffset`, m, NED)."""
+        (:class:`~pytest_wpgen.testing.describe.WaypointOffset`, m, NED)."""
         return waypoint_offsets(self.plan, self.waypoints)
 
     def describe(self) -> str:

@@ -15,7 +15,7 @@ A recording holds, in the NED world frame (x north, y east, z down, m):
 * ``attitude/{roll,pitch,yaw}`` (rad), ``tracking/{cross_track,vertical_track}`` (m) and,
   for a 3-D plan, ``depth/{depth,target}`` (m, the active leg's target depth) on the ``t``
   timeline (s), logged as whole columns;
-* ``legend``: the colour map (:mod:`pytest_wpgen.colours`) as labelled swatches;
+* ``legend``: the colour map (:mod:`pytest_wpgen.evidence.colours`) as labelled swatches;
 * ``summary``: a short Markdown text of the case (:func:`case_summary`);
 * ``adaptation`` (only for a run with adaptations): one text event per navigation change
   and ``adaptation/count``, the number of changes so far.
@@ -38,7 +38,7 @@ import numpy as np
 
 from .colours import (AFTER_LAST_COLOUR, LEG_CLASS_COLOURS, PLAN_COLOUR, SWITCH_COLOUR, VESSEL_COLOUR,
                       WAYPOINT_COLOUR, class_colour)
-from .describe import NUMBERING, format_seconds, leg_rows, missed_waypoint, waypoint_offsets
+from ..testing.describe import NUMBERING, format_seconds, leg_rows, missed_waypoint, waypoint_offsets
 
 __all__ = ["RecordingError", "write_recording", "case_summary", "safe_file_stem", "test_file_stem", "LEG_CLASS_COLOURS",
            "LEGEND", "focus_leg", "recording_file_name", "remove_recordings"]
@@ -128,7 +128,7 @@ def focus_leg(leg_classes: Sequence[str]) -> int | None:
 
 def case_summary(title: str, case: Any, *, error: BaseException | None = None, message_lines: int = 6) -> str:
     """The recording's short Markdown summary of ``case`` (a
-    :class:`~pytest_wpgen.case.CaseUnderTest`): verdict, the oracle's message (first lines),
+    :class:`~pytest_wpgen.testing.case.CaseUnderTest`): verdict, the oracle's message (first lines),
     the objectives, a per-leg table and the moved waypoints with their offsets."""
     lines = [f"### {title}", ""]
     if error is None:

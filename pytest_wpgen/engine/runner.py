@@ -22,12 +22,12 @@ from typing import Any
 
 import numpy as np
 
-from .. import approaches
+from . import approaches
 from .. import profiles
-from ..describe import missed_waypoint
-from ..evaluate import EvaluationTask, make_evaluator
-from ..fitness import UNSTABLE_DENOMINATORS
-from ..oracles.classify import ClassifierSettings
+from ..testing.describe import missed_waypoint
+from .evaluate import EvaluationTask, make_evaluator
+from .fitness import UNSTABLE_DENOMINATORS
+from .classify import ClassifierSettings
 from ..validation import integer
 from ..vessels import Vessel, is_vessel
 from ..vessels import get as get_vessel
@@ -142,7 +142,7 @@ def _with_classes(case: Case, again: Case, index: int, error: type[Exception] = 
 
 def _unreached_waypoint(case: Case) -> int | None:
     """The first waypoint (1-based) the guidance of an unclassified case never switched past, or None:
-    what :func:`~pytest_wpgen.describe.missed_waypoint` says of its classes under the guidance's leg split."""
+    what :func:`~pytest_wpgen.testing.describe.missed_waypoint` says of its classes under the guidance's leg split."""
     n_legs = len(case.leg_counts)
     completed = min(len(case.switch_times), n_legs)
     return None if completed == n_legs else completed + 2
@@ -533,7 +533,7 @@ def run_search(vessel: Any, strategy: str = "comb", budget: int = 10_000, pop_si
     pop_size : NSGA-II population size / random-search batch size (>= 2; paper 10).
     seed : seeds everything random (a non-negative int; None draws one, recorded in the result).
     workers : 1 (serial), k > 1 processes, ``"auto"``, a ``distributed.Client``, a
-        Dask scheduler address, or an :class:`~pytest_wpgen.evaluate.Evaluator`.
+        Dask scheduler address, or an :class:`~pytest_wpgen.engine.evaluate.Evaluator`.
         Each population is evaluated as one batch, split into one contiguous
         share per worker.  Results do not depend on it.
     progress : called with a :class:`SearchProgress` after every batch.
@@ -546,7 +546,7 @@ def run_search(vessel: Any, strategy: str = "comb", budget: int = 10_000, pop_si
         ``settings["profile"]``.
     classifier : leg-classification settings (default: the profile's for this vessel).
     unstable_denominator : ``"plan"`` (paper) or ``"switch"`` (authors' code), see
-        :mod:`pytest_wpgen.fitness` (default: the profile's).
+        :mod:`pytest_wpgen.engine.fitness` (default: the profile's).
     classify_cases : whose legs are classified: ``True`` / ``"all"`` (default) every
         case's, as it is evaluated; ``"front"`` only those of the cases a verdict
         reads, the front of all evaluations and the final population, simulated
@@ -556,7 +556,7 @@ def run_search(vessel: Any, strategy: str = "comb", budget: int = 10_000, pop_si
         fronts afterwards).  Unclassified cases have empty ``leg_classes``.
     simulation_timeout : seconds one simulation may take (None: no limit); a longer one
         is stopped and its case is diverged, with ``error`` saying it timed out
-        (:func:`pytest_wpgen.evaluate.timed_out`).
+        (:func:`pytest_wpgen.engine.evaluate.timed_out`).
 
     Raises ``ValueError`` naming the value for bad arguments (unknown strategy or
     vessel, budget <= 0 or < pop_size, pop_size < 2, Δ <= 0, an infeasible plan).

@@ -18,7 +18,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .waypoints import Waypoints
+from ..waypoints import Waypoints
 
 __all__ = ["ShrinkResult", "shrink"]
 

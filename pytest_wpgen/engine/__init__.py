@@ -30,7 +30,7 @@ _LAZY = {
 
 def __getattr__(name: str) -> Any:
     if name not in _LAZY:
-        raise AttributeError(f"module 'pytest_wpgen.search' has no attribute {name!r}")
+        raise AttributeError(f"module 'pytest_wpgen.engine' has no attribute {name!r}")
     value = getattr(importlib.import_module(_LAZY[name], __name__), name)
     globals()[name] = value
     return value

@@ -42,8 +42,8 @@ from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any
 
-from .files import atomic_write_text, create_once, read_json
-from .recording import safe_file_stem
+from ..files import atomic_write_text, create_once, read_json
+from ..evidence.recording import safe_file_stem
 
 __all__ = ["ExampleDatabase", "StoredExample", "KEEP_PASSING_RUNS", "MAX_EXAMPLES", "configuration_key"]
 

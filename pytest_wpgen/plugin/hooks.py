@@ -1,9 +1,9 @@
 """pytest glue for pytest-wpgen: options, the ``wpgen_search`` marker, fixtures, reporting.
 
 Everything of substance lives in the core: the options and their parsing in
-:mod:`pytest_wpgen.options`, a marked test's checking, shrinking, storing, recording
-and statistics in :class:`pytest_wpgen.verdict.OracleRun`, the search in
-:mod:`pytest_wpgen.search`.  This module only connects them to pytest: it registers
+:mod:`pytest_wpgen.plugin.options`, a marked test's checking, shrinking, storing, recording
+and statistics in :class:`pytest_wpgen.testing.verdict.OracleRun`, the search in
+:mod:`pytest_wpgen.engine`.  This module only connects them to pytest: it registers
 the options, provides the fixtures, runs the search once per configuration per
 session, hands each marked test to an ``OracleRun`` and reports.  Plugin state is
 kept in ``config.stash``, never in module globals.
@@ -30,11 +30,11 @@ from .options import parse_settings as _parse_settings
 # Nothing heavy at import: pytest loads this module in every session of an environment
 # where pytest-wpgen is installed.  The vessels (numba), the search (pymoo) and the
 # core's checking are imported when a test uses a vessel fixture or the marker.
-from .progress import TestProgress          # both light: pytest's own modules and the stdlib
+from ..testing.progress import TestProgress          # both light: pytest's own modules and the stdlib
 from .terminal import PROGRESS_WHEN, ProgressWriter, failure_representation
 
 
-# ---- options: one table, pytest_wpgen.options.Settings --------------------------------
+# ---- options: one table, pytest_wpgen.plugin.options.Settings --------------------------------
 def pytest_addoption(parser: pytest.Parser) -> None:
     group = parser.getgroup("wpgen", "pytest-wpgen: search for waypoint changes that break navigation")
     for opt in options():
@@ -48,7 +48,7 @@ def pytest_addoption(parser: pytest.Parser) -> None:
 
 
 def parse_settings(config: pytest.Config) -> Settings:
-    """The plugin's :class:`~pytest_wpgen.options.Settings` (a bad value is a ``pytest.UsageError``)."""
+    """The plugin's :class:`~pytest_wpgen.plugin.options.Settings` (a bad value is a ``pytest.UsageError``)."""
     ini_of = {opt.flag: opt.ini for opt in options()}
 
     def lookup(flag: str) -> tuple[Any, bool]:
@@ -95,7 +95,7 @@ def pytest_configure(config: pytest.Config) -> None:
     settings = config.stash[SETTINGS_KEY]
     if settings.compare:
         try:
-            from .gating import load_statistics
+            from ..testing.gating import load_statistics
 
             load_statistics(settings.rootdir, settings.compare)
         except ValueError as exc:
@@ -116,7 +116,7 @@ def wpgen_navigation():
 
 def apply_navigation(vessel: Any, navigation: Any) -> Any:
     """``vessel`` with the navigation the ``wpgen_navigation`` fixture gives for it."""
-    from . import vessels
+    from .. import vessels
 
     if navigation is None:
         return vessel
@@ -139,7 +139,7 @@ def apply_navigation(vessel: Any, navigation: Any) -> Any:
 
 def _vessel_fixture(name: str):
     def fixture(wpgen_navigation):
-        from . import vessels
+        from .. import vessels
 
         return apply_navigation(vessels.get(name), wpgen_navigation)
 
@@ -155,7 +155,7 @@ def _register_vessel_fixtures(manager: pytest.PytestPluginManager) -> None:
     A plugin module registered after collection still serves its fixtures: pytest looks up a
     fixture it did not know at collection when the test is set up.
     """
-    from . import vessels
+    from .. import vessels
 
     for name in vessels.names():
         plugin_name = f"wpgen-vessel-{name}"
@@ -331,9 +331,9 @@ def _search_result(config: pytest.Config, run: EffectiveSearch, vessel: Any, tes
     front's leg classes, so a search first needed by one classifies just those
     (``classify_cases="front"``): that saves the classification's share of every
     evaluation (a fifth to a third).  A later test of the same search that selects from every case gets
-    the rest classified then (:func:`~pytest_wpgen.search.classify_all`).
+    the rest classified then (:func:`~pytest_wpgen.engine.classify_all`).
     """
-    from .search import classify_all, run_search
+    from ..engine import classify_all, run_search
 
     state = config.stash[STATE_KEY]
     profile = config.stash[SETTINGS_KEY].profile
@@ -341,7 +341,7 @@ def _search_result(config: pytest.Config, run: EffectiveSearch, vessel: Any, tes
     key = (run, repr(vessel), profile)          # the vessel with its parameters and its navigation
     if key not in state.searches:
         if writer is not None and writer.enabled:
-            from .vessels import compile_notice
+            from ..vessels import compile_notice
 
             notice = compile_notice(vessel, (run.pop_size, "lean"), (1, "full"))
             if notice:
@@ -364,8 +364,8 @@ def _search_result(config: pytest.Config, run: EffectiveSearch, vessel: Any, tes
 
 
 def evaluate_waypoints(vessel: Any, waypoints: Any):
-    """The search's summary (a :class:`~pytest_wpgen.search.Case`) of one waypoint set on the plan."""
-    from .verdict import evaluate_waypoints as evaluate
+    """The search's summary (a :class:`~pytest_wpgen.engine.Case`) of one waypoint set on the plan."""
+    from ..testing.verdict import evaluate_waypoints as evaluate
 
     return evaluate(vessel, waypoints)
 
@@ -373,7 +373,7 @@ def evaluate_waypoints(vessel: Any, waypoints: Any):
 def _reference_unstable(config: pytest.Config, reference: Any) -> float:
     """fit_unstable of the plan under the vessel as registered or given (before ``wpgen_navigation``),
     simulated once per session."""
-    from .verdict import plan_unstable
+    from ..testing.verdict import plan_unstable
 
     cache = config.stash[STATE_KEY].reference_unstable
     profile = config.stash[SETTINGS_KEY].profile
@@ -386,7 +386,7 @@ def _reference_unstable(config: pytest.Config, reference: Any) -> float:
 def run_marked_test(item: pytest.Function, oracle: Any, args: tuple, kwargs: dict) -> None:
     """Run a ``@wpgen.search`` test: its search, then ``oracle(*args, **kwargs)`` once per case.
 
-    Called by the test that the decorator made (:mod:`pytest_wpgen.marker`), which pytest
+    Called by the test that the decorator made (:mod:`pytest_wpgen.plugin.marker`), which pytest
     runs as any other test; ``kwargs`` are the test's fixtures (``case`` among them).
     Returns None when every checked case passed; raises the closest failing case's
     error, ``pytest.skip`` when the oracle skipped itself on every case, and fails a test
@@ -401,10 +401,10 @@ def run_marked_test(item: pytest.Function, oracle: Any, args: tuple, kwargs: dic
     settings = config.stash[SETTINGS_KEY]
     spec = _item_spec(item)
     search = effective_search(spec, settings)        # its ValueError is a usage error at collection
-    from .verdict import OracleRun
+    from ..testing.verdict import OracleRun
 
     slot: _CaseSlot = kwargs["case"]
-    from . import profiles
+    from .. import profiles
 
     _check_writable_folders(settings)
     reference = spec.resolve_vessel()          # a registered name's vessel, or the instance given
@@ -445,7 +445,7 @@ def run_marked_test(item: pytest.Function, oracle: Any, args: tuple, kwargs: dic
 
 def _check_writable_folders(settings: Settings) -> None:
     """The folders a marked test writes, checked before its search (a failure naming the option)."""
-    from .files import check_writable_folder
+    from ..files import check_writable_folder
 
     wanted = [("record_dir", settings.record_dir)] if settings.record != "none" else []
     if settings.db_dir is not None:
@@ -494,13 +494,13 @@ class _SessionReporter:
             return
         for name, value in report.user_properties:
             if name == "wpgen":
-                from .gating import SearchStatistics
+                from ..testing.gating import SearchStatistics
 
                 self.config.stash[STATE_KEY].statistics[report.nodeid] = SearchStatistics.from_dict(value)
 
     def _comparison(self):
         settings = self.config.stash[SETTINGS_KEY]
-        from .gating import compare_statistics, load_statistics
+        from ..testing.gating import compare_statistics, load_statistics
 
         return compare_statistics(load_statistics(settings.rootdir, settings.compare),
                                   self.config.stash[STATE_KEY].statistics, settings.compare_fail)
@@ -512,7 +512,7 @@ class _SessionReporter:
         settings = self.config.stash[SETTINGS_KEY]
         state = self.config.stash[STATE_KEY]
         if settings.save and state.statistics:
-            from .gating import save_statistics
+            from ..testing.gating import save_statistics
 
             save_statistics(settings.rootdir, settings.save, state.statistics)
         if settings.compare and any(row.violations for row in self._comparison()):
