@@ -15,6 +15,7 @@ theme:
     - navigation.top
     - content.code.copy
     - toc.follow
+    - toc.integrate
   palette:
     - scheme: default
       toggle:
@@ -30,6 +31,9 @@ theme:
 exclude_docs: |
   /campaign/
   /hooks/
+
+extra_css:
+  - stylesheets/extra.css
 
 hooks:
   - docs/hooks/options_reference.py
