@@ -11,8 +11,11 @@
 ``search`` writes ``<out>/result.json`` (all cases, settings and seeds; read it
 back with ``SearchResult.load``) and ``<out>/search.png``, and shows a progress
 bar on stderr (plain lines when stderr is not a terminal).  Bad arguments exit
-with status 2 and a one-line message.  ``experiment``, ``report`` and ``verify`` are
-:mod:`pytest_wpgen.analysis.commands`.
+with status 2 and a one-line message.  ``experiment``, ``report`` and ``verify`` come with the
+``wpgen-experiments`` distribution (``pip install -e ./experiments`` in this repository): an installed
+package adds subcommands to ``wpgen`` with an entry point of the group ``pytest_wpgen.commands``
+(:data:`COMMANDS_GROUP`), a function that takes argparse's ``subparsers`` and registers its commands,
+each setting ``handler(args, stdout, stderr) -> exit status``.
 """
 
 from __future__ import annotations
@@ -27,6 +30,8 @@ from pathlib import Path
 from typing import TextIO
 
 import numpy as np
+
+from .arguments import Parser, workers
 
 __all__ = ["main", "build_parser", "ProgressBar"]
 
@@ -78,11 +83,29 @@ class ProgressBar:
             self._next_report = np.floor(done * 10.0 + 1e-9) / 10.0 + 0.1
 
 
-class _Parser(argparse.ArgumentParser):
-    """argparse with a one-line error message (no usage dump); exits with status 2."""
+#: The entry-point group of packages that add subcommands to ``wpgen``.
+COMMANDS_GROUP = "pytest_wpgen.commands"
+
+#: Subcommands that the paper's evaluation adds, for a hint when it is not installed.
+EXPERIMENT_COMMANDS = ("experiment", "report", "verify")
+
+
+class _Parser(Parser):
+    """``wpgen``'s parser: says where the paper's evaluation commands come from when they are missing."""
 
     def error(self, message: str):
-        self.exit(2, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
+        if "invalid choice" in message and any(repr(c) in message for c in EXPERIMENT_COMMANDS):
+            message += ("; the paper's evaluation commands come with wpgen-experiments "
+                        "(pip install -e ./experiments in the pytest-wpgen repository)")
+        super().error(message)
+
+
+def _added_subcommands(subparsers) -> None:
+    """Let every installed package of :data:`COMMANDS_GROUP` register its subcommands."""
+    from importlib.metadata import entry_points
+
+    for entry in sorted(entry_points(group=COMMANDS_GROUP), key=lambda e: e.name):
+        entry.load()(subparsers)
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -91,7 +114,7 @@ def build_parser() -> argparse.ArgumentParser:
     from . import profiles, vessels
 
     parser = _Parser(prog="wpgen", description=__doc__.split("\n\n")[0])
-    sub = parser.add_subparsers(dest="command", required=True, metavar="{simulate,search,experiment,report,verify}")
+    sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
 
     sim = sub.add_parser("simulate", help="simulate a vessel over its MSS plan and summarise the run")
     sim.add_argument("vessel", choices=vessels.names())
@@ -106,7 +129,7 @@ def build_parser() -> argparse.ArgumentParser:
     search.add_argument("--budget", type=int, default=1000, help="number of simulations (default: 1000)")
     search.add_argument("--pop-size", type=int, default=10, help="population size (default: 10, as in the paper)")
     search.add_argument("--seed", type=int, default=0, help="random seed (default: 0)")
-    search.add_argument("--workers", type=_workers, default=1,
+    search.add_argument("--workers", type=workers, default=1,
                         help="1, a number of processes, 'auto', or a Dask scheduler address (default: 1)")
     search.add_argument("--out", required=True, metavar="DIR", help="directory for result.json and search.png")
     search.add_argument("--profile", default=profiles.DEFAULT, choices=profiles.names(),
@@ -114,19 +137,8 @@ def build_parser() -> argparse.ArgumentParser:
     search.add_argument("--no-plot", action="store_true", help="skip the PNG")
     search.add_argument("--quiet", action="store_true", help="no progress output")
 
-    from .analysis.commands import add_subcommands
-
-    add_subcommands(sub)      # experiment, report, verify (the paper's evaluation campaign)
+    _added_subcommands(sub)   # experiment, report, verify (wpgen-experiments), when installed
     return parser
-
-
-def _workers(text: str) -> int | str:
-    from .engine.workers import parse_workers
-
-    try:
-        return parse_workers(text)
-    except ValueError as exc:
-        raise argparse.ArgumentTypeError(str(exc)) from None
 
 
 def _simulate(args: argparse.Namespace, out: TextIO) -> int:

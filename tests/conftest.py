@@ -2,31 +2,14 @@
 
 from __future__ import annotations
 
-import os
 import sys
 from pathlib import Path
 
 import pytest
-from hypothesis import HealthCheck, settings
 
 from pytest_wpgen import vessels
 
-# Compiled kernels pay their (cached) compile cost on first call: no per-example
-# deadline.  On CI (CI set) the examples are also derandomized, kept out of the example
-# database and printed as reproduction blobs -- what Hypothesis' own "ci" profile does, written
-# out here because that profile only exists from Hypothesis 6.131 on and we support 6.100.2.
-settings.register_profile("wpgen", deadline=None)
-settings.register_profile(
-    "wpgen-ci",
-    deadline=None,
-    derandomize=True,
-    database=None,
-    print_blob=True,
-    suppress_health_check=[HealthCheck.too_slow],
-)
-settings.load_profile("wpgen-ci" if os.environ.get("CI") else "wpgen")
 
-pytest_plugins = ["pytester"]
 
 # The worked example's own vessel (example_tests/own_vessel/nomoto.py), registered as a team
 # registers theirs, so that every test over ``vessels.names()`` also covers a user vessel.
@@ -54,7 +37,7 @@ def _engine_loaded():
     from pytest_wpgen import vessels
     from pytest_wpgen.engine import run_search
 
-    import pytest_wpgen.analysis  # noqa: F401 - hypervolume, statistics
+    import pytest_wpgen.engine.hypervolume  # noqa: F401 - the gate's hypervolume
     import pytest_wpgen.testing.verdict  # noqa: F401 - the plugin's core
 
     # dask.distributed too: imported inside a test that uses pytester, it would be dropped

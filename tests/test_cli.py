@@ -179,3 +179,21 @@ def test_time_left_is_extrapolated_from_the_batches_after_the_first():
     assert "time left known after the next batch" in first
     assert "~9 s left" in second                # 890 evaluations at 100 per second
     assert "~0 s left" in last
+
+
+def test_the_evaluation_commands_say_where_they_come_from_when_wpgen_experiments_is_missing(monkeypatch, capsys):
+    import pytest_wpgen.cli as cli
+
+    monkeypatch.setattr(cli, "_added_subcommands", lambda subparsers: None)     # no package adds commands
+    status, _, _ = run("report", ".")
+    assert status == 2
+    err = capsys.readouterr().err                   # argparse writes its error itself
+    assert "invalid choice: 'report'" in err and "wpgen-experiments" in err and "pip install -e ./experiments" in err
+
+
+def test_installed_packages_add_their_subcommands(capsys):
+    status, _, _ = run("--help")
+    assert status == 0
+    out = capsys.readouterr().out                   # argparse prints the help itself
+    for command in ("simulate", "search", "experiment", "report", "verify"):
+        assert command in out

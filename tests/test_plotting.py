@@ -14,8 +14,6 @@ import numpy as np  # noqa: E402
 import pytest  # noqa: E402
 
 from pytest_wpgen import vessels  # noqa: E402
-from pytest_wpgen.analysis.plots import CLASS_COLOURS  # noqa: E402
-from pytest_wpgen.evidence.colours import LEG_CLASS_COLOURS, hex_colour  # noqa: E402
 from pytest_wpgen.testing.describe import case_label, missed_waypoint  # noqa: E402
 from pytest_wpgen.evidence.plotting import (draw_objective_space, front_sample, front_selection,  # noqa: E402
                                    simulation_figure)
@@ -70,11 +68,6 @@ def test_a_missed_waypoint_does_not_set_the_objective_scale():
     staircase = next(line for line in ax.get_lines() if line.get_drawstyle() == "steps-post")
     assert staircase.get_label() == "Pareto front (3)"
     plt.close(fig)
-
-
-def test_pictures_and_recordings_share_the_class_colours():
-    assert CLASS_COLOURS == {k: hex_colour(v) for k, v in LEG_CLASS_COLOURS.items()}
-    assert len(set(CLASS_COLOURS.values())) == 3
 
 
 @pytest.fixture(scope="module")

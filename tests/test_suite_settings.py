@@ -40,7 +40,7 @@ def test_the_suite_loads_its_hypothesis_profile_without_hypothesis_own_ci_profil
     if ci is not None:
         env["CI"] = ci
     done = subprocess.run(
-        [sys.executable, "-c", LOAD_CONFTEST_WITHOUT_A_CI_PROFILE, str(TESTS / "conftest.py")],
+        [sys.executable, "-c", LOAD_CONFTEST_WITHOUT_A_CI_PROFILE, str(TESTS.parent / "conftest.py")],
         env=env,
         capture_output=True,
         text=True,

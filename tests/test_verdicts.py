@@ -322,7 +322,8 @@ def test_the_junit_message_keeps_the_wpgen_summary_within_pytests_500_characters
 
 
 # ---- a plugin that costs nothing when unused --------------------------------------------------
-HEAVY = ("numba", "pymoo", "scipy", "numpy", "pytest_wpgen.vessels", "pytest_wpgen.engine.runner", "pytest_wpgen.engine.evaluate")
+HEAVY = ("numba", "pymoo", "scipy", "numpy", "pytest_wpgen.vessels", "pytest_wpgen.engine.runner", "pytest_wpgen.engine.evaluate",
+         "wpgen_experiments")
 
 PLAIN_SESSION = """
 import sys

@@ -62,6 +62,8 @@ def test_the_wheel_installed_read_only_searches_and_runs_a_marked_test(tmp_path)
     in_tree = {str(p.relative_to(ROOT)) for p in (ROOT / "pytest_wpgen").rglob("*.py")}
     assert packaged == in_tree, "the wheel lacks modules"
     assert not any(n.startswith(("tests/", "docs/")) for n in names), "the wheel carries test data"
+    assert not any(n.startswith(("wpgen_experiments/", "experiments/")) for n in names), \
+        "the plugin's wheel carries the paper's evaluation (a distribution of its own)"
 
     # a folder everyone may read (pytest's tmp_path is private to us) for the venv and the project
     shared = Path(tempfile.mkdtemp(prefix="wpgen-wheel-"))

@@ -7,8 +7,7 @@ option: its flag and value, its ini name, its default and its help, all read fro
 build time, so the page cannot fall behind the code. A page without the marker, or a module
 without options, fails the build.
 
-The module is looked up under each name of :data:`OPTIONS_MODULES` in turn (the plugin's options
-are moving into ``pytest_wpgen/plugin/``); the repository this file belongs to is put first on
+The module is :data:`OPTIONS_MODULE`; the repository this file belongs to is put first on
 ``sys.path`` so that the checkout being documented is the one imported.
 """
 
@@ -21,8 +20,8 @@ import sys
 from pathlib import Path
 from types import ModuleType
 
-#: Where the options live, tried in order: the plugin's own package first, the old module second.
-OPTIONS_MODULES = ("pytest_wpgen.plugin.options", "pytest_wpgen.options")
+#: Where the options live.
+OPTIONS_MODULE = "pytest_wpgen.plugin.options"
 
 #: The line of docs/options.md that the generated reference replaces.
 PLACEHOLDER = "<!-- wpgen: options reference -->"
@@ -32,17 +31,10 @@ ROOT = Path(__file__).resolve().parents[2]
 
 
 def load_options_module() -> ModuleType:
-    """The first importable module of :data:`OPTIONS_MODULES` (from this checkout)."""
+    """:data:`OPTIONS_MODULE`, imported from this checkout."""
     if str(ROOT) not in sys.path:
         sys.path.insert(0, str(ROOT))
-    for name in OPTIONS_MODULES:
-        try:
-            return importlib.import_module(name)
-        except ModuleNotFoundError as exc:
-            # only "this module does not exist here"; an import error inside it is a real error
-            if exc.name is None or not (name == exc.name or name.startswith(exc.name + ".")):
-                raise
-    raise ModuleNotFoundError(f"none of {', '.join(OPTIONS_MODULES)} can be imported from {ROOT}")
+    return importlib.import_module(OPTIONS_MODULE)
 
 
 def declared_options(module: ModuleType) -> list[tuple[dataclasses.Field, object]]:

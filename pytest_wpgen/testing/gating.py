@@ -11,7 +11,7 @@ run with it and fails the session when the navigation got worse:
   cases closer to the plan: the navigation is easier to break.
 * ``failures:N`` - more than N additional failing cases.
 
-The hypervolume uses fixed normalisation (:func:`~pytest_wpgen.analysis.normalised_objectives`):
+The hypervolume uses fixed normalisation (:func:`~pytest_wpgen.engine.hypervolume.normalised_objectives`):
 fit_distWPs over the search space's largest distance, fit_unstable over the plan's
 own value under the vessel's MSS navigation, reference point (1, 0), so a baseline and
 a new run (with another navigation) are on one scale.

@@ -448,7 +448,7 @@ class OracleRun:
         ``n_failed`` counts checked cases only (never the shrunk case): the number the
         failure message reports and the ``failures:`` gate compares.
         """
-        from ..analysis import hypervolume_2d, normalised_objectives
+        from ..engine.hypervolume import hypervolume_2d, normalised_objectives
 
         front = list(result.front)
         objectives = normalised_objectives([c.dist for c in front], [c.unstable for c in front],

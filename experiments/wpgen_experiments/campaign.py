@@ -11,7 +11,7 @@ output folder::
 
 A campaign runs under one or more profiles (:mod:`pytest_wpgen.profiles`; the
 same seeds under each).  Result files are compact by default
-(:mod:`~pytest_wpgen.analysis.compact`: the fronts, their classes under every
+(:mod:`~wpgen_experiments.compact`: the fronts, their classes under every
 profile, the convergence history; small enough to commit, so a campaign can be
 resumed from the repository); ``result_form="full"`` keeps every case.  The
 search itself classifies nothing: the front members are re-simulated and
@@ -52,10 +52,10 @@ from typing import Any
 
 import numpy as np
 
-from ..engine import approaches
-from ..files import atomic_write_json, read_json
-from ..validation import integer
-from ..engine.workers import parse_workers
+from pytest_wpgen.engine import approaches
+from pytest_wpgen.files import atomic_write_json, read_json
+from pytest_wpgen.validation import integer
+from pytest_wpgen.engine.workers import parse_workers
 from .progress import CampaignProgress
 
 __all__ = [
@@ -157,8 +157,8 @@ class CampaignSpec:
     result_form: str = "compact"
 
     def __post_init__(self) -> None:
-        from .. import profiles as _profiles
-        from .. import vessels as _vessels
+        from pytest_wpgen import profiles as _profiles
+        from pytest_wpgen import vessels as _vessels
         from .compact import RESULT_FORMS
 
         object.__setattr__(self, "profiles", _names("profile", self.profiles, _profiles.names()))
@@ -208,9 +208,9 @@ def execute_task(task: CampaignTask) -> Any:
     its fronts are re-simulated and classified afterwards under every profile.
     The unit of work shipped to a process or a Dask worker (importable there).
     """
-    from .. import profiles
-    from .. import vessels as _vessels
-    from ..engine import run_search
+    from pytest_wpgen import profiles
+    from pytest_wpgen import vessels as _vessels
+    from pytest_wpgen.engine import run_search
     from .compact import compact_result, full_result
 
     profile = profiles.get(task.profile)
@@ -228,9 +228,9 @@ def execute_tasks(tasks: Sequence[CampaignTask]) -> list[Any]:
     vessel are simulated as one batch (:func:`~pytest_wpgen.run_searches`); each
     result equals :func:`execute_task`'s (but for its ``timing``).
     """
-    from .. import profiles
-    from .. import vessels as _vessels
-    from ..engine import run_searches
+    from pytest_wpgen import profiles
+    from pytest_wpgen import vessels as _vessels
+    from pytest_wpgen.engine import run_searches
     from .compact import compact_result, full_result
 
     chosen = [profiles.get(t.profile) for t in tasks]
@@ -291,7 +291,7 @@ def finished_result(task: CampaignTask, path: str | os.PathLike) -> tuple[bool, 
     resume).  Checked on the JSON fields (cheap: a resumed 10,000-evaluation
     campaign checks hundreds of files).
     """
-    from ..engine.result import RESULT_FORMAT
+    from pytest_wpgen.engine.result import RESULT_FORMAT
     from .compact import COMPACT_FORMAT
 
     path = Path(path)
@@ -503,7 +503,7 @@ def make_backend(workers: Any = "auto", scheduler: Any = None) -> LocalBackend |
         return DaskBackend(scheduler)
     workers = parse_workers(workers)
     if workers == "auto":
-        from ..engine.workers import available_cores
+        from pytest_wpgen.engine.workers import available_cores
 
         workers = available_cores()
     elif isinstance(workers, str):
@@ -526,8 +526,8 @@ def _versions() -> dict[str, str]:
         pymoo_version = "not installed"
     import numba
 
-    from .. import __version__
-    from ..vessels.vecmath import vector_path
+    from pytest_wpgen import __version__
+    from pytest_wpgen.vessels.vecmath import vector_path
 
     # the vector path changes results in the last bits (vessels.vecmath): runs are reproducible on one path
     return {"pytest_wpgen": __version__, "python": platform.python_version(), "numpy": np.__version__,
@@ -593,7 +593,7 @@ class CampaignOutcome:
 
 def _write_manifest(path: Path, spec: CampaignSpec, tasks: Sequence[CampaignTask], status: Mapping[str, dict],
                     sessions: list[dict]) -> None:
-    from .. import profiles
+    from pytest_wpgen import profiles
 
     atomic_write_json(path, {
         "format": CAMPAIGN_FORMAT,

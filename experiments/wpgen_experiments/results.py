@@ -30,9 +30,9 @@ from typing import Any
 
 import numpy as np
 
-from ..engine import approaches
-from ..files import TMP_SUFFIX, read_json
-from ..validation import file_name_part
+from pytest_wpgen.engine import approaches
+from pytest_wpgen.files import TMP_SUFFIX, read_json
+from pytest_wpgen.validation import file_name_part
 from .campaign import MANIFEST_NAME, load_manifest
 
 __all__ = ["RunSummary", "Skipped", "CampaignData", "load_campaign", "summarise_result", "summarise_result_json",
@@ -100,7 +100,7 @@ class RunSummary:
 
     def points_of(self, kind: str) -> np.ndarray:
         """(k, 2) minimisation-form objectives of the ``kind`` front."""
-        from ..engine.hypervolume import minimisation_form
+        from pytest_wpgen.engine.hypervolume import minimisation_form
 
         front = self.front_of(kind)
         return minimisation_form([c.dist for c in front], [c.unstable for c in front])
@@ -119,7 +119,7 @@ class RunSummary:
     @property
     def front_points(self) -> np.ndarray:
         """(k, 2) minimisation-form objectives ``(fit_distWPs m, -fit_unstable)`` of the front."""
-        from ..engine.hypervolume import minimisation_form
+        from pytest_wpgen.engine.hypervolume import minimisation_form
 
         return minimisation_form([c.dist for c in self.front], [c.unstable for c in self.front])
 
@@ -154,7 +154,7 @@ class CampaignData:
     @property
     def profiles(self) -> tuple[str, ...]:
         """Profiles with usable runs (the registry's order first)."""
-        from .. import profiles as _profiles
+        from pytest_wpgen import profiles as _profiles
 
         return _ordered({r.profile for r in self.runs}, _profiles.names())
 
@@ -244,8 +244,8 @@ def summarise_result_json(data: Mapping[str, Any], file: str) -> RunSummary:
     seconds); the front is recomputed from every case's objectives, as
     ``SearchResult.front`` does.  Raises KeyError/TypeError/ValueError when malformed.
     """
-    from ..engine.result import Case, non_dominated
-    from ..waypoints import Waypoints
+    from pytest_wpgen.engine.result import Case, non_dominated
+    from pytest_wpgen.waypoints import Waypoints
 
     from .compact import COMPACT_FORMAT, CompactResult
 
@@ -292,7 +292,7 @@ def read_result_json(data: Mapping[str, Any], file: str) -> RunSummary:
 
 
 def _read(path: Path, rel: str) -> RunSummary | Skipped:
-    from ..engine.result import RESULT_FORMAT
+    from pytest_wpgen.engine.result import RESULT_FORMAT
     from .compact import COMPACT_FORMAT
 
     name = path.name

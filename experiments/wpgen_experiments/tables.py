@@ -24,7 +24,7 @@ from typing import Any
 
 import numpy as np
 
-from ..engine import approaches
+from pytest_wpgen.engine import approaches
 from .pathtypes import LEG_CLASSES
 from .rq import APPROACH_ORDER, VesselResults
 from .statistics import NO_DIFFERENCE

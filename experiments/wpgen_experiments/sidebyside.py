@@ -195,7 +195,7 @@ def ran_to_t_final(vr: VesselResults, approach: str) -> tuple[int, int, float] |
     (its front and classifier): how many miss a waypoint, how many of those ran until the
     vessel's T_final (s; their samples span it: they neither diverged nor stopped early), and
     T_final.  Whether more time would bring them to the waypoint is not in the files (for the
-    full campaign, ``benchmarks/rq3_simulation.py`` measures it).  None without such members
+    full campaign, ``experiments/scripts/rq3_simulation.py`` measures it).  None without such members
     or without the settings that say T_final and the step."""
     missing = until_t_final = 0
     t_final = None

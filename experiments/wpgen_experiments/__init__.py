@@ -11,12 +11,12 @@ Modules, one job each:
 * :mod:`.rq` — the RQ1–RQ3 numbers per vessel, for one front and one classifier;
 * :mod:`.paper`, :mod:`.sidebyside` — the paper's figures, and ours next to them with reasons;
 * :mod:`.tables`, :mod:`.plots`, :mod:`.report` — Markdown/CSV tables, PNG plots, ``wpgen report``;
-* :mod:`.commands` — the ``experiment`` and ``report`` subcommands (``python -m pytest_wpgen.analysis``).
+* :mod:`.commands` — the ``experiment`` and ``report`` subcommands (``python -m wpgen_experiments``).
 
 Only the light names are imported here; the rest load on first use.
 """
 
-from ..engine.hypervolume import CampaignNormalisation, campaign_normalisation, hypervolume_2d, normalised_objectives
+from pytest_wpgen.engine.hypervolume import CampaignNormalisation, campaign_normalisation, hypervolume_2d, normalised_objectives
 from .statistics import compare, magnitude, mann_whitney_u, vargha_delaney_a12
 
 __all__ = [

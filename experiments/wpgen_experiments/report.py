@@ -1,8 +1,8 @@
 """``wpgen report``: the tables and plots of a campaign folder, from its result files alone.
 
-:func:`write_report` reads the folder (:func:`~pytest_wpgen.analysis.results.load_campaign`
+:func:`write_report` reads the folder (:func:`~wpgen_experiments.results.load_campaign`
 keeps what is usable and says what it skipped and why), computes the RQ1-RQ3
-numbers (:mod:`~pytest_wpgen.analysis.rq`) and writes::
+numbers (:mod:`~wpgen_experiments.rq`) and writes::
 
     <out>/report.md                   everything below in one page, with the skipped files
     <out>/tables/<name>.md, .csv      paper_rq1_rq2, paper_rq3_subpaths, paper_rq3_unique_paths (the
@@ -37,7 +37,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from ..files import atomic_write_text
+from pytest_wpgen.files import atomic_write_text
 from .pathtypes import PATH_CATEGORIES, short_path_type, typical_case
 from .results import CampaignData, Skipped, load_campaign
 from .rq import VesselResults, analyse
@@ -80,7 +80,7 @@ class ReportSummary:
 # ---- re-simulating cases ----------------------------------------------------------------
 def _vessel_for(name: str, settings: dict[str, Any]):
     """The vessel with the navigation (and profile) the runs used; ValueError when it cannot be rebuilt."""
-    from .. import vessels
+    from pytest_wpgen import vessels
     from .compact import _run_profile
 
     vessel = _run_profile(settings).vessel_for(vessels.get(name))
@@ -96,7 +96,7 @@ def _vessel_for(name: str, settings: dict[str, Any]):
 
 
 def _typical_paths(vr: VesselResults, path: Path) -> tuple[Path | None, list[str]]:
-    from ..engine.classify import ClassifierSettings, classify_trajectory
+    from pytest_wpgen.engine.classify import ClassifierSettings, classify_trajectory
 
     notes: list[str] = []
     first = next(iter(vr.runs[a][0] for a in vr.approaches))
@@ -238,7 +238,7 @@ def _normalisation_lines(results: Sequence[VesselResults]) -> list[str]:
 
 
 def _profile_lines(data: CampaignData, primary: str, front: str) -> list[str]:
-    from .. import profiles
+    from pytest_wpgen import profiles
 
     lines = ["## Profiles", ""]
     for name in data.profiles:
@@ -291,7 +291,7 @@ def write_report(folder: str | os.PathLike, out: str | os.PathLike | None = None
     Raises ``ValueError`` when the folder has no usable run at all (the message
     names the first skipped files and why).
     """
-    from .. import profiles
+    from pytest_wpgen import profiles
     from .sidebyside import Reading, rq1_rq2_side_by_side, rq3_subpaths_side_by_side, rq3_unique_side_by_side
 
     folder = Path(folder)

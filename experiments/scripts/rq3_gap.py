@@ -1,7 +1,7 @@
 """What closes the RQ3 gap on the Mariner: unstable sub-paths on the fronts under classifier variants.
 
-    python benchmarks/rq3_gap.py                        # budgets 200 and 1000, 3 seeds, comb
-    python benchmarks/rq3_gap.py --budgets 200,1000,3000 --seeds 5 --out docs/campaign
+    python experiments/scripts/rq3_gap.py                        # budgets 200 and 1000, 3 seeds, comb
+    python experiments/scripts/rq3_gap.py --budgets 200,1000,3000 --seeds 5 --out docs/campaign
 
 For each budget, seed and objective profile (the fit_unstable denominator and
 search space of ``paper`` and of ``authors-code``), one NSGA-II search (comb
@@ -82,7 +82,7 @@ def main(argv=None) -> int:
         w.writerow(("objectives", "budget", "front", "classifier", "front_members", "unstable_percent"))
         w.writerows(rows)
     lines = ["# What closes the RQ3 gap on the Mariner", "",
-             f"Written by `python benchmarks/rq3_gap.py --budgets {args.budgets} --seeds {args.seeds} "
+             f"Written by `python experiments/scripts/rq3_gap.py --budgets {args.budgets} --seeds {args.seeds} "
              f"--strategy {args.strategy}` ({time.perf_counter() - started:.0f} s). Share of unstable sub-paths "
              f"(%) over every member of the fronts of {args.seeds} {args.strategy} searches (seeds 0..{args.seeds - 1}),"
              " re-simulated and classified under each variant. The paper: 81–83 %.", ""]

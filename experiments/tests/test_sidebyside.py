@@ -6,7 +6,7 @@ import numpy as np
 from hypothesis import given
 from hypothesis import strategies as st
 
-from pytest_wpgen.analysis.sidebyside import CLUSTER_GAP, cluster_edge
+from wpgen_experiments.sidebyside import CLUSTER_GAP, cluster_edge
 
 
 @given(low=st.lists(st.floats(0.0, 0.3), min_size=1, max_size=30),

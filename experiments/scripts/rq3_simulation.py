@@ -1,7 +1,7 @@
 """RQ3 under other simulations of the same plans: MSS's noise, a doubled horizon, the NPS AUV's 2024-25 autopilot.
 
-    python benchmarks/rq3_simulation.py --out docs/campaign       # runs 0..29 of docs/campaign/full, 2 noise seeds
-    python benchmarks/rq3_simulation.py --runs 3 --noise-seeds 1 --vessels mariner --out /tmp/s
+    python experiments/scripts/rq3_simulation.py --out docs/campaign       # runs 0..29 of docs/campaign/full, 2 noise seeds
+    python experiments/scripts/rq3_simulation.py --runs 3 --noise-seeds 1 --vessels mariner --out /tmp/s
 
 Three ways in which the authors' simulations may differ from the campaign's:
 
@@ -50,10 +50,10 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from pytest_wpgen import profiles, vessels  # noqa: E402
-from pytest_wpgen.analysis import paper  # noqa: E402
-from pytest_wpgen.analysis.campaign import CampaignSpec  # noqa: E402
-from pytest_wpgen.analysis.compact import CompactResult, member_classes  # noqa: E402
-from pytest_wpgen.analysis.pathtypes import mean_shares, subpath_shares  # noqa: E402
+from wpgen_experiments import paper  # noqa: E402
+from wpgen_experiments.campaign import CampaignSpec  # noqa: E402
+from wpgen_experiments.compact import CompactResult, member_classes  # noqa: E402
+from wpgen_experiments.pathtypes import mean_shares, subpath_shares  # noqa: E402
 from pytest_wpgen.engine.classify import LEG_CLASSES  # noqa: E402
 
 APPROACHES = ("seed", "comb", "rnd")          # the paper's RQ3 has the WPgen approaches only
@@ -144,7 +144,7 @@ def _write(rows: list[dict], args, out: Path, seconds: float) -> None:
     lines = [
         "# RQ3 under other simulations of the same plans",
         "",
-        f"Written by `python benchmarks/rq3_simulation.py --campaign {args.campaign} --runs {args.runs} "
+        f"Written by `python experiments/scripts/rq3_simulation.py --campaign {args.campaign} --runs {args.runs} "
         f"--noise-seeds {args.noise_seeds} --vessels {args.vessels} --out {args.out}` ({seconds:.0f} s). PlatEMO's "
         f"fronts of runs 0..{args.runs - 1} of each WPgen approach of `{args.campaign}` (searched without noise, "
         "over the script's T_final, on today's MSS), their members simulated again and classified: as the "

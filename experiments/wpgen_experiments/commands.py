@@ -1,4 +1,4 @@
-"""The ``experiment``, ``report`` and ``verify`` subcommands of ``wpgen`` (also ``python -m pytest_wpgen.analysis``).
+"""The ``experiment``, ``report`` and ``verify`` subcommands of ``wpgen`` (also ``python -m wpgen_experiments``).
 
 ::
 
@@ -32,69 +32,31 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any, TextIO
 
-from ..engine import approaches
+from pytest_wpgen.arguments import Parser, integer_at_least, name_list, workers
+from pytest_wpgen.engine import approaches
 
 __all__ = ["add_subcommands", "experiment_command", "report_command", "verify_command", "build_parser", "main"]
 
 DEFAULT_APPROACHES = ",".join(approaches.names())
 
 
-# ---- argument types (argparse turns ArgumentTypeError into a one-line error, status 2) ------------
-def _integer_at_least(name: str, minimum: int):
-    def parse(text: str) -> int:
-        from ..validation import integer
-
-        try:
-            return integer(name, text, minimum, text=True)
-        except ValueError as exc:
-            raise argparse.ArgumentTypeError(str(exc)) from None
-    parse.__name__ = name
-    return parse
-
-
-def _name_list(kind: str, known_names):
-    def parse(text: str) -> tuple[str, ...]:
-        names = tuple(n.strip() for n in text.split(",") if n.strip())
-        known = known_names()
-        if not names:
-            raise argparse.ArgumentTypeError(f"no {kind} given; known: {','.join(known)}")
-        bad = [n for n in names if n not in known]
-        if bad:
-            raise argparse.ArgumentTypeError(f"unknown {kind} {','.join(bad)}; known: {','.join(known)}")
-        if len(set(names)) != len(names):
-            raise argparse.ArgumentTypeError(f"a {kind} is listed twice in {text!r}")
-        return names
-    parse.__name__ = kind
-    return parse
-
-
+# ---- argument types: pytest_wpgen.arguments (one line, status 2), and the names known here ------
 def _profile_names() -> tuple[str, ...]:
-    from .. import profiles
+    from pytest_wpgen import profiles
 
     return profiles.names()
 
 
 def _vessel_names() -> tuple[str, ...]:
-    from .. import vessels
+    from pytest_wpgen import vessels
 
     return vessels.names()
 
 
 def _strategy_names() -> tuple[str, ...]:
-    from ..engine import approaches
+    from pytest_wpgen.engine import approaches
 
     return approaches.names()
-
-
-def _workers(text: str) -> int | str:
-    from ..engine.workers import is_scheduler_address, parse_workers
-
-    if is_scheduler_address(text):
-        raise argparse.ArgumentTypeError(f"{text!r} is a scheduler address: give it with --scheduler")
-    try:
-        return parse_workers(text)
-    except ValueError as exc:
-        raise argparse.ArgumentTypeError(str(exc)) from None
 
 
 def _scheduler(text: str) -> str:
@@ -123,28 +85,29 @@ def add_subcommands(subparsers: Any) -> None:
         "experiment", help="run (or resume) an evaluation campaign: vessels x approaches x runs",
         description="Run every (vessel, approach, run) search not yet in --out; rerun the same command "
                     "to resume an interrupted campaign.")
-    exp.add_argument("--vessels", type=_name_list("vessel", _vessel_names), default=None,
+    exp.add_argument("--vessels", type=name_list("vessel", _vessel_names), default=None,
                      help="comma-separated vessels (default: every registered vessel)")
-    exp.add_argument("--approaches", type=_name_list("approach", _strategy_names), default=DEFAULT_APPROACHES,
+    exp.add_argument("--approaches", type=name_list("approach", _strategy_names), default=DEFAULT_APPROACHES,
                      help=f"comma-separated approaches (default: {DEFAULT_APPROACHES})")
-    exp.add_argument("--runs", type=_integer_at_least("runs", 1), default=30, help="runs per vessel and approach (default: 30)")
-    exp.add_argument("--budget", type=_integer_at_least("budget", 1), default=10_000,
+    exp.add_argument("--runs", type=integer_at_least("runs", 1), default=30, help="runs per vessel and approach (default: 30)")
+    exp.add_argument("--budget", type=integer_at_least("budget", 1), default=10_000,
                      help="simulations per run (default: 10000, as in the paper)")
-    exp.add_argument("--pop-size", type=_integer_at_least("pop_size", 1), default=10, help="population size (default: 10)")
-    exp.add_argument("--seed", type=_integer_at_least("seed", 0), default=0,
+    exp.add_argument("--pop-size", type=integer_at_least("pop_size", 1), default=10, help="population size (default: 10)")
+    exp.add_argument("--seed", type=integer_at_least("seed", 0), default=0,
                      help="base seed; task seeds derive from it, the vessel, the approach and the run (default: 0)")
     exp.add_argument("--out", required=True, metavar="DIR", help="campaign folder (created; reused to resume)")
-    exp.add_argument("--workers", type=_workers, default="auto",
-                     help="local processes running tasks in parallel, or 'auto' (one per core; default)")
+    exp.add_argument("--workers", type=workers, default="auto",
+                     help="local processes running tasks in parallel, 'auto' (one per core; default), or a Dask "
+                          "scheduler address (the same as --scheduler)")
     exp.add_argument("--scheduler", type=_scheduler, default=None, metavar="ADDRESS",
                      help="run the tasks on this dask.distributed scheduler (tcp://host:8786) instead")
-    exp.add_argument("--profile", type=_name_list("profile", _profile_names), default=("paper",),
+    exp.add_argument("--profile", type=name_list("profile", _profile_names), default=("paper",),
                      metavar="NAME[,NAME]",
                      help="the profile(s) every search runs under: paper (default), authors-code, or both")
     exp.add_argument("--result-form", choices=("compact", "full"), default="compact",
                      help="compact result files (the fronts, their classes under every profile, the convergence; "
                           "small enough to commit; default) or full ones (every case)")
-    exp.add_argument("--share", type=_integer_at_least("share", 1), default=1, metavar="K",
+    exp.add_argument("--share", type=integer_at_least("share", 1), default=1, metavar="K",
                      help="run up to K searches of one vessel together in each process, their populations "
                           "simulated as one batch (fuller vectors; the same results; an interrupt loses the "
                           "groups running; default: 1)")
@@ -168,7 +131,7 @@ def add_subcommands(subparsers: Any) -> None:
         description="Simulate every front member stored in a campaign's compact result files again and compare "
                     "the leg counts, objectives and classes with the stored ones (exit 1 when any differ).")
     ver.add_argument("folder", metavar="CAMPAIGN", help="campaign folder (with runs/)")
-    ver.add_argument("--workers", type=_integer_at_least("workers", 1), default=1,
+    ver.add_argument("--workers", type=integer_at_least("workers", 1), default=1,
                      help="processes checking files side by side (default: 1)")
     ver.add_argument("--quiet", action="store_true", help="print the summary line and the problems only")
     ver.add_argument("--this-path", action="store_true",
@@ -215,15 +178,20 @@ def experiment_command(args: argparse.Namespace, stdout: TextIO | None = None, s
         spec = CampaignSpec(vessels=tuple(args.vessels or _vessel_names()), approaches=tuple(args.approaches),
                             runs=args.runs, budget=args.budget, pop_size=args.pop_size, seed=args.seed,
                             profiles=tuple(args.profile), result_form=args.result_form)
-        backend = make_backend(workers=args.workers, scheduler=args.scheduler)
+        scheduler = args.scheduler
+        if isinstance(args.workers, str) and args.workers != "auto":      # a scheduler address
+            if scheduler is not None and scheduler != args.workers:
+                raise ValueError(f"--workers {args.workers} and --scheduler {scheduler} name two clusters")
+            scheduler = args.workers
+        backend = make_backend(workers=1 if scheduler else args.workers, scheduler=scheduler)
         progress = None if args.quiet else CampaignProgressBar(err)
         command = ["wpgen", "experiment", "--vessels", ",".join(spec.vessels), "--approaches",
                    ",".join(spec.approaches), "--runs", str(spec.runs), "--budget", str(spec.budget),
                    "--pop-size", str(spec.pop_size), "--seed", str(spec.seed), "--profile",
                    ",".join(spec.profiles), "--result-form", spec.result_form, "--share", str(args.share),
                    "--out", str(args.out)]
-        if args.scheduler:
-            command += ["--scheduler", args.scheduler]
+        if scheduler:
+            command += ["--scheduler", scheduler]
         with _TerminateAsInterrupt():
             outcome = run_campaign(spec, args.out, backend=backend, progress=progress, command=command,
                                    share=args.share)
@@ -317,23 +285,16 @@ def verify_command(args: argparse.Namespace, stdout: TextIO | None = None, stder
 
 
 # ---- stand-alone entry point -----------------------------------------------------------------------
-class _Parser(argparse.ArgumentParser):
-    """argparse with a one-line error message (no usage dump); exits with status 2."""
-
-    def error(self, message: str):
-        self.exit(2, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
-
-
-def build_parser(prog: str = "python -m pytest_wpgen.analysis") -> argparse.ArgumentParser:
+def build_parser(prog: str = "python -m wpgen_experiments") -> argparse.ArgumentParser:
     """A parser with just the ``experiment``, ``report`` and ``verify`` subcommands."""
-    parser = _Parser(prog=prog, description="WPgen evaluation campaigns: run them, report on them, verify them.")
+    parser = Parser(prog=prog, description="WPgen evaluation campaigns: run them, report on them, verify them.")
     sub = parser.add_subparsers(dest="command", required=True, metavar="{experiment,report,verify}")
     add_subcommands(sub)
     return parser
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    """``python -m pytest_wpgen.analysis``; returns the exit status."""
+    """``python -m wpgen_experiments``; returns the exit status."""
     parser = build_parser()
     try:
         args = parser.parse_args(argv)

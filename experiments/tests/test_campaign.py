@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import dataclasses
+import io
 import json
 import os
 import shutil
@@ -14,12 +15,12 @@ from pathlib import Path
 
 import pytest
 
-from pytest_wpgen.analysis.campaign import (
+from wpgen_experiments.campaign import (
     MANIFEST_NAME, CampaignSpec, LocalBackend, derive_seed, execute_task, finished_result, group_tasks,
     load_manifest, run_campaign,
 )
-from pytest_wpgen.analysis.commands import main
-from pytest_wpgen.analysis.report import write_report
+from wpgen_experiments.commands import main
+from wpgen_experiments.report import write_report
 from pytest_wpgen.engine import SearchResult, run_search
 
 TINY = dict(vessels=("remus100",), approaches=("comb", "random"), budget=20, result_form="full")
@@ -162,7 +163,7 @@ def test_an_interrupted_campaign_keeps_finished_runs_and_resumes(tmp_path):
 
 def test_a_killed_campaign_process_resumes_without_rerunning_finished_tasks(tmp_path):
     folder = tmp_path / "c"
-    cmd = [sys.executable, "-m", "pytest_wpgen.analysis", "experiment", "--vessels", "remus100",
+    cmd = [sys.executable, "-m", "wpgen_experiments", "experiment", "--vessels", "remus100",
            "--approaches", "comb,random", "--runs", "2", "--budget", "20", "--workers", "1",
            "--result-form", "full", "--out", str(folder)]
     proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
@@ -494,7 +495,7 @@ def test_report_of_a_folder_without_results_exits_2(tmp_path, capsys):
 
 
 def test_the_reports_fast_reader_agrees_with_search_result(campaign):
-    from pytest_wpgen.analysis.results import summarise_result, summarise_result_json
+    from wpgen_experiments.results import summarise_result, summarise_result_json
 
     path = campaign / "runs" / "paper" / "remus100" / "comb" / "run-000.json"
     fast = summarise_result_json(json.loads(path.read_text()), "x/run-000.json")
@@ -542,3 +543,24 @@ def test_a_deeply_nested_run_file_is_skipped_and_the_campaign_resumes(campaign, 
     outcome = run_campaign(CampaignSpec(runs=2, **TINY), folder)
     assert outcome.complete and tuple(outcome.ran) == ("paper/remus100/random/run-001",)
     assert "RecursionError" not in capsys.readouterr().err
+
+
+def test_workers_read_a_scheduler_address_as_wpgen_search_does(monkeypatch, tmp_path):
+    """``--workers`` has one reading for every command: an address means that cluster (``--scheduler``)."""
+    from wpgen_experiments import campaign, commands
+
+    chosen = {}
+
+    def make_backend(workers="auto", scheduler=None):
+        chosen.update(workers=workers, scheduler=scheduler)
+        raise ValueError("stop here")
+    monkeypatch.setattr(campaign, "make_backend", make_backend)
+    err = io.StringIO()
+    parser = commands.build_parser()
+    args = parser.parse_args(["experiment", "--workers", "tcp://10.0.0.1:8786", "--out", str(tmp_path)])
+    assert commands.experiment_command(args, io.StringIO(), err) == 2
+    assert chosen == {"workers": 1, "scheduler": "tcp://10.0.0.1:8786"}
+    args = parser.parse_args(["experiment", "--workers", "tcp://10.0.0.1:8786", "--scheduler", "tcp://10.0.0.2:8786",
+                              "--out", str(tmp_path)])
+    assert commands.experiment_command(args, io.StringIO(), err) == 2
+    assert "name two clusters" in err.getvalue()

@@ -10,9 +10,9 @@ import numpy as np
 import pytest
 
 from pytest_wpgen import profiles, run_search, vessels
-from pytest_wpgen.analysis.campaign import CampaignSpec, execute_task, finished_result, load_manifest, run_campaign
-from pytest_wpgen.analysis.compact import COMPACT_FORMAT, CompactResult, compact_result, member_classes
-from pytest_wpgen.analysis.report import write_report
+from wpgen_experiments.campaign import CampaignSpec, execute_task, finished_result, load_manifest, run_campaign
+from wpgen_experiments.compact import COMPACT_FORMAT, CompactResult, compact_result, member_classes
+from wpgen_experiments.report import write_report
 from pytest_wpgen.engine.classify import classify_trajectory
 
 SPEC = dict(vessels=("remus100",), approaches=("comb", "random"), budget=30)
@@ -204,7 +204,7 @@ def test_a_report_elsewhere_does_not_read_the_folders_own_report(compact_campaig
     assert again.skipped == ()
 
 
-SMOKE = Path(__file__).resolve().parents[1] / "docs" / "campaign" / "smoke"
+SMOKE = Path(__file__).resolve().parents[2] / "docs" / "campaign" / "smoke"   # the committed campaign
 
 
 @pytest.fixture(scope="module")

@@ -10,12 +10,12 @@ from pathlib import Path
 
 import pytest
 
-from pytest_wpgen.analysis.verify import verify_campaign
+from wpgen_experiments.verify import verify_campaign
 from pytest_wpgen.cli import main
 from pytest_wpgen.vessels import vecmath
 from pytest_wpgen.vessels.vecmath import supported_paths, vector_path
 
-SMOKE = Path(__file__).resolve().parents[1] / "docs" / "campaign" / "smoke"
+SMOKE = Path(__file__).resolve().parents[2] / "docs" / "campaign" / "smoke"   # the committed campaign
 #: a small committed run (12 members) of the smoke campaign
 RUN = "runs/paper/remus100/rnd/run-000.json"
 #: what the summary adds for a file that does not say which vector path it was made on

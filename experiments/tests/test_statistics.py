@@ -11,7 +11,7 @@ import scipy.stats
 from hypothesis import given
 from hypothesis import strategies as st
 
-from pytest_wpgen.analysis.statistics import (
+from wpgen_experiments.statistics import (
     ALPHA, MAGNITUDES, NO_DIFFERENCE, compare, magnitude, mann_whitney_u, vargha_delaney_a12,
 )
 

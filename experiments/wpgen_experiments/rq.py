@@ -23,8 +23,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..engine import approaches
-from ..engine.hypervolume import CampaignNormalisation, campaign_normalisation
+from pytest_wpgen.engine import approaches
+from pytest_wpgen.engine.hypervolume import CampaignNormalisation, campaign_normalisation
 from .pathtypes import SubpathShares, max_path_types, mean_shares, subpath_shares, unique_path_percentage
 from .results import CampaignData, RunSummary
 from .statistics import ALPHA, Comparison, compare

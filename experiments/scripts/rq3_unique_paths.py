@@ -1,7 +1,7 @@
 """Where the paper's share of unique path types can come from: the fronts against every evaluation.
 
-    python benchmarks/rq3_unique_paths.py --out docs/campaign     # run 0 of the full campaign, 10,000 evaluations
-    python benchmarks/rq3_unique_paths.py --budget 1000 --runs 2 --out /tmp/u
+    python experiments/scripts/rq3_unique_paths.py --out docs/campaign     # run 0 of the full campaign, 10,000 evaluations
+    python experiments/scripts/rq3_unique_paths.py --budget 1000 --runs 2 --out /tmp/u
 
 The paper's RQ3 table of unique full paths gives, for the NPS AUV, up to 75 % of the
 74 path types an N = 7 plan can have, "from all the solutions on a Pareto front": about
@@ -35,9 +35,9 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from pytest_wpgen import profiles, run_searches, vessels  # noqa: E402
-from pytest_wpgen.analysis import paper  # noqa: E402
-from pytest_wpgen.analysis.campaign import CampaignSpec  # noqa: E402
-from pytest_wpgen.analysis.pathtypes import max_path_types  # noqa: E402
+from wpgen_experiments import paper  # noqa: E402
+from wpgen_experiments.campaign import CampaignSpec  # noqa: E402
+from wpgen_experiments.pathtypes import max_path_types  # noqa: E402
 
 APPROACHES = ("seed", "comb", "rnd", "random")
 COLUMNS = ("vessel", "approach", "run", "classifier", "final_front_pct", "archive_pct", "all_evaluations_pct",
@@ -84,7 +84,7 @@ def _write_markdown(rows: list[dict], args, out: Path, how: str) -> None:
     lines = [
         "# RQ3: unique path types on the fronts and among every evaluation",
         "",
-        f"Written by `python benchmarks/rq3_unique_paths.py {options}` ({how}). The searches are runs 0..{args.runs - 1} of the full campaign (its "
+        f"Written by `python experiments/scripts/rq3_unique_paths.py {options}` ({how}). The searches are runs 0..{args.runs - 1} of the full campaign (its "
         f"seeds; paper profile), every evaluation classified. A cell is the number of unique path types in that "
         f"set of solutions as a % of the paper's possible types, 2^(N-1) + 2(N-2) (40 for the Mariner, N = 6; "
         f"74 for the AUVs, N = 7), and in brackets the number of types. \"paper\" is the paper's mean % of unique "

@@ -41,8 +41,8 @@ from datetime import datetime
 from pathlib import Path
 from typing import Any
 
-from ..files import read_json
-from ..validation import integer
+from pytest_wpgen.files import read_json
+from pytest_wpgen.validation import integer
 
 __all__ = ["DIST_TOLERANCE", "UNSTABLE_RTOL", "FileCheck", "check_result", "summary_line", "verify_campaign",
            "vector_paths_from_manifest"]
@@ -72,8 +72,8 @@ class FileCheck:
 
 
 def _task_and_vessel(compact: Any):
-    from .. import vessels
-    from ..engine.runner import task_from_settings
+    from pytest_wpgen import vessels
+    from pytest_wpgen.engine.runner import task_from_settings
     from .compact import _run_profile
 
     vessel = _run_profile(compact.settings).vessel_for(vessels.get(compact.vessel))
@@ -96,7 +96,7 @@ def _objective_problems(k: int, stored: Any, again: Any) -> list[str]:
 
 def check_result(data: Mapping[str, Any], file: str) -> FileCheck:
     """Check one result file's JSON ``data`` (see the module docstring)."""
-    from ..engine.evaluate import evaluate_batch
+    from pytest_wpgen.engine.evaluate import evaluate_batch
     from .compact import COMPACT_FORMAT, CompactResult, member_classes
 
     if data.get("format") != COMPACT_FORMAT:
@@ -123,7 +123,7 @@ def check_result(data: Mapping[str, Any], file: str) -> FileCheck:
 
 
 def _check_file(folder: Path, path: Path, made_on: str) -> FileCheck:
-    from ..vessels.vecmath import vector_path
+    from pytest_wpgen.vessels.vecmath import vector_path
 
     rel = path.relative_to(folder).as_posix()
     try:
@@ -200,7 +200,7 @@ def verify_campaign(folder: str | os.PathLike, progress: Callable[[int, int, Fil
     processes check files side by side.  Each file is checked on the vector path it was made
     on when this CPU has it (``own_path``; False: all on this process's path).  Raises
     ``ValueError`` when there is no file or the manifest is unreadable."""
-    from ..vessels.vecmath import supported_paths, vector_path
+    from pytest_wpgen.vessels.vecmath import supported_paths, vector_path
     from .campaign import load_manifest
 
     folder = Path(folder)
@@ -244,7 +244,7 @@ def verify_campaign(folder: str | os.PathLike, progress: Callable[[int, int, Fil
 
 
 def _path_notes(checked: Sequence[FileCheck]) -> str:
-    from ..vessels.vecmath import supported_paths
+    from pytest_wpgen.vessels.vecmath import supported_paths
 
     notes = []
     unrecorded = Counter(c.checked_on for c in checked if not c.made_on)

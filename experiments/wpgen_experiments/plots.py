@@ -21,8 +21,8 @@ from typing import Any
 
 import numpy as np
 
-from ..evidence.colours import LEG_CLASS_COLOURS, PLAN_COLOUR, WAYPOINT_COLOUR, hex_colour
-from ..evidence.plotting import class_legend_handles, draw_legs
+from pytest_wpgen.evidence.colours import LEG_CLASS_COLOURS, PLAN_COLOUR, WAYPOINT_COLOUR, hex_colour
+from pytest_wpgen.evidence.plotting import class_legend_handles, draw_legs
 from .pathtypes import PATH_CATEGORIES, short_path_type
 from .rq import VesselResults
 from .tables import approach_label, vessel_label

@@ -33,7 +33,7 @@ from typing import Any
 
 import numpy as np
 
-from ..files import atomic_write_text, read_json
+from pytest_wpgen.files import atomic_write_text, read_json
 
 __all__ = ["COMPACT_FORMAT", "RESULT_FORMS", "CompactResult", "FullResult", "compact_result", "full_result",
            "member_classes", "convergence_history", "history_frame"]
@@ -46,7 +46,7 @@ RESULT_FORMS = ("compact", "full")
 
 # ---- classification of front members, under every profile ------------------------------------
 def _run_profile(settings: Mapping[str, Any]):
-    from .. import profiles
+    from pytest_wpgen import profiles
 
     data = dict(settings.get("profile") or {})
     data.pop("modified", None)
@@ -63,9 +63,9 @@ def _simulated(vessel: Any, cases: Sequence[Any], stop_at_last_waypoint: bool, n
     """``(index, full trajectory)`` of each non-diverged case, simulated in lockstep calls of
     :func:`~pytest_wpgen.engine.evaluate.lane_groups` (each lane is what ``simulate`` gives with that
     ``noise_seed`` and ``t_final``)."""
-    from ..engine.evaluate import lane_groups
-    from ..vessels import Vessel
-    from ..vessels.vecmath import vector_width
+    from pytest_wpgen.engine.evaluate import lane_groups
+    from pytest_wpgen.vessels import Vessel
+    from pytest_wpgen.vessels.vecmath import vector_width
 
     alive = [i for i, case in enumerate(cases) if not case.diverged]
     # only the options asked for: a vessel of one's own need not take them
@@ -97,8 +97,8 @@ def member_classes(vessel: Any, cases: Sequence[Any], settings: Mapping[str, Any
     ``simulate(noise_seed=...)``); a case that diverges then is missing on every leg too.
     ``t_final`` (s) replaces the vessel's simulated time (the MSS script's by default).
     """
-    from .. import profiles
-    from ..engine.classify import ClassifierSettings, LaneRecord, classify_lanes
+    from pytest_wpgen import profiles
+    from pytest_wpgen.engine.classify import ClassifierSettings, LaneRecord, classify_lanes
 
     names = tuple(profiles.names() if profile_names is None else profile_names)
     classifiers = {name: profiles.get(name).classifier_for(vessel.name) for name in names}
@@ -132,9 +132,9 @@ def history_frame(settings: Mapping[str, Any], plan: Any) -> dict[str, float]:
     largest fit_unstable a run of ``t_final / h`` samples can reach (all samples
     on the shortest plan leg, or on a 1 m span under the switch denominator).
     """
-    from ..engine.fitness import MIN_SPAN
-    from ..engine.space import SearchSpace
-    from ..waypoints import Waypoints
+    from pytest_wpgen.engine.fitness import MIN_SPAN
+    from pytest_wpgen.engine.space import SearchSpace
+    from pytest_wpgen.waypoints import Waypoints
 
     plan = Waypoints(plan)
     space = SearchSpace(plan=plan, delta=settings["delta"], min_wp_distance=settings["min_wp_distance"],
@@ -146,8 +146,8 @@ def history_frame(settings: Mapping[str, Any], plan: Any) -> dict[str, float]:
 
 def convergence_history(cases: Sequence[Any], pop_size: int, frame: Mapping[str, Any]) -> dict[str, list]:
     """Per-generation columns of the archive front's growth (batches of ``pop_size`` cases, in order)."""
-    from ..engine.result import non_dominated
-    from ..engine.hypervolume import hypervolume_2d
+    from pytest_wpgen.engine.result import non_dominated
+    from pytest_wpgen.engine.hypervolume import hypervolume_2d
 
     front: list[int] = []
     n_diverged = 0
@@ -230,8 +230,8 @@ class CompactResult:
     @classmethod
     def from_dict(cls, data: Mapping[str, Any]) -> "CompactResult":
         """Inverse of :meth:`to_dict`; ``ValueError`` for another format."""
-        from ..engine.result import Case
-        from ..waypoints import Waypoints
+        from pytest_wpgen.engine.result import Case
+        from pytest_wpgen.waypoints import Waypoints
 
         if data.get("format") != COMPACT_FORMAT:
             raise ValueError(f"not a compact pytest-wpgen result (format {data.get('format')!r}, "
@@ -290,7 +290,7 @@ def compact_result(result: Any, vessel: Any = None, profile_names: Sequence[str]
     """
     import dataclasses
 
-    from .. import vessels as _vessels
+    from pytest_wpgen import vessels as _vessels
 
     if vessel is None:
         vessel = _run_profile(result.settings).vessel_for(_vessels.get(result.vessel))
