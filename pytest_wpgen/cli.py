@@ -124,10 +124,11 @@ def build_parser() -> argparse.ArgumentParser:
 
     search = sub.add_parser("search", help="run WPgen (or random search) and save the result")
     search.add_argument("vessel", choices=vessels.names())
-    search.add_argument("--strategy", default="comb", choices=approaches.names(),
-                        help="seeding of NSGA-II, or 'random' for random search (default: comb)")
+    search.add_argument("--strategy", default=approaches.DEFAULT, choices=approaches.names(),
+                        help=f"seeding of NSGA-II, or 'random' for random search (default: {approaches.DEFAULT})")
     search.add_argument("--budget", type=int, default=1000, help="number of simulations (default: 1000)")
-    search.add_argument("--pop-size", type=int, default=10, help="population size (default: 10, as in the paper)")
+    search.add_argument("--pop-size", type=int, default=approaches.POP_SIZE,
+                        help=f"population size (default: {approaches.POP_SIZE}, as in the paper)")
     search.add_argument("--seed", type=int, default=0, help="random seed (default: 0)")
     search.add_argument("--workers", type=workers, default=1,
                         help="1, a number of processes, 'auto', or a Dask scheduler address (default: 1)")
@@ -179,23 +180,23 @@ def _simulate(args: argparse.Namespace, out: TextIO) -> int:
 
 
 def _search(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
-    from . import profiles, run_search, vessels
+    from . import vessels
+    from .engine import SearchRequest, run_requests
     from .files import check_writable_folder
-    from .validation import integer
 
     out_dir = check_writable_folder(args.out)          # before the search, not after it
-    # as the profile simulates it (the paper's depth range may pass the Remus 100's 100 m rating),
-    # so that the picture can re-simulate any case the search found
-    vessel = profiles.get(args.profile).vessel_for(vessels.get(args.vessel))
-    progress = None if args.quiet else ProgressBar(err)
-    integer("budget", args.budget, 1)                 # before the notice: a bad count is one line
-    batches = [(integer("pop_size", args.pop_size, 2), "lean")] + ([] if args.no_plot else [(1, "full")])    # the picture re-simulates
+    # the one request of the search: its vessel is the profile's (the paper's depth range may pass the
+    # Remus 100's 100 m rating), so that the picture can re-simulate any case the search found; a bad
+    # count is one line, before the compile notice
+    request = SearchRequest.resolve(args.vessel, args.strategy, args.budget, args.pop_size, args.seed,
+                                    None if args.quiet else ProgressBar(err), profile=args.profile)
+    vessel = request.vessel
+    batches = [(request.pop_size, "lean")] + ([] if args.no_plot else [(1, "full")])    # the picture re-simulates
     notice = None if args.quiet else vessels.compile_notice(vessel, *batches)
     if notice:
         err.write(f"wpgen: {notice}\n")
         err.flush()
-    res = run_search(vessel, strategy=args.strategy, budget=args.budget, pop_size=args.pop_size,
-                     seed=args.seed, workers=args.workers, progress=progress, profile=args.profile)
+    (res,) = run_requests([request], workers=args.workers)
     written = [res.save(out_dir / "result.json")]
     if not args.no_plot:
         from .evidence.plotting import plot_search

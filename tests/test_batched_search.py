@@ -18,7 +18,8 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 import pytest_wpgen as wpgen
-from pytest_wpgen import SearchSpace, vessels
+from pytest_wpgen import vessels
+from pytest_wpgen.engine import SearchSpace
 from pytest_wpgen.engine.evaluate import (
     DaskEvaluator,
     EvaluationTask,

@@ -149,12 +149,6 @@ def test_defaults_follow_the_paper():
     assert s.remove_mean and s.peak_rule == "paper" and s.leg_split == "guidance"
 
 
-def test_authors_code_settings():
-    assert ClassifierSettings.authors_code("mariner") == ClassifierSettings(
-        threshold=0.01, signals=("surge", "sway"), remove_mean=False, peak_rule="authors-code", leg_split="r-switch")
-    assert ClassifierSettings.authors_code("remus100").signals == ("roll", "pitch", "yaw")
-
-
 def test_settings_saved_before_mean_removal_was_a_choice_read_as_raw():
     old = {"threshold": 0.1, "signals": ["roll", "pitch", "yaw"], "min_peak_distance": 0.01, "constant_tol": 1e-12}
     assert ClassifierSettings.from_dict(old).remove_mean is False

@@ -11,6 +11,7 @@ import numpy as np
 import pytest
 
 from pytest_wpgen import vessels
+from pytest_wpgen.profiles import AUTHORS_CODE
 from pytest_wpgen.engine.classify import (
     ClassifierSettings,
     LaneRecord,
@@ -84,7 +85,7 @@ def test_batched_classes_equal_the_reference_on_simulated_runs(name):
     plan = vessel.default_waypoints.array.copy()
     plan[2, :2] += 0.5 * vessel.delta                          # a detour: turns, overshoot
     runs = [vessel.simulate(), vessel.simulate(plan)]
-    for settings in (ClassifierSettings(), ClassifierSettings.authors_code(name).replace(leg_split="guidance"),
+    for settings in (ClassifierSettings(), AUTHORS_CODE.classifier_for(name).replace(leg_split="guidance"),
                      ClassifierSettings(remove_mean=False)):
         got = classify_lanes([LaneRecord.from_trajectory(t, settings.signals) for t in runs], settings)
         want = [leg_classes(trajectory_signals(t, settings.signals), t.leg, t.n_legs,

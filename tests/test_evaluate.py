@@ -14,7 +14,8 @@ import numpy as np
 import pytest
 
 import pytest_wpgen as wpgen
-from pytest_wpgen import SearchSpace, vessels
+from pytest_wpgen import vessels
+from pytest_wpgen.engine import SearchSpace
 from pytest_wpgen.engine.evaluate import (
     DaskEvaluator,
     EvaluationTask,

@@ -56,3 +56,18 @@ def test_hypervolume_of_a_hand_computed_front():
     # points (0.2, 0.6), (0.4, 0.3), (0.7, 0.1), reference (1, 1): 0.32 + 0.18 + 0.06 = 0.56
     assert hypervolume_2d([(0.4, 0.3), (0.2, 0.6), (0.7, 0.1), (0.8, 0.8)], (1, 1)) == pytest.approx(0.56)
     assert hypervolume_2d([(1.2, 0.1)], (1, 1)) == 0.0
+
+
+def test_a_baseline_of_another_front_is_not_compared_silently():
+    """Statistics saved before the front was recorded are of the archive front; the gate says so."""
+    from pytest_wpgen.testing.gating import FailCriterion, SearchStatistics, compare_statistics
+
+    fields = dict(test_id="t", vessel="mariner", strategy="comb", budget=20, seed=0, evaluations=20, wall_time=1.0,
+                  front_size=3, hypervolume=0.5, cases_checked=3, failing_cases=0, replayed_cases=0)
+    old = SearchStatistics.from_dict(fields)                          # no "front": written before it was recorded
+    assert old.front == "archive"
+    now = SearchStatistics(**fields, front="final-population")
+    (row,) = compare_statistics({"t": old}, {"t": now}, (FailCriterion("hv", 5.0, True),))
+    assert row.violations and "not comparable" in row.violations[0]
+    (same,) = compare_statistics({"t": now}, {"t": now}, (FailCriterion("hv", 5.0, True),))
+    assert same.violations == ()

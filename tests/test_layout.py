@@ -77,3 +77,38 @@ def test_every_import_in_the_plugin_names_a_module_that_exists():
                 if not hasattr(spec_module, name) and name not in getattr(spec_module, "_LAZY", {}):
                     missing.append(f"{path.name}:{line} {module}.{name}")
     assert not missing, "imports of modules that do not exist: " + ", ".join(missing)
+
+
+def test_the_engine_imports_nothing_of_the_plugin_the_test_run_or_the_evidence():
+    """The layers: plugin -> testing/evidence -> engine -> vessels; never back up."""
+    upward = ("pytest_wpgen.plugin", "pytest_wpgen.testing", "pytest_wpgen.evidence")
+    found = [f"{path.name}:{line} {module}" for path, line, module, _ in _imports_of_the_plugin()
+             if "engine" in path.parts and module.startswith(upward)]
+    assert not found, "the engine imports " + ", ".join(found)
+
+
+def test_moved_public_names_still_work_with_a_deprecation_warning():
+    import pytest
+
+    import pytest_wpgen
+    from pytest_wpgen import engine, vessels
+
+    with pytest.warns(DeprecationWarning, match="pytest_wpgen.Vessel is deprecated"):
+        assert pytest_wpgen.Vessel is vessels.Vessel
+    with pytest.warns(DeprecationWarning, match="pytest_wpgen.SearchSpace is deprecated"):
+        assert pytest_wpgen.SearchSpace is engine.SearchSpace
+    import pytest_wpgen.oracles.classify as old_classify
+    from pytest_wpgen.engine import classify
+
+    with pytest.warns(DeprecationWarning, match="pytest_wpgen.oracles.classify is deprecated"):
+        assert old_classify.classify_trajectory is classify.classify_trajectory
+
+
+def test_the_public_api_is_what_users_use():
+    import pytest_wpgen
+
+    assert set(pytest_wpgen.__all__) >= {"search", "run_search", "SearchResult", "Case", "Waypoints", "vessels",
+                                         "SimulatedVessel", "Trajectory", "oracles", "profiles"}
+    assert not {"Vessel", "SearchSpace"} & set(pytest_wpgen.__all__)
+    for name in pytest_wpgen.__all__:
+        assert getattr(pytest_wpgen, name) is not None

@@ -15,7 +15,7 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
-from pytest_wpgen import SearchSpace
+from pytest_wpgen.engine import SearchSpace
 from pytest_wpgen.engine.operators import (
     WaypointPM,
     WaypointSBX,

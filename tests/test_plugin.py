@@ -437,11 +437,26 @@ def test_by_default_the_closest_failure_and_its_shrunk_version_are_recorded_repl
 def test_inner_process_pools_never_oversubscribe_the_cores(monkeypatch):
     from pytest_wpgen.plugin.hooks import _inner_workers
 
-    monkeypatch.setattr("os.cpu_count", lambda: 8)
+    monkeypatch.setattr("pytest_wpgen.engine.workers.available_cores", lambda: 8)
     monkeypatch.delenv("PYTEST_XDIST_WORKER_COUNT", raising=False)
     assert (_inner_workers("auto"), _inner_workers(3), _inner_workers(16)) == (8, 3, 8)
     monkeypatch.setenv("PYTEST_XDIST_WORKER_COUNT", "4")
     assert (_inner_workers("auto"), _inner_workers(1), _inner_workers(6)) == (2, 1, 2)
+
+
+def test_auto_workers_are_the_cores_this_process_may_use_as_everywhere_else(monkeypatch):
+    """One reading of "auto" for the plugin, run_search and the CLI: the affinity mask, not the machine."""
+    import os
+
+    from pytest_wpgen.engine.workers import available_cores
+    from pytest_wpgen.plugin.hooks import _inner_workers
+
+    if not hasattr(os, "sched_getaffinity"):
+        pytest.skip("no affinity masks on this platform")
+    monkeypatch.setattr("os.cpu_count", lambda: 64)
+    monkeypatch.setattr("os.sched_getaffinity", lambda pid: {0, 1})
+    monkeypatch.delenv("PYTEST_XDIST_WORKER_COUNT", raising=False)
+    assert available_cores() == 2 == _inner_workers("auto")
 
 
 def test_progress_on_a_terminal_redraws_one_line():

@@ -27,8 +27,9 @@ def test_the_paper_profile_reads_the_paper():
 
 def test_the_authors_code_profile_reads_their_code():
     p = profiles.get("authors-code")
-    assert p.classifier_for("mariner") == ClassifierSettings.authors_code("mariner")
-    assert p.classifier_for("remus100") == ClassifierSettings.authors_code("remus100")
+    assert p.classifier_for("mariner") == ClassifierSettings(threshold=0.01, signals=("surge", "sway"), remove_mean=False,
+                                                            peak_rule="authors-code", leg_split="r-switch")
+    assert p.classifier_for("remus100") == p.classifier_for("mariner").replace(signals=("roll", "pitch", "yaw"))
     assert (p.unstable_denominator, p.depth_bounds, p.front) == ("switch", "surface", "final-population")
 
 
@@ -78,7 +79,7 @@ def test_run_search_records_the_profile_and_uses_its_choices():
     res = wpgen.run_search("remus100", budget=20, seed=3, profile="authors-code")
     assert res.settings["profile"]["name"] == "authors-code" and res.settings["profile"]["modified"] == []
     assert res.settings["unstable_denominator"] == "switch" and res.settings["depth_bounds"] == "surface"
-    assert res.settings["classifier"] == ClassifierSettings.authors_code("remus100").to_dict()
+    assert res.settings["classifier"] == profiles.AUTHORS_CODE.classifier_for("remus100").to_dict()
     assert res.settings["max_depth"] is None
     default = wpgen.run_search("remus100", budget=20, seed=3)
     assert default.settings["profile"]["name"] == "paper"
@@ -94,9 +95,10 @@ def test_both_fronts_are_offered():
     final = set(res.final_front_indices)
     assert final <= set(res.final_population) and final
     assert res.front_of() == res.final_front                    # the paper profile: PlatEMO's front
-    assert res.front_of("archive") == res.front
+    assert res.front_of("archive") == res.archive_front
+    assert res.front == res.final_front == res.front_of()     # "front" is the profile's: PlatEMO's final population
     # a final-population member on the archive front is on the final front too
-    assert set(res.front_indices) & set(res.final_population) <= final
+    assert set(res.archive_front_indices) & set(res.final_population) <= final
 
 
 def test_wpgen_search_takes_a_profile(tmp_path, capsys):
@@ -129,3 +131,11 @@ def test_the_plugin_takes_a_profile_option_and_ini(pytester):
     bad = pytester.runpytest("-p", "no:cacheprovider")
     assert bad.ret != 0
     bad.stderr.fnmatch_lines(["*ini setting wpgen_profile must be one of paper, authors-code; got 'matlab'*"])
+
+
+def test_the_plugin_option_defaults_to_the_default_profile(tmp_path):
+    """--wpgen-profile's default is written out in the light options module; it is profiles.DEFAULT."""
+    from pytest_wpgen.plugin.options import parse_settings
+
+    settings = parse_settings(lambda flag: (None, False), tmp_path)
+    assert settings.profile == profiles.DEFAULT

@@ -16,7 +16,8 @@ import numpy as np
 import pytest
 
 import pytest_wpgen as wpgen
-from pytest_wpgen import Case, SearchResult, SearchSpace, vessels
+from pytest_wpgen import Case, SearchResult, vessels
+from pytest_wpgen.engine import SearchSpace
 from pytest_wpgen.engine import SearchProgress, non_dominated
 from pytest_wpgen.vessels.vecmath import vector_path
 
@@ -139,7 +140,7 @@ def test_classify_front_classifies_the_front_and_the_final_population_as_classif
     every = wpgen.run_search(vessel, strategy="comb", budget=30, pop_size=10, seed=4, profile=profile)
     front = wpgen.run_search(vessel, strategy="comb", budget=30, pop_size=10, seed=4, profile=profile,
                              classify_cases="front")
-    members = set(front.front_indices) | set(front.final_population)
+    members = set(front.archive_front_indices) | set(front.final_population)
     # the same search: the objectives never read the classes
     assert [c.waypoints for c in front.cases] == [c.waypoints for c in every.cases]
     assert [(c.dist, c.unstable, c.leg_counts) for c in front.cases] == \
@@ -234,11 +235,11 @@ def test_loading_something_else_is_a_value_error(tmp_path):
 
 # ---- options --------------------------------------------------------------------------------------------
 def test_a_custom_plan_delta_and_authors_settings(ship):
-    from pytest_wpgen.engine.classify import ClassifierSettings
+    from pytest_wpgen.profiles import AUTHORS_CODE
 
     plan = [[0, 0], [2000, 0], [4000, 2000]]
     res = wpgen.run_search(ship, strategy="rnd", budget=4, pop_size=2, seed=0, plan=plan, delta=100.0,
-                           classifier=ClassifierSettings.authors_code("mariner"), unstable_denominator="switch")
+                           classifier=AUTHORS_CODE.classifier_for("mariner"), unstable_denominator="switch")
     assert res.plan == wpgen.Waypoints(plan)
     assert all(c.dist <= np.sqrt(4 * 100.0 ** 2) for c in res.cases)
     assert res.settings["classifier"]["signals"] == ["surge", "sway"]
@@ -293,3 +294,12 @@ def test_a_mating_that_yields_nothing_new_is_replaced_by_fresh_random_individual
     space = SearchSpace.for_vessel(ship)
     assert res.n_evaluations == 14
     assert space.feasible(np.array([space.encode(c.waypoints) for c in res.cases])).all()
+
+
+def test_a_result_whose_final_population_is_not_among_its_cases_is_refused(tmp_path):
+    """A crafted or cut result file is a clear error, never an IndexError deep inside the front."""
+    result = wpgen.run_search("mariner", budget=10, seed=0)
+    data = result.to_dict()
+    data["cases"] = data["cases"][:5]
+    with pytest.raises(ValueError, match="final_population index .* is not one of the 5 cases"):
+        SearchResult.from_dict(data)

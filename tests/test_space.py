@@ -12,7 +12,8 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
-from pytest_wpgen import SearchSpace, Waypoints
+from pytest_wpgen import Waypoints
+from pytest_wpgen.engine import SearchSpace
 from pytest_wpgen.engine.seeding import SEEDINGS, closeness_seed_raw, closeness_seeds, initial_population
 from pytest_wpgen.engine.space import InfeasibleDraw
 

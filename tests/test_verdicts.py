@@ -272,7 +272,7 @@ def test_pytest_timeout_stops_a_hanging_marked_test(pytester):
 
 @pytest.mark.parametrize("source, message", [
     ("@wpgen.search(vessel='mariner', budget=5)\ndef test_small(case):\n    pass\n",
-     "*test_small: wpgen budget 5 is smaller than the population size 10*"),
+     "*test_small: budget = 5 is smaller than pop_size = 10*"),
     ("@wpgen.search(vessel='mariner', budget=10)\ndef test_without_case():\n    pass\n",
      "*test_without_case: a test decorated with @wpgen.search must take a 'case' argument*"),
 ])
@@ -702,7 +702,7 @@ def test_a_time_limit_waits_while_numba_compiles_and_then_holds():
     # first simulation ("generator raised StopIteration"); compiling is not the limited code's time
     from numba.core.compiler_lock import global_compiler_lock
 
-    from pytest_wpgen.testing.timelimit import CaseTimeout, time_limit
+    from pytest_wpgen.engine.timelimit import CaseTimeout, time_limit
 
     began = time.monotonic()
     compiled_until = None

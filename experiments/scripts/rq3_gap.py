@@ -26,7 +26,7 @@ from pytest_wpgen import profiles, run_search, vessels  # noqa: E402
 from pytest_wpgen.engine.classify import ClassifierSettings, LaneRecord, classify_lanes  # noqa: E402
 
 PAPER = ClassifierSettings()
-RAW_GUIDANCE = ClassifierSettings.authors_code("mariner").replace(leg_split="guidance", peak_rule="paper")
+RAW_GUIDANCE = profiles.AUTHORS_CODE.classifier_for("mariner").replace(leg_split="guidance", peak_rule="paper")
 
 #: name -> (classifier, what changes from the row before it)
 VARIANTS = {

@@ -423,7 +423,8 @@ def messy(campaign, tmp_path) -> Path:
     delta.save(runs / "comb" / "run-009.json")                                             # other settings
     short = run_search("remus100", strategy="random", budget=10, seed=333)
     short.save(runs / "random" / "run-010.json")                                           # other budget
-    cut = dataclasses.replace(good, seed=444, cases=good.cases[:15])
+    cut = dataclasses.replace(good, seed=444, cases=good.cases[:15],
+                              final_population=tuple(i for i in good.final_population if i < 15))
     cut.save(runs / "comb" / "run-011.json")                                               # incomplete
     return folder
 
@@ -504,7 +505,7 @@ def test_the_reports_fast_reader_agrees_with_search_result(campaign):
     assert dataclasses.replace(fast, classes={}) == dataclasses.replace(full, classes={})
     assert {k: fast.classes[k] for k in full.classes} == full.classes
     assert {("final-population", "authors-code"), ("archive", "paper")} <= set(fast.classes)
-    assert fast.front == SearchResult.load(path).front and fast.run == 0
+    assert fast.front == SearchResult.load(path).archive_front and fast.run == 0
     assert fast.final_front == SearchResult.load(path).final_front
 
 

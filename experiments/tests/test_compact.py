@@ -26,7 +26,7 @@ def searched():
 
 def test_a_compact_result_keeps_both_fronts_and_round_trips(searched):
     res, compact = searched
-    assert [c.waypoints for c in compact.front_of("archive")] == [c.waypoints for c in res.front]
+    assert [c.waypoints for c in compact.front_of("archive")] == [c.waypoints for c in res.archive_front]
     assert [c.waypoints for c in compact.front_of("final-population")] == [c.waypoints for c in res.final_front]
     assert [res.cases[i].objectives for i in compact.member_index] == [c.objectives for c in compact.members]
     again = CompactResult.from_dict(json.loads(json.dumps(compact.to_dict())))
@@ -90,7 +90,7 @@ def test_the_history_has_one_row_per_generation_and_a_hypervolume_that_never_dro
     h = compact.history
     assert h["evaluations"] == list(range(10, 41, 10))
     assert all(b >= a for a, b in zip(h["hv"], h["hv"][1:]))
-    assert h["front_size"][-1] == len(res.front)
+    assert h["front_size"][-1] == len(res.archive_front)
     assert compact.history_frame["reference"] == [1.0, 0.0]
 
 

@@ -42,7 +42,6 @@ import datetime as _dt
 import json
 import math
 import os
-import platform
 import time
 import zlib
 from collections.abc import Callable, Iterable, Iterator, Mapping, Sequence
@@ -53,6 +52,7 @@ from typing import Any
 import numpy as np
 
 from pytest_wpgen.engine import approaches
+from pytest_wpgen.profiles import DEFAULT as _DEFAULT_PROFILE
 from pytest_wpgen.files import atomic_write_json, read_json
 from pytest_wpgen.validation import integer
 from pytest_wpgen.engine.workers import parse_workers
@@ -103,8 +103,17 @@ class CampaignTask:
     seed: int
     budget: int
     pop_size: int
-    profile: str = "paper"
+    profile: str = _DEFAULT_PROFILE
     result_form: str = "compact"
+
+    def request(self) -> Any:
+        """The task's search (a :class:`~pytest_wpgen.engine.request.SearchRequest`); it classifies
+        nothing: the objectives do not need it, and the fronts are classified afterwards, under every
+        profile, by re-simulation (:mod:`.compact`)."""
+        from pytest_wpgen.engine import SearchRequest
+
+        return SearchRequest.resolve(self.vessel, self.approach, self.budget, self.pop_size, self.seed,
+                                     profile=self.profile, classify_cases=False)
 
     @property
     def key(self) -> str:
@@ -151,9 +160,9 @@ class CampaignSpec:
     approaches: tuple[str, ...]
     runs: int
     budget: int
-    pop_size: int = 10
+    pop_size: int = approaches.POP_SIZE
     seed: int = 0
-    profiles: tuple[str, ...] = ("paper",)
+    profiles: tuple[str, ...] = (_DEFAULT_PROFILE,)
     result_form: str = "compact"
 
     def __post_init__(self) -> None:
@@ -170,8 +179,7 @@ class CampaignSpec:
         object.__setattr__(self, "pop_size", integer("pop_size", self.pop_size, 2))
         object.__setattr__(self, "budget", integer("budget", self.budget, 1))
         object.__setattr__(self, "seed", integer("seed", self.seed, 0))
-        if self.budget < self.pop_size:
-            raise ValueError(f"budget = {self.budget} is smaller than pop_size = {self.pop_size}")
+        approaches.check_budget(self.budget, self.pop_size)
 
     def tasks(self) -> tuple[CampaignTask, ...]:
         """Every task, run-major (run 0 of every vessel and approach first, then run 1, ...).
@@ -208,17 +216,8 @@ def execute_task(task: CampaignTask) -> Any:
     its fronts are re-simulated and classified afterwards under every profile.
     The unit of work shipped to a process or a Dask worker (importable there).
     """
-    from pytest_wpgen import profiles
-    from pytest_wpgen import vessels as _vessels
-    from pytest_wpgen.engine import run_search
-    from .compact import compact_result, full_result
-
-    profile = profiles.get(task.profile)
-    vessel = profile.vessel_for(_vessels.get(task.vessel))
-    result = run_search(vessel, strategy=task.approach, budget=task.budget, pop_size=task.pop_size,
-                        seed=task.seed, workers=1, profile=profile, classify_cases=False)
-    compact = compact_result(result, vessel)
-    return compact if task.result_form == "compact" else full_result(result, compact)
+    (out,) = execute_tasks([task])
+    return out
 
 
 def execute_tasks(tasks: Sequence[CampaignTask]) -> list[Any]:
@@ -228,19 +227,13 @@ def execute_tasks(tasks: Sequence[CampaignTask]) -> list[Any]:
     vessel are simulated as one batch (:func:`~pytest_wpgen.run_searches`); each
     result equals :func:`execute_task`'s (but for its ``timing``).
     """
-    from pytest_wpgen import profiles
-    from pytest_wpgen import vessels as _vessels
-    from pytest_wpgen.engine import run_searches
+    from pytest_wpgen.engine import run_requests
     from .compact import compact_result, full_result
 
-    chosen = [profiles.get(t.profile) for t in tasks]
-    ships = [p.vessel_for(_vessels.get(t.vessel)) for p, t in zip(chosen, tasks)]
-    results = run_searches([{"vessel": ship, "strategy": t.approach, "budget": t.budget, "pop_size": t.pop_size,
-                             "seed": t.seed, "profile": p, "classify_cases": False}
-                            for t, p, ship in zip(tasks, chosen, ships)], workers=1)
+    requests = [task.request() for task in tasks]
     out = []
-    for task, ship, result in zip(tasks, ships, results):
-        compact = compact_result(result, ship)
+    for task, request, result in zip(tasks, requests, run_requests(requests, workers=1)):
+        compact = compact_result(result, request.vessel)
         out.append(compact if task.result_form == "compact" else full_result(result, compact))
     return out
 
@@ -517,22 +510,9 @@ def _now() -> str:
 
 
 def _versions() -> dict[str, str]:
-    import scipy
+    from pytest_wpgen.environment import versions
 
-    try:
-        import pymoo
-        pymoo_version = pymoo.__version__
-    except ImportError:  # pragma: no cover
-        pymoo_version = "not installed"
-    import numba
-
-    from pytest_wpgen import __version__
-    from pytest_wpgen.vessels.vecmath import vector_path
-
-    # the vector path changes results in the last bits (vessels.vecmath): runs are reproducible on one path
-    return {"pytest_wpgen": __version__, "python": platform.python_version(), "numpy": np.__version__,
-            "scipy": scipy.__version__, "pymoo": pymoo_version, "numba": numba.__version__,
-            "vector_path": vector_path(), "platform": platform.platform()}
+    return versions()
 
 
 def load_manifest(folder: str | os.PathLike) -> dict[str, Any] | None:

@@ -33,6 +33,7 @@ from pathlib import Path
 from typing import Any, TextIO
 
 from pytest_wpgen.arguments import Parser, integer_at_least, name_list, workers
+from pytest_wpgen import profiles
 from pytest_wpgen.engine import approaches
 
 __all__ = ["add_subcommands", "experiment_command", "report_command", "verify_command", "build_parser", "main"]
@@ -42,8 +43,6 @@ DEFAULT_APPROACHES = ",".join(approaches.names())
 
 # ---- argument types: pytest_wpgen.arguments (one line, status 2), and the names known here ------
 def _profile_names() -> tuple[str, ...]:
-    from pytest_wpgen import profiles
-
     return profiles.names()
 
 
@@ -54,8 +53,6 @@ def _vessel_names() -> tuple[str, ...]:
 
 
 def _strategy_names() -> tuple[str, ...]:
-    from pytest_wpgen.engine import approaches
-
     return approaches.names()
 
 
@@ -92,7 +89,8 @@ def add_subcommands(subparsers: Any) -> None:
     exp.add_argument("--runs", type=integer_at_least("runs", 1), default=30, help="runs per vessel and approach (default: 30)")
     exp.add_argument("--budget", type=integer_at_least("budget", 1), default=10_000,
                      help="simulations per run (default: 10000, as in the paper)")
-    exp.add_argument("--pop-size", type=integer_at_least("pop_size", 1), default=10, help="population size (default: 10)")
+    exp.add_argument("--pop-size", type=integer_at_least("pop_size", 2), default=approaches.POP_SIZE,
+                     help=f"population size (default: {approaches.POP_SIZE}, as in the paper)")
     exp.add_argument("--seed", type=integer_at_least("seed", 0), default=0,
                      help="base seed; task seeds derive from it, the vessel, the approach and the run (default: 0)")
     exp.add_argument("--out", required=True, metavar="DIR", help="campaign folder (created; reused to resume)")
@@ -101,7 +99,7 @@ def add_subcommands(subparsers: Any) -> None:
                           "scheduler address (the same as --scheduler)")
     exp.add_argument("--scheduler", type=_scheduler, default=None, metavar="ADDRESS",
                      help="run the tasks on this dask.distributed scheduler (tcp://host:8786) instead")
-    exp.add_argument("--profile", type=name_list("profile", _profile_names), default=("paper",),
+    exp.add_argument("--profile", type=name_list("profile", _profile_names), default=(profiles.DEFAULT,),
                      metavar="NAME[,NAME]",
                      help="the profile(s) every search runs under: paper (default), authors-code, or both")
     exp.add_argument("--result-form", choices=("compact", "full"), default="compact",

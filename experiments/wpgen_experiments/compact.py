@@ -33,6 +33,7 @@ from typing import Any
 
 import numpy as np
 
+from pytest_wpgen.engine.request import profile_from_settings, vessel_from_settings
 from pytest_wpgen.files import atomic_write_text, read_json
 
 __all__ = ["COMPACT_FORMAT", "RESULT_FORMS", "CompactResult", "FullResult", "compact_result", "full_result",
@@ -45,19 +46,6 @@ RESULT_FORMS = ("compact", "full")
 
 
 # ---- classification of front members, under every profile ------------------------------------
-def _run_profile(settings: Mapping[str, Any]):
-    from pytest_wpgen import profiles
-
-    data = dict(settings.get("profile") or {})
-    data.pop("modified", None)
-    if not data:
-        return profiles.get(None)
-    try:
-        return profiles.Profile.from_dict(data)
-    except (TypeError, ValueError):
-        return profiles.get(data.get("name")) if data.get("name") in profiles.names() else profiles.get(None)
-
-
 def _simulated(vessel: Any, cases: Sequence[Any], stop_at_last_waypoint: bool, noise_seed: int | None = None,
                t_final: float | None = None):
     """``(index, full trajectory)`` of each non-diverged case, simulated in lockstep calls of
@@ -104,7 +92,7 @@ def member_classes(vessel: Any, cases: Sequence[Any], settings: Mapping[str, Any
     classifiers = {name: profiles.get(name).classifier_for(vessel.name) for name in names}
     saved = settings.get("classifier")
     classifiers["run"] = ClassifierSettings.from_dict(saved) if isinstance(saved, Mapping) \
-        else _run_profile(settings).classifier_for(vessel.name)
+        else profile_from_settings(settings).classifier_for(vessel.name)
     wanted = sorted({s for c in classifiers.values() for s in c.signals})
     # the authors' leg split looks for the last waypoint within R_switch: run on past the switch
     run_on = any(c.leg_split == "r-switch" for c in classifiers.values())
@@ -290,11 +278,9 @@ def compact_result(result: Any, vessel: Any = None, profile_names: Sequence[str]
     """
     import dataclasses
 
-    from pytest_wpgen import vessels as _vessels
-
     if vessel is None:
-        vessel = _run_profile(result.settings).vessel_for(_vessels.get(result.vessel))
-    archive = list(result.front_indices)
+        vessel = vessel_from_settings(result.vessel, result.settings)
+    archive = list(result.archive_front_indices)
     final_pop = list(result.final_population)
     final_front = list(result.final_front_indices)
     index = sorted(set(archive) | set(final_pop))

@@ -11,7 +11,7 @@ import math
 from dataclasses import dataclass
 from typing import TextIO
 
-__all__ = ["CampaignProgress", "CampaignProgressBar", "format_seconds"]
+__all__ = ["CampaignProgress", "CampaignProgressBar", "format_duration"]
 
 
 @dataclass(frozen=True)
@@ -53,7 +53,7 @@ class CampaignProgress:
         return self.elapsed / self.finished * self.remaining
 
 
-def format_seconds(seconds: float) -> str:
+def format_duration(seconds: float) -> str:
     """``"1h02m"``, ``"3m05s"``, ``"42s"`` or ``"?"`` for nan."""
     if not math.isfinite(seconds):
         return "?"
@@ -80,9 +80,9 @@ class CampaignProgressBar:
     def __call__(self, p: CampaignProgress) -> None:
         frac = (p.skipped + p.finished) / p.total if p.total else 1.0
         text = (f"{p.skipped + p.finished}/{p.total} tasks ({p.skipped} already done, {p.failed} failed), "
-                f"{format_seconds(p.elapsed)} elapsed, ETA {format_seconds(p.eta)}")
+                f"{format_duration(p.elapsed)} elapsed, ETA {format_duration(p.eta)}")
         if p.last:
-            wall = "" if not math.isfinite(p.last_wall) else f" in {format_seconds(p.last_wall)}"
+            wall = "" if not math.isfinite(p.last_wall) else f" in {format_duration(p.last_wall)}"
             text += f"; last {p.last}{wall}"
         if self.tty:
             filled = int(round(self.width * frac))

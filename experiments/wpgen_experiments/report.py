@@ -80,10 +80,9 @@ class ReportSummary:
 # ---- re-simulating cases ----------------------------------------------------------------
 def _vessel_for(name: str, settings: dict[str, Any]):
     """The vessel with the navigation (and profile) the runs used; ValueError when it cannot be rebuilt."""
-    from pytest_wpgen import vessels
-    from .compact import _run_profile
+    from pytest_wpgen.engine.request import vessel_from_settings
 
-    vessel = _run_profile(settings).vessel_for(vessels.get(name))
+    vessel = vessel_from_settings(name, settings)
     saved = settings.get("navigation")
     if isinstance(saved, dict) and dataclasses.is_dataclass(vessel.navigation):
         current = json.loads(json.dumps(dataclasses.asdict(vessel.navigation), default=repr))

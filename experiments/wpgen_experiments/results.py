@@ -84,7 +84,7 @@ class RunSummary:
     settings: Mapping[str, Any] = field(repr=False, default_factory=dict)
     shared_settings: str = field(repr=False, default="")
     approach_settings: str = field(repr=False, default="")
-    profile: str = "paper"
+    profile: str = "paper"          # runs saved before profiles were recorded ran the paper's reading
     final_front: tuple[Any, ...] = field(repr=False, default=())
     classes: Mapping[tuple[str, str], tuple[tuple[str, ...], ...]] = field(repr=False, default_factory=dict)
     history: Mapping[str, Any] = field(repr=False, default_factory=dict)
@@ -222,7 +222,7 @@ def summarise_result(result: Any, file: str) -> RunSummary:
     if hasattr(result, "members"):                                   # a CompactResult
         return _compact_summary(result, file)
     return _summary(file, vessel=result.vessel, approach=result.strategy, seed=result.seed, budget=result.budget,
-                    pop_size=result.pop_size, plan=result.plan, front=tuple(result.front),
+                    pop_size=result.pop_size, plan=result.plan, front=tuple(result.archive_front),
                     n_cases=result.n_evaluations, n_diverged=sum(bool(c.diverged) for c in result.cases),
                     settings=result.settings, timing=result.timing, final_front=tuple(result.final_front))
 
@@ -242,7 +242,7 @@ def summarise_result_json(data: Mapping[str, Any], file: str) -> RunSummary:
 
     Only the front's cases are built (a 10,000-case result would otherwise take
     seconds); the front is recomputed from every case's objectives, as
-    ``SearchResult.front`` does.  Raises KeyError/TypeError/ValueError when malformed.
+    ``SearchResult.archive_front`` does.  Raises KeyError/TypeError/ValueError when malformed.
     """
     from pytest_wpgen.engine.result import Case, non_dominated
     from pytest_wpgen.waypoints import Waypoints

@@ -72,11 +72,9 @@ class FileCheck:
 
 
 def _task_and_vessel(compact: Any):
-    from pytest_wpgen import vessels
-    from pytest_wpgen.engine.runner import task_from_settings
-    from .compact import _run_profile
+    from pytest_wpgen.engine.request import task_from_settings, vessel_from_settings
 
-    vessel = _run_profile(compact.settings).vessel_for(vessels.get(compact.vessel))
+    vessel = vessel_from_settings(compact.vessel, compact.settings)
     return task_from_settings(vessel, compact.plan, compact.settings, classify=False), vessel
 
 

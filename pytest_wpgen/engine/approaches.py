@@ -15,12 +15,12 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-__all__ = ["Strategy", "STRATEGIES", "names", "get", "label", "seedings"]
+__all__ = ["Approach", "STRATEGIES", "DEFAULT", "POP_SIZE", "names", "get", "label", "seedings", "check_budget"]
 
 
 @dataclass(frozen=True)
-class Strategy:
-    """A search strategy.
+class Approach:
+    """A search strategy: one of the paper's approaches (the option and marker argument ``strategy``).
 
     name : what users type (``"comb"``).
     label : the paper's name (``"WPgen_comb"``).
@@ -35,15 +35,19 @@ class Strategy:
     description: str
 
 
-_REGISTRY: tuple[Strategy, ...] = (
-    Strategy("seed", "WPgen_seed", "seed", "NSGA-II from the plan and closeness seeds (Algorithm 1)"),
-    Strategy("comb", "WPgen_comb", "comb", "NSGA-II from the plan, closeness seeds and uniform random sets"),
-    Strategy("rnd", "WPgen_rnd", "rnd", "NSGA-II from the plan and uniform random sets"),
-    Strategy("random", "RS", None, "random search (a fresh uniform population every generation)"),
+_REGISTRY: tuple[Approach, ...] = (
+    Approach("seed", "WPgen_seed", "seed", "NSGA-II from the plan and closeness seeds (Algorithm 1)"),
+    Approach("comb", "WPgen_comb", "comb", "NSGA-II from the plan, closeness seeds and uniform random sets"),
+    Approach("rnd", "WPgen_rnd", "rnd", "NSGA-II from the plan and uniform random sets"),
+    Approach("random", "RS", None, "random search (a fresh uniform population every generation)"),
 )
 
 #: The strategy names, in the paper's order.
 STRATEGIES: tuple[str, ...] = tuple(s.name for s in _REGISTRY)
+#: The strategy of a search that names none (every entry point: run_search, the marker, wpgen search).
+DEFAULT = "comb"
+#: The population size of every approach, as in the paper.
+POP_SIZE = 10
 
 
 def names() -> tuple[str, ...]:
@@ -51,7 +55,7 @@ def names() -> tuple[str, ...]:
     return STRATEGIES
 
 
-def get(name: str) -> Strategy:
+def get(name: str) -> Approach:
     """The strategy called ``name``; ``ValueError`` listing the known names otherwise."""
     for strategy in _REGISTRY:
         if strategy.name == name:
@@ -70,3 +74,9 @@ def label(name: str) -> str:
 def seedings() -> tuple[str, ...]:
     """The NSGA-II seedings (the strategies that have one)."""
     return tuple(s.seeding for s in _REGISTRY if s.seeding is not None)
+
+
+def check_budget(budget: int, pop_size: int) -> None:
+    """Every approach evaluates whole populations: ``ValueError`` when ``budget`` < ``pop_size``."""
+    if budget < pop_size:
+        raise ValueError(f"budget = {budget} is smaller than pop_size = {pop_size}")

@@ -76,7 +76,7 @@ __all__ = [
     "LEG_CLASSES", "SIGNALS", "PEAK_RULES", "LEG_SPLITS", "ClassifierSettings", "LaneRecord",
     "normalised_autocorrelation", "count_peaks", "signal_is_unstable",
     "classify_leg", "leg_classes", "leg_segments", "classify_lanes", "classify_trajectory",
-    "trajectory_signals", "path_type",
+    "trajectory_signals", "path_type", "missed_waypoint",
 ]
 
 #: The sub-path classes.
@@ -145,14 +145,6 @@ class ClassifierSettings:
             raise ValueError(f"unknown peak rule {self.peak_rule!r}; known: {', '.join(PEAK_RULES)}")
         if self.leg_split not in LEG_SPLITS:
             raise ValueError(f"unknown leg split {self.leg_split!r}; known: {', '.join(LEG_SPLITS)}")
-
-    @classmethod
-    def authors_code(cls, vessel: str) -> "ClassifierSettings":
-        """The authors' MATLAB choices: threshold 0.01, the Mariner on surge and sway, the acf of the raw
-        samples (no mean removal), their peak rule and their leg split at the first sample within R_switch."""
-        signals = ("surge", "sway") if vessel == "mariner" else ("roll", "pitch", "yaw")
-        return cls(threshold=0.01, signals=signals, remove_mean=False, peak_rule="authors-code",
-                   leg_split="r-switch")
 
     def replace(self, **changes: Any) -> "ClassifierSettings":
         """A copy with some fields changed (validated)."""
@@ -508,3 +500,12 @@ def path_type(classes: Sequence[str]) -> tuple[str, ...]:
     if bad:
         raise ValueError(f"unknown leg class(es) {bad}; known: {', '.join(LEG_CLASSES)}")
     return classes
+
+
+def missed_waypoint(leg_classes: Sequence[str]) -> int | None:
+    """The number of the first waypoint the vessel never reached (the end of the first
+    ``"missing"`` leg), or None when it reached them all."""
+    for i, cls in enumerate(leg_classes):
+        if cls == "missing":
+            return i + 2
+    return None

@@ -31,7 +31,7 @@ from typing import Any, Protocol, runtime_checkable
 import numpy as np
 
 from .fitness import UNSTABLE_DENOMINATORS, fit_dist_wps, fit_unstable
-from ..testing.timelimit import time_limit
+from .timelimit import time_limit
 from .classify import SIGNALS, ClassifierSettings, LaneRecord, classify_lanes
 from .result import Case
 from ..vessels.base import LeanTrajectory, Vessel

@@ -148,22 +148,44 @@ class SearchResult:
     settings: Mapping[str, Any]
     timing: Mapping[str, Any] = field(default_factory=dict, compare=False)
 
+    def __post_init__(self) -> None:
+        outside = [i for i in self.final_population if not 0 <= i < len(self.cases)]
+        if outside:
+            raise ValueError(f"final_population index {outside[0]} is not one of the {len(self.cases)} cases")
+
     @property
     def n_evaluations(self) -> int:
         """Number of evaluated cases (== budget)."""
         return len(self.cases)
 
     @property
+    def front_kind(self) -> str:
+        """Which front :attr:`front` is: the profile's (``settings["profile"]["front"]``), one of
+        :data:`pytest_wpgen.profiles.FRONTS`; ``"archive"`` for results saved before profiles."""
+        return (self.settings.get("profile") or {}).get("front", "archive")
+
+    @property
     def front_indices(self) -> tuple[int, ...]:
-        """Indices into ``cases`` of the non-dominated, non-diverged cases, by increasing dist."""
+        """Indices into ``cases`` of :attr:`front`, by increasing dist."""
+        return self.final_front_indices if self.front_kind == "final-population" else self.archive_front_indices
+
+    @property
+    def front(self) -> tuple[Case, ...]:
+        """The search's Pareto front as its profile reads it (:attr:`front_kind`): PlatEMO's final-population
+        front under both of the method's profiles.  :attr:`archive_front` is the front of every evaluation."""
+        return tuple(self.cases[i] for i in self.front_indices)
+
+    @property
+    def archive_front_indices(self) -> tuple[int, ...]:
+        """Indices into ``cases`` of the non-dominated, non-diverged cases of every evaluation, by increasing dist."""
         return tuple(int(i) for i in non_dominated(
             [c.dist for c in self.cases], [c.unstable for c in self.cases],
             [not c.diverged for c in self.cases]))
 
     @property
-    def front(self) -> tuple[Case, ...]:
+    def archive_front(self) -> tuple[Case, ...]:
         """The non-dominated cases over the whole run (by increasing dist): the archive front."""
-        return tuple(self.cases[i] for i in self.front_indices)
+        return tuple(self.cases[i] for i in self.archive_front_indices)
 
     @property
     def final_front_indices(self) -> tuple[int, ...]:
@@ -182,9 +204,9 @@ class SearchResult:
     def front_of(self, kind: str | None = None) -> tuple[Case, ...]:
         """The front of ``kind`` — ``"final-population"`` or ``"archive"`` (None: the profile's choice)."""
         if kind is None:
-            kind = (self.settings.get("profile") or {}).get("front", "archive")
+            kind = self.front_kind
         if kind == "archive":
-            return self.front
+            return self.archive_front
         if kind == "final-population":
             return self.final_front
         raise ValueError(f"unknown front {kind!r}; known: final-population, archive")
@@ -203,7 +225,8 @@ class SearchResult:
             "settings": dict(self.settings),
             "timing": dict(self.timing),
             "final_population": list(self.final_population),
-            "front": list(self.front_indices),
+            "front": list(self.front_indices),                 # the profile's (front_kind)
+            "archive_front": list(self.archive_front_indices),
             "cases": [c.to_dict() for c in self.cases],
         }
 

@@ -23,30 +23,17 @@ from typing import Any
 import numpy as np
 
 from . import approaches
-from .. import profiles
-from ..testing.describe import missed_waypoint
 from .evaluate import EvaluationTask, make_evaluator
-from .fitness import UNSTABLE_DENOMINATORS
-from .classify import ClassifierSettings
-from ..validation import integer
-from ..vessels import Vessel, is_vessel
-from ..vessels import get as get_vessel
-from ..vessels.contract import check_vessel
-from ..vessels.vecmath import vector_path
+from ..vessels import Vessel
+from .classify import ClassifierSettings, missed_waypoint
+from .request import CLASSIFY_CASES, REQUEST_ARGUMENTS, SearchRequest, resolve_vessel, task_from_settings
 from .operators import PM_ETA, SBX_ETA, SBX_PROB, WaypointPM, WaypointSBX
 from .problem import WPgenProblem
 from .result import Case, SearchResult, non_dominated
 from .seeding import WaypointSampling
 from .space import SearchSpace
 
-__all__ = ["CLASSIFY_CASES", "STRATEGIES", "SearchProgress", "classify_all", "run_search", "run_searches",
-           "task_from_settings"]
-
-#: Strategies ``run_search`` knows: the three WPgen seedings and the random-search baseline.
-STRATEGIES = approaches.names()
-
-#: What ``run_search(classify_cases=...)`` accepts (True is ``"all"``, False is ``"none"``).
-CLASSIFY_CASES = ("all", "front", "none")
+__all__ = ["SearchProgress", "classify_all", "run_search", "run_searches", "run_requests"]
 
 #: ``settings["classified"]`` of each ``classify_cases`` (``"none"``'s is what a campaign's
 #: compact result then does: it classifies its front members by re-simulation).
@@ -224,19 +211,18 @@ class _RandomProposer:
 
 
 class _Run:
-    """One search being driven: its settings, its evaluation task, its proposer and its cases."""
+    """One search being driven: its request, its evaluation task, its proposer and its cases."""
 
-    def __init__(self, vessel: Vessel, space: SearchSpace, strategy: str, budget: int, pop_size: int, seed: int,
-                 task: EvaluationTask, progress: Callable[[SearchProgress], Any] | None, start: float,
-                 classify: str = "all"):
-        self.vessel, self.space, self.strategy = vessel, space, strategy
-        self.budget, self.pop_size, self.seed = budget, pop_size, seed
-        self.task = task
-        self.classify = classify
-        self.recorder = _Recorder(budget, progress, start)
-        seeding = approaches.get(strategy).seeding          # None: the random-search baseline
-        self.proposer = (_RandomProposer(space, pop_size, seed) if seeding is None
-                         else _NSGA2Proposer(space, seeding, pop_size, seed))
+    def __init__(self, request: SearchRequest, start: float):
+        self.request = request
+        self.vessel, self.space, self.strategy = request.vessel, request.space, request.strategy
+        self.budget, self.pop_size, self.seed = request.budget, request.pop_size, request.seed
+        self.task = request.task()
+        self.classify = request.classify
+        self.recorder = _Recorder(self.budget, request.progress, start)
+        seeding = approaches.get(self.strategy).seeding          # None: the random-search baseline
+        self.proposer = (_RandomProposer(self.space, self.pop_size, self.seed) if seeding is None
+                         else _NSGA2Proposer(self.space, seeding, self.pop_size, self.seed))
         self._pending: np.ndarray | None = None
 
     @property
@@ -269,8 +255,8 @@ class _Run:
         members = set(self.recorder.front) | set(self.proposer.final_population(self.recorder))
         return sorted(i for i in members if not self.recorder.cases[i].diverged)
 
-    def result(self, request: "_Request", timing: Mapping[str, Any]) -> SearchResult:
-        recorder = self.recorder
+    def result(self, timing: Mapping[str, Any]) -> SearchResult:
+        request, recorder = self.request, self.recorder
         return SearchResult(
             vessel=self.vessel.name,
             strategy=self.strategy,
@@ -359,7 +345,7 @@ def classify_all(result: SearchResult, vessel: Any, workers: Any = 1) -> SearchR
     missing = [i for i, c in enumerate(result.cases) if not c.leg_classes]
     if not missing:
         return result
-    vessel = _resolve_vessel(vessel)
+    vessel = resolve_vessel(vessel)
     if vessel.name != result.vessel:
         raise ValueError(f"the result is a search on {result.vessel!r}; got the vessel {vessel.name!r}")
     task = task_from_settings(vessel, result.plan, result.settings, classify=True)
@@ -378,119 +364,13 @@ def classify_all(result: SearchResult, vessel: Any, workers: Any = 1) -> SearchR
                                settings={**result.settings, "classified": _CLASSIFIED["all"]})
 
 
-def task_from_settings(vessel: Vessel, plan: Any, settings: Mapping[str, Any], classify: bool) -> EvaluationTask:
-    """The evaluation task of a search on ``plan`` with ``vessel``, as its saved ``settings`` say
-    (Δ, minWPdist and depth bounds for the worst distance, the classifier, the fit_unstable
-    denominator): what evaluating its waypoint sets again needs."""
-    space = SearchSpace.for_vessel(vessel, plan=plan, delta=settings["delta"],
-                                   min_wp_distance=settings["min_wp_distance"],
-                                   depth_bounds=settings.get("depth_bounds") or "plan-delta")
-    return EvaluationTask(vessel=vessel, plan=space.plan, worst_dist=space.max_distance,
-                          classifier=ClassifierSettings.from_dict(settings["classifier"]),
-                          unstable_denominator=settings["unstable_denominator"], classify=classify)
-
-
-def _classification(value: Any) -> str:
-    """``classify_cases`` as one of :data:`CLASSIFY_CASES`."""
-    if value is True or value is False:
-        return "all" if value else "none"
-    if isinstance(value, str) and value in CLASSIFY_CASES:
-        return value
-    raise ValueError(f"classify_cases must be True, False or one of {', '.join(map(repr, CLASSIFY_CASES))}; "
-                     f"got {value!r}")
-
-
-# ---- validation -------------------------------------------------------------------------
-def _resolve_vessel(vessel: Any) -> Vessel:
-    if isinstance(vessel, str):
-        return get_vessel(vessel)
-    if is_vessel(vessel):
-        return check_vessel(vessel)
-    raise ValueError(f"vessel must be a registered vessel name or a vessel (a Vessel or SimulatedVessel "
-                     f"instance); got {vessel!r}")
-
-
-def _resolve_seed(seed: Any) -> int:
-    if seed is None:
-        return int(np.random.SeedSequence().entropy % (2 ** 32))
-    return integer("seed", seed, 0)
-
-
-@dataclass(frozen=True)
-class _Request:
-    """One search's validated settings."""
-
-    vessel: Vessel
-    space: SearchSpace
-    strategy: str
-    budget: int
-    pop_size: int
-    seed: int
-    progress: Callable[[SearchProgress], Any] | None
-    classifier: ClassifierSettings
-    unstable_denominator: str
-    profile: Any
-    modified: tuple[str, ...]       # the profile's settings overridden by arguments
-    classify: str                   # one of CLASSIFY_CASES
-    simulation_timeout: float | None = None
-
-    def task(self) -> EvaluationTask:
-        """What every evaluation of the search shares (it classifies only with ``"all"``)."""
-        return EvaluationTask(vessel=self.vessel, plan=self.space.plan, worst_dist=self.space.max_distance,
-                              classifier=self.classifier, unstable_denominator=self.unstable_denominator,
-                              classify=self.classify == "all", simulation_timeout=self.simulation_timeout)
-
-
-def _request(vessel: Any, strategy: str = "comb", budget: int = 10_000, pop_size: int = 10,
-             seed: int | None = 0, progress: Callable[[SearchProgress], Any] | None = None, *,
-             plan: Any = None, delta: float | None = None, classifier: ClassifierSettings | None = None,
-             unstable_denominator: str | None = None, profile: Any = None,
-             classify_cases: bool | str = True, simulation_timeout: float | None = None) -> _Request:
-    """Validate one search's arguments (``run_search``'s, but ``workers``)."""
-    approaches.get(strategy)                         # ValueError listing the known strategies
-    classify = _classification(classify_cases)
-    pop_size = integer("pop_size", pop_size, 2)
-    budget = integer("budget", budget, 1)
-    if budget < pop_size:
-        raise ValueError(f"budget = {budget} is smaller than pop_size = {pop_size}")
-    seed = _resolve_seed(seed)
-    if progress is not None and not callable(progress):
-        raise ValueError(f"progress must be a callable or None; got {progress!r}")
-    profile = profiles.get(profile)
-    modified = tuple(name for name, value in (("classifier", classifier), ("unstable_denominator", unstable_denominator))
-                     if value is not None)
-    if unstable_denominator is None:
-        unstable_denominator = profile.unstable_denominator
-    if unstable_denominator not in UNSTABLE_DENOMINATORS:
-        raise ValueError(f"unknown unstable_denominator {unstable_denominator!r}; "
-                         f"known: {', '.join(UNSTABLE_DENOMINATORS)}")
-    if classifier is not None and not isinstance(classifier, ClassifierSettings):
-        raise ValueError(f"classifier must be a ClassifierSettings; got {classifier!r}")
-    vessel = profile.vessel_for(_resolve_vessel(vessel))
-    if classifier is None:
-        classifier = profile.classifier_for(vessel.name)
-    space = SearchSpace.for_vessel(vessel, plan=plan, delta=delta, depth_bounds=profile.depth_bounds)
-    vessel.validate_plan(space.plan)
-    if simulation_timeout is not None and not (isinstance(simulation_timeout, (int, float))
-                                               and not isinstance(simulation_timeout, bool)
-                                               and 0 < simulation_timeout < float("inf")):
-        raise ValueError(f"simulation_timeout must be a positive number of seconds or None; got {simulation_timeout!r}")
-    return _Request(vessel, space, strategy, budget, pop_size, seed, progress, classifier, unstable_denominator,
-                    profile, modified, classify, simulation_timeout)
-
-
-#: The keyword arguments of one search (``run_search``'s, but ``workers``).
-_REQUEST_ARGUMENTS = ("vessel", "strategy", "budget", "pop_size", "seed", "progress", "plan", "delta", "classifier",
-                      "unstable_denominator", "profile", "classify_cases", "simulation_timeout")
-
-
-def _run_requests(requests: Sequence[_Request], workers: Any) -> list[SearchResult]:
-    """The searches of ``requests``, driven in lockstep on one evaluator."""
+def run_requests(requests: Sequence[SearchRequest], workers: Any = 1) -> list[SearchResult]:
+    """The searches of ``requests`` (:class:`~pytest_wpgen.engine.request.SearchRequest`), driven in
+    lockstep on one evaluator (``workers`` as :func:`run_search`'s); one result each, in order."""
     evaluator, owned = make_evaluator(workers)
     start = time.perf_counter()
     try:
-        runs = [_Run(r.vessel, r.space, r.strategy, r.budget, r.pop_size, r.seed, r.task(), r.progress, start,
-                     r.classify) for r in requests]
+        runs = [_Run(request, start) for request in requests]
         _drive(runs, evaluator)
         t0 = time.perf_counter()
         _classify_members(runs, evaluator)
@@ -508,12 +388,13 @@ def _run_requests(requests: Sequence[_Request], workers: Any) -> list[SearchResu
                   "backend": backend, "workers": n_workers, "searches": len(runs)}
         if run.classify == "front":
             timing["classify_front"] = classify_seconds
-        results.append(run.result(request, timing))
+        results.append(run.result(timing))
     return results
 
 
 # ---- the public entry points -----------------------------------------------------------
-def run_search(vessel: Any, strategy: str = "comb", budget: int = 10_000, pop_size: int = 10,
+def run_search(vessel: Any, strategy: str = approaches.DEFAULT, budget: int = 10_000,
+               pop_size: int = approaches.POP_SIZE,
                seed: int | None = 0, workers: Any = 1,
                progress: Callable[[SearchProgress], Any] | None = None, *,
                plan: Any = None, delta: float | None = None,
@@ -561,10 +442,11 @@ def run_search(vessel: Any, strategy: str = "comb", budget: int = 10_000, pop_si
     Raises ``ValueError`` naming the value for bad arguments (unknown strategy or
     vessel, budget <= 0 or < pop_size, pop_size < 2, Δ <= 0, an infeasible plan).
     """
-    request = _request(vessel, strategy, budget, pop_size, seed, progress, plan=plan, delta=delta,
-                       classifier=classifier, unstable_denominator=unstable_denominator, profile=profile,
-                       classify_cases=classify_cases, simulation_timeout=simulation_timeout)
-    return _run_requests([request], workers)[0]
+    request = SearchRequest.resolve(vessel, strategy, budget, pop_size, seed, progress, plan=plan, delta=delta,
+                                    classifier=classifier, unstable_denominator=unstable_denominator,
+                                    profile=profile, classify_cases=classify_cases,
+                                    simulation_timeout=simulation_timeout)
+    return run_requests([request], workers)[0]
 
 
 def run_searches(searches: Sequence[Mapping[str, Any]], workers: Any = 1) -> list[SearchResult]:
@@ -591,15 +473,15 @@ def run_searches(searches: Sequence[Mapping[str, Any]], workers: Any = 1) -> lis
             raise ValueError(f"searches[{i}] has no 'vessel'")
         if "workers" in kwargs:
             raise ValueError(f"searches[{i}]: workers are given to run_searches, not to each search")
-        unknown = sorted(set(kwargs) - set(_REQUEST_ARGUMENTS))
+        unknown = sorted(set(kwargs) - set(REQUEST_ARGUMENTS))
         if unknown:
             raise ValueError(f"searches[{i}]: unknown argument(s) {', '.join(map(repr, unknown))}; "
-                             f"run_search takes {', '.join(_REQUEST_ARGUMENTS)}")
+                             f"run_search takes {', '.join(REQUEST_ARGUMENTS)}")
         try:
-            requests.append(_request(**kwargs))
+            requests.append(SearchRequest.resolve(**kwargs))
         except ValueError as exc:
             raise ValueError(f"searches[{i}]: {exc}") from None
-    return _run_requests(requests, workers) if requests else []
+    return run_requests(requests, workers) if requests else []
 
 
 def _jsonable(value: Any) -> Any:
@@ -620,9 +502,7 @@ def _jsonable(value: Any) -> Any:
 
 def _settings(vessel: Vessel, space: SearchSpace, strategy: str, classifier: ClassifierSettings,
               unstable_denominator: str, profile: Any, modified: list[str], classify: str) -> dict[str, Any]:
-    import pymoo
-
-    from .. import __version__
+    from ..environment import versions
 
     navigation = vessel.navigation
     return _jsonable({
@@ -649,6 +529,5 @@ def _settings(vessel: Vessel, space: SearchSpace, strategy: str, classifier: Cla
         "vessel_t_final": vessel.t_final,
         "navigation": dataclasses.asdict(navigation) if dataclasses.is_dataclass(navigation) else repr(navigation),
         # the vector path changes results in the last bits (vessels.vecmath): a run is reproducible on its own
-        "versions": {"pytest_wpgen": __version__, "pymoo": pymoo.__version__, "numpy": np.__version__,
-                     "vector_path": vector_path()},
+        "versions": versions(),
     })

@@ -212,7 +212,7 @@ def search_figure(result: Any, vessel: Any, max_paths: int = 8, trajectories: Se
     # the front the result's profile reports (PlatEMO's final population under the paper's), as
     # ``wpgen search`` prints it; the plan classified as its cases were
     front = list(result.front_of())
-    front_kind = (result.settings.get("profile") or {}).get("front", "archive")
+    front_kind = result.front_kind
     chosen = front_selection(front, max_paths)
     if trajectories is None:
         trajectories = [vessel.simulate(front[i].waypoints) for i in chosen]

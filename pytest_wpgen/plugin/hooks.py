@@ -79,7 +79,7 @@ class SessionState:
 SETTINGS_KEY = pytest.StashKey[Settings]()
 _REPORTER = "wpgen-session-reporter"
 STATE_KEY = pytest.StashKey[SessionState]()
-VERDICT_KEY = pytest.StashKey[Any]()         # on an item: the Verdict of its failed search
+VERDICT_KEY = pytest.StashKey[Any]()         # on an item: the MarkedTestVerdict of its failed search
 
 
 def pytest_configure(config: pytest.Config) -> None:
@@ -274,8 +274,10 @@ def _inner_workers(workers: int | str) -> int:
     'auto' takes the cores' share of one xdist worker; an explicit number is capped
     by that share (a warning-free, oversubscription-free default under ``-n``).
     """
+    from ..engine.workers import available_cores
+
     xdist = max(1, int(os.environ.get("PYTEST_XDIST_WORKER_COUNT", "1") or 1))
-    share = max(1, (os.cpu_count() or 1) // xdist)
+    share = max(1, available_cores() // xdist)       # the cores this process may use, as "auto" reads everywhere
     return share if workers == "auto" else min(int(workers), share)
 
 
@@ -323,9 +325,11 @@ def _search_progress(writer: ProgressWriter, test_id: str, started: float):
     return progress
 
 
-def _search_result(config: pytest.Config, run: EffectiveSearch, vessel: Any, test_id: str,
-                   writer: ProgressWriter | None = None, started: float | None = None, selection: str = "front"):
-    """The search for ``run`` (shared by every test with the same configuration in this session).
+def _search_result(config: pytest.Config, run: EffectiveSearch, request: Any, test_id: str,
+                   writer: ProgressWriter | None = None, started: float | None = None):
+    """The search of ``request`` (a :class:`~pytest_wpgen.engine.request.SearchRequest`), shared by
+    every test with the same configuration (``run``, the vessel and its navigation, the profile)
+    in this session.
 
     A test that checks the front (``cases="front"``, the default) reads only the
     front's leg classes, so a search first needed by one classifies just those
@@ -333,41 +337,29 @@ def _search_result(config: pytest.Config, run: EffectiveSearch, vessel: Any, tes
     evaluation (a fifth to a third).  A later test of the same search that selects from every case gets
     the rest classified then (:func:`~pytest_wpgen.engine.classify_all`).
     """
-    from ..engine import classify_all, run_search
+    from ..engine import classify_all, run_requests
 
     state = config.stash[STATE_KEY]
-    profile = config.stash[SETTINGS_KEY].profile
-    classify = "front" if selection == "front" else "all"
-    key = (run, repr(vessel), profile)          # the vessel with its parameters and its navigation
+    key = (run, repr(request.vessel), request.profile.name)   # the vessel with its parameters and navigation
     if key not in state.searches:
         if writer is not None and writer.enabled:
             from ..vessels import compile_notice
 
-            notice = compile_notice(vessel, (run.pop_size, "lean"), (1, "full"))
+            notice = compile_notice(request.vessel, (request.pop_size, "lean"), (1, "full"))
             if notice:
                 writer(TestProgress(test_id, "compiling", 0, None, 0, 0.0, notice))
         began = time.perf_counter()
         progress = None if writer is None else _search_progress(writer, test_id, began if started is None else started)
         try:
-            result = run_search(vessel, strategy=run.strategy, budget=run.budget, pop_size=run.pop_size,
-                                seed=run.seed, workers=_search_workers(config),
-                                progress=progress, profile=profile, classify_cases=classify,
-                                simulation_timeout=config.stash[SETTINGS_KEY].case_timeout)
+            (result,) = run_requests([request.with_progress(progress)], workers=_search_workers(config))
         finally:
             if writer is not None:
                 writer.close()
         state.searches[key] = (result, time.perf_counter() - began)
-    elif classify == "all":
+    elif request.classify == "all":
         result, wall = state.searches[key]
-        state.searches[key] = (classify_all(result, vessel, workers=_search_workers(config)), wall)
+        state.searches[key] = (classify_all(result, request.vessel, workers=_search_workers(config)), wall)
     return state.searches[key]
-
-
-def evaluate_waypoints(vessel: Any, waypoints: Any):
-    """The search's summary (a :class:`~pytest_wpgen.engine.Case`) of one waypoint set on the plan."""
-    from ..testing.verdict import evaluate_waypoints as evaluate
-
-    return evaluate(vessel, waypoints)
 
 
 def _reference_unstable(config: pytest.Config, reference: Any) -> float:
@@ -404,21 +396,24 @@ def run_marked_test(item: pytest.Function, oracle: Any, args: tuple, kwargs: dic
     from ..testing.verdict import OracleRun
 
     slot: _CaseSlot = kwargs["case"]
-    from .. import profiles
+    from ..engine.request import SearchRequest
 
     _check_writable_folders(settings)
     reference = spec.resolve_vessel()          # a registered name's vessel, or the instance given
-    # the profile's vessel: the paper's reading searches (and so simulates) beyond a depth rating
-    vessel = profiles.get(settings.profile).vessel_for(apply_navigation(reference, slot.navigation))
-
     started = time.perf_counter()
     writer = ProgressWriter(config, item, enabled=not settings.no_progress)
-    run = OracleRun(item.nodeid, vessel, search, settings, failure_types=(pytest.fail.Exception,),
-                    skip_types=(pytest.skip.Exception,), reference_unstable=_reference_unstable(config, reference),
-                    progress=writer, started=started)
     try:
-        result, wall = _search_result(config, search, vessel, item.nodeid, writer, started, spec.cases)
-    except ValueError as exc:               # what run_search refuses (a vessel workers cannot get, ...)
+        # the one request of this test: the vessel with the navigation under test and under the profile
+        # (the paper's reading searches, and so simulates, beyond a depth rating), space, task, budget
+        request = SearchRequest.resolve(
+            apply_navigation(reference, slot.navigation), search.strategy, search.budget, search.pop_size,
+            search.seed, profile=settings.profile, classify_cases="front" if spec.cases == "front" else "all",
+            simulation_timeout=settings.case_timeout)
+        run = OracleRun(item.nodeid, request, search, settings, failure_types=(pytest.fail.Exception,),
+                        skip_types=(pytest.skip.Exception,),
+                        reference_unstable=_reference_unstable(config, reference), progress=writer, started=started)
+        result, wall = _search_result(config, search, request, item.nodeid, writer, started)
+    except ValueError as exc:               # what a search refuses (a vessel workers cannot get, ...)
         pytest.fail(f"wpgen: {exc}", pytrace=False)
 
     def check(case: Any) -> Any:

@@ -21,11 +21,10 @@ from typing import Any, Callable
 from ..engine import approaches
 from ..validation import integer
 
-__all__ = ["SearchSpec", "search", "oracle_of", "CASE_SELECTIONS", "STRATEGIES", "MARK_NAME"]
+__all__ = ["SearchSpec", "search", "oracle_of", "CASE_SELECTIONS", "MARK_NAME"]
 
 MARK_NAME = "wpgen_search"
 CASE_SELECTIONS = ("front", "unstable", "all")
-STRATEGIES = approaches.STRATEGIES
 
 
 @dataclass(frozen=True)

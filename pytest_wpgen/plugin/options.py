@@ -22,6 +22,7 @@ from pathlib import Path
 from typing import Any
 
 from ..engine import approaches
+from ..engine.approaches import check_budget
 from ..validation import integer
 from ..engine.workers import parse_workers
 
@@ -31,8 +32,8 @@ __all__ = ["Option", "Settings", "option", "options", "flag", "parse_settings", 
 
 DEFAULT_BUDGET = 200
 DEFAULT_SEED = 0
-DEFAULT_STRATEGY = "comb"
-DEFAULT_POP_SIZE = 10
+DEFAULT_STRATEGY = approaches.DEFAULT
+DEFAULT_POP_SIZE = approaches.POP_SIZE
 DEFAULT_SHRINK_BUDGET = 30
 #: ``--wpgen-record``: the closest failing case and its minimal failing change (default), every
 #: failing case, every checked case, or nothing.
@@ -124,7 +125,7 @@ def _seconds(flag: str, value: Any, rootdir: Path) -> float | None:
         raise ValueError(f"{flag} must be a number of seconds; got {value!r}") from None
     if not math.isfinite(seconds) or seconds <= 0:
         raise ValueError(f"{flag} must be a positive number of seconds; got {value!r}")
-    from ..testing.timelimit import supported
+    from ..engine.timelimit import supported
 
     if not supported():
         raise ValueError(f"{flag} needs SIGALRM (a Unix main thread), which this platform does not have")
@@ -207,6 +208,8 @@ class Settings:
         "fail|skip", _choice(lambda: EMPTY_CHOICES, "fail"))
     profile: str = option(
         "--wpgen-profile", "the reading of the method: 'paper' (default) or 'authors-code' (pytest_wpgen.profiles)",
+        # profiles.DEFAULT, written out: this module is read at every session's start and stays light
+        # (pytest_wpgen.profiles imports the classifier); tests/test_profiles.py holds the two equal
         "NAME", _choice(lambda: _profiles().names(), "paper"))
     rootdir: Path = Path(".")
     from_cli: frozenset = frozenset()
@@ -289,8 +292,7 @@ def effective_search(spec: Any, settings: Settings) -> EffectiveSearch:
 
     budget = pick("budget", spec.budget, DEFAULT_BUDGET)
     pop_size = spec.pop_size or DEFAULT_POP_SIZE
-    if budget < pop_size:
-        raise ValueError(f"wpgen budget {budget} is smaller than the population size {pop_size}")
+    check_budget(budget, pop_size)
     return EffectiveSearch(
         vessel=spec.vessel_name,
         strategy=pick("strategy", spec.strategy, DEFAULT_STRATEGY),

@@ -14,7 +14,7 @@ from dataclasses import dataclass
 from typing import Any
 
 from .case import CaseUnderTest, waypoints_literal
-from .timelimit import time_limit
+from ..engine.timelimit import time_limit
 from .describe import NUMBERING, missed_waypoint, waypoint_offsets
 
 __all__ = ["CaseFailure", "CaseSkip", "check_case", "check_cases", "select_cases", "closest_failure", "failure_note"]
@@ -79,7 +79,7 @@ def check_case(oracle: Callable[[CaseUnderTest], Any], case: CaseUnderTest, *,
     not checked anything: that is a failure, never a pass; so is one that returns anything
     but None (``return case.dist < 0.5`` checks nothing), as under Hypothesis' ``@given``.
     ``timeout`` (s) fails a
-    case that runs longer with :class:`~pytest_wpgen.testing.timelimit.CaseTimeout`.
+    case that runs longer with :class:`~pytest_wpgen.engine.timelimit.CaseTimeout`.
     """
     __tracebackhide__ = True                  # pytest: the traceback starts in the oracle
     try:

@@ -12,6 +12,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..engine.classify import missed_waypoint
+
 __all__ = ["NUMBERING", "WaypointOffset", "waypoint_offsets", "missed_waypoint", "case_label", "LegRow",
            "leg_rows", "format_seconds"]
 
@@ -54,15 +56,6 @@ def waypoint_offsets(plan, waypoints) -> tuple[WaypointOffset, ...]:
         d = w - p
         offsets.append(WaypointOffset(i + 1, float(d[0]), float(d[1]), float(d[2]) if d.size == 3 else None))
     return tuple(offsets)
-
-
-def missed_waypoint(leg_classes: Sequence[str]) -> int | None:
-    """The number of the first waypoint the vessel never reached (the end of the first
-    ``"missing"`` leg), or None when it reached them all."""
-    for i, cls in enumerate(leg_classes):
-        if cls == "missing":
-            return i + 2
-    return None
 
 
 def case_label(leg_classes: Sequence[str], unstable: float, dist: float | None = None) -> str:

@@ -30,6 +30,7 @@ from dataclasses import MISSING, asdict, dataclass, field
 from pathlib import Path
 from typing import Any
 
+from ..environment import versions
 from ..files import atomic_write_text, read_json
 from ..validation import integer
 
@@ -58,9 +59,12 @@ class SearchStatistics:
     replayed_cases: int
     class_counts: Mapping[str, int] = field(default_factory=dict)
     skipped_cases: int = 0
+    #: which front ``front_size``, ``hypervolume`` and ``class_counts`` are of: the profile's
+    #: (:data:`pytest_wpgen.profiles.FRONTS`); files written before it was recorded used the archive's
+    front: str = "archive"
 
     def __post_init__(self) -> None:
-        for name in ("test_id", "vessel", "strategy"):
+        for name in ("test_id", "vessel", "strategy", "front"):
             if not isinstance(getattr(self, name), str):
                 raise ValueError(f"{name} must be a string; got {getattr(self, name)!r}")
         for name in ("budget", "evaluations", "front_size", "cases_checked", "failing_cases", "replayed_cases",
@@ -143,6 +147,7 @@ def save_statistics(root: str | os.PathLike, name: str, stats: Mapping[str, Sear
         "datetime": _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds"),
         "machine_info": {"node": platform.node(), "python": platform.python_version(),
                          "machine": platform.machine()},
+        "versions": versions(),          # what computed the statistics (pytest_wpgen.environment)
         "tests": {test_id: s.to_dict() for test_id, s in sorted(stats.items())},
     }
     return atomic_write_text(path, json.dumps(payload, indent=1))
@@ -193,7 +198,10 @@ def compare_statistics(baseline: Mapping[str, SearchStatistics], current: Mappin
     for test_id, now in sorted(current.items()):
         before = baseline.get(test_id)
         violations = []
-        if before is not None:
+        if before is not None and criteria and before.front != now.front:
+            violations.append(f"the saved hypervolume is of the {before.front} front, this run's of the {now.front} "
+                              f"front: not comparable (save the baseline again with this version)")
+        elif before is not None:
             for c in criteria:
                 if c.metric == "hv":
                     growth = now.hypervolume - before.hypervolume

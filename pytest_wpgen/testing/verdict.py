@@ -11,7 +11,7 @@ oracle (the test function applied to one case), the search's result and the
 5. writes recordings (:mod:`~pytest_wpgen.evidence.recording`),
 6. summarises the search (:class:`~pytest_wpgen.testing.gating.SearchStatistics`),
 
-and returns a :class:`Verdict`.  Every waypoint set is evaluated with one
+and returns a :class:`MarkedTestVerdict`.  Every waypoint set is evaluated with one
 :class:`~pytest_wpgen.engine.evaluate.EvaluationTask` built once per test.
 """
 
@@ -23,7 +23,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from . import timelimit
+from ..engine import timelimit
 from .case import CaseUnderTest, waypoints_literal
 from .checking import CaseFailure, CaseSkip, check_case, closest_failure, failure_note, select_cases
 from .database import ExampleDatabase, StoredExample
@@ -33,7 +33,7 @@ from .progress import TestProgress
 from ..evidence.recording import (RecordingError, case_summary, recording_file_name, remove_recordings, test_file_stem,
                         write_recording)
 
-__all__ = ["OracleRun", "Verdict", "evaluate_waypoints", "plan_unstable"]
+__all__ = ["OracleRun", "MarkedTestVerdict", "evaluate_waypoints", "plan_unstable"]
 
 Oracle = Callable[[CaseUnderTest], Any]
 
@@ -42,31 +42,15 @@ Oracle = Callable[[CaseUnderTest], Any]
 MIN_SHRINK = 0.05
 
 
-def _evaluation_task(vessel: Any, profile: Any = None, simulation_timeout: float | None = None):
-    """The search space and evaluation task of ``vessel`` under ``profile`` (a name; default the paper's):
-    its depth bounds and rating, its classifier and fit_unstable denominator; each simulation
-    limited to ``simulation_timeout`` seconds (None: no limit)."""
-    from .. import profiles
-    from ..engine.evaluate import EvaluationTask
-    from ..engine import SearchSpace
-
-    profile = profiles.get(profile)
-    vessel = profile.vessel_for(vessel)
-    space = SearchSpace.for_vessel(vessel, depth_bounds=profile.depth_bounds)
-    return space, EvaluationTask(vessel=vessel, plan=space.plan, worst_dist=space.max_distance,
-                                 classifier=profile.classifier_for(vessel.name),
-                                 unstable_denominator=profile.unstable_denominator,
-                                 simulation_timeout=simulation_timeout)
-
-
 def evaluate_waypoints(vessel: Any, waypoints: Any, profile: Any = None, simulation_timeout: float | None = None):
     """The search's summary (a :class:`~pytest_wpgen.engine.Case`) of one waypoint set on the plan,
     under ``profile`` (default the paper's), its simulation limited to ``simulation_timeout`` s."""
     from ..engine.evaluate import evaluate_case
+    from ..engine.request import SearchRequest
 
-    _, task = _evaluation_task(vessel, profile, simulation_timeout)
-    task.vessel.validate_plan(waypoints)
-    return evaluate_case(task, waypoints)
+    request = SearchRequest.resolve(vessel, profile=profile, simulation_timeout=simulation_timeout)
+    request.vessel.validate_plan(waypoints)
+    return evaluate_case(request.task(classify=True), waypoints)
 
 
 def plan_unstable(vessel: Any, profile: Any = None, simulation_timeout: float | None = None) -> float:
@@ -84,7 +68,7 @@ def plan_unstable(vessel: Any, profile: Any = None, simulation_timeout: float | 
 
 
 @dataclass(frozen=True)
-class Verdict:
+class MarkedTestVerdict:
     """What one marked test found.
 
     cases : the checked cases, replayed examples first.
@@ -175,8 +159,9 @@ class OracleRun:
     """One marked test's oracle over its cases (see the module docstring).
 
     test_id : the test's id (a pytest node id): the key of its stored examples and recordings.
-    vessel : the vessel under test (with the navigation under test).
-    search : the search configuration the cases come from.
+    request : the test's search (:class:`~pytest_wpgen.engine.request.SearchRequest`): the vessel under
+        test (with the navigation under test, under the profile), its space and evaluation task.
+    search : the search configuration the cases come from (as the options and the marker gave it).
     settings : recording, database and shrinking settings.
     failure_types : exceptions that fail a case besides ``Exception`` (``pytest.fail``'s).
     skip_types : exceptions that skip a case (``pytest.skip``'s).
@@ -186,7 +171,7 @@ class OracleRun:
         (``time.perf_counter()``, its search included).
     """
 
-    def __init__(self, test_id: str, vessel: Any, search: EffectiveSearch, settings: Settings, *,
+    def __init__(self, test_id: str, request: Any, search: EffectiveSearch, settings: Settings, *,
                  failure_types: tuple[type[BaseException], ...] = (),
                  skip_types: tuple[type[BaseException], ...] = (), reference_unstable: float,
                  progress: Callable[[TestProgress], Any] | None = None, started: float | None = None):
@@ -194,14 +179,14 @@ class OracleRun:
         self.progress = progress
         self.started = time.perf_counter() if started is None else started
         self._failures_so_far = 0
-        self.vessel = vessel
+        self.request = request
+        self.vessel = request.vessel
         self.search = search
         self.settings = settings
         self.failure_types = tuple(failure_types)
         self.skip_types = tuple(skip_types)
         self.reference_unstable = float(reference_unstable)
-        self.space, self.task = _evaluation_task(vessel, getattr(settings, "profile", None),
-                                                 getattr(settings, "case_timeout", None))
+        self.space, self.task = request.space, request.task(classify=True)
         self.problems: list[str] = []
         self.shrinking: str | None = None        # why shrinking gave no minimal failing change
 
@@ -462,11 +447,12 @@ class OracleRun:
             test_id=self.test_id, vessel=self.vessel.name, strategy=run.strategy, budget=run.budget, seed=run.seed,
             evaluations=result.n_evaluations, wall_time=round(wall, 3), front_size=len(front),
             hypervolume=hypervolume_2d(objectives, (1.0, 0.0)), cases_checked=n_checked,
-            failing_cases=n_failed, replayed_cases=n_replayed, skipped_cases=n_skipped, class_counts=counts)
+            failing_cases=n_failed, replayed_cases=n_replayed, skipped_cases=n_skipped, class_counts=counts,
+            front=self.request.profile.front)
 
     # ---- all of it ----------------------------------------------------------------------
     def run(self, oracle: Oracle, result: Any, *, wall: float, selection: str = "front",
-            max_cases: int | None = None) -> Verdict:
+            max_cases: int | None = None) -> MarkedTestVerdict:
         """Check ``oracle`` on the stored examples and on ``result``'s selected cases; see the module docstring."""
         replayed, stored = self.replayed_cases()
         cases = replayed + self.search_cases(result, selection, max_cases, exclude=replayed)
@@ -477,7 +463,7 @@ class OracleRun:
         self.store(replayed, stored, kept)
         recording, problem, recordings = self.record(cases, kept)
         statistics = self.summarise(result, wall, len(cases), len(failures), len(replayed), len(skips))
-        return Verdict(test_id=self.test_id, search=self.search, cases=tuple(cases), failures=tuple(failures),
+        return MarkedTestVerdict(test_id=self.test_id, search=self.search, cases=tuple(cases), failures=tuple(failures),
                        statistics=statistics, skips=tuple(skips), shrunk=shrunk, recording=recording,
                        recording_problem=problem, problems=tuple(self.problems),
                        recordings=recordings if kept else (), shrinking=self.shrinking)
