@@ -10,8 +10,9 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from pytest_wpgen import vessels
-from pytest_wpgen.vessels.gnc import sat, ssa
-from pytest_wpgen.vessels.guidance import alos_3d, los_chi, los_observer
+from pytest_wpgen.vessels.gnc import sat
+
+from .reference_models.guidance import alos_3d, los_chi, los_observer, ssa
 
 angles = st.floats(-1e3, 1e3, allow_nan=False)
 

@@ -31,10 +31,10 @@ from pytest_wpgen.vessels.npsauv_hydro import (
     N_STATE,
     NPSAUVParameters,
     model_records,
-    npsauv_derivatives,
     strip_positions,
 )
 
+from .reference_models.npsauv import npsauv_derivatives
 from .mss_reference import (assert_legs_match, assert_reproduces, assert_signals_match,
                              load_reference, reference_names)
 

@@ -20,7 +20,6 @@ from scipy.linalg import expm
 from pytest_wpgen import Waypoints, vessels
 from pytest_wpgen.vessels import hydro, vecmath
 from pytest_wpgen.vessels.base import to_record
-from pytest_wpgen.vessels.gnc import rzyx
 from pytest_wpgen.vessels.remus100 import (
     Remus100,
     Remus100Navigation,
@@ -31,9 +30,11 @@ from pytest_wpgen.vessels.remus100 import (
     _make_step,
     _ModelRecord,
     _nu_dot_lane,
-    quaternion_step,
-    remus100_nu_dot,
 )
+
+from .reference_models import hydro as hydro_reference
+from .reference_models.kinematics import rzyx
+from .reference_models.remus100 import quaternion_step, remus100_nu_dot
 
 from .mss_reference import (assert_legs_match, assert_reproduces, assert_signals_match,
                              load_reference, reference_names, sample_at)
@@ -253,7 +254,7 @@ def test_quaternion_step_is_the_matrix_exponential(omega):
 
 
 # ---------------------------------------------------------------------------
-# hydrodynamics helpers (pytest_wpgen.vessels.hydro)
+# hydrodynamics helpers (pytest_wpgen.vessels.hydro and the matrix-form references)
 # ---------------------------------------------------------------------------
 def _skew(a):
     return np.array([[0, -a[2], a[1]], [a[2], 0, -a[0]], [-a[1], a[0], 0]])
@@ -270,7 +271,7 @@ def test_m2c_is_fossens_coriolis_matrix():
     p2 = sym[3:, :3] @ nu[:3] + sym[3:, 3:] @ nu[3:]
     expected = np.block([[np.zeros((3, 3)), -_skew(p1)], [-_skew(p1), -_skew(p2)]])
     out = np.empty((6, 6))
-    hydro.m2c(mass, nu, out)
+    hydro_reference.m2c(mass, nu, out)
     np.testing.assert_allclose(out, expected, atol=1e-12)
     assert abs(nu @ out @ nu) < 1e-10           # C is skew: it does no work
 
@@ -282,7 +283,7 @@ def test_spheroid_crb_is_the_cg_form_moved_to_co():
     crb_cg = np.block([[m * _skew(w), np.zeros((3, 3))], [np.zeros((3, 3)), -_skew(inertia * w)]])
     h = hydro.hmtrx(r_bg)
     out = np.empty((6, 6))
-    hydro.spheroid_crb(m, inertia, r_bg, w, out)
+    hydro_reference.spheroid_crb(m, inertia, r_bg, w, out)
     np.testing.assert_allclose(out, h.T @ crb_cg @ h, atol=1e-12)
 
 
@@ -318,11 +319,11 @@ def test_restoring_forces_agree_in_both_attitude_forms():
     rot = np.empty((3, 3))
     rzyx(phi, theta, psi, rot)
     g_r, g_e = np.empty(6), np.empty(6)
-    hydro.grvect(300.0, 310.0, rot[2], r_bg, r_bb, g_r)
-    hydro.gvect(300.0, 310.0, theta, phi, r_bg, r_bb, g_e)
+    hydro_reference.grvect(300.0, 310.0, rot[2], r_bg, r_bb, g_r)
+    hydro_reference.gvect(300.0, 310.0, theta, phi, r_bg, r_bb, g_e)
     np.testing.assert_allclose(g_r, g_e, atol=1e-12)
     # neutral buoyancy, CG below CB: a pure righting moment, -(r_bg W) x (R' e_z W)
-    hydro.gvect(300.0, 300.0, theta, phi, r_bg, np.zeros(3), g_e)
+    hydro_reference.gvect(300.0, 300.0, theta, phi, r_bg, np.zeros(3), g_e)
     np.testing.assert_allclose(g_e[:3], 0.0)
     np.testing.assert_allclose(g_e[3:], -np.cross(r_bg * 300.0, rot.T @ [0, 0, 1.0]), atol=1e-12)
 
@@ -332,9 +333,9 @@ def test_lift_and_drag_of_the_hull():
     aspect = b ** 2 / s
     cl = math.pi * aspect / (1 + math.sqrt(1 + (aspect / 2) ** 2)) * alpha
     cd = cd_0 + cl ** 2 / (math.pi * 0.3 * aspect)
-    assert hydro.coeff_lift_drag(b, s, cd_0, alpha, 0.0) == pytest.approx((cl, cd))
+    assert hydro_reference.coeff_lift_drag(b, s, cd_0, alpha, 0.0) == pytest.approx((cl, cd))
     out = np.empty(6)
-    hydro.force_lift_drag(b, s, cd_0, alpha, u_r, 1026.0, out)
+    hydro_reference.force_lift_drag(b, s, cd_0, alpha, u_r, 1026.0, out)
     q = 0.5 * 1026 * u_r ** 2 * s
     np.testing.assert_allclose(out, [-math.cos(alpha) * q * cd + math.sin(alpha) * q * cl, 0,
                                      -math.sin(alpha) * q * cd - math.cos(alpha) * q * cl, 0, 0, 0])
@@ -347,8 +348,7 @@ def test_cylinder_drag_follows_the_dnv_table():
     for speed in (1e-4, 0.05, 0.1, 0.5, 2.0, 10.0):
         re = speed * 1.6e6
         expected = np.interp(re, table[:, 0], table[:, 1]) * (kappa_sub if re < 2e5 else kappa_super)
-        assert hydro.cylinder_drag(1.6, 0.19, speed * 0.6, speed * 0.8) == pytest.approx(expected)
-    assert hydro.hoerner_drag(0.19, 0.19) == pytest.approx(np.interp(0.5, *hydro._HOERNER_CD.T))
+        assert hydro_reference.cylinder_drag(1.6, 0.19, speed * 0.6, speed * 0.8) == pytest.approx(expected)
 
 
 def test_cross_flow_drag_is_the_strip_sum():
@@ -362,17 +362,17 @@ def test_cross_flow_drag_is_the_strip_sum():
     expected = [0, k * np.sum(np.abs(vh) * vh), k * np.sum(np.abs(vv) * vv), 0,
                 k * np.sum(x * np.abs(vv) * vv), k * np.sum(x * np.abs(vh) * vh)]
     out = np.empty(6)
-    hydro.cross_flow_drag(length, draft, cd, nu_r, 1025.0, out, 20)
+    hydro_reference.cross_flow_drag(length, draft, cd, nu_r, 1025.0, out, 20)
     np.testing.assert_allclose(out, expected, rtol=1e-12, atol=1e-15)
 
 
 def test_ocean_current_helpers():
-    u_c, v_c = hydro.current_in_body(0.5, math.radians(150), math.radians(90))
+    u_c, v_c = hydro_reference.current_in_body(0.5, math.radians(150), math.radians(90))
     assert (u_c, v_c) == pytest.approx((0.5 * math.cos(math.radians(60)), 0.5 * math.sin(math.radians(60))))
     x = 0.5
     decay = math.exp(-0.05 * 0.05)
     for _ in range(20000):
-        x = hydro.first_order_approach(x, 0.65, decay)
+        x = hydro_reference.first_order_approach(x, 0.65, decay)
     assert x == pytest.approx(0.65, abs=1e-9)
 
 

@@ -22,7 +22,7 @@ import math
 from .jit import compiled
 
 from . import vecmath as vm
-from .gnc import ssa, ssa_lanes
+from .gnc import ssa_lanes
 
 #: Distance (m) of the virtual point placed beyond the last waypoint (MSS: R = 1e10).
 _BEYOND = 1e10
@@ -40,35 +40,6 @@ def _next_point(wpt, n, k):
 
 
 @compiled
-def los_chi(x, y, wpt, k, delta_h, r_switch):
-    """LOS course guidance with along-track waypoint switching (MSS ``LOSchi``).
-
-    Parameters: vessel position ``x``, ``y`` (m, NED), waypoints ``wpt`` (N, >=2),
-    active index ``k``, look-ahead distance ``delta_h`` (m), switching distance
-    ``r_switch`` (m).
-
-    Returns ``(chi_ref, y_e, k_next)``: the desired course (rad), the cross-track
-    error (m) of the *current* leg, and the index after the switching test.  The
-    test is along-track: switch when ``leg_length - x_e < r_switch`` (and k is not
-    the last waypoint).  As in MSS, ``chi_ref`` uses the pre-switch leg, so a
-    switch shows in the command one step later.
-    """
-    n = wpt.shape[0]
-    xk = wpt[k, 0]
-    yk = wpt[k, 1]
-    x_next, y_next = _next_point(wpt, n, k)
-    pi_h = math.atan2(y_next - yk, x_next - xk)
-    x_e = (x - xk) * math.cos(pi_h) + (y - yk) * math.sin(pi_h)
-    y_e = -(x - xk) * math.sin(pi_h) + (y - yk) * math.cos(pi_h)
-    d = math.sqrt((x_next - xk) ** 2 + (y_next - yk) ** 2)
-    k_next = k
-    if d - x_e < r_switch and k < n - 1:
-        k_next = k + 1
-    chi_ref = pi_h - math.atan(y_e / delta_h)
-    return chi_ref, y_e, k_next
-
-
-@compiled
 def _projection(theta_hat, tau, m_theta):
     """MSS ``proj``: 0 when the estimate is beyond +-M_theta and still growing, else tau.
 
@@ -77,77 +48,6 @@ def _projection(theta_hat, tau, m_theta):
     if abs(theta_hat) > m_theta and theta_hat * tau > 0.0:
         return 0.0
     return tau
-
-
-@compiled
-def alos_3d(x, y, z, wpt, k, alpha_hat, beta_hat,
-            delta_h, delta_v, gamma_h, gamma_v, m_theta, h, r_switch):
-    """3-D adaptive LOS guidance with a sphere of acceptance (MSS ``ALOS3D``).
-
-    Parameters: position ``x, y, z`` (m, NED, z down), waypoints ``wpt`` (N, 3),
-    active index ``k``, crab-angle estimates ``alpha_hat`` (vertical) and
-    ``beta_hat`` (horizontal) (rad), look-ahead distances ``delta_h``, ``delta_v``
-    (m), adaptation gains ``gamma_h``, ``gamma_v``, estimate bound ``m_theta``
-    (rad), sample time ``h`` (s), switching radius ``r_switch`` (m).
-
-    Returns ``(psi_ref, theta_ref, y_e, z_e, alpha_c_hat, beta_c_hat, k_next,
-    alpha_next, beta_next)``.  ``alpha_c_hat``/``beta_c_hat`` are the estimates
-    used (before the update); switching fires when the 3-D distance to the next
-    waypoint is below ``r_switch``.  The references use the pre-switch leg.
-    """
-    n = wpt.shape[0]
-    xk = wpt[k, 0]
-    yk = wpt[k, 1]
-    zk = wpt[k, 2]
-    x_next, y_next = _next_point(wpt, n, k)
-    z_next = wpt[min(k + 1, n - 1), 2]          # beyond the last waypoint: hold its depth
-    pi_h = math.atan2(y_next - yk, x_next - xk)
-    pi_v = math.atan2(-(z_next - zk), math.sqrt((x_next - xk) ** 2 + (y_next - yk) ** 2))
-
-    # e = Ry(pi_v)' Rz(pi_h)' (p - p_k)
-    dx = x - xk
-    dy = y - yk
-    dz = z - zk
-    ch = math.cos(pi_h)
-    sh = math.sin(pi_h)
-    cv = math.cos(pi_v)
-    sv = math.sin(pi_v)
-    a1 = ch * dx + sh * dy          # Rz' rows
-    a2 = -sh * dx + ch * dy
-    a3 = dz
-    y_e = a2
-    z_e = sv * a1 + cv * a3         # third row of Ry'
-
-    d = math.sqrt((x_next - x) ** 2 + (y_next - y) ** 2 + (z_next - z) ** 2)
-    k_next = k
-    if d < r_switch and k < n - 1:
-        k_next = k + 1
-
-    psi_ref = pi_h - beta_hat - math.atan(y_e / delta_h)
-    theta_ref = pi_v + alpha_hat + math.atan(z_e / delta_v)
-
-    alpha_next = alpha_hat + h * gamma_v * delta_v / math.sqrt(delta_v ** 2 + z_e ** 2) \
-        * _projection(alpha_hat, z_e, m_theta)
-    beta_next = beta_hat + h * gamma_h * delta_h / math.sqrt(delta_h ** 2 + y_e ** 2) \
-        * _projection(beta_hat, y_e, m_theta)
-    return psi_ref, theta_ref, y_e, z_e, alpha_hat, beta_hat, k_next, alpha_next, beta_next
-
-
-@compiled
-def los_observer(angle, rate, command, h, k_f):
-    """LOS observer (MSS ``LOSobserver``): filter a LOS angle command, estimate its rate.
-
-    Returns the updated ``(angle, rate)`` (rad, rad/s).  As in MSS the "rate" is
-    the difference between the angle and a low-pass-filtered copy of it with time
-    constant ``T_f = 1 / (K_f + 2 sqrt(K_f) + 1)``.
-    """
-    t_f = 1.0 / (k_f + 2.0 * math.sqrt(k_f) + 1.0)
-    angle_k = angle
-    xi = angle_k - rate
-    angle_next = angle_k + h * (rate + k_f * ssa(command - angle_k))
-    phi = math.exp(-h / t_f)
-    xi = phi * xi + (1.0 - phi) * angle_k
-    return angle_next, angle_next - xi
 
 
 @compiled

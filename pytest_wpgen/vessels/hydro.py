@@ -1,16 +1,9 @@
 """Shared 6-DOF hydrodynamics helpers (MSS ``LIBRARY/modeling`` and ``HYDRO``).
 
-Two kinds of functions live here:
-
-* **construction-time** helpers in plain numpy, run once when a vessel's
-  parameters are built: :func:`gravity`, :func:`hmtrx`, :func:`spheroid`,
-  :func:`imlay61`, :func:`dmtrx_submerged`;
-* **per-step** helpers compiled with :func:`~pytest_wpgen.vessels.jit.compiled` that never
-  allocate: matrices and vectors are written into caller-provided ``out``
-  arrays (:func:`m2c`, :func:`spheroid_crb`, :func:`grvect`, :func:`gvect`,
-  :func:`coeff_lift_drag`, :func:`force_lift_drag`, :func:`cylinder_drag`,
-  :func:`cylinder_kappa`, :func:`hoerner_drag`, :func:`cross_flow_drag`,
-  :func:`current_in_body`, :func:`first_order_approach`, :func:`matvec6`).
+Construction-time helpers, run once when a vessel's parameters are built: :func:`gravity`,
+:func:`hmtrx`, :func:`spheroid`, :func:`imlay61`, :func:`dmtrx_submerged` (numpy), and the
+DNV-RP-C205 cylinder drag tables with :func:`cylinder_kappa`.  (The per-step helpers in MSS's
+matrix form are the tests' reference models, ``tests/reference_models/hydro.py``.)
 
 Conventions (Fossen 2021): generalized velocity ``nu = [u v w p q r]`` in BODY
 (m/s, rad/s) about the body-fixed origin CO; forces in N, moments in N m; NED
@@ -29,10 +22,7 @@ import numpy as np
 from .jit import compiled
 
 __all__ = [
-    "gravity", "hmtrx", "spheroid", "imlay61", "dmtrx_submerged",
-    "m2c", "spheroid_crb", "grvect", "gvect", "coeff_lift_drag", "force_lift_drag",
-    "cylinder_drag", "cylinder_kappa", "hoerner_drag", "cross_flow_drag", "current_in_body",
-    "first_order_approach", "matvec6",
+    "gravity", "hmtrx", "spheroid", "imlay61", "dmtrx_submerged", "cylinder_kappa",
 ]
 
 
@@ -61,16 +51,6 @@ _KAPPA_SUBCRITICAL = _frozen([(2, 0.58), (5, 0.62), (10, 0.68), (20, 0.74), (40,
 _KAPPA_SUPERCRITICAL = _frozen([(2, 0.80), (5, 0.80), (10, 0.82), (20, 0.90), (40, 0.98),
                                 (50, 0.99), (100, 1.00)])
 _RE_CRITICAL = 2e5
-# Hoerner's 2-D cross-flow drag of a ship section: (B / 2T, Cd), crossFlowDrag.m.
-_HOERNER_CD = _frozen([
-    (0.0108623, 1.96608), (0.176606, 1.96573), (0.353025, 1.89756), (0.451863, 1.78718),
-    (0.472838, 1.58374), (0.492877, 1.27862), (0.493252, 1.21082), (0.558473, 1.08356),
-    (0.646401, 0.998631), (0.833589, 0.87959), (0.988002, 0.828415), (1.30807, 0.759941),
-    (1.63918, 0.691442), (1.85998, 0.657076), (2.31288, 0.630693), (2.59998, 0.596186),
-    (3.00877, 0.586846), (3.45075, 0.585909), (3.7379, 0.559877), (4.00309, 0.559315),
-])
-
-
 # ---------------------------------------------------------------------------
 # construction-time helpers (numpy)
 # ---------------------------------------------------------------------------
@@ -156,192 +136,6 @@ def dmtrx_submerged(t1: float, t2: float, t6: float, zeta4: float, zeta5: float,
 # per-step helpers (compiled, no allocation)
 # ---------------------------------------------------------------------------
 @compiled
-def matvec6(a, x, out):
-    """``out = a @ x`` for a 6x6 matrix ``a`` and a (6,) vector ``x``."""
-    for i in range(6):
-        acc = 0.0
-        for j in range(6):
-            acc += a[i, j] * x[j]
-        out[i] = acc
-
-
-@compiled
-def _neg_skew_into(a0, a1, a2, out, row, col):
-    """Write -S(a) into the 3x3 block of ``out`` at (row, col)."""
-    out[row, col] = 0.0
-    out[row, col + 1] = a2
-    out[row, col + 2] = -a1
-    out[row + 1, col] = -a2
-    out[row + 1, col + 1] = 0.0
-    out[row + 1, col + 2] = a0
-    out[row + 2, col] = a1
-    out[row + 2, col + 1] = -a0
-    out[row + 2, col + 2] = 0.0
-
-
-@compiled
-def m2c(mass, nu, out):
-    """6-DOF Coriolis-centripetal matrix C(nu) of a 6x6 mass matrix (MSS ``m2c``), into ``out``.
-
-    ``mass`` is symmetrised first, ``M = (M + M') / 2``; with
-    ``[a; b] = M nu`` the result is ``[[0, -S(a)], [-S(a), -S(b)]]``.
-    """
-    a0 = a1 = a2 = b0 = b1 = b2 = 0.0
-    for j in range(6):
-        a0 += 0.5 * (mass[0, j] + mass[j, 0]) * nu[j]
-        a1 += 0.5 * (mass[1, j] + mass[j, 1]) * nu[j]
-        a2 += 0.5 * (mass[2, j] + mass[j, 2]) * nu[j]
-        b0 += 0.5 * (mass[3, j] + mass[j, 3]) * nu[j]
-        b1 += 0.5 * (mass[4, j] + mass[j, 4]) * nu[j]
-        b2 += 0.5 * (mass[5, j] + mass[j, 5]) * nu[j]
-    for i in range(3):
-        for j in range(3):
-            out[i, j] = 0.0
-    _neg_skew_into(a0, a1, a2, out, 0, 3)
-    _neg_skew_into(a0, a1, a2, out, 3, 0)
-    _neg_skew_into(b0, b1, b2, out, 3, 3)
-
-
-@compiled
-def spheroid_crb(m, inertia, r_bg, nu2, out):
-    """Rigid-body Coriolis matrix of :func:`spheroid` about CO (MSS ``spheroid``), into ``out``.
-
-    The linear-velocity-independent form ``H' [[m S(w), 0], [0, -S(I_g w)]] H``
-    with ``w = nu2`` (rad/s, BODY), mass ``m`` (kg), principal inertia
-    ``inertia`` (3,) about the CG and CG offset ``r_bg`` (3,) (m).  With
-    ``A = m S(w)`` and ``S = S(r_bg)``: ``[[A, A S'], [S A, S A S' - S(I_g w)]]``.
-    """
-    w0 = nu2[0]
-    w1 = nu2[1]
-    w2 = nu2[2]
-    rx = r_bg[0]
-    ry = r_bg[1]
-    rz = r_bg[2]
-    # A = m S(w) into the top-left block
-    _neg_skew_into(-m * w0, -m * w1, -m * w2, out, 0, 0)
-    # A S' = -A S(r): column j of S(r) is r x e_j
-    for i in range(3):
-        ai0 = out[i, 0]
-        ai1 = out[i, 1]
-        ai2 = out[i, 2]
-        # row i of A times S(r)
-        as0 = ai1 * rz - ai2 * ry
-        as1 = -ai0 * rz + ai2 * rx
-        as2 = ai0 * ry - ai1 * rx
-        out[i, 3] = -as0
-        out[i, 4] = -as1
-        out[i, 5] = -as2
-    # S A and S A S' (rows: S(r) times the columns of the top blocks)
-    for j in range(6):
-        c0 = out[0, j]
-        c1 = out[1, j]
-        c2 = out[2, j]
-        out[3, j] = ry * c2 - rz * c1
-        out[4, j] = rz * c0 - rx * c2
-        out[5, j] = rx * c1 - ry * c0
-    # - S(I_g w)
-    iw0 = inertia[0] * w0
-    iw1 = inertia[1] * w1
-    iw2 = inertia[2] * w2
-    out[3, 4] += iw2
-    out[3, 5] -= iw1
-    out[4, 3] -= iw2
-    out[4, 5] += iw0
-    out[5, 3] += iw1
-    out[5, 4] -= iw0
-
-
-@compiled
-def grvect(weight, buoyancy, r_33, r_bg, r_bb, out):
-    """Restoring forces g(R) of a submerged body (MSS ``gRvect``), into ``out`` (6,).
-
-    ``r_33`` is the third row ``[R31, R32, R33]`` of the BODY-to-NED rotation
-    matrix (any array whose first three entries are that row); ``weight`` and
-    ``buoyancy`` in N; ``r_bg``, ``r_bb`` in m (BODY).  Enters the equations of
-    motion as ``M nu_dot + ... + g = tau``.
-    """
-    r31 = r_33[0]
-    r32 = r_33[1]
-    r33 = r_33[2]
-    wb = weight - buoyancy
-    gx = r_bg[0] * weight - r_bb[0] * buoyancy
-    gy = r_bg[1] * weight - r_bb[1] * buoyancy
-    gz = r_bg[2] * weight - r_bb[2] * buoyancy
-    out[0] = -wb * r31
-    out[1] = -wb * r32
-    out[2] = -wb * r33
-    out[3] = -gy * r33 + gz * r32
-    out[4] = -gz * r31 + gx * r33
-    out[5] = -gx * r32 + gy * r31
-
-
-@compiled
-def gvect(weight, buoyancy, theta, phi, r_bg, r_bb, out):
-    """Restoring forces g(eta) of a submerged body in Euler angles (MSS ``gvect``), into ``out``.
-
-    Same as :func:`grvect` with ``[R31, R32, R33] = [-sin(theta),
-    cos(theta) sin(phi), cos(theta) cos(phi)]``; ``theta`` (pitch) and ``phi``
-    (roll) in rad, ``weight``/``buoyancy`` in N, ``r_bg``/``r_bb`` in m.
-    """
-    sth = math.sin(theta)
-    cth = math.cos(theta)
-    sphi = math.sin(phi)
-    cphi = math.cos(phi)
-    wb = weight - buoyancy
-    gx = r_bg[0] * weight - r_bb[0] * buoyancy
-    gy = r_bg[1] * weight - r_bb[1] * buoyancy
-    gz = r_bg[2] * weight - r_bb[2] * buoyancy
-    out[0] = wb * sth
-    out[1] = -wb * cth * sphi
-    out[2] = -wb * cth * cphi
-    out[3] = -gy * cth * cphi + gz * cth * sphi
-    out[4] = gz * sth + gx * cth * cphi
-    out[5] = -gx * cth * sphi - gy * sth
-
-
-@compiled
-def coeff_lift_drag(b, s, cd_0, alpha, sigma):
-    """Lift and drag coefficients (CL, CD) of a lifting body (MSS ``coeffLiftDrag``).
-
-    Span ``b`` (m), planform area ``s`` (m^2), parasitic drag ``cd_0`` (-),
-    angle of attack ``alpha`` (rad) and blend ``sigma`` in [0, 1] between the
-    linear lift ``CL_alpha alpha`` and the Newtonian ``2 sign(a) sin^2(a) cos(a)``;
-    ``CD = CD_0 + CL^2 / (pi e AR)`` with Oswald efficiency e = 0.3.
-    """
-    e = 0.3
-    aspect = b * b / s
-    cl_alpha = math.pi * aspect / (1.0 + math.sqrt(1.0 + (aspect / 2.0) ** 2))
-    cl = (1.0 - sigma) * cl_alpha * alpha
-    if sigma != 0.0:
-        sgn = 1.0 if alpha > 0.0 else (-1.0 if alpha < 0.0 else 0.0)
-        cl += sigma * 2.0 * sgn * math.sin(alpha) ** 2 * math.cos(alpha)
-    cd = cd_0 + cl * cl / (math.pi * e * aspect)
-    return cl, cd
-
-
-@compiled
-def force_lift_drag(b, s, cd_0, alpha, u_r, rho, out):
-    """Hull lift and drag as BODY forces (MSS ``forceLiftDrag``, linear lift), into ``out`` (6,).
-
-    Span ``b`` (m), planform ``s`` (m^2), ``cd_0`` (-), angle of attack
-    ``alpha`` (rad), relative speed ``u_r`` (m/s), density ``rho`` (MSS: 1026).
-    Only surge and heave are non-zero.
-    """
-    cl, cd = coeff_lift_drag(b, s, cd_0, alpha, 0.0)
-    q_s = 0.5 * rho * u_r * u_r * s
-    f_drag = q_s * cd
-    f_lift = q_s * cl
-    ca = math.cos(alpha)
-    sa = math.sin(alpha)
-    out[0] = -ca * f_drag + sa * f_lift
-    out[1] = 0.0
-    out[2] = -sa * f_drag - ca * f_lift
-    out[3] = 0.0
-    out[4] = 0.0
-    out[5] = 0.0
-
-
-@compiled
 def _interp_clamped(table, x):
     """Linear interpolation in a (n, 2) table sorted on column 0, clamped at both ends."""
     n = table.shape[0]
@@ -370,82 +164,3 @@ def cylinder_kappa(length, beam, subcritical):
     return _interp_clamped(_KAPPA_SUPERCRITICAL, length / beam)
 
 
-@compiled
-def cylinder_drag(length, beam, v_r, w_r):
-    """2-D cross-flow drag coefficient of a cylinder hull (MSS ``HYDRO/cylinderDrag``).
-
-    ``Cd(Re) kappa(L/B)`` with ``Re = sqrt(v_r^2 + w_r^2) L / 1e-6`` (kinematic
-    viscosity of water 1e-6 m^2/s); length and beam in m, relative sway and
-    heave velocity in m/s.  Cd is clamped outside the DNV table; kappa switches
-    tables at the critical Reynolds number 2e5.
-    """
-    re = math.sqrt(v_r * v_r + w_r * w_r) * length * 1e6
-    cd = _interp_clamped(_CYLINDER_CD, re)
-    return cd * cylinder_kappa(length, beam, re < _RE_CRITICAL)
-
-
-@compiled
-def hoerner_drag(beam, draft):
-    """2-D cross-flow drag coefficient of a ship section after Hoerner (MSS ``Hoerner``)."""
-    return _interp_clamped(_HOERNER_CD, beam / (2.0 * draft))
-
-
-@compiled
-def cross_flow_drag(length, draft, cd_2d, nu_r, rho, out, n_strips=20):
-    """Cross-flow drag by strip theory (MSS ``crossFlowDrag``), into ``out`` (6,).
-
-    The hull of ``length`` (m) is cut into ``n_strips`` strips at
-    ``x_L = -L/2, -L/2 + dx, ..., L/2`` (``n_strips + 1`` points, as MATLAB's
-    colon); each contributes ``-rho/2 T Cd |v_r + x_L r| (v_r + x_L r) dx`` in
-    sway (and the same with ``w_r``, ``q`` in heave), with moments about CO.
-    ``draft`` T (m) is the projected height, ``cd_2d`` the 2-D drag coefficient
-    (:func:`cylinder_drag` or :func:`hoerner_drag`), ``rho`` the density (MSS: 1025).
-    """
-    dx = length / n_strips
-    v_r = nu_r[1]
-    w_r = nu_r[2]
-    q = nu_r[4]
-    r = nu_r[5]
-    sum_h = 0.0
-    sum_v = 0.0
-    sum_hx = 0.0
-    sum_vx = 0.0
-    for i in range(n_strips + 1):
-        x_l = -0.5 * length + i * dx
-        vh = v_r + x_l * r
-        vv = w_r + x_l * q
-        u_h = abs(vh) * vh
-        u_v = abs(vv) * vv
-        sum_h += u_h
-        sum_v += u_v
-        sum_hx += x_l * u_h
-        sum_vx += x_l * u_v
-    k = -0.5 * rho * draft * cd_2d * dx
-    out[0] = 0.0
-    out[1] = k * sum_h
-    out[2] = k * sum_v
-    out[3] = 0.0
-    out[4] = k * sum_vx
-    out[5] = k * sum_hx
-
-
-@compiled
-def current_in_body(v_c, beta_c, psi):
-    """Horizontal ocean current in BODY: ``(u_c, v_c)`` (m/s), as MSS's AUV models.
-
-    ``v_c`` (m/s) is the current speed and ``beta_c`` (rad) its direction in
-    NED (the direction it flows towards, from north); ``psi`` is the yaw (rad).
-    The vehicle's roll and pitch are ignored, as in MSS.  Its BODY rate of
-    change is ``[r v_c, -r u_c, 0, 0, 0, 0]``.
-    """
-    return v_c * math.cos(beta_c - psi), v_c * math.sin(beta_c - psi)
-
-
-@compiled
-def first_order_approach(x, x_target, decay):
-    """One step of ``x -> x_target`` with ``decay = exp(-h w)``: ``decay x + (1 - decay) x_target``.
-
-    MSS's time-varying current (SIMremus100 mode 4) moves its speed and
-    direction this way (``w`` the bandwidth in rad/s, ``h`` the step in s).
-    """
-    return decay * x + (1.0 - decay) * x_target

@@ -2,13 +2,13 @@
 
 MSS calls ``x = rk4(@model, h, x, u...)`` with the input held over the step.  A
 compiled closed loop cannot take the model as a run-time argument and still be
-cached by numba, so :func:`make_rk4_step` builds, once per model, a compiled
-step bound to that model.  The model contract is MSS's ``xdot = f(x, u)``
-written without allocation::
+cached by numba, so :func:`make_rk4_tuple_step` builds, once per model, a compiled
+step bound to that model.  The model contract is MSS's ``xdot = f(x, u)`` on a state
+held in registers (a float tuple, one lane of a batched kernel)::
 
-    f(x, u, params, xdot) -> None     # fills xdot (same shape as x)
+    f(x, u, params) -> xdot           # xdot a tuple of the length of x
 
-``u`` and ``params`` are whatever the model needs (arrays, tuples, scalars).
+``u`` and ``params`` are whatever the model needs (tuples, records, scalars).
 """
 
 from __future__ import annotations
@@ -21,40 +21,6 @@ from numba.extending import intrinsic
 
 from .jit import compiled
 
-
-def make_rk4_step(model: Callable) -> Callable:
-    """Return a compiled ``rk4_step(x, u, params, h, work)`` bound to ``model``.
-
-    ``x`` (n,) is advanced in place by one step of length ``h`` (s); ``work`` is a
-    caller-owned (5, n) scratch array (k1..k4 and the stage state), so that a
-    step allocates nothing.
-    """
-
-    @compiled
-    def rk4_step(x, u, params, h, work):
-        n = x.shape[0]
-        k1 = work[0]
-        k2 = work[1]
-        k3 = work[2]
-        k4 = work[3]
-        stage = work[4]
-        model(x, u, params, k1)
-        for i in range(n):
-            stage[i] = x[i] + 0.5 * h * k1[i]
-        model(stage, u, params, k2)
-        for i in range(n):
-            stage[i] = x[i] + 0.5 * h * k2[i]
-        model(stage, u, params, k3)
-        for i in range(n):
-            stage[i] = x[i] + h * k3[i]
-        model(stage, u, params, k4)
-        for i in range(n):
-            x[i] = x[i] + (h / 6.0) * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
-
-    return rk4_step
-
-
-# ---- the same step on a state held in registers (the batched kernels' lanes) ----------------
 
 def _check_state_tuple(x, *others):
     if not (isinstance(x, types.UniTuple) and isinstance(x.dtype, types.Float)):
@@ -106,10 +72,10 @@ def tuple_rk4_update(typingctx, x, c, k1, k2, k3, k4):
 def make_rk4_tuple_step(model: Callable) -> Callable:
     """Return a compiled ``rk4(x, u, params, h) -> x_next`` over a state *tuple*, bound to ``model``.
 
-    The register form of :func:`make_rk4_step` for the lanes of a batched kernel: the
-    model is ``f(x, u, params) -> xdot`` with ``x`` and ``xdot`` float tuples of one
-    length, so that a lane's state never leaves registers within the step.  Same
-    stages and the same order of floating-point operations as :func:`make_rk4_step`.
+    For the lanes of a batched kernel: the model is ``f(x, u, params) -> xdot`` with ``x``
+    and ``xdot`` float tuples of one length, so that a lane's state never leaves registers
+    within the step.  MSS's stages, in MSS's order of floating-point operations:
+    ``x + h/6 (k1 + 2 k2 + 2 k3 + k4)`` with the input held over the step, ``h`` in s.
     """
 
     @compiled(inline="always")

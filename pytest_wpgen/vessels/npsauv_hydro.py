@@ -43,7 +43,7 @@ from .integrate import make_rk4_tuple_step
 from .jit import compiled
 from .vecmath import cos, sin, sqrt
 
-__all__ = ["HealeyLienardDerivatives", "NPSAUVParameters", "npsauv_derivatives", "state_rates", "rk4_step",
+__all__ = ["HealeyLienardDerivatives", "NPSAUVParameters", "state_rates", "rk4_step",
            "N_STATE", "strip_positions", "model_records"]
 
 _DEG = math.pi / 180.0
@@ -640,28 +640,7 @@ def _row6(m, first, t1, t2, t3, t4, t5, t6):
             + m[first + 3] * t4 + m[first + 4] * t5 + m[first + 5] * t6)
 
 
-@compiled(inline="always")
-def as_state(a):
-    """The 17 entries of the 1-D array ``a`` as a tuple."""
-    return (a[0], a[1], a[2], a[3], a[4], a[5], a[6], a[7], a[8], a[9], a[10], a[11],
-            a[12], a[13], a[14], a[15], a[16])
-
-
 #: One MSS ``rk4`` step of the 17-tuple state: ``rk4_step(x, (u_com, current), params, h) -> x_next``.
 rk4_step = make_rk4_tuple_step(state_rates)
 
 
-@compiled
-def npsauv_derivatives(x, u, params, xdot):
-    """State derivative of the NPS AUV (MSS ``npsauv.m``), written into ``xdot`` (17,).
-
-    The array form of :func:`state_rates`: ``x`` (17,), ``u = (u_com, V_c,
-    beta_c, w_c)`` with the command (5,) (rad, rad, rad, rad, RPM) and the ocean
-    current: speed (m/s) and direction (rad) in NED, heave speed (m/s) in BODY.
-    ``params`` from :func:`model_records`.
-    """
-    u_com, v_c_abs, beta_c, w_c = u
-    command = (u_com[0], u_com[1], u_com[2], u_com[3], u_com[4])
-    rates = state_rates(as_state(x), (command, (v_c_abs, cos(beta_c), sin(beta_c), w_c)), params)
-    for i in range(N_STATE):
-        xdot[i] = rates[i]

@@ -26,7 +26,7 @@ One step of the loop (SIMremus100, mode 4), for every lane of a batch in lockste
 6. the propeller speed moves 0.1 RPM towards ``n_d``;
 7. the row is logged (state before the step, commands of the step);
 8. forward Euler on ``nu``, then ``p += h R(q) nu+``, then
-   ``q = expm(h Tquat(omega+)) q`` normalised (:func:`quaternion_step`);
+   ``q = expm(h Tquat(omega+)) q`` normalised (:func:`_quaternion_update`);
 9. ``theta_int += h ssa(theta - theta_d)`` with the already-updated ``theta_d``.
 
 Carried state (``_C_*``, rows of a (39, B) float64 array, one column per lane): the 13
@@ -40,7 +40,7 @@ sines), cached when the lane switches.
 The kernel is a :mod:`.lockstep` step compiled per lane capacity (rows a constant
 distance apart, so that LLVM vectorises the lane loop); transcendentals come from :mod:`.vecmath` (libmvec), the same bits in every
 lane.  The equations of motion of a lane (:func:`_nu_dot_lane`) are those of
-:func:`remus100_nu_dot` (the matrix form, kept as the reference) with the products
+MSS's matrix form (``remus100.m``; the tests' reference model) with the products
 written out.
 """
 
@@ -60,28 +60,11 @@ from .base import Vessel, check_parameters, record_type, to_record
 from .lockstep import fixed_shape, make_closed_loop
 from .gnc import euler2q, ssa_lanes
 from .guidance import alos_3d_leg, los_observer_lanes, projection_lanes
-from .hydro import (
-    _CYLINDER_CD,
-    _RE_CRITICAL,
-    cross_flow_drag,
-    current_in_body,
-    cylinder_drag,
-    cylinder_kappa,
-    dmtrx_submerged,
-    force_lift_drag,
-    gravity,
-    grvect,
-    imlay61,
-    m2c,
-    matvec6,
-    spheroid,
-    spheroid_crb,
-)
+from .hydro import _CYLINDER_CD, _RE_CRITICAL, cylinder_kappa, dmtrx_submerged, gravity, imlay61, spheroid
 from .jit import compiled
 from .logs import ROW_ATTITUDE, ROW_POSITION, ROW_SIGNALS, ROW_VELOCITY, ROW_Y_E, ROW_Z_E
 
-__all__ = ["Remus100", "Remus100Navigation", "Remus100PitchGains", "Remus100Parameters", "Remus100Current",
-           "remus100_nu_dot", "quaternion_step"]
+__all__ = ["Remus100", "Remus100Navigation", "Remus100PitchGains", "Remus100Parameters", "Remus100Current"]
 
 _DEG = math.pi / 180.0
 
@@ -400,7 +383,6 @@ _SIGNALS = (
 _N_ROWS = ROW_SIGNALS + len(_SIGNALS)
 #: the lean log (the search): position, attitude, surge and sway speeds
 _LEAN = ("x", "y", "z", "roll", "pitch", "yaw", "surge", "sway")
-_WORK_VECTORS = 5          # nu_r, tau (sum of forces), tau_ld, tau_cf, g (reference form)
 _N_STATE = 13
 _N_STRIPS = 20             # MSS crossFlowDrag: 20 strips, 21 stations
 
@@ -436,118 +418,10 @@ _C_COS_V = 36
 _C_SIN_V = 37
 _C_HAS_NEXT = 38           # 1.0 while k < N - 1 (a switch is possible), else 0.0
 _N_CARRY = 39
-_CA_ZEROED = ((4, 2), (2, 4), (4, 0), (0, 4), (5, 0), (0, 5), (5, 1), (1, 5))
 _VECTOR = vm.vector_width()    # doubles per vector of this process's vector path (1: scalar)
 # ---------------------------------------------------------------------------
 # equations of motion
 # ---------------------------------------------------------------------------
-@compiled(inline="always")
-def _propeller(n_rps, speed, p):
-    """Propeller thrust X (N) and roll moment K (N m) at ``n_rps`` (rev/s), speed U (m/s).
-
-    KT and KQ are linear in the advance number (Wageningen fit); reversing
-    (``n <= 0``) uses the bollard coefficients only.
-    """
-    d = p.d_prop
-    d4 = d ** 4
-    d5 = d ** 5
-    n_abs = abs(n_rps)
-    if n_rps > 0.0:
-        va_over_d = p.wake_factor * speed / d
-        thrust = p.rho * d4 * (p.kt_0 * n_abs * n_rps
-                               + (p.kt_max - p.kt_0) / p.ja_max * va_over_d * n_abs)
-        torque = p.rho * d5 * (p.kq_0 * n_abs * n_rps
-                               + (p.kq_max - p.kq_0) / p.ja_max * va_over_d * n_abs)
-    else:
-        thrust = p.rho * d4 * p.kt_0 * n_abs * n_rps
-        torque = p.rho * d5 * p.kq_0 * n_abs * n_rps
-    return thrust, torque
-
-
-@compiled(inline="always")
-def remus100_nu_dot(nu, psi, rot, delta_r, delta_s, n_rpm, v_c, beta_c, w_c, p, body, work,
-                    c_work, nu_dot):
-    """BODY acceleration ``nu_dot`` (6,) of the Remus 100 (MSS ``remus100.m``, first six rows).
-
-    ``nu`` (6,) BODY velocities, ``psi`` yaw (rad) for the current direction,
-    ``rot`` the BODY-to-NED rotation (3x3), fin angles ``delta_r``, ``delta_s``
-    (rad) and propeller speed ``n_rpm`` (RPM) as applied (saturated here),
-    current speed ``v_c`` (m/s) towards ``beta_c`` (rad, NED) and heave current
-    ``w_c`` (m/s, BODY).  ``p`` is a ``_ModelRecord``, ``body`` the arrays of
-    :meth:`Remus100Parameters.compiled_body`, ``work`` a (5, 6) and ``c_work`` a
-    (2, 6, 6) scratch array.  Solves
-    ``M (nu_dot - nu_c_dot) = tau + tau_liftdrag + tau_crossflow - C nu_r - D nu_r - g``.
-    """
-    m_inv, ma, damping, inertia, r_bg, r_bb = body
-    nu_r = work[0]
-    force = work[1]
-    tau_ld = work[2]
-    tau_cf = work[3]
-    g = work[4]
-    c_rb = c_work[0]
-    c_a = c_work[1]
-
-    delta_r = min(max(delta_r, -p.delta_max), p.delta_max)
-    delta_s = min(max(delta_s, -p.delta_max), p.delta_max)
-    n_rps = min(max(n_rpm, -p.n_max), p.n_max) / 60.0
-
-    u_c, v_c_body = current_in_body(v_c, beta_c, psi)
-    for j in range(6):
-        nu_r[j] = nu[j]
-    nu_r[0] -= u_c
-    nu_r[1] -= v_c_body
-    nu_r[2] -= w_c
-    u_r = nu_r[0]
-    v_r = nu_r[1]
-    w_r = nu_r[2]
-    alpha = math.atan2(w_r, u_r)
-    speed_r = math.sqrt(u_r * u_r + v_r * v_r + w_r * w_r)
-    speed = math.sqrt(nu[0] * nu[0] + nu[1] * nu[1] + nu[2] * nu[2])
-
-    # Coriolis: rigid body (spheroid form, angular velocity) + added mass (relative velocity)
-    spheroid_crb(p.mass, inertia, r_bg, nu[3:6], c_rb)
-    m2c(ma, nu_r, c_a)
-    for i, j in _CA_ZEROED:
-        c_a[i, j] = 0.0
-
-    # Dissipative and restoring forces
-    u_g = math.sqrt(nu[0] + nu[1] * nu[1])      # MSS: sqrt(u^1 + v^2), kept as is
-    d11 = damping[0] * math.exp(-p.surge_damping_decay * u_g)
-    force_lift_drag(p.span, p.planform, p.cd_0, alpha, speed_r, p.rho, tau_ld)
-    cd_2d = cylinder_drag(p.length, p.diameter, v_r, w_r)
-    cross_flow_drag(p.length, p.diameter, cd_2d, nu_r, p.rho_hull, tau_cf, int(p.n_strips))
-    grvect(p.weight, p.buoyancy, rot[2], r_bg, r_bb, g)
-
-    # Fins and propeller
-    u_rh2 = u_r * u_r + v_r * v_r
-    u_rv2 = u_r * u_r + w_r * w_r
-    q_r = -0.5 * p.rho * u_rh2 * p.fin_area * p.cl_delta_r
-    q_s = -0.5 * p.rho * u_rv2 * p.fin_area * p.cl_delta_s
-    x_fins = q_r * delta_r * delta_r + q_s * delta_s * delta_s
-    y_r = q_r * delta_r
-    z_s = q_s * delta_s
-    thrust, torque = _propeller(n_rps, speed, p)
-
-    force[0] = (1.0 - p.t_prop) * thrust + x_fins
-    force[1] = y_r
-    force[2] = z_s
-    force[3] = p.roll_moment_scale * torque
-    force[4] = -p.x_s * z_s
-    force[5] = p.x_r * y_r
-    for i in range(6):
-        c_nu = 0.0
-        for j in range(6):
-            c_nu += (c_rb[i, j] + c_a[i, j]) * nu_r[j]
-        d_ii = d11 if i == 0 else damping[i]
-        force[i] = force[i] + tau_ld[i] + tau_cf[i] - c_nu - d_ii * nu_r[i] - g[i]
-
-    matvec6(m_inv, force, nu_dot)          # M \ force, with M^-1 computed once
-    r = nu[5]
-    nu_dot[0] += r * v_c_body               # nu_c_dot = [r v_c, -r u_c, 0, 0, 0, 0]
-    nu_dot[1] -= r * u_c
-
-
-
 # ---------------------------------------------------------------------------
 # lane helpers: pure functions of scalars, inlined into the vectorised lane loop
 # ---------------------------------------------------------------------------
@@ -575,7 +449,7 @@ def _integral_smc_heading_lane(psi, r, psi_d, r_d, a_d, psi_int, k_d, k_sigma, l
 
 
 # ---------------------------------------------------------------------------
-# equations of motion of one lane (the batched kernel's form of remus100_nu_dot)
+# equations of motion of one lane (remus100.m with the products written out)
 # ---------------------------------------------------------------------------
 class _Body(NamedTuple):
     """What the lane equations of motion read besides :class:`_ModelConstants` (float tuples)."""
@@ -615,7 +489,7 @@ def _floats(values) -> tuple:
 
 @compiled(inline="always")
 def _cylinder_cd(re):
-    """DNV-RP-C205 2-D drag Cd(Re) of :func:`.hydro.cylinder_drag`, clamped outside the table,
+    """DNV-RP-C205 2-D drag Cd(Re) (MSS ``cylinderDrag``), clamped outside the table,
     branch-free (the interval found by counting, not by bisection)."""
     lo = 0
     for j in range(1, _CYLINDER_CD.shape[0] - 1):
@@ -669,14 +543,16 @@ def _cross_flow_sums(x, v_r, w_r, q, r):
 
 @compiled(inline="always")
 def _nu_dot_lane(nu, r31, r32, r33, psi, delta_r, delta_s, n_rpm, v_c, beta_c, w_c, p, body):
-    """``remus100_nu_dot`` for one lane, on scalars: the BODY acceleration (6-tuple).
+    """The BODY acceleration of one lane (MSS ``remus100.m``, first six rows), on scalars: a 6-tuple.
 
     ``nu`` is the 6-tuple of BODY velocities, ``(r31, r32, r33)`` the third row of R(q),
-    ``psi`` the yaw the current is resolved with; the rest as :func:`remus100_nu_dot`
-    (``p`` a ``_ModelRecord``, ``body`` a :class:`_Body`).  The same terms as the matrix
+    ``psi`` the yaw the current is resolved with; fin angles ``delta_r``, ``delta_s``
+    (rad) and propeller speed ``n_rpm`` (RPM) as applied (saturated here), current speed ``v_c`` (m/s)
+    towards ``beta_c`` (rad, NED), heave current ``w_c`` (m/s, BODY); ``p`` a ``_ModelRecord``, ``body``
+    a :class:`_Body`.  Solves ``M (nu_dot - nu_c_dot) = tau + tau_liftdrag + tau_crossflow - C nu_r - D nu_r - g``:  The same terms as the matrix
     form, with the products written out: ``C_RB nu_r = [F; r_bG x F + w x (I_g w)]``,
     ``F = m w x (v_r + w x r_bG)`` (``spheroid_crb``), and ``C_A nu_r`` of ``m2c(MA, nu_r)``
-    with remus100.m's zeroed entries (``_CA_ZEROED``) left out.
+    with the entries remus100.m zeroes left out.
     """
     u, v, w, p_, q, r = nu
     delta_r = min(max(delta_r, -p.delta_max), p.delta_max)
@@ -766,7 +642,11 @@ def _nu_dot_lane(nu, r31, r32, r33, psi, delta_r, delta_s, n_rpm, v_c, beta_c, w
 
 @compiled(inline="always")
 def _propeller_lane(n_rps, speed, p):
-    """:func:`_propeller` without a branch: thrust X (N) and roll moment K (N m)."""
+    """Propeller thrust X (N) and roll moment K (N m) at ``n_rps`` (rev/s), speed U (m/s), branch-free.
+
+    KT and KQ are linear in the advance number (Wageningen fit); reversing (``n <= 0``) uses the
+    bollard coefficients only.
+    """
     d = p.d_prop
     n_abs = abs(n_rps)
     ahead = 1.0 if n_rps > 0.0 else 0.0        # reversing uses the bollard coefficients only
@@ -783,7 +663,12 @@ def _propeller_lane(n_rps, speed, p):
 # ---------------------------------------------------------------------------
 @compiled(inline="always")
 def _quaternion_update(eta, e1, e2, e3, w0, w1, w2, h):
-    """``expm(h Tquat(omega)) q`` normalised, on scalars (see :func:`quaternion_step`)."""
+    """``expm(h Tquat(omega)) q`` normalised, on scalars (the MSS step).
+
+    ``Omega = Tquat(omega) = 0.5 [[0, -w'], [w, -S(w)]]`` satisfies ``Omega^2 = -(|w|/2)^2 I``, so with
+    ``th = |w| h / 2``: ``expm(h Omega) = cos(th) I + sin(th) / (|w|/2) Omega`` (exact); ``w = [p, q, r]``
+    (rad/s), ``h`` (s).
+    """
     w_norm = vm.sqrt(w0 * w0 + w1 * w1 + w2 * w2)
     th = 0.5 * w_norm * h
     c = vm.cos(th)
@@ -799,21 +684,8 @@ def _quaternion_update(eta, e1, e2, e3, w0, w1, w2, h):
 
 
 @compiled(inline="always")
-def quaternion_step(quat, omega, h):
-    """``quat <- expm(h Tquat(omega)) quat``, normalised (in place); ``omega`` = [p, q, r] (rad/s).
-
-    ``Omega = Tquat(omega) = 0.5 [[0, -w'], [w, -S(w)]]`` satisfies
-    ``Omega^2 = -(|w|/2)^2 I``, so with ``th = |w| h / 2``:
-    ``expm(h Omega) = cos(th) I + sin(th) / (|w|/2) Omega`` (exact; the MSS step).
-    """
-    q = _quaternion_update(quat[0], quat[1], quat[2], quat[3], omega[0], omega[1], omega[2], h)
-    for j in range(4):
-        quat[j] = q[j]
-
-
-@compiled(inline="always")
 def _euler_of_quaternion(eta, e1, e2, e3):
-    """Zyx Euler angles (phi, theta, psi) of a quaternion, normalised first (:func:`.gnc.q2euler`)."""
+    """Zyx Euler angles (phi, theta, psi) of a quaternion, normalised first (MSS ``q2euler``)."""
     norm = vm.sqrt(eta * eta + e1 * e1 + e2 * e2 + e3 * e3)
     eta = eta / norm
     e1 = e1 / norm
@@ -840,7 +712,7 @@ def _ocean_current(t, v_c, beta_c, cur, decay_speed, decay_direction):
     """The current speed (m/s) and direction (rad) of step time ``t`` (s), SIMremus100 mode 4.
 
     Constant until ``cur.t_speed`` / ``cur.t_direction``, then a first-order approach to
-    the final values (:func:`.hydro.first_order_approach`); ``decay_*`` are the
+    the final values (``x -> decay x + (1 - decay) x_final``); ``decay_*`` are the
     precomputed ``exp(-h w)``.
     """
     v_c = decay_speed * v_c + (1.0 - decay_speed) * cur.v_c_final if t > cur.t_speed else cur.v_c0
