@@ -60,7 +60,7 @@ def main(argv=None) -> None:
 
     from pytest_wpgen import vessels
     try:
-        from pytest_wpgen.vessels import vecmath
+        from pytest_wpgen.vessels.kernel import vecmath
         path = vecmath.vector_path()
     except ImportError:
         path = "none (engine before vecmath)"

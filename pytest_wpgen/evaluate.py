@@ -34,8 +34,7 @@ from .fitness import UNSTABLE_DENOMINATORS, fit_dist_wps, fit_unstable
 from .timelimit import time_limit
 from .oracles.classify import SIGNALS, ClassifierSettings, LaneRecord, classify_lanes
 from .search.result import Case
-from .vessels.base import LeanTrajectory, Vessel
-from .vessels.contract import VesselContractError
+from .vessels import LeanTrajectory, Vessel, VesselContractError
 from .waypoints import Waypoints
 from .validation import integer
 from .workers import AUTO, available_cores, parse_workers
@@ -221,7 +220,7 @@ class _BrokenContract(RuntimeError):
 
 def simulate_lanes(task: EvaluationTask, waypoints: Sequence[Waypoints]) -> list[Any]:
     """The task's simulation of each waypoint set (its log, lockstep calls by :func:`lane_groups`), in order."""
-    from .vessels.vecmath import vector_width
+    from .vessels.kernel import vector_width
 
     # the authors' leg split looks for the last waypoint within R_switch: run on past the switch
     stop_early = not (task.classify and task.classifier.leg_split == "r-switch")

@@ -19,7 +19,7 @@ from pytest_wpgen.oracles import adaptation_fired_within, adaptation_legitimate,
 from pytest_wpgen.recording import write_recording
 from pytest_wpgen.vessels import Adaptation, AdaptationError, Observation
 from pytest_wpgen.vessels.adaptation import NO_HOOK
-from pytest_wpgen.vessels.lockstep import RUNNING
+from pytest_wpgen.vessels.kernel.lockstep import RUNNING
 from pytest_wpgen.vessels.mariner import Mariner, MarinerNavigation
 from pytest_wpgen.vessels.npsauv import NPSAUVNavigation
 from pytest_wpgen.vessels.remus100 import Remus100Navigation

@@ -14,7 +14,7 @@ import pytest
 from pytest_wpgen import Waypoints, vessels
 from pytest_wpgen.vessels import LeanTrajectory, Trajectory, Vessel
 from pytest_wpgen.vessels.adaptation import DIVERGED, NO_HOOK
-from pytest_wpgen.vessels.lockstep import RUNNING
+from pytest_wpgen.vessels.kernel.lockstep import RUNNING
 from pytest_wpgen.vessels.mariner import Mariner
 
 from .mss_reference import assert_reproduces, load_reference, reference_names
@@ -220,11 +220,11 @@ def test_an_adapted_batch_runs_lane_by_lane():
 _VECTORISED = r"""
 import re, sys
 from pytest_wpgen import vessels
-from pytest_wpgen.vessels import vecmath
+from pytest_wpgen.vessels.kernel import vecmath
 vessel = vessels.get(sys.argv[1])
-module = sys.modules[type(vessel).__module__]
+module = sys.modules[type(vessel).__module__.rsplit('.', 1)[0] + '.step']      # the vessel's closed loop
 vessel.simulate_batch([vessel.default_waypoints] * 16, t_final=2.0, log="lean")
-loop = module._kernel(True, 16)
+loop = module.closed_loop(True, 16)
 step = loop.py_func.__globals__["_STEP"]            # the generated loop binds its step as a global
 ir = step.inspect_llvm(step.signatures[0])
 body = ir[ir.index("define"):]
@@ -244,7 +244,7 @@ def test_the_lane_loop_is_vectorised_with_libmvec(name, tmp_path):
     import subprocess
     import sys
 
-    from pytest_wpgen.vessels import vecmath
+    from pytest_wpgen.vessels.kernel import vecmath
     if vecmath.vector_path() == "scalar":
         pytest.skip("no libmvec here: the scalar path")
     env = dict(os.environ, NUMBA_CACHE_DIR=str(tmp_path))
@@ -262,10 +262,10 @@ _WARM = r"""
 import sys
 from pytest_wpgen import vessels
 vessel = vessels.get(sys.argv[1])
-module = sys.modules[type(vessel).__module__]
+module = sys.modules[type(vessel).__module__.rsplit('.', 1)[0] + '.step']      # the vessel's closed loop
 vessel.simulate(t_final=5.0)
 vessel.simulate_batch([vessel.default_waypoints] * 10, t_final=5.0, log="lean")
-loops = [module._kernel(False, 1), module._kernel(True, 16)]
+loops = [module.closed_loop(False, 1), module.closed_loop(True, 16)]
 print(sum(sum(k.stats.cache_misses.values()) for k in loops), sum(sum(k.stats.cache_hits.values()) for k in loops))
 """
 

@@ -30,7 +30,7 @@ from pytest_wpgen.evaluate import (
     shares,
 )
 from pytest_wpgen.vessels.remus100 import Remus100
-from pytest_wpgen.vessels.vecmath import vector_width
+from pytest_wpgen.vessels.kernel import vector_width
 
 VESSEL = "remus100"          # the cheapest simulation
 

@@ -334,7 +334,7 @@ def test_the_command_line_runs_shared_searches(campaign, tmp_path, capsys):
 
 
 def test_each_session_records_its_vector_path_and_the_report_tells_mixed_paths_apart(campaign, tmp_path):
-    from pytest_wpgen.vessels.vecmath import vector_path
+    from pytest_wpgen.vessels.kernel import vector_path
 
     sessions = load_manifest(campaign)["sessions"]
     assert sessions[-1]["versions"]["vector_path"] == vector_path()      # results differ across paths

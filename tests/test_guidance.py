@@ -10,7 +10,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from pytest_wpgen import vessels
-from pytest_wpgen.vessels.gnc import sat
+from pytest_wpgen.vessels.gnc.saturation import sat
 
 from .reference_models.guidance import alos_3d, los_chi, los_observer, ssa
 
@@ -100,7 +100,7 @@ def test_two_simulations_never_share_guidance_state():
 
 
 def test_the_compiled_cache_is_cleared_when_a_kernel_source_changes(tmp_path, monkeypatch):
-    from pytest_wpgen.vessels.jit import refresh_stale_cache
+    from pytest_wpgen.vessels.kernel.jit import refresh_stale_cache
 
     monkeypatch.delenv("NUMBA_CACHE_DIR", raising=False)     # the in-tree cache (a cache of yours is left alone)
 

@@ -15,7 +15,7 @@ import threading
 
 import pytest
 
-from pytest_wpgen.vessels.jit import SerialisedCacheFile
+from pytest_wpgen.vessels.kernel.jit import SerialisedCacheFile
 
 STAMP = (1.0, 100)          # the (mtime, size) stamp numba keeps of a function's source
 
@@ -64,7 +64,7 @@ def test_an_entry_names_its_data_only_once_the_data_is_written(tmp_path):
 
 
 def test_the_project_kernels_cache_through_the_serialised_files():
-    from pytest_wpgen.vessels import mariner
+    from pytest_wpgen.vessels.mariner import step as mariner
 
     kernels = [value for value in vars(mariner).values() if hasattr(value, "_cache")]
     assert kernels
@@ -84,7 +84,8 @@ def test_each_vector_path_keeps_its_own_entries(tmp_path):
 
 
 def test_a_kernel_cache_entry_carries_this_process_vector_path():
-    from pytest_wpgen.vessels import mariner, vecmath
+    from pytest_wpgen.vessels.kernel import vecmath
+    from pytest_wpgen.vessels.mariner import step as mariner
 
     kernel = next(value for value in vars(mariner).values() if hasattr(value, "_cache"))
     assert kernel._cache._cache_file._variant == f"vecmath={vecmath.vector_path()}"
@@ -137,7 +138,7 @@ def test_kernels_cached_by_two_processes_run_right_in_a_third(tmp_path):
 # ---- a first run that talks: is the machine code there before we run? ------------------------
 _TOY_KERNEL = '''
 import sys
-from pytest_wpgen.vessels.jit import compiled, is_cached
+from pytest_wpgen.vessels.kernel.jit import compiled, is_cached
 
 @compiled
 def double(x):
@@ -165,7 +166,7 @@ def test_is_cached_tells_a_compile_from_a_load_without_doing_either(tmp_path):
 
 
 def test_is_cached_says_may_compile_when_numba_cannot_tell():
-    from pytest_wpgen.vessels.jit import is_cached
+    from pytest_wpgen.vessels.kernel.jit import is_cached
 
     assert is_cached(object(), (1.0,)) is False
 

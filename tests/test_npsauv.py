@@ -25,14 +25,11 @@ import pytest
 from numba import njit
 
 from pytest_wpgen import Waypoints, vessels
-from pytest_wpgen.vessels import npsauv as npsauv_module
+from pytest_wpgen.vessels.npsauv import layout as npsauv_layout
+from pytest_wpgen.vessels.npsauv import step as npsauv_step
 from pytest_wpgen.vessels.npsauv import NPSAUV, NPSAUVNavigation, allocation_matrix
-from pytest_wpgen.vessels.npsauv_hydro import (
-    N_STATE,
-    NPSAUVParameters,
-    model_records,
-    strip_positions,
-)
+from pytest_wpgen.vessels.npsauv.model import N_STATE, model_records
+from pytest_wpgen.vessels.npsauv.parameters import NPSAUVParameters, strip_positions
 
 from .reference_models.npsauv import npsauv_derivatives
 from .mss_reference import (assert_legs_match, assert_reproduces, assert_signals_match,
@@ -228,17 +225,17 @@ def test_the_lane_loop_is_vectorised_with_vector_maths():
     """
     from numba import njit
 
-    from pytest_wpgen.vessels import vecmath
+    from pytest_wpgen.vessels.kernel import vecmath
     if vecmath.vector_path() == "scalar":
         pytest.skip("no libmvec on this system: the scalar path is used")
     auv = NPSAUV()
-    width = npsauv_module.LANES
+    width = npsauv_layout.LANES
     plan = auv.validate_plan(auv.default_waypoints)
     wpt = plan.array[None, :, :].copy()
     n_wpt = np.array([plan.n])
     _, (_, _, step_args) = auv._lockstep(False, wpt, n_wpt, np.zeros((1, 3, 1)), auv.navigation)
-    step = njit(error_model="numpy")(npsauv_module._make_step(False, width).py_func)
-    block = np.zeros(npsauv_module._N_BLOCK * width)
+    step = njit(error_model="numpy")(npsauv_step._make_step(False, width).py_func)
+    block = np.zeros(npsauv_layout.N_BLOCK * width)
     step(block, False, step_args)
     ir = step.inspect_llvm(step.signatures[0])
     assert width == vecmath.vector_width()

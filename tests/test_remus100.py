@@ -18,19 +18,18 @@ import pytest
 from scipy.linalg import expm
 
 from pytest_wpgen import Waypoints, vessels
-from pytest_wpgen.vessels import hydro, vecmath
+from pytest_wpgen.vessels.kernel import vecmath
+from pytest_wpgen.vessels.remus100 import hull as hydro
 from pytest_wpgen.vessels.base import to_record
 from pytest_wpgen.vessels.remus100 import (
     Remus100,
     Remus100Navigation,
     Remus100Parameters,
     Remus100PitchGains,
-    _Body,
-    _cylinder_cd,
-    _make_step,
-    _ModelRecord,
-    _nu_dot_lane,
 )
+from pytest_wpgen.vessels.remus100.model import Body, cylinder_cd, nu_dot_lane
+from pytest_wpgen.vessels.remus100.parameters import ModelRecord
+from pytest_wpgen.vessels.remus100.step import _make_step
 
 from .reference_models import hydro as hydro_reference
 from .reference_models.kinematics import rzyx
@@ -448,12 +447,12 @@ def test_the_strip_count_is_mss_and_fixed():
 
 
 def test_lane_equations_of_motion_are_the_matrix_form():
-    """``_nu_dot_lane`` (products written out, zeroed C_A terms left out, branch-free Cd(Re)) equals
+    """``nu_dot_lane`` (products written out, zeroed C_A terms left out, branch-free Cd(Re)) equals
     ``remus100_nu_dot`` (MSS's matrix form) at random states, currents and commands."""
     parameters = Remus100Parameters()
-    p = to_record(_ModelRecord, parameters.compiled_constants())
+    p = to_record(ModelRecord, parameters.compiled_constants())
     body = parameters.compiled_body()
-    lane_body = _Body.of(parameters)
+    lane_body = Body.of(parameters)
     rng = np.random.default_rng(4)
     work, c_work, expected, rot = np.empty((5, 6)), np.empty((2, 6, 6)), np.empty(6), np.empty((3, 3))
     for _ in range(200):
@@ -463,7 +462,7 @@ def test_lane_equations_of_motion_are_the_matrix_form():
         delta_r, delta_s = rng.uniform(-0.5, 0.5, 2)                 # beyond the 20 deg saturation too
         n_rpm, v_c, beta_c, w_c = rng.uniform(-200, 1600), rng.uniform(0, 1), rng.uniform(-3, 3), 0.1
         remus100_nu_dot(nu, psi, rot, delta_r, delta_s, n_rpm, v_c, beta_c, w_c, p, body, work, c_work, expected)
-        ours = _nu_dot_lane(tuple(nu), rot[2, 0], rot[2, 1], rot[2, 2], psi, delta_r, delta_s, n_rpm, v_c, beta_c,
+        ours = nu_dot_lane(tuple(nu), rot[2, 0], rot[2, 1], rot[2, 2], psi, delta_r, delta_s, n_rpm, v_c, beta_c,
                             w_c, p, lane_body)
         np.testing.assert_allclose(ours, expected, rtol=1e-9, atol=1e-12)
 
@@ -472,7 +471,7 @@ def test_branch_free_cylinder_drag_is_the_dnv_table():
     table = hydro._CYLINDER_CD
     reynolds = np.concatenate((table[:, 0], table[:, 0] * (1 + 1e-9), np.geomspace(1.0, 1e8, 300), [0.0]))
     for re in reynolds:
-        assert _cylinder_cd(re) == pytest.approx(hydro._interp_clamped(table, re), rel=1e-14, abs=0.0)
+        assert cylinder_cd(re) == pytest.approx(hydro._interp_clamped(table, re), rel=1e-14, abs=0.0)
 
 
 @pytest.mark.slow

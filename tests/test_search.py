@@ -18,7 +18,7 @@ import pytest
 import pytest_wpgen as wpgen
 from pytest_wpgen import Case, SearchResult, SearchSpace, vessels
 from pytest_wpgen.search import SearchProgress, non_dominated
-from pytest_wpgen.vessels.vecmath import vector_path
+from pytest_wpgen.vessels.kernel import vector_path
 
 BUDGET = 25          # not a multiple of the population: the last generation is truncated
 

@@ -9,7 +9,7 @@ import numba
 import numpy as np
 import pytest
 
-from pytest_wpgen.vessels import vecmath as vm
+from pytest_wpgen.vessels.kernel import vecmath as vm
 
 @numba.njit(error_model="numpy")
 def _mixed(x, y, out):

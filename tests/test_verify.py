@@ -12,8 +12,8 @@ import pytest
 
 from pytest_wpgen.analysis.verify import verify_campaign
 from pytest_wpgen.cli import main
-from pytest_wpgen.vessels import vecmath
-from pytest_wpgen.vessels.vecmath import supported_paths, vector_path
+from pytest_wpgen.vessels.kernel import vecmath
+from pytest_wpgen.vessels.kernel import supported_paths, vector_path
 
 SMOKE = Path(__file__).resolve().parents[1] / "docs" / "campaign" / "smoke"
 #: a small committed run (12 members) of the smoke campaign

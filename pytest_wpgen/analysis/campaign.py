@@ -527,7 +527,7 @@ def _versions() -> dict[str, str]:
     import numba
 
     from .. import __version__
-    from ..vessels.vecmath import vector_path
+    from ..vessels.kernel import vector_path
 
     # the vector path changes results in the last bits (vessels.vecmath): runs are reproducible on one path
     return {"pytest_wpgen": __version__, "python": platform.python_version(), "numpy": np.__version__,

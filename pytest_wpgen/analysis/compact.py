@@ -65,7 +65,7 @@ def _simulated(vessel: Any, cases: Sequence[Any], stop_at_last_waypoint: bool, n
     ``noise_seed`` and ``t_final``)."""
     from ..evaluate import lane_groups
     from ..vessels import Vessel
-    from ..vessels.vecmath import vector_width
+    from ..vessels.kernel import vector_width
 
     alive = [i for i, case in enumerate(cases) if not case.diverged]
     # only the options asked for: a vessel of one's own need not take them

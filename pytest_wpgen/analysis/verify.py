@@ -123,7 +123,7 @@ def check_result(data: Mapping[str, Any], file: str) -> FileCheck:
 
 
 def _check_file(folder: Path, path: Path, made_on: str) -> FileCheck:
-    from ..vessels.vecmath import vector_path
+    from ..vessels.kernel import vector_path
 
     rel = path.relative_to(folder).as_posix()
     try:
@@ -200,7 +200,7 @@ def verify_campaign(folder: str | os.PathLike, progress: Callable[[int, int, Fil
     processes check files side by side.  Each file is checked on the vector path it was made
     on when this CPU has it (``own_path``; False: all on this process's path).  Raises
     ``ValueError`` when there is no file or the manifest is unreadable."""
-    from ..vessels.vecmath import supported_paths, vector_path
+    from ..vessels.kernel import supported_paths, vector_path
     from .campaign import load_manifest
 
     folder = Path(folder)
@@ -244,7 +244,7 @@ def verify_campaign(folder: str | os.PathLike, progress: Callable[[int, int, Fil
 
 
 def _path_notes(checked: Sequence[FileCheck]) -> str:
-    from ..vessels.vecmath import supported_paths
+    from ..vessels.kernel import supported_paths
 
     notes = []
     unrecorded = Counter(c.checked_on for c in checked if not c.made_on)

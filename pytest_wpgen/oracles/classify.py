@@ -70,7 +70,7 @@ import numpy as np
 from scipy import fft
 from scipy.signal import find_peaks
 
-from ..vessels.jit import compiled
+from ..vessels.kernel import compiled
 
 __all__ = [
     "LEG_CLASSES", "SIGNALS", "PEAK_RULES", "LEG_SPLITS", "ClassifierSettings", "LaneRecord",

@@ -31,8 +31,8 @@ from ..oracles.classify import ClassifierSettings
 from ..validation import integer
 from ..vessels import Vessel, is_vessel
 from ..vessels import get as get_vessel
-from ..vessels.contract import check_vessel
-from ..vessels.vecmath import vector_path
+from ..vessels import check_vessel
+from ..vessels.kernel import vector_path
 from .operators import PM_ETA, SBX_ETA, SBX_PROB, WaypointPM, WaypointSBX
 from .problem import WPgenProblem
 from .result import Case, SearchResult, non_dominated

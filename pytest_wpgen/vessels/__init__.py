@@ -25,13 +25,13 @@ from typing import Any, Callable
 
 from .adaptation import Adaptation, AdaptationError, Observation, ObservationWindow
 from .base import LeanTrajectory, Trajectory, Vessel
-from .contract import VesselContractError
+from .contract import VesselContractError, check_vessel
 from .registry import ENTRY_POINT_GROUP, VesselRegistry, VesselRegistryError, is_vessel
 from .simulated import SimulatedVessel
 
 __all__ = ["Vessel", "SimulatedVessel", "Trajectory", "LeanTrajectory", "get", "names", "register", "is_vessel",
            "compile_notice",
-           "VesselContractError", "VesselRegistryError", "ENTRY_POINT_GROUP", "Adaptation", "AdaptationError",
+           "VesselContractError", "check_vessel", "VesselRegistryError", "ENTRY_POINT_GROUP", "Adaptation", "AdaptationError",
            "Observation", "ObservationWindow"]
 
 #: The process-wide registry: the MSS vessels, installed entry points, registrations.

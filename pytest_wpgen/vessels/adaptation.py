@@ -39,8 +39,8 @@ from typing import Any, NamedTuple
 
 import numpy as np
 
-from .jit import compiled
-from .logs import ROW_ATTITUDE, ROW_POSITION, ROW_VELOCITY, ROW_Y_E, ROW_Z_E
+from .kernel.jit import compiled
+from .kernel.logs import ROW_ATTITUDE, ROW_POSITION, ROW_VELOCITY, ROW_Y_E, ROW_Z_E
 
 __all__ = ["AdaptationError", "Adaptation", "Observation", "ObservationWindow", "adaptation_steps",
            "callback_name"]

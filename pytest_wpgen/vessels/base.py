@@ -38,9 +38,9 @@ from ..waypoints import Waypoints
 from .adaptation import (DIVERGED, HOOK_STOP, HOOK_TYPE, NO_HOOK, Adaptation, AdaptationError, Supervisor,
                          adaptation_steps, release_hook)
 from .contract import check_plan, trajectory_fields
-from .lockstep import MAX_LANES, RUNNING, lane_capacity
-from .logs import (LEAN_NAMES, LEG_DTYPE, ROW_ATTITUDE, ROW_POSITION, ROW_SIGNALS, ROW_VELOCITY, ROW_Y_E, ROW_Z_E,
-                   lean_rows)
+from .kernel.lockstep import MAX_LANES, RUNNING, lane_capacity
+from .kernel.logs import (LEAN_NAMES, LEG_DTYPE, ROW_ATTITUDE, ROW_POSITION, ROW_SIGNALS, ROW_VELOCITY, ROW_Y_E,
+                          ROW_Z_E, lean_rows)
 
 __all__ = ["Vessel", "Trajectory", "LeanTrajectory", "ClosedLoopLog", "record_type", "to_record", "check_parameters",
            "ROW_POSITION", "ROW_ATTITUDE", "ROW_VELOCITY", "ROW_Y_E", "ROW_Z_E", "ROW_SIGNALS",

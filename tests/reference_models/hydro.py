@@ -10,8 +10,8 @@ from __future__ import annotations
 
 import math
 
-from pytest_wpgen.vessels.hydro import _CYLINDER_CD, _RE_CRITICAL, _interp_clamped, cylinder_kappa
-from pytest_wpgen.vessels.jit import compiled
+from pytest_wpgen.vessels.remus100.hull import _CYLINDER_CD, _RE_CRITICAL, _interp_clamped, cylinder_kappa
+from pytest_wpgen.vessels.kernel import compiled
 
 
 @compiled(cache=False)

@@ -7,7 +7,7 @@ from __future__ import annotations
 
 import math
 
-from pytest_wpgen.vessels.jit import compiled
+from pytest_wpgen.vessels.kernel import compiled
 
 
 @compiled(cache=False)

@@ -1,12 +1,12 @@
 """The NPS AUV's state derivative in array form (MSS ``npsauv.m``): the simulator's tuple form
-:func:`~pytest_wpgen.vessels.npsauv_hydro.state_rates` called on a (17,) array.
+:func:`~pytest_wpgen.vessels.npsauv.model.state_rates` called on a (17,) array.
 """
 
 from __future__ import annotations
 
-from pytest_wpgen.vessels.jit import compiled
-from pytest_wpgen.vessels.npsauv_hydro import N_STATE, state_rates
-from pytest_wpgen.vessels.vecmath import cos, sin
+from pytest_wpgen.vessels.kernel import compiled
+from pytest_wpgen.vessels.npsauv.model import N_STATE, state_rates
+from pytest_wpgen.vessels.kernel.vecmath import cos, sin
 
 
 @compiled(inline="always", cache=False)

@@ -6,8 +6,8 @@ from __future__ import annotations
 
 import math
 
-from pytest_wpgen.vessels.jit import compiled
-from pytest_wpgen.vessels.remus100 import _quaternion_update
+from pytest_wpgen.vessels.kernel import compiled
+from pytest_wpgen.vessels.gnc.kinematics import quaternion_update
 
 from .hydro import (cross_flow_drag, current_in_body, cylinder_drag, force_lift_drag, grvect, m2c, matvec6,
                     spheroid_crb)
@@ -48,7 +48,7 @@ def remus100_nu_dot(nu, psi, rot, delta_r, delta_s, n_rpm, v_c, beta_c, w_c, p, 
     ``rot`` the BODY-to-NED rotation (3x3), fin angles ``delta_r``, ``delta_s``
     (rad) and propeller speed ``n_rpm`` (RPM) as applied (saturated here),
     current speed ``v_c`` (m/s) towards ``beta_c`` (rad, NED) and heave current
-    ``w_c`` (m/s, BODY).  ``p`` is a ``_ModelRecord``, ``body`` the arrays of
+    ``w_c`` (m/s, BODY).  ``p`` is a ``ModelRecord``, ``body`` the arrays of
     :meth:`Remus100Parameters.compiled_body`, ``work`` a (5, 6) and ``c_work`` a
     (2, 6, 6) scratch array.  Solves
     ``M (nu_dot - nu_c_dot) = tau + tau_liftdrag + tau_crossflow - C nu_r - D nu_r - g``.
@@ -131,7 +131,7 @@ def quaternion_step(quat, omega, h):
     ``Omega^2 = -(|w|/2)^2 I``, so with ``th = |w| h / 2``:
     ``expm(h Omega) = cos(th) I + sin(th) / (|w|/2) Omega`` (exact; the MSS step).
     """
-    q = _quaternion_update(quat[0], quat[1], quat[2], quat[3], omega[0], omega[1], omega[2], h)
+    q = quaternion_update(quat[0], quat[1], quat[2], quat[3], omega[0], omega[1], omega[2], h)
     for j in range(4):
         quat[j] = q[j]
 

@@ -19,7 +19,7 @@ import math
 
 import numpy as np
 
-from .jit import compiled
+from ..kernel.jit import compiled
 
 __all__ = [
     "gravity", "hmtrx", "spheroid", "imlay61", "dmtrx_submerged", "cylinder_kappa",

@@ -19,17 +19,15 @@ from __future__ import annotations
 
 import math
 
-from .jit import compiled
-
-from . import vecmath as vm
-from .gnc import ssa_lanes
+from ..kernel import vecmath as vm
+from ..kernel.jit import compiled
 
 #: Distance (m) of the virtual point placed beyond the last waypoint (MSS: R = 1e10).
 _BEYOND = 1e10
 
 
 @compiled
-def _next_point(wpt, n, k):
+def next_point(wpt, n, k):
     """The (x, y) the active leg heads for (m): waypoint k+1, or far along the last leg once
     ``k = n - 1`` (``n``: the plan's waypoints, the first ``n`` rows of ``wpt``)."""
     if k < n - 1:
@@ -61,7 +59,7 @@ def los_leg_geometry(wpt, n, k):
     """
     xk = wpt[k, 0]
     yk = wpt[k, 1]
-    x_next, y_next = _next_point(wpt, n, k)
+    x_next, y_next = next_point(wpt, n, k)
     pi_h = math.atan2(y_next - yk, x_next - xk)
     length = math.sqrt((x_next - xk) ** 2 + (y_next - yk) ** 2)
     return xk, yk, math.cos(pi_h), math.sin(pi_h), length, pi_h
@@ -84,7 +82,7 @@ def alos_3d_leg(wpt, n, k):
     xk = wpt[k, 0]
     yk = wpt[k, 1]
     zk = wpt[k, 2]
-    x_next, y_next = _next_point(wpt, n, k)
+    x_next, y_next = next_point(wpt, n, k)
     z_next = wpt[min(k + 1, n - 1), 2]          # beyond the last waypoint: hold its depth
     pi_h = math.atan2(y_next - yk, x_next - xk)
     pi_v = math.atan2(-(z_next - zk), math.sqrt((x_next - xk) ** 2 + (y_next - yk) ** 2))
@@ -118,20 +116,6 @@ def alos_3d_track(x, y, z, leg, can_switch, alpha_hat, beta_hat, delta_h, delta_
     beta_next = beta_hat + h * gamma_h * delta_h / math.sqrt(delta_h ** 2 + y_e ** 2) \
         * _projection(beta_hat, y_e, m_theta)
     return psi_ref, theta_ref, y_e, z_e, switch, alpha_next, beta_next
-
-
-@compiled(inline="always")
-def los_observer_lanes(angle, rate, command, h, k_f, phi):
-    """:func:`los_observer` in lane form: ``phi = exp(-h / T_f)`` given, ``ssa_lanes``."""
-    xi = angle - rate
-    angle_next = angle + h * (rate + k_f * ssa_lanes(command - angle))
-    xi = phi * xi + (1.0 - phi) * angle
-    return angle_next, angle_next - xi
-
-
-def observer_decay(h: float, k_f: float) -> float:
-    """``phi = exp(-h / T_f)``, ``T_f = 1 / (K_f + 2 sqrt(K_f) + 1)``: the LOS observer's filter pole."""
-    return math.exp(-h / (1.0 / (k_f + 2.0 * math.sqrt(k_f) + 1.0)))
 
 
 @compiled(inline="always")

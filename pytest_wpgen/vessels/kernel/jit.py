@@ -18,7 +18,8 @@ import functools
 import hashlib
 import itertools
 import os
-from collections.abc import Iterator
+import re
+from collections.abc import Iterable, Iterator
 from pathlib import Path
 
 import numba
@@ -30,7 +31,8 @@ try:
 except ImportError:  # pragma: no cover - Windows: saves are not serialised there
     fcntl = None
 
-__all__ = ["compiled", "ensure_cache_location", "is_cached", "refresh_stale_cache", "SerialisedCacheFile", "source_tag"]
+__all__ = ["compiled", "ensure_cache_location", "is_cached", "kernel_name", "refresh_stale_cache",
+           "SerialisedCacheFile"]
 
 
 def compiled(function=None, **options):
@@ -63,16 +65,31 @@ def _named_apart(function):
     """
     if not function.__closure__ or "<locals>" not in function.__qualname__:
         return function
-    parts = [_sources_digest()]
-    for cell in function.__closure__:
-        value = cell.cell_contents
+    function.__qualname__ = kernel_name(function.__qualname__, closure_values(function))
+    return function
+
+
+def closure_values(function) -> tuple:
+    """The values ``function`` (a plain function) closes over, in the order of its free variables."""
+    return tuple(cell.cell_contents for cell in (function.__closure__ or ()))
+
+
+def kernel_name(base: str, values: Iterable = ()) -> str:
+    """The one naming rule of the kernels a factory builds: ``{base}__{values}__{sources tag}``.
+
+    ``values`` are what tells one build apart from another (a step's closure values: its lane
+    capacity, its log); numbers and strings are written as they are, anything else by its
+    qualified name.  The tag is the digest of every simulator source (:func:`refresh_stale_cache`):
+    a kernel cached by a process running other sources is then never looked up, nor linked.
+    """
+    parts = []
+    for value in values:
         if isinstance(value, (bool, int, float, str)):
-            parts.append(repr(value))
+            parts.append(str(value))
         else:
             parts.append(getattr(getattr(value, "py_func", value), "__qualname__", type(value).__name__))
-    tag = hashlib.sha256("|".join(parts).encode()).hexdigest()[:12]
-    function.__qualname__ = f"{function.__qualname__}_{tag}"
-    return function
+    key = re.sub(r"[^A-Za-z0-9_]", "_", "_".join(parts)) or "kernel"
+    return f"{base}__{key}__{_sources_digest()[:12]}"
 
 
 def _serialised(dispatcher):
@@ -169,23 +186,22 @@ def is_cached(dispatcher, args: tuple) -> bool:
         return False
 
 
-def source_tag() -> str:
-    """A short tag of this version of the simulators' sources, for names of generated kernels:
-    a kernel cached by a process running other sources is then never looked up, nor linked."""
-    return _sources_digest()[:12]
+def _vessels_folder() -> Path:
+    """The ``vessels`` package folder: every simulator source is under it (this ``kernel``, ``gnc``, the vessels)."""
+    return Path(__file__).resolve().parent.parent
 
 
 @functools.cache
 def _sources_digest() -> str:
     """:func:`_digest_of` the package's ``vessels`` sources, once per process."""
-    return _digest_of(Path(__file__).resolve().parent)
+    return _digest_of(_vessels_folder())
 
 
 def _digest_of(folder: Path) -> str:
-    """sha256 (hex) of numba's version and every ``*.py`` source in ``folder``."""
+    """sha256 (hex) of numba's version and every ``*.py`` source under ``folder`` (its subpackages too)."""
     digest = hashlib.sha256(numba.__version__.encode())
-    for source in sorted(folder.glob("*.py")):
-        digest.update(source.name.encode())
+    for source in sorted(folder.rglob("*.py")):
+        digest.update(source.relative_to(folder).as_posix().encode())
         digest.update(source.read_bytes())
     return digest.hexdigest()
 
@@ -249,23 +265,25 @@ def refresh_stale_cache(package_dir: str | os.PathLike | None = None) -> bool:
 
     numba invalidates a cached function only when *its own* source file changes, not
     when a compiled function it calls (in another module) does: after editing, say,
-    ``guidance.py``, a cached closed loop in ``mariner.py`` would silently keep the old
-    guidance.  This keeps a digest of every ``vessels/*.py`` source (with the numba
-    version) next to the in-tree cache and clears the cache when it differs (the vector
-    paths of :mod:`.vecmath` keep entries of their own: :class:`SerialisedCacheFile`).
+    ``gnc/guidance.py``, a cached closed loop of ``mariner/step.py`` would silently keep the
+    old guidance.  This keeps a digest of every ``vessels/**/*.py`` source (with the numba
+    version) in ``vessels/__pycache__`` and clears every ``__pycache__`` under ``vessels``
+    of numba's files when it differs.  The vector path of :mod:`.vecmath` is not part of
+    that digest: :class:`SerialisedCacheFile` keys every entry by it, so that processes on
+    different paths keep their entries side by side.
     Returns True when the cache was cleared.  Nothing is done under ``NUMBA_CACHE_DIR``
     (a cache you manage yourself) or when the folder is not writable.
     """
     if os.environ.get("NUMBA_CACHE_DIR"):
         return False
-    folder = Path(package_dir) if package_dir is not None else Path(__file__).resolve().parent
+    folder = Path(package_dir) if package_dir is not None else _vessels_folder()
     digest = _digest_of(folder)
     stamp = folder / "__pycache__" / "wpgen-kernels.sha256"
     if stamp.exists() and stamp.read_text().strip() == digest:
         return False
     try:
         stamp.parent.mkdir(exist_ok=True)
-        for cached in list(stamp.parent.glob("*.nbi")) + list(stamp.parent.glob("*.nbc")):
+        for cached in [*folder.rglob("__pycache__/*.nbi"), *folder.rglob("__pycache__/*.nbc")]:
             cached.unlink(missing_ok=True)
         stamp.write_text(digest)
     except OSError:

@@ -31,7 +31,7 @@ Why a fixed lane capacity: LLVM vectorises the lane loop only when it can prove 
 lanes do not depend on each other, i.e. that two rows of ``carry`` (or of one sample of
 the log) are a *constant* distance apart.  So each kernel is compiled for one capacity
 ``L`` (a closure constant of the vessel's step, see :func:`lane_capacity`), and the step
-re-views its arrays with that constant shape (:func:`fixed_shape`, a view);
+re-views its arrays with that constant shape (:func:`.intrinsics.fixed_shape`, a view);
 the lane loop runs over ``n_lanes <= L``.
 
 The step contract::
@@ -53,16 +53,13 @@ import re
 from collections.abc import Callable
 from types import FunctionType
 
-from llvmlite import ir as llvm_ir
-from numba import types
-from numba.core import cgutils
-from numba.extending import intrinsic
+import numpy as np
 
-from .adaptation import HOOK_STOP, RAN, step_status
-from .jit import compiled, source_tag
+from ..adaptation import DIVERGED, HOOK_STOP, LAST_WAYPOINT, RAN, step_status
+from .jit import closure_values, compiled, kernel_name
 from .vecmath import vector_width
 
-__all__ = ["RUNNING", "MAX_LANES", "LANE_CAPACITIES", "lane_capacity", "make_closed_loop", "fixed_shape", "lane_function"]
+__all__ = ["RUNNING", "MAX_LANES", "LANE_CAPACITIES", "lane_capacity", "make_closed_loop", "make_block_loop"]
 
 #: ``status`` of a lane still running (or that ran to ``stop``)
 RUNNING = -1
@@ -84,7 +81,7 @@ def lane_capacity(n_lanes: int) -> int:
     raise ValueError(f"a lockstep kernel holds at most {MAX_LANES} lanes; got {n_lanes}")
 
 
-def make_closed_loop(step: Callable, n_state: int, row_k: int, key: str | None = None) -> Callable:
+def make_closed_loop(step: Callable, n_state: int, row_k: int) -> Callable:
     """The compiled lockstep closed loop around a vessel's ``step`` (see the module docstring).
 
     Returns ``closed_loop(start, stop, period, hook, n_lanes, carry, log, legs, n_wpt,
@@ -96,30 +93,31 @@ def make_closed_loop(step: Callable, n_state: int, row_k: int, key: str | None =
     ``period`` steps (0: never; used with B = 1) ``hook(steps done)`` is called; a non-zero
     answer stops the running lanes with ``HOOK_STOP``.  Lanes still running at ``stop`` keep :data:`RUNNING` with
     ``rows = stop``: call again from ``start = stop`` to go on.
-
-    ``key`` names this loop among those of the vessel module: it is its name in numba's
-    cache, so two different steps must never share one.  By default it is made of the
-    step's closure values (``True_16`` for a ``_make_step(lean=True, lanes=16)``), which is
-    what tells the steps of one factory apart.
     """
-    if key is None:
-        cells = (cell.cell_contents for cell in (step.py_func.__closure__ or ()))
-        key = "_".join(str(value) for value in cells if isinstance(value, (bool, int, str))) or "step"
-    key = re.sub(r"[^A-Za-z0-9_]", "_", key)
+    return _bound_copy(_closed_loop_template, "closed_loop", step, _STEP=step, _N_STATE=int(n_state),
+                       _ROW_K=int(row_k))
 
-    name = f"closed_loop__{step.py_func.__module__.rsplit('.', 1)[-1]}__{key}__{source_tag()}"
-    namespace = dict(_closed_loop_template.__globals__, _STEP=step, _N_STATE=int(n_state), _ROW_K=int(row_k))
-    function = FunctionType(_closed_loop_template.__code__, namespace, name)
+
+def _bound_copy(template: FunctionType, kind: str, step: Callable, **constants) -> Callable:
+    """A compiled copy of the loop ``template`` with ``constants`` bound as its globals.
+
+    Globals, not closure variables: numba keys a cached closure by its pickled closure values,
+    and a compiled ``step`` pickles with a random per-process identity, so the loop would
+    compile again in every process, every worker of a pool included.  The copy is named by
+    :func:`.jit.kernel_name` after ``kind``, the vessel module of ``step`` and ``step``'s closure
+    values (``closed_loop__mariner_step__16_True_5__<tag>`` for a step of capacity 16 writing
+    the lean log): its name in numba's cache, which two different steps never share.
+    """
+    owner = re.sub(r"[^A-Za-z0-9_]", "_", step.py_func.__module__.split(".vessels.", 1)[-1])
+    name = kernel_name(f"{kind}__{owner}", closure_values(step.py_func))
+    function = FunctionType(template.__code__, dict(template.__globals__, **constants), name)
     function.__qualname__ = name
-    function.__doc__ = make_closed_loop.__doc__
+    function.__doc__ = f"The {kind.replace('_', ' ')} of {owner} (:func:`make_{kind}`)."
     return compiled(function)
 
 
 # The skeleton itself.  ``make_closed_loop`` binds its three names ``_STEP``, ``_N_STATE``
-# and ``_ROW_K`` as *globals* of a copy of it (not as closure variables: numba keys a
-# cached closure by its pickled closure values, and a compiled ``step`` pickles with a
-# random per-process identity, so the loop would compile again in every process, every
-# worker of a pool included).  Each copy has its own name, hence its own cache entry.
+# and ``_ROW_K`` as globals of a named copy of it (:func:`_bound_copy`).
 _STEP = _N_STATE = _ROW_K = None
 
 
@@ -179,70 +177,111 @@ def _closed_loop_template(start, stop, period, hook, n_lanes, carry, log, legs, 
             k_end[b] = int(carry[_ROW_K, b])
 
 
-@intrinsic
-def fixed_shape(typingctx, array, shape):
-    """A view of C-contiguous ``array`` whose trailing shape is the compile-time ``shape``.
+# ---------------------------------------------------------------------------
+# the same loop over blocks of lanes (a step too big to unroll: the NPS AUV's)
+# ---------------------------------------------------------------------------
+def make_block_loop(step, refresh, width: int, n_state: int, row_k: int, n_carry: int, row_log: int, row_noise: int,
+                    n_noise: int, n_block: int) -> Callable:
+    """The lockstep loop of :func:`make_closed_loop` (same arguments and semantics) over blocks.
 
-    ``shape`` is a tuple of integer literals for every axis but the first (which stays
-    the array's own): ``fixed_shape(carry, (N_CARRY, LANES))`` for a 2-D array — the first
-    entry is then ignored (written as the array's first extent) — or ``(n_rows, LANES)``
-    for a 3-D log ``(K, n_rows, LANES)``.  The view's extents and strides are constants
-    in the compiled code, so LLVM sees two rows a constant distance apart (what it needs to
-    vectorise the lane loop); numba's ``reshape`` passes them through a C helper instead.
-    The caller guarantees that the array has that shape.
+    Why not that skeleton as it is (measured on the NPS step, ENGINE_CONTRACT N5/N7): the
+    step is far too big to be unrolled, and LLVM vectorises its lane loop only with a
+    compile-time trip count and with every access one constant distance from another -
+    one flat block per ``width`` lanes, row ``r`` of block lane ``l`` at ``r * width + l``:
+    the carried state (rows ``0 .. n_carry``), the row buffer of the step's log values
+    (``row_log ..``) and the step's noise draws (``row_noise ..``).  Each block of the
+    batch's lanes is gathered from ``carry`` (a block short of ``width`` lanes repeats its
+    first lane; those copies are computed and never written out), stepped from ``start``
+    until none of its lanes runs (``step(block, has_noise, step_args)`` returns how many
+    lanes switched waypoint, and then ``refresh(block, lane_of, step_args)`` updates what
+    the vessel caches per leg; ``lane_of[l]`` is the batch lane of block lane ``l``; then
+    the buffer rows go to ``log[i, :, lane]``), and scattered back; ``args = (noise,
+    step_args)``.  Lanes never read each other's data: a lane gives the same bits in any
+    block position and any batch.
     """
-    if not (isinstance(array, types.Array) and array.layout == "C" and isinstance(shape, types.BaseTuple)
-            and len(shape) == array.ndim - 1 + (1 if array.ndim == 2 else 0)):
-        return None
-    literal = [getattr(t, "literal_value", None) for t in shape]
-    if any(not isinstance(v, int) for v in literal):
-        return None
-    trailing = literal[-(array.ndim - 1):]
-
-    def codegen(context, builder, signature, args):
-        value = args[0]
-        aryty = signature.args[0]
-        source = context.make_array(aryty)(context, builder, value=value)
-        view = context.make_array(aryty)(context, builder)
-        intp = context.get_value_type(types.intp)
-        first = cgutils.unpack_tuple(builder, source.shape, aryty.ndim)[0]
-        extents = [first] + [intp(v) for v in trailing]
-        itemsize = context.get_abi_sizeof(context.get_data_type(aryty.dtype))
-        strides = []
-        step = itemsize
-        for v in reversed(trailing):
-            strides.append(step)
-            step *= v
-        strides = [intp(step)] + [intp(s) for s in reversed(strides)]
-        context.populate_array(view, data=source.data, shape=extents, strides=strides, itemsize=source.itemsize,
-                               meminfo=source.meminfo, parent=source.parent)
-        result = view._getvalue()
-        context.nrt.incref(builder, aryty, result)
-        return result
-
-    return array(array, shape), codegen
+    return _bound_copy(_block_loop_template, "block_loop", step, _STEP=step, _REFRESH=refresh,
+                       _BLOCK_LANES=int(width), _N_STATE=int(n_state), _ROW_K=int(row_k), _N_CARRY_=int(n_carry),
+                       _ROW_LOG=int(row_log), _ROW_NOISE=int(row_noise), _N_NOISE_=int(n_noise),
+                       _N_BLOCK_=int(n_block))
 
 
-@intrinsic
-def lane_function(typingctx):
-    """Declare the compiled function that calls this a per-lane helper of a step (returns nothing).
+# The block loop itself, bound by ``make_block_loop`` as a named copy (:func:`_bound_copy`).
+_REFRESH = _BLOCK_LANES = _N_CARRY_ = _ROW_LOG = _ROW_NOISE = _N_NOISE_ = _N_BLOCK_ = None
 
-    It becomes LLVM ``alwaysinline``, and its array arguments ``noalias`` (the caller
-    promises that no two of them overlap — true of the separate carry, log, noise and
-    waypoint arrays of a kernel).  Why: numba's own ``inline="always"`` splices a helper
-    in at its IR level, where passing an array adds reference-count updates (atomic
-    instructions) inside the lane loop, and LLVM would need run-time overlap checks
-    between every pair of arrays; both stop it from vectorising the lane loop.  Compiled
-    as a function and inlined by LLVM, a call passes its arrays as borrowed references,
-    and the ``noalias`` promise survives the inlining.
-    """
 
-    def codegen(context, builder, signature, args):
-        function = builder.function
-        function.attributes.add("alwaysinline")
-        for argument in context.call_conv.get_arguments(function):
-            if isinstance(argument.type, llvm_ir.PointerType):
-                argument.add_attribute("noalias")
-        return context.get_dummy_value()
+def _block_loop_template(start, stop, period, hook, n_lanes, carry, log, legs, n_wpt, stop_at_last_waypoint,
+                has_noise, status, rows, k_end, args):
+    noise, leg_args, step_args = args
+    n_log = log.shape[1]
+    block = np.zeros(_N_BLOCK_ * _BLOCK_LANES)
+    lane_of = np.zeros(_BLOCK_LANES, dtype=np.int64)
+    finite = np.zeros(_BLOCK_LANES, dtype=np.bool_)
+    for b0 in range(0, n_lanes, _BLOCK_LANES):
+        m = min(_BLOCK_LANES, n_lanes - b0)
+        running = 0
+        for l in range(m):
+            if status[b0 + l] == RUNNING:
+                running += 1
+        if running == 0:
+            continue
+        for l in range(_BLOCK_LANES):
+            lane_of[l] = b0 + l if l < m else b0
+            for r in range(_N_CARRY_):
+                block[r * _BLOCK_LANES + l] = carry[r, lane_of[l]]
+        next_hook = (start // period + 1) * period if period > 0 else -1
+        for i in range(start, stop):
+            if has_noise:
+                for r in range(_N_NOISE_):
+                    for l in range(_BLOCK_LANES):
+                        block[(_ROW_NOISE + r) * _BLOCK_LANES + l] = noise[i, r, lane_of[l]]
+            for l in range(m):
+                legs[i, b0 + l] = int(block[_ROW_K * _BLOCK_LANES + l])
+            if _STEP(block, has_noise, step_args) > 0:
+                _REFRESH(block, lane_of, leg_args)
+            for l in range(m):
+                for r in range(n_log):
+                    log[i, r, b0 + l] = block[(_ROW_LOG + r) * _BLOCK_LANES + l]
+            for l in range(_BLOCK_LANES):
+                ok = True
+                for r in range(_N_STATE):
+                    ok &= math.isfinite(block[r * _BLOCK_LANES + l])
+                finite[l] = ok
+            running = 0
+            for l in range(m):
+                b = b0 + l
+                if status[b] == RUNNING:
+                    k = int(block[_ROW_K * _BLOCK_LANES + l])
+                    if not finite[l]:
+                        status[b] = DIVERGED
+                    elif stop_at_last_waypoint and k == n_wpt[b] - 1:
+                        status[b] = LAST_WAYPOINT
+                    else:
+                        running += 1
+                        continue
+                    rows[b] = i + 1
+                    k_end[b] = k
+            if running == 0:
+                break
+            if i + 1 == next_hook:
+                next_hook += period
+                if i + 1 < stop:
+                    for l in range(m):          # the supervisor reads the live state
+                        for r in range(_N_CARRY_):
+                            carry[r, b0 + l] = block[r * _BLOCK_LANES + l]
+                    if hook(i + 1) != 0:
+                        for l in range(m):
+                            b = b0 + l
+                            if status[b] == RUNNING:
+                                status[b] = HOOK_STOP
+                                rows[b] = i + 1
+                                k_end[b] = int(block[_ROW_K * _BLOCK_LANES + l])
+                        break
+        for l in range(m):
+            b = b0 + l
+            if status[b] == RUNNING:
+                rows[b] = stop
+                k_end[b] = int(block[_ROW_K * _BLOCK_LANES + l])
+            for r in range(_N_CARRY_):
+                carry[r, b] = block[r * _BLOCK_LANES + l]
 
-    return types.none(), codegen
+

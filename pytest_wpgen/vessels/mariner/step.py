@@ -1,0 +1,214 @@
+"""The Mariner-class cargo ship (L = 160.93 m) with MSS's LOS path-following navigation.
+
+Ports MSS ``mariner.m`` (Chislett & Strom-Tejsen 1965 manoeuvring model) driven as
+``SIMmariner.m`` in its LOS mode (ControlFlag 2): LOS course guidance with along-track
+waypoint switching, a LOS observer, a PID course autopilot with course-rate
+feedforward, a 1 s low-pass on the rudder command, and the 5-state EKF that
+estimates speed and course over ground from GNSS positions every second step.
+
+State ``x = [u, v, r, x_n, y_e, psi, delta]`` (7): surge and sway *perturbations*
+about the nominal speed U0 (m/s), yaw rate (rad/s), North and East position (m),
+yaw (rad, not wrapped), actual rudder angle (rad, the model's internal sign,
+``delta = -rudder``).  The ship has no speed control: it runs at U0 + u.
+
+The closed loop runs on the lockstep skeleton (:mod:`.lockstep`): B plans side by side,
+one lane each.  Carried state (``_C_*``, one column per lane of the (n_carry, L) array):
+``x`` (7), the EKF prediction ``x_prd`` (5) and covariance ``P_prd`` (5x5, row-major), the
+EKF estimate ``x_hat`` (5), then ``k`` (active waypoint), ``count`` (EKF decimation
+counter, the same in every lane), ``chi_d``, ``omega_chi_d`` (LOS observer), ``e_int``
+(course-error integral), ``delta_c`` (low-passed rudder command), the active leg's cached
+geometry (``_C_LEG_*``, refreshed at each switch), the step's GNSS fix, and EKF scratch rows.
+
+One step (:func:`_make_step`), in MSS's order: measure the position (with the MSS noise
+when on), LOS guidance on the cached leg (the switch takes effect at the next step), LOS
+observer and course-rate limit, PID course autopilot, log, RK4 with the saturated rudder
+command, the course-error integral and the rudder low-pass; then the EKF (corrector every
+``gnss_decimation``-th step, predictor every step).  The lane loops are vectorised
+(``vecmath`` for sin, cos, atan; ``gnc.ssa_lanes`` for ``ssa``): the results agree with
+the scalar formulas to rounding, and every lane gets the same bits in any batch.
+"""
+
+from __future__ import annotations
+
+import functools
+import math
+
+
+from ..kernel import vecmath as vm
+from ..gnc.angles import ssa_lanes
+from ..gnc.guidance import los_leg_geometry
+from ..gnc.saturation import clamp
+from ..kernel.intrinsics import fixed_shape, lane_function
+from ..kernel.jit import compiled
+from ..kernel.lockstep import make_closed_loop
+from ..kernel.logs import ROW_ATTITUDE, ROW_POSITION, ROW_SIGNALS, ROW_VELOCITY, ROW_Y_E, ROW_Z_E
+from .ekf import ekf_gain, ekf_joseph_row, ekf_predict
+from .layout import (C_CHI_D, C_COUNT, C_DELTA_C, C_E_INT, C_K, C_LEG_ANGLE, C_LEG_COS, C_LEG_K, C_LEG_LENGTH,
+                     C_LEG_SIN, C_LEG_X, C_LEG_Y, C_MEAS_X, C_MEAS_Y, C_OMEGA_CHI_D, C_P_HAT, C_P_PRD, C_X, C_X_HAT,
+                     C_X_PRD, LEAN, N_CARRY, N_ROWS, N_STATE)
+from .model import rk4_step
+
+
+@compiled
+def initial_state(wpt, n_wpt, u0, carry):
+    """The carried state of step 0 of every lane: at its first waypoint, heading for the second, at ``u0``."""
+    for b in range(carry.shape[1]):
+        psi0 = math.atan2(wpt[b, 1, 1] - wpt[b, 0, 1], wpt[b, 1, 0] - wpt[b, 0, 0])
+        for j in range(carry.shape[0]):
+            carry[j, b] = 0.0
+        carry[C_X + 5, b] = psi0
+        # EKF: x = [x, y, U, chi, omega_chi], P = I
+        carry[C_X_PRD + 2, b] = u0
+        carry[C_X_PRD + 3, b] = psi0
+        for j in range(5):
+            carry[C_P_PRD + 6 * j, b] = 1.0
+            carry[C_X_HAT + j, b] = carry[C_X_PRD + j, b]
+        carry[C_COUNT, b] = 1.0
+        carry[C_CHI_D, b] = psi0
+        _refresh_leg(wpt, n_wpt, carry, b)
+
+
+@compiled(inline="always")
+def _refresh_leg(wpt, n_wpt, carry, b):
+    """Cache lane ``b``'s active-leg geometry (``_C_LEG*``) for its waypoint index ``k``."""
+    k = int(carry[C_K, b])
+    xk, yk, cos_h, sin_h, length, pi_h = los_leg_geometry(wpt[b], n_wpt[b], k)
+    carry[C_LEG_K, b] = k
+    carry[C_LEG_X, b] = xk
+    carry[C_LEG_Y, b] = yk
+    carry[C_LEG_COS, b] = cos_h
+    carry[C_LEG_SIN, b] = sin_h
+    carry[C_LEG_LENGTH, b] = length
+    carry[C_LEG_ANGLE, b] = pi_h
+
+
+@compiled
+def _lane(i, noise_row, b, carry, log, n_wpt, noise, model, nav, h, phi, lean):
+    """Step ``i`` of lane ``b`` (SIMmariner, ControlFlag 2) up to the EKF, in MSS's order: measure,
+    LOS guidance, LOS observer, course autopilot, log, RK4.  The GNSS fix is kept in
+    ``C_MEAS_X``/``C_MEAS_Y`` for the EKF, which runs after it (it reads nothing this writes)."""
+    lane_function()
+    p = model[0]
+    x = (carry[0, b], carry[1, b], carry[2, b], carry[3, b], carry[4, b], carry[5, b], carry[6, b])
+    xpos = x[3] + noise[noise_row, 1, b]
+    ypos = x[4] + noise[noise_row, 2, b]
+    u_hat = carry[C_X_HAT + 2, b]
+    chi_hat = carry[C_X_HAT + 3, b]
+    omega_chi_hat = carry[C_X_HAT + 4, b]
+
+    # LOS guidance (guidance.los_chi on the cached leg geometry)
+    k = carry[C_K, b]
+    dx = xpos - carry[C_LEG_X, b]
+    dy = ypos - carry[C_LEG_Y, b]
+    cos_h = carry[C_LEG_COS, b]
+    sin_h = carry[C_LEG_SIN, b]
+    x_e = dx * cos_h + dy * sin_h
+    y_e = -dx * sin_h + dy * cos_h
+    switch = (carry[C_LEG_LENGTH, b] - x_e < nav.r_switch) & (k < n_wpt[b] - 1)     # no branch
+    chi_ref = carry[C_LEG_ANGLE, b] - vm.atan(y_e / nav.delta_h)
+
+    # LOS observer (guidance.los_observer), course-rate limit, PID course autopilot
+    chi_d = carry[C_CHI_D, b]
+    omega_chi_d = carry[C_OMEGA_CHI_D, b]
+    xi = chi_d - omega_chi_d
+    chi_d_next = chi_d + h * (omega_chi_d + nav.k_f * ssa_lanes(chi_ref - chi_d))
+    xi = phi * xi + (1.0 - phi) * chi_d
+    omega_chi_d = clamp(chi_d_next - xi, -nav.omega_chi_max, nav.omega_chi_max)
+    chi_d = chi_d_next
+    e = ssa_lanes(chi_hat - chi_d)
+    e_int = carry[C_E_INT, b]
+    delta_pid = omega_chi_d / nav.k_nomoto - nav.kp * (e + nav.td * (omega_chi_hat - omega_chi_d) + e_int / nav.ti)
+    delta_c = clamp(carry[C_DELTA_C, b], -nav.rudder_max, nav.rudder_max)
+
+    if lean:
+        log[i, 0, b] = x[3]
+        log[i, 1, b] = x[4]
+        log[i, 2, b] = x[5]
+        log[i, 3, b] = p.U0 + x[0]
+        log[i, 4, b] = x[1]
+    else:
+        log[i, ROW_POSITION, b] = x[3]
+        log[i, ROW_POSITION + 1, b] = x[4]
+        log[i, ROW_POSITION + 2, b] = 0.0
+        log[i, ROW_ATTITUDE, b] = 0.0
+        log[i, ROW_ATTITUDE + 1, b] = 0.0
+        log[i, ROW_ATTITUDE + 2, b] = x[5]
+        log[i, ROW_VELOCITY, b] = p.U0 + x[0]
+        log[i, ROW_VELOCITY + 1, b] = x[1]
+        log[i, ROW_VELOCITY + 2, b] = 0.0
+        log[i, ROW_VELOCITY + 3, b] = 0.0
+        log[i, ROW_VELOCITY + 4, b] = 0.0
+        log[i, ROW_VELOCITY + 5, b] = x[2]
+        log[i, ROW_Y_E, b] = y_e
+        log[i, ROW_Z_E, b] = 0.0
+        log[i, ROW_SIGNALS, b] = x[0]
+        log[i, ROW_SIGNALS + 1, b] = -x[6]
+        log[i, ROW_SIGNALS + 2, b] = delta_c
+        log[i, ROW_SIGNALS + 3, b] = chi_ref
+        log[i, ROW_SIGNALS + 4, b] = chi_d
+        log[i, ROW_SIGNALS + 5, b] = omega_chi_d
+        log[i, ROW_SIGNALS + 6, b] = u_hat
+        log[i, ROW_SIGNALS + 7, b] = chi_hat
+        log[i, ROW_SIGNALS + 8, b] = omega_chi_hat
+
+    x = rk4_step(x, delta_c, model, h)
+    for j in range(N_STATE):
+        carry[C_X + j, b] = x[j]
+    carry[C_K, b] = k + 1.0 if switch else k
+    carry[C_CHI_D, b] = chi_d
+    carry[C_OMEGA_CHI_D, b] = omega_chi_d
+    carry[C_E_INT, b] = e_int + h * e
+    carry[C_DELTA_C, b] = delta_c + h * (delta_pid - delta_c) / nav.t_rudder
+    carry[C_MEAS_X, b] = xpos
+    carry[C_MEAS_Y, b] = ypos
+
+
+def _make_step(lean: bool, lanes: int):
+    """The lockstep step of the Mariner for a lane capacity ``lanes``, writing the full log or
+    (``lean``) the lean one."""
+    n_log = len(LEAN) if lean else N_ROWS
+
+    @compiled
+    def step(i, noise_row, n_lanes, carry, log, args):
+        vm.wide_vectors()
+        wpt, n_wpt, noise, model, nav, h = args
+        # constant shapes: LLVM sees the rows a constant distance apart (lockstep module)
+        carry = fixed_shape(carry, (N_CARRY, lanes))
+        log = fixed_shape(log, (n_log, lanes))
+        noise = fixed_shape(noise, (4, lanes))
+        t_f = 1.0 / (nav.k_f + 2.0 * math.sqrt(nav.k_f) + 1.0)       # LOS observer (guidance.los_observer)
+        phi = math.exp(-h / t_f)
+        for b in range(n_lanes):
+            _lane(i, noise_row, b, carry, log, n_wpt, noise, model, nav, h, phi, lean)
+        # the EKF (MSS EKF_5states) in phases, each a loop over the lanes; the decimation counter is
+        # the same in every lane: the corrector runs (or not) for all of them
+        count = int(carry[C_COUNT, 0])
+        if count == 1:
+            for b in range(n_lanes):
+                ekf_gain(carry, b, nav.ekf_r)
+            for row in range(5):
+                for b in range(n_lanes):
+                    ekf_joseph_row(carry, b, row, nav.ekf_r)
+            for b in range(n_lanes):
+                ekf_predict(carry, b, C_P_HAT, h, nav.ekf_q, nav.ekf_alpha_speed, nav.ekf_alpha_course_rate)
+            count = int(nav.gnss_decimation)
+        else:
+            for b in range(n_lanes):
+                for j in range(5):
+                    carry[C_X_HAT + j, b] = carry[C_X_PRD + j, b]
+                ekf_predict(carry, b, C_P_PRD, h, nav.ekf_q, nav.ekf_alpha_speed, nav.ekf_alpha_course_rate)
+            count -= 1
+        for b in range(n_lanes):
+            carry[C_COUNT, b] = count
+            if carry[C_K, b] != carry[C_LEG_K, b]:       # switched: the next step follows the new leg
+                _refresh_leg(wpt, n_wpt, carry, b)
+
+    return step
+
+
+@functools.cache
+def closed_loop(lean: bool, lanes: int):
+    """The compiled lockstep loop for a lane capacity (built on first use; numba caches each on disk)."""
+    return make_closed_loop(_make_step(lean, lanes), N_STATE, C_K)
+
+

@@ -1,0 +1,331 @@
+"""The Remus 100 AUV (L = 1.6 m, D = 19 cm, m = 31.9 kg) with MSS's 3-D ALOS navigation.
+
+Ports MSS ``remus100.m`` (a spheroid hull with Imlay added mass, linear and
+cross-flow damping, hull lift and drag, a tail rudder, stern planes and a
+single-screw propeller, in a time-varying ocean current) driven as
+``SIMremus100.m`` in ControlFlag 4 with KinematicsFlag 2: 3-D adaptive
+line-of-sight guidance (ALOS3D) with a 5 m sphere of acceptance, two LOS
+observers, an integral sliding-mode heading autopilot on the rudder and a PID
+pitch autopilot on the stern planes, integrated with unit quaternions.
+
+State (13): ``nu = [u, v, w, p, q, r]`` BODY velocities (m/s, rad/s) about the
+centre of origin CO; ``p = [x_n, y_e, z_d]`` NED position of CO (m, z down);
+``quat = [eta, eps1, eps2, eps3]`` the BODY-to-NED unit quaternion.
+Inputs ``ui = [delta_r, delta_s, n]``: rudder and stern-plane angles (rad,
+saturated at 20 deg by the model) and propeller speed (RPM, saturated at 1525).
+
+One step of the loop (SIMremus100, mode 4), for every lane of a batch in lockstep
+(:func:`_lane`, one plan per lane; a batch of one is :meth:`Remus100.simulate`):
+
+1. rudder ``delta_r = integralSMCheading(psi, r, psi_d, r_d, a_d = 0)``, sat 20 deg;
+2. stern planes ``delta_s = -Kp ssa(theta - theta_d) - Kd q - Ki theta_int``, sat 20 deg;
+3. ``ALOS3D`` gives ``psi_ref``, ``theta_ref`` (and ``y_e``, ``z_e``, the switch);
+4. the LOS observers move ``theta_d, q_d`` and ``psi_d, r_d`` (``|r_d| <= r_max``),
+   so the autopilots of the *next* step use them (an MSS quirk kept as is);
+5. the ocean current follows its schedule (:class:`Remus100Current`);
+6. the propeller speed moves 0.1 RPM towards ``n_d``;
+7. the row is logged (state before the step, commands of the step);
+8. forward Euler on ``nu``, then ``p += h R(q) nu+``, then
+   ``q = expm(h Tquat(omega+)) q`` normalised (:func:`quaternion_update`);
+9. ``theta_int += h ssa(theta - theta_d)`` with the already-updated ``theta_d``.
+
+Carried state (``_C_*``, rows of a (39, B) float64 array, one column per lane): the 13
+states ``nu, p, quat`` above, then ``k`` (active waypoint), the crab-angle estimates
+``alpha_hat``, ``beta_hat``, the LOS observers ``theta_d, q_d, psi_d, r_d``, the
+integrators ``psi_int`` (SMC) and ``theta_int`` (pitch PID), the propeller command
+``n_p``, the current ``V_c``, ``beta_Vc``, and the active leg as ALOS3D reads it
+(waypoint ``k``, the point it heads for, azimuth and elevation with their cosines and
+sines), cached when the lane switches.
+
+The kernel is a :mod:`.lockstep` step compiled per lane capacity (rows a constant
+distance apart, so that LLVM vectorises the lane loop); transcendentals come from :mod:`.vecmath` (libmvec), the same bits in every
+lane.  The equations of motion of a lane (:func:`nu_dot_lane`) are those of
+MSS's matrix form (``remus100.m``; the tests' reference model) with the products
+written out.
+"""
+
+from __future__ import annotations
+
+import functools
+import math
+from typing import NamedTuple
+
+import numpy as np
+
+from ..kernel import vecmath as vm
+from ..gnc.angles import ssa_lanes
+from ..gnc.autopilots import integral_smc_heading
+from ..gnc.guidance import alos_3d_leg, projection_lanes
+from ..gnc.kinematics import euler2q, euler_of_quaternion, quaternion_update
+from ..gnc.observers import los_observer_lanes
+from ..gnc.saturation import sat
+from ..kernel.intrinsics import fixed_shape
+from ..kernel.jit import compiled
+from ..kernel.lockstep import make_closed_loop
+from ..kernel.logs import ROW_ATTITUDE, ROW_POSITION, ROW_SIGNALS, ROW_VELOCITY, ROW_Y_E, ROW_Z_E
+from .current import ocean_current
+from .layout import (C_ALPHA_HAT, C_BETA_C, C_BETA_HAT, C_COS_H, C_COS_V, C_HAS_NEXT, C_K, C_LEG_K, C_LEG_X, C_LEG_Y,
+                     C_LEG_Z, C_NEXT_X, C_NEXT_Y, C_NEXT_Z, C_NU, C_N_P, C_PI_H, C_PI_V, C_POS, C_PSI_D, C_PSI_INT,
+                     C_QUAT, C_Q_D, C_R_D, C_SIN_H, C_SIN_V, C_THETA_D, C_THETA_INT, C_V_C, LEAN, N_CARRY, N_ROWS,
+                     N_STATE)
+from .model import nu_dot_lane
+from .navigation import propeller_command
+
+
+# ---------------------------------------------------------------------------
+# parameters
+# ---------------------------------------------------------------------------
+_VECTOR = vm.vector_width()    # doubles per vector of this process's vector path (1: scalar)
+# ---------------------------------------------------------------------------
+# equations of motion
+# ---------------------------------------------------------------------------
+# ---------------------------------------------------------------------------
+# lane helpers: pure functions of scalars, inlined into the vectorised lane loop
+# ---------------------------------------------------------------------------
+# ---------------------------------------------------------------------------
+# equations of motion of one lane (remus100.m with the products written out)
+# ---------------------------------------------------------------------------
+# ---------------------------------------------------------------------------
+# kinematics
+# ---------------------------------------------------------------------------
+# ---------------------------------------------------------------------------
+# the closed loop: every lane of a batch in lockstep (lockstep.make_closed_loop)
+# ---------------------------------------------------------------------------
+class StepConstants(NamedTuple):
+    """Lane-uniform numbers of a run, computed once in Python (libm, as the one-plan loop had them)."""
+
+    decay_speed: float          # exp(-h w_speed), exp(-h w_direction) of the current schedule
+    decay_direction: float
+    observer_phi: float         # exp(-h / T_f) of the LOS observer
+
+
+@compiled
+def _cache_leg(wpt, n, carry, b):
+    """Cache the active leg of lane ``b`` of ``carry`` (waypoints ``wpt[:n]``) as
+    :func:`.guidance.alos_3d` computes it each step (:func:`.guidance.alos_3d_leg`: libm, the same values)."""
+    k = int(carry[C_K, b])
+    x_k, y_k, z_k, x_next, y_next, z_next, pi_h, pi_v, cos_h, sin_h, cos_v, sin_v = alos_3d_leg(wpt, n, k)
+    carry[C_LEG_K, b] = k
+    carry[C_LEG_X, b] = x_k
+    carry[C_LEG_Y, b] = y_k
+    carry[C_LEG_Z, b] = z_k
+    carry[C_NEXT_X, b] = x_next
+    carry[C_NEXT_Y, b] = y_next
+    carry[C_NEXT_Z, b] = z_next
+    carry[C_PI_H, b] = pi_h
+    carry[C_PI_V, b] = pi_v
+    carry[C_COS_H, b] = cos_h
+    carry[C_SIN_H, b] = sin_h
+    carry[C_COS_V, b] = cos_v
+    carry[C_SIN_V, b] = sin_v
+    carry[C_HAS_NEXT, b] = 1.0 if k < n - 1 else 0.0
+
+
+def _make_step(lean: bool, lanes: int):
+    """The lockstep step of the Remus 100 for a lane capacity ``lanes`` (:mod:`.lockstep`), writing
+    the full log or (``lean``) the lean one."""
+    n_log = len(LEAN) if lean else N_ROWS
+
+    @compiled
+    def step(i, noise_row, n_lanes, carry, log, args):
+        wpt, n_wpt, noise, p, body, nav, cur, h, constants = args
+        vm.wide_vectors()
+        # constant shapes: LLVM sees the rows a constant distance apart (lockstep module)
+        carry = fixed_shape(carry, (N_CARRY, lanes))
+        log = fixed_shape(log, (n_log, lanes))
+        noise = fixed_shape(noise, (2, lanes))
+        t = i * h
+        # Spare lanes (a valid plan, never reported) fill the last vector: computing them costs
+        # less than the scalar remainder loop would (each scalar vecmath call is a vector call).
+        n_run = min(lanes, -(-n_lanes // _VECTOR) * _VECTOR)
+        # The lane loop: SIMremus100 mode 4 in MSS's order, one lane per iteration.  Its body
+        # stays here, written out: as a numba-inlined function (arrays passed) it is not vectorised.
+        for b in range(n_run):
+            u = carry[C_NU + 0, b]
+            v = carry[C_NU + 1, b]
+            w = carry[C_NU + 2, b]
+            p_ = carry[C_NU + 3, b]
+            q = carry[C_NU + 4, b]
+            r = carry[C_NU + 5, b]
+            x = carry[C_POS + 0, b]
+            y = carry[C_POS + 1, b]
+            z = carry[C_POS + 2, b]
+            eta = carry[C_QUAT + 0, b]
+            e1 = carry[C_QUAT + 1, b]
+            e2 = carry[C_QUAT + 2, b]
+            e3 = carry[C_QUAT + 3, b]
+            k = carry[C_K, b]
+            alpha_hat = carry[C_ALPHA_HAT, b]
+            beta_hat = carry[C_BETA_HAT, b]
+            theta_d = carry[C_THETA_D, b]
+            q_d = carry[C_Q_D, b]
+            psi_d = carry[C_PSI_D, b]
+            r_d = carry[C_R_D, b]
+            psi_int = carry[C_PSI_INT, b]
+            theta_int = carry[C_THETA_INT, b]
+            phi, theta, psi = euler_of_quaternion(eta, e1, e2, e3)
+
+            # 1-2. autopilots, with the references of the previous step
+            delta_r, psi_int_next = integral_smc_heading(
+                psi, r, psi_d, r_d, 0.0, psi_int, nav.k_d, nav.k_sigma, nav.lam, nav.phi_b, nav.k_yaw, nav.t_yaw, h)
+            delta_r = sat(delta_r, nav.delta_max)
+            delta_s = sat(-nav.kp_theta * ssa_lanes(theta - theta_d) - nav.kd_theta * q - nav.ki_theta * theta_int,
+                          nav.delta_max)
+
+            # 3. ALOS3D on the cached leg (guidance.alos_3d)
+            dx = x - carry[C_LEG_X, b]
+            dy = y - carry[C_LEG_Y, b]
+            dz = z - carry[C_LEG_Z, b]
+            cos_h = carry[C_COS_H, b]
+            sin_h = carry[C_SIN_H, b]
+            y_e = -sin_h * dx + cos_h * dy
+            z_e = carry[C_SIN_V, b] * (cos_h * dx + sin_h * dy) + carry[C_COS_V, b] * dz
+            ex = carry[C_NEXT_X, b] - x
+            ey = carry[C_NEXT_Y, b] - y
+            ez = carry[C_NEXT_Z, b] - z
+            inside = 1.0 if vm.sqrt(ex * ex + ey * ey + ez * ez) < nav.r_switch else 0.0
+            psi_ref = carry[C_PI_H, b] - beta_hat - vm.atan(y_e / nav.delta_h)
+            theta_ref = carry[C_PI_V, b] + alpha_hat + vm.atan(z_e / nav.delta_v)
+            alpha_next = alpha_hat + h * nav.gamma_v * nav.delta_v / vm.sqrt(nav.delta_v ** 2 + z_e ** 2) \
+                * projection_lanes(alpha_hat, z_e, nav.m_theta)
+            beta_next = beta_hat + h * nav.gamma_h * nav.delta_h / vm.sqrt(nav.delta_h ** 2 + y_e ** 2) \
+                * projection_lanes(beta_hat, y_e, nav.m_theta)
+
+            # 4. LOS observers: the references of the next step
+            theta_d, q_d = los_observer_lanes(theta_d, q_d, theta_ref, h, nav.k_f, constants.observer_phi)
+            psi_d, r_d = los_observer_lanes(psi_d, r_d, psi_ref, h, nav.k_f, constants.observer_phi)
+            r_d = sat(r_d, nav.r_max)
+
+            # 5-6. ocean current (plus this step's noise) and propeller
+            v_c, beta_c = ocean_current(t, carry[C_V_C, b], carry[C_BETA_C, b], cur, constants.decay_speed,
+                                         constants.decay_direction)
+            beta_c += noise[noise_row, 0, b]
+            v_c += noise[noise_row, 1, b]
+            n_p = propeller_command(carry[C_N_P, b], nav)
+
+            # 7. the log row: the state before the step, the commands of the step
+            if lean:
+                log[i, 0, b] = x
+                log[i, 1, b] = y
+                log[i, 2, b] = z
+                log[i, 3, b] = phi
+                log[i, 4, b] = theta
+                log[i, 5, b] = psi
+                log[i, 6, b] = u
+                log[i, 7, b] = v
+            else:
+                log[i, ROW_POSITION, b] = x
+                log[i, ROW_POSITION + 1, b] = y
+                log[i, ROW_POSITION + 2, b] = z
+                log[i, ROW_ATTITUDE, b] = phi
+                log[i, ROW_ATTITUDE + 1, b] = theta
+                log[i, ROW_ATTITUDE + 2, b] = psi
+                log[i, ROW_VELOCITY, b] = u
+                log[i, ROW_VELOCITY + 1, b] = v
+                log[i, ROW_VELOCITY + 2, b] = w
+                log[i, ROW_VELOCITY + 3, b] = p_
+                log[i, ROW_VELOCITY + 4, b] = q
+                log[i, ROW_VELOCITY + 5, b] = r
+                log[i, ROW_Y_E, b] = y_e
+                log[i, ROW_Z_E, b] = z_e
+                log[i, ROW_SIGNALS, b] = delta_r
+                log[i, ROW_SIGNALS + 1, b] = -delta_s
+                log[i, ROW_SIGNALS + 2, b] = n_p
+                log[i, ROW_SIGNALS + 3, b] = theta_d
+                log[i, ROW_SIGNALS + 4, b] = q_d
+                log[i, ROW_SIGNALS + 5, b] = psi_d
+                log[i, ROW_SIGNALS + 6, b] = r_d
+                log[i, ROW_SIGNALS + 7, b] = psi_ref
+                log[i, ROW_SIGNALS + 8, b] = theta_ref
+                log[i, ROW_SIGNALS + 9, b] = alpha_hat
+                log[i, ROW_SIGNALS + 10, b] = beta_hat
+                log[i, ROW_SIGNALS + 11, b] = v_c
+                log[i, ROW_SIGNALS + 12, b] = beta_c
+                log[i, ROW_SIGNALS + 13, b] = vm.sqrt(u * u + v * v + w * w)
+                log[i, ROW_SIGNALS + 14, b] = eta
+                log[i, ROW_SIGNALS + 15, b] = e1
+                log[i, ROW_SIGNALS + 16, b] = e2
+                log[i, ROW_SIGNALS + 17, b] = e3
+
+            # 8. plant with ui = [delta_r, -delta_s, n_p]; forward Euler on nu, p += h R(q) nu+,
+            #    the exact quaternion step with the new angular velocity
+            r11 = 1.0 - 2.0 * (e2 * e2 + e3 * e3)
+            r12 = 2.0 * (e1 * e2 - e3 * eta)
+            r13 = 2.0 * (e1 * e3 + e2 * eta)
+            r21 = 2.0 * (e1 * e2 + e3 * eta)
+            r22 = 1.0 - 2.0 * (e1 * e1 + e3 * e3)
+            r23 = 2.0 * (e2 * e3 - e1 * eta)
+            r31 = 2.0 * (e1 * e3 - e2 * eta)
+            r32 = 2.0 * (e2 * e3 + e1 * eta)
+            r33 = 1.0 - 2.0 * (e1 * e1 + e2 * e2)
+            yaw = vm.atan2(2.0 * (eta * e3 + e1 * e2), 1.0 - 2.0 * (e2 * e2 + e3 * e3))   # remus100.m: not normalised
+            nu_dot = nu_dot_lane((u, v, w, p_, q, r), r31, r32, r33, yaw, delta_r, -delta_s, n_p, v_c, beta_c,
+                                  cur.w_c, p, body)
+            u += h * nu_dot[0]
+            v += h * nu_dot[1]
+            w += h * nu_dot[2]
+            p_ += h * nu_dot[3]
+            q += h * nu_dot[4]
+            r += h * nu_dot[5]
+            quat = quaternion_update(eta, e1, e2, e3, p_, q, r, h)
+
+            carry[C_NU + 0, b] = u
+            carry[C_NU + 1, b] = v
+            carry[C_NU + 2, b] = w
+            carry[C_NU + 3, b] = p_
+            carry[C_NU + 4, b] = q
+            carry[C_NU + 5, b] = r
+            carry[C_POS + 0, b] = x + h * (r11 * u + r12 * v + r13 * w)
+            carry[C_POS + 1, b] = y + h * (r21 * u + r22 * v + r23 * w)
+            carry[C_POS + 2, b] = z + h * (r31 * u + r32 * v + r33 * w)
+            carry[C_QUAT + 0, b] = quat[0]
+            carry[C_QUAT + 1, b] = quat[1]
+            carry[C_QUAT + 2, b] = quat[2]
+            carry[C_QUAT + 3, b] = quat[3]
+            # 9. guidance, observer and integrator states (theta_int with the updated theta_d)
+            carry[C_K, b] = k + inside * carry[C_HAS_NEXT, b]
+            carry[C_ALPHA_HAT, b] = alpha_next
+            carry[C_BETA_HAT, b] = beta_next
+            carry[C_THETA_D, b] = theta_d
+            carry[C_Q_D, b] = q_d
+            carry[C_PSI_D, b] = psi_d
+            carry[C_R_D, b] = r_d
+            carry[C_PSI_INT, b] = psi_int_next
+            carry[C_THETA_INT, b] = theta_int + h * ssa_lanes(theta - theta_d)
+            carry[C_N_P, b] = n_p
+            carry[C_V_C, b] = v_c
+            carry[C_BETA_C, b] = beta_c
+        for b in range(n_run):
+            if carry[C_K, b] != carry[C_LEG_K, b]:    # switched: the next step follows the new leg
+                _cache_leg(wpt[b], n_wpt[b], carry, b)
+
+    return step
+
+
+@functools.cache
+def closed_loop(lean: bool, lanes: int):
+    """The compiled lockstep loop for a lane capacity (built on first use; numba caches each on disk)."""
+    return make_closed_loop(_make_step(lean, lanes), N_STATE, C_K)
+
+
+@compiled
+def initial_lanes(wpt, n_wpt, nav, cur, u_0, carry):
+    """The carried state of step 0 of every lane: at the NED origin heading for waypoint 2 at surge ``u_0``."""
+    quat = np.empty(4)
+    carry[:, :] = 0.0
+    for b in range(carry.shape[1]):
+        carry[C_NU, b] = u_0
+        psi0 = math.atan2(wpt[b, 1, 1] - wpt[b, 0, 1], wpt[b, 1, 0] - wpt[b, 0, 0])
+        euler2q(0.0, 0.0, psi0, quat)
+        for j in range(4):
+            carry[C_QUAT + j, b] = quat[j]
+        carry[C_PSI_D, b] = psi0
+        carry[C_N_P, b] = nav.n_start
+        carry[C_V_C, b] = cur.v_c0
+        carry[C_BETA_C, b] = cur.beta_c0
+        _cache_leg(wpt[b], n_wpt[b], carry, b)
+
+
+# ---------------------------------------------------------------------------
+# the vessel
+# ---------------------------------------------------------------------------
