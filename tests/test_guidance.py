@@ -1,4 +1,5 @@
-"""Shared guidance kernels: LOS switching, ALOS, the LOS observer, ssa/sat."""
+"""Shared guidance: MSS's LOS switching, ALOS, the LOS observer, ssa/sat (the references), and the
+lane forms the simulators run against them."""
 
 from __future__ import annotations
 
@@ -10,6 +11,9 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from pytest_wpgen import vessels
+from pytest_wpgen.vessels.gnc.angles import ssa_lanes
+from pytest_wpgen.vessels.gnc.guidance import alos_3d_leg, alos_3d_track, los_leg_geometry, los_track
+from pytest_wpgen.vessels.gnc.observers import los_observer_lanes, observer_decay
 from pytest_wpgen.vessels.gnc.saturation import sat
 
 from .reference_models.guidance import alos_3d, los_chi, los_observer, ssa
@@ -113,3 +117,49 @@ def test_the_compiled_cache_is_cleared_when_a_kernel_source_changes(tmp_path, mo
     (tmp_path / "guidance.py").write_text("x = 2\n")  # a callee changed
     assert refresh_stale_cache(tmp_path)
     assert not list(cache.glob("*.nbi"))
+
+
+# ---------------------------------------------------------------------------
+# the lane forms the simulators run are MSS's laws (the references above)
+# ---------------------------------------------------------------------------
+@given(angles)
+def test_the_lane_ssa_is_mss_ssa(a):
+    assert math.cos(ssa_lanes(a)) == pytest.approx(math.cos(ssa(a)), abs=1e-12)
+    assert abs(ssa_lanes(a) - ssa(a)) < 1e-12 or abs(abs(ssa_lanes(a) - ssa(a)) - 2 * math.pi) < 1e-12
+
+
+_PLAN_2D = np.array([[0.0, 0.0], [1000.0, 200.0], [1500.0, 900.0], [3000.0, 900.0]])
+_PLAN_3D = np.array([[0.0, 0.0, 0.0], [100.0, 20.0, 10.0], [150.0, 90.0, 40.0], [300.0, 90.0, 40.0]])
+
+
+@settings(max_examples=100)
+@given(st.floats(-500, 3500), st.floats(-800, 1500), st.integers(0, 3))
+def test_los_track_on_the_cached_leg_is_loschi(x, y, k):
+    chi_ref, y_e, k_next = los_chi(x, y, _PLAN_2D, k, 500.0, 400.0)
+    leg = los_leg_geometry(_PLAN_2D, 4, k)
+    lane_chi, lane_y_e, switch = los_track(x, y, leg, k < 3, 500.0, 400.0)
+    assert lane_chi == pytest.approx(chi_ref, rel=1e-14, abs=1e-14)     # libmvec atan: < 4 ulp
+    assert lane_y_e == pytest.approx(y_e, rel=1e-12, abs=1e-9)
+    assert k + int(switch) == k_next
+
+
+@settings(max_examples=100)
+@given(st.floats(-50, 350), st.floats(-60, 150), st.floats(-20, 60), st.integers(0, 3),
+       st.floats(-0.4, 0.4), st.floats(-0.4, 0.4))
+def test_alos_track_on_the_cached_leg_is_alos3d(x, y, z, k, alpha_hat, beta_hat):
+    gains = (20.0, 20.0, 0.001, 0.001, math.radians(20), 0.05, 5.0)
+    psi_ref, theta_ref, y_e, z_e, _, _, k_next, alpha_next, beta_next = alos_3d(
+        x, y, z, _PLAN_3D, k, alpha_hat, beta_hat, *gains)
+    lane = alos_3d_track(x, y, z, alos_3d_leg(_PLAN_3D, 4, k), k < 3, alpha_hat, beta_hat, *gains)
+    lane_psi, lane_theta, lane_y_e, lane_z_e, switch, lane_alpha, lane_beta = lane
+    for ours, theirs in ((lane_psi, psi_ref), (lane_theta, theta_ref), (lane_y_e, y_e), (lane_z_e, z_e),
+                         (lane_alpha, alpha_next), (lane_beta, beta_next)):
+        assert ours == pytest.approx(theirs, rel=1e-12, abs=1e-12)
+    assert k + int(switch) == k_next
+
+
+@given(st.floats(-3, 3), st.floats(-0.5, 0.5), st.floats(-3, 3), st.floats(0.05, 2.0))
+def test_the_lane_observer_with_its_pole_is_losobserver(angle, rate, command, k_f):
+    expected = los_observer(angle, rate, command, 0.05, k_f)
+    ours = los_observer_lanes(angle, rate, command, 0.05, k_f, observer_decay(0.05, k_f))
+    assert ours == pytest.approx(expected, rel=1e-12, abs=1e-12)

@@ -30,9 +30,8 @@ from .registry import ENTRY_POINT_GROUP, VesselRegistry, VesselRegistryError, is
 from .simulated import SimulatedVessel
 
 __all__ = ["Vessel", "SimulatedVessel", "Trajectory", "LeanTrajectory", "get", "names", "register", "is_vessel",
-           "compile_notice",
-           "VesselContractError", "check_vessel", "VesselRegistryError", "ENTRY_POINT_GROUP", "Adaptation", "AdaptationError",
-           "Observation", "ObservationWindow"]
+           "compile_notice", "VesselContractError", "check_vessel", "VesselRegistryError", "ENTRY_POINT_GROUP",
+           "Adaptation", "AdaptationError", "Observation", "ObservationWindow"]
 
 #: The process-wide registry: the MSS vessels, installed entry points, registrations.
 _REGISTRY = VesselRegistry((

@@ -5,14 +5,14 @@ flat float64 arrays (see each vessel module for its state layout).  Python only
 validates the plan, prepares arrays, calls one compiled closed-loop function and
 packs its log into a :class:`Trajectory`.
 
-Every vessel runs lockstep batches (:mod:`.lockstep`): its module provides
+Every vessel runs lockstep batches (:mod:`.kernel.lockstep`): its module provides
 
 * ``_initial_lanes(wpt, n_wpt, navigation, carry)``: fills the carried state, a
   (n_carry, L) float64 array holding everything a step hands to the next, one
   column per lane (vessel state first, then the guidance, observer, integrator and
   estimator states; layout in the module);
 * ``_lockstep(lean, wpt, n_wpt, noise, navigation)``: the compiled, resumable
-  closed loop (:func:`.lockstep.make_closed_loop` or its equivalent) writing the
+  closed loop (:func:`.kernel.lockstep.make_closed_loop` or its block form) writing the
   full or lean log, and its arguments.
 
 :meth:`Vessel.simulate` is a batch of one; with an adaptation callback the loop is
@@ -348,7 +348,7 @@ class Vessel(abc.ABC):
 
     def _lockstep(self, lean: bool, wpt: np.ndarray, n_wpt: np.ndarray, noise: np.ndarray,
                   navigation: Any) -> tuple[Callable, tuple]:
-        """``(closed_loop, args)``: the compiled :func:`.lockstep.make_closed_loop` loop writing the
+        """``(closed_loop, args)``: the compiled :func:`.kernel.lockstep.make_closed_loop` loop writing the
         full (or ``lean``) log, and its ``args`` for ``navigation`` (lockstep kernels)."""
         raise NotImplementedError
 
@@ -584,7 +584,7 @@ class Vessel(abc.ABC):
         per machine); callers say so before they start.  A vessel that simulates in Python
         (its class overrides :meth:`simulate`) has nothing to compile.
         """
-        from .jit import is_cached
+        from .kernel import is_cached
 
         if type(self).simulate is not Vessel.simulate:
             return True

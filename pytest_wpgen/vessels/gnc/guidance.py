@@ -38,19 +38,8 @@ def next_point(wpt, n, k):
 
 
 @compiled
-def _projection(theta_hat, tau, m_theta):
-    """MSS ``proj``: 0 when the estimate is beyond +-M_theta and still growing, else tau.
-
-    (MSS's smooth factor ``c`` evaluates to exactly 1, so the projection is a hard stop.)
-    """
-    if abs(theta_hat) > m_theta and theta_hat * tau > 0.0:
-        return 0.0
-    return tau
-
-
-@compiled
 def los_leg_geometry(wpt, n, k):
-    """The active leg of :func:`los_chi` once per switch: what its every step reads.
+    """The active leg as LOSchi reads it, once per switch: what :func:`los_track` reads every step.
 
     ``wpt`` (>= n, >= 2) waypoints (only the first ``n`` are the plan), ``k`` the active
     index.  Returns ``(x_k, y_k, cos pi_h, sin pi_h, leg length, pi_h)``: the leg's
@@ -65,13 +54,28 @@ def los_leg_geometry(wpt, n, k):
     return xk, yk, math.cos(pi_h), math.sin(pi_h), length, pi_h
 
 
-# ---------------------------------------------------------------------------
-# guidance in lane form (the scalar alos_3d / los_observer split into the
-# once-per-switch leg geometry and the per-step law)
-# ---------------------------------------------------------------------------
+@compiled(inline="always")
+def los_track(x, y, leg, can_switch, delta_h, r_switch):
+    """One step of LOSchi (MSS; Fossen 2021 sec. 12.4) on a cached ``leg`` (from :func:`los_leg_geometry`).
+
+    Position ``x``, ``y`` (m, NED), ``can_switch`` whether a next waypoint exists, look-ahead
+    distance ``delta_h`` (m), along-track switching distance ``r_switch`` (m).  Returns ``(chi_ref,
+    y_e, switch)``: the course command (rad) and cross-track error (m) of the pre-switch leg, and
+    whether the along-track distance left, ``length - x_e``, is below ``r_switch``.
+    """
+    xk, yk, cos_h, sin_h, length, pi_h = leg
+    dx = x - xk
+    dy = y - yk
+    x_e = dx * cos_h + dy * sin_h
+    y_e = -dx * sin_h + dy * cos_h
+    switch = (length - x_e < r_switch) & can_switch
+    chi_ref = pi_h - vm.atan(y_e / delta_h)
+    return chi_ref, y_e, switch
+
+
 @compiled
 def alos_3d_leg(wpt, n, k):
-    """The active leg of :func:`alos_3d` (scalar ``math``; computed once per switch).
+    """The active leg as ALOS3D reads it (scalar ``math``; computed once per switch).
 
     ``wpt`` (>= n, 3) waypoints (NED, m), ``n`` of them the plan, ``k`` the active index.
     Returns ``(x_k, y_k, z_k, x_next, y_next, z_next, pi_h, pi_v, cos pi_h, sin pi_h,
@@ -93,7 +97,12 @@ def alos_3d_leg(wpt, n, k):
 @compiled(inline="always")
 def alos_3d_track(x, y, z, leg, can_switch, alpha_hat, beta_hat, delta_h, delta_v, gamma_h, gamma_v, m_theta,
                   h, r_switch):
-    """One step of :func:`alos_3d` on a cached ``leg`` (from :func:`alos_3d_leg`), lane form.
+    """One step of ALOS3D (MSS; Fossen 2021 sec. 12.5) on a cached ``leg`` (from :func:`alos_3d_leg`).
+
+    Position ``x, y, z`` (m, NED), ``can_switch`` whether a next waypoint exists, crab-angle
+    estimates ``alpha_hat`` (vertical) and ``beta_hat`` (horizontal) (rad), look-ahead distances
+    ``delta_h``, ``delta_v`` (m), adaptation gains ``gamma_h``, ``gamma_v``, estimate bound
+    ``m_theta`` (rad), sample time ``h`` (s), radius of the sphere of acceptance ``r_switch`` (m).
 
     Returns ``(psi_ref, theta_ref, y_e, z_e, switch, alpha_next, beta_next)``: the
     references (rad) of the pre-switch leg, the cross- and vertical-track errors (m),
@@ -107,18 +116,19 @@ def alos_3d_track(x, y, z, leg, can_switch, alpha_hat, beta_hat, delta_h, delta_
     a1 = ch * dx + sh * dy              # e = Ry(pi_v)' Rz(pi_h)' (p - p_k)
     y_e = -sh * dx + ch * dy
     z_e = sv * a1 + cv * dz
-    d = math.sqrt((x_next - x) ** 2 + (y_next - y) ** 2 + (z_next - z) ** 2)
+    d = vm.sqrt((x_next - x) ** 2 + (y_next - y) ** 2 + (z_next - z) ** 2)
     switch = (d < r_switch) & can_switch
     psi_ref = pi_h - beta_hat - vm.atan(y_e / delta_h)
     theta_ref = pi_v + alpha_hat + vm.atan(z_e / delta_v)
-    alpha_next = alpha_hat + h * gamma_v * delta_v / math.sqrt(delta_v ** 2 + z_e ** 2) \
-        * _projection(alpha_hat, z_e, m_theta)
-    beta_next = beta_hat + h * gamma_h * delta_h / math.sqrt(delta_h ** 2 + y_e ** 2) \
-        * _projection(beta_hat, y_e, m_theta)
+    alpha_next = alpha_hat + h * gamma_v * delta_v / vm.sqrt(delta_v ** 2 + z_e ** 2) \
+        * projection_lanes(alpha_hat, z_e, m_theta)
+    beta_next = beta_hat + h * gamma_h * delta_h / vm.sqrt(delta_h ** 2 + y_e ** 2) \
+        * projection_lanes(beta_hat, y_e, m_theta)
     return psi_ref, theta_ref, y_e, z_e, switch, alpha_next, beta_next
 
 
 @compiled(inline="always")
 def projection_lanes(theta_hat, tau, m_theta):
-    """:func:`_projection` in lane form (a select, no branch): the same values."""
+    """MSS ``proj`` of ALOS3D as a select: 0 when the estimate ``theta_hat`` (rad) is beyond +-``m_theta``
+    and ``tau`` would still grow it, else ``tau`` (MSS's smooth factor evaluates to exactly 1)."""
     return 0.0 if (abs(theta_hat) > m_theta and theta_hat * tau > 0.0) else tau

@@ -29,9 +29,11 @@ features are part of numba's cache key, so a cache never serves code for another
   around the transcendentals (the arithmetic still is).
 
 ``WPGEN_VECMATH=auto|512|256|128|scalar`` overrides the choice (for benchmarks; a width
-the CPU lacks falls back to the widest it has).  The choice is part of the digest that
-:func:`~pytest_wpgen.vessels.jit.refresh_stale_cache` keeps, so changing it recompiles
-instead of reusing kernels built for another path.
+the CPU lacks falls back to the widest it has).  The choice changes the machine code but
+neither numba's cache key (signature and CPU) nor the sources' digest that
+:func:`~pytest_wpgen.vessels.kernel.jit.refresh_stale_cache` keeps: every cache entry is
+keyed by it instead (:class:`~pytest_wpgen.vessels.kernel.jit.SerialisedCacheFile`), so
+processes on different paths keep their kernels side by side and never load each other's.
 
 Use these inside the lane loops of the batched kernels only; scalar code keeps ``math``.
 Kernels using them must not use ``fastmath`` (it broke NaN divergence detection).

@@ -15,8 +15,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..base import check_parameters, record_type
+from ..kernel.jit import compiled
 
-__all__ = ["MarinerNavigation", "NavigationGains", "NavigationRecord"]
+__all__ = ["MarinerNavigation", "NavigationGains", "NavigationRecord", "course_autopilot"]
 
 _DEG = math.pi / 180.0
 
@@ -89,3 +90,15 @@ class NavigationGains:
 
 
 NavigationRecord = record_type(NavigationGains, "NavigationRecord")
+
+
+@compiled(inline="always")
+def course_autopilot(e, e_int, omega_chi_d, omega_chi_hat, nav):
+    """The rudder command (rad, before its low-pass): a PID on the course error with course-rate feedforward.
+
+    ``delta = omega_chi_d / K - Kp (e + Td (omega_chi_hat - omega_chi_d) + e_int / Ti)`` for the course
+    error ``e = ssa(chi_hat - chi_d)`` (rad), its integral ``e_int`` (rad s), the observer's course-rate
+    reference ``omega_chi_d`` and the EKF's course rate ``omega_chi_hat`` (rad/s); ``nav`` the
+    :class:`NavigationGains` record (Nomoto gain ``K``, ``Kp``, ``Td``, ``Ti`` of :class:`MarinerNavigation`).
+    """
+    return omega_chi_d / nav.k_nomoto - nav.kp * (e + nav.td * (omega_chi_hat - omega_chi_d) + e_int / nav.ti)

@@ -1,31 +1,17 @@
-"""The Mariner-class cargo ship (L = 160.93 m) with MSS's LOS path-following navigation.
+"""One step of the Mariner's closed loop (MSS ``SIMmariner.m``, ControlFlag 2) for every lane of a batch.
 
-Ports MSS ``mariner.m`` (Chislett & Strom-Tejsen 1965 manoeuvring model) driven as
-``SIMmariner.m`` in its LOS mode (ControlFlag 2): LOS course guidance with along-track
-waypoint switching, a LOS observer, a PID course autopilot with course-rate
-feedforward, a 1 s low-pass on the rudder command, and the 5-state EKF that
-estimates speed and course over ground from GNSS positions every second step.
+In MSS's order: measure the position (with the MSS noise when on), LOS guidance on the cached
+leg (:func:`..gnc.guidance.los_track`; the switch takes effect at the next step), the LOS observer
+and the course-rate limit, the PID course autopilot (:func:`.navigation.course_autopilot`), the
+log row (the state before the step, the commands of the step), RK4 of :mod:`.model` with the
+saturated rudder command, the course-error integral and the rudder low-pass; then the EKF of
+:mod:`.ekf` (corrector every ``gnss_decimation``-th step, predictor every step).  The ship has no
+speed control: it runs at U0 + u.
 
-State ``x = [u, v, r, x_n, y_e, psi, delta]`` (7): surge and sway *perturbations*
-about the nominal speed U0 (m/s), yaw rate (rad/s), North and East position (m),
-yaw (rad, not wrapped), actual rudder angle (rad, the model's internal sign,
-``delta = -rudder``).  The ship has no speed control: it runs at U0 + u.
-
-The closed loop runs on the lockstep skeleton (:mod:`.lockstep`): B plans side by side,
-one lane each.  Carried state (``_C_*``, one column per lane of the (n_carry, L) array):
-``x`` (7), the EKF prediction ``x_prd`` (5) and covariance ``P_prd`` (5x5, row-major), the
-EKF estimate ``x_hat`` (5), then ``k`` (active waypoint), ``count`` (EKF decimation
-counter, the same in every lane), ``chi_d``, ``omega_chi_d`` (LOS observer), ``e_int``
-(course-error integral), ``delta_c`` (low-passed rudder command), the active leg's cached
-geometry (``_C_LEG_*``, refreshed at each switch), the step's GNSS fix, and EKF scratch rows.
-
-One step (:func:`_make_step`), in MSS's order: measure the position (with the MSS noise
-when on), LOS guidance on the cached leg (the switch takes effect at the next step), LOS
-observer and course-rate limit, PID course autopilot, log, RK4 with the saturated rudder
-command, the course-error integral and the rudder low-pass; then the EKF (corrector every
-``gnss_decimation``-th step, predictor every step).  The lane loops are vectorised
-(``vecmath`` for sin, cos, atan; ``gnc.ssa_lanes`` for ``ssa``): the results agree with
-the scalar formulas to rounding, and every lane gets the same bits in any batch.
+The step runs in the lockstep skeleton (:func:`..kernel.lockstep.make_closed_loop`), one plan per
+lane, on the carried state of :mod:`.layout`.  The lane loops are vectorised (``vecmath`` for
+sin, cos, atan; ``ssa_lanes``): the results agree with the scalar formulas to rounding, and every
+lane gets the same bits in any batch.
 """
 
 from __future__ import annotations
@@ -36,7 +22,8 @@ import math
 
 from ..kernel import vecmath as vm
 from ..gnc.angles import ssa_lanes
-from ..gnc.guidance import los_leg_geometry
+from ..gnc.guidance import los_leg_geometry, los_track
+from ..gnc.observers import los_observer_lanes
 from ..gnc.saturation import clamp
 from ..kernel.intrinsics import fixed_shape, lane_function
 from ..kernel.jit import compiled
@@ -47,6 +34,7 @@ from .layout import (C_CHI_D, C_COUNT, C_DELTA_C, C_E_INT, C_K, C_LEG_ANGLE, C_L
                      C_LEG_SIN, C_LEG_X, C_LEG_Y, C_MEAS_X, C_MEAS_Y, C_OMEGA_CHI_D, C_P_HAT, C_P_PRD, C_X, C_X_HAT,
                      C_X_PRD, LEAN, N_CARRY, N_ROWS, N_STATE)
 from .model import rk4_step
+from .navigation import course_autopilot
 
 
 @compiled
@@ -96,28 +84,18 @@ def _lane(i, noise_row, b, carry, log, n_wpt, noise, model, nav, h, phi, lean):
     chi_hat = carry[C_X_HAT + 3, b]
     omega_chi_hat = carry[C_X_HAT + 4, b]
 
-    # LOS guidance (guidance.los_chi on the cached leg geometry)
+    # LOS guidance on the cached leg (the switch takes effect at the next step)
     k = carry[C_K, b]
-    dx = xpos - carry[C_LEG_X, b]
-    dy = ypos - carry[C_LEG_Y, b]
-    cos_h = carry[C_LEG_COS, b]
-    sin_h = carry[C_LEG_SIN, b]
-    x_e = dx * cos_h + dy * sin_h
-    y_e = -dx * sin_h + dy * cos_h
-    switch = (carry[C_LEG_LENGTH, b] - x_e < nav.r_switch) & (k < n_wpt[b] - 1)     # no branch
-    chi_ref = carry[C_LEG_ANGLE, b] - vm.atan(y_e / nav.delta_h)
+    leg = (carry[C_LEG_X, b], carry[C_LEG_Y, b], carry[C_LEG_COS, b], carry[C_LEG_SIN, b], carry[C_LEG_LENGTH, b],
+           carry[C_LEG_ANGLE, b])
+    chi_ref, y_e, switch = los_track(xpos, ypos, leg, k < n_wpt[b] - 1, nav.delta_h, nav.r_switch)
 
-    # LOS observer (guidance.los_observer), course-rate limit, PID course autopilot
-    chi_d = carry[C_CHI_D, b]
-    omega_chi_d = carry[C_OMEGA_CHI_D, b]
-    xi = chi_d - omega_chi_d
-    chi_d_next = chi_d + h * (omega_chi_d + nav.k_f * ssa_lanes(chi_ref - chi_d))
-    xi = phi * xi + (1.0 - phi) * chi_d
-    omega_chi_d = clamp(chi_d_next - xi, -nav.omega_chi_max, nav.omega_chi_max)
-    chi_d = chi_d_next
+    # LOS observer, course-rate limit, PID course autopilot
+    chi_d, omega_chi_d = los_observer_lanes(carry[C_CHI_D, b], carry[C_OMEGA_CHI_D, b], chi_ref, h, nav.k_f, phi)
+    omega_chi_d = clamp(omega_chi_d, -nav.omega_chi_max, nav.omega_chi_max)
     e = ssa_lanes(chi_hat - chi_d)
     e_int = carry[C_E_INT, b]
-    delta_pid = omega_chi_d / nav.k_nomoto - nav.kp * (e + nav.td * (omega_chi_hat - omega_chi_d) + e_int / nav.ti)
+    delta_pid = course_autopilot(e, e_int, omega_chi_d, omega_chi_hat, nav)
     delta_c = clamp(carry[C_DELTA_C, b], -nav.rudder_max, nav.rudder_max)
 
     if lean:
@@ -171,13 +149,11 @@ def _make_step(lean: bool, lanes: int):
     @compiled
     def step(i, noise_row, n_lanes, carry, log, args):
         vm.wide_vectors()
-        wpt, n_wpt, noise, model, nav, h = args
+        wpt, n_wpt, noise, model, nav, h, phi = args
         # constant shapes: LLVM sees the rows a constant distance apart (lockstep module)
         carry = fixed_shape(carry, (N_CARRY, lanes))
         log = fixed_shape(log, (n_log, lanes))
         noise = fixed_shape(noise, (4, lanes))
-        t_f = 1.0 / (nav.k_f + 2.0 * math.sqrt(nav.k_f) + 1.0)       # LOS observer (guidance.los_observer)
-        phi = math.exp(-h / t_f)
         for b in range(n_lanes):
             _lane(i, noise_row, b, carry, log, n_wpt, noise, model, nav, h, phi, lean)
         # the EKF (MSS EKF_5states) in phases, each a loop over the lanes; the decimation counter is

@@ -8,6 +8,7 @@ import numpy as np
 
 from ...waypoints import Waypoints
 from ..base import Vessel, to_record
+from ..gnc.observers import observer_decay
 from .layout import C_K, LEAN, N_CARRY, N_ROWS, N_STATE, SIGNALS
 from .model import MassRecord, MassTerms, ParameterRecord
 from .navigation import MarinerNavigation, NavigationGains, NavigationRecord
@@ -66,7 +67,8 @@ class Mariner(Vessel):
         gains = NavigationGains(**{f: getattr(navigation, f) for f in NavigationRecord._fields})
         model = (to_record(ParameterRecord, self.parameters),
                  to_record(MassRecord, MassTerms.of(self.parameters)))
-        args = (wpt, n_wpt, noise, model, to_record(NavigationRecord, gains), float(self.h))
+        args = (wpt, n_wpt, noise, model, to_record(NavigationRecord, gains), float(self.h),
+                observer_decay(self.h, navigation.k_f))
         return closed_loop(bool(lean), int(wpt.shape[0])), args
 
     def _state_fields(self, state):

@@ -1,34 +1,21 @@
-"""The NPS AUV (L = 5.3 m, 5443 kg) with MSS's 3-D ALOS path-following navigation.
+"""One step of the NPS AUV's closed loop (MSS ``SIMnpsauv.m``, ControlFlag 2) for one block of lanes.
 
-Ports MSS ``SIMnpsauv.m`` in its path-following mode (ControlFlag 2): 3-D adaptive
-LOS guidance (``ALOS3D``, sphere of acceptance ``R_switch``), two LOS observers
-that filter the pitch and yaw references, a MIMO PID by pole placement
-(Fossen 2021, Algorithm 15.2) for the pitch and yaw moments, and an unconstrained
-weighted pseudo-inverse that allocates them to the rudder, the stern plane and
-the two bow planes.  The propeller is commanded 1 RPM above its actual speed
-until it reaches the target.  The model (``npsauv.m``, 17 states with actuator
-dynamics) is in :mod:`pytest_wpgen.vessels.npsauv_hydro`.
-
-One step ``i`` of the compiled loop, in MSS's order::
+In MSS's order, for each lane::
 
     ALOS3D -> LOS observers (theta_d, psi_d) -> PID with the just-updated references
     -> propeller command -> allocation and saturation -> ocean-current random walk
     -> log row i -> RK4 of the 17-state model -> forward-Euler integrators
 
-MSS quirks kept: the PID integrates ``ssa(theta - theta_d)`` and
-``ssa(psi - psi_d)`` without anti-windup; yaw is an integrated state and is not
-wrapped; after a missed 5 m sphere the vehicle keeps following the extended leg.
+(:func:`..gnc.guidance.alos_3d_track`, :func:`..gnc.observers.los_observer_lanes`,
+:func:`..gnc.autopilots.pid_moment`, :mod:`.navigation`, :mod:`.current`, :mod:`.model`).  MSS quirks
+kept: the PID integrates ``ssa(theta - theta_d)`` and ``ssa(psi - psi_d)`` without anti-windup; yaw
+is an integrated state and is not wrapped; after a missed 5 m sphere the vehicle keeps following
+the extended leg.
 
-The loop is a lockstep batch (:meth:`~.base.Vessel.simulate_batch`; ``simulate`` is the
-batch of one): the lanes run in blocks of :data:`LANES` (the doubles of one vector of
-this CPU's :mod:`.vecmath` path), every row of a block at a compile-time offset, so
-that LLVM vectorises the step's lane loop and calls libmvec for sin, cos and atan
-(:func:`make_block_loop` says why the step is one flat function over one block).
-Carried state, one column per lane (``_C_*``): the 17 model states, ``k``, the
-crab-angle estimates, the LOS observers, the PID integrators, the current, and the
-cached geometry of the active leg (refreshed when the lane switches).  The lane forms
-of ALOS3D and the LOS observer are :func:`.guidance.alos_3d_leg` (once per switch, scalar
-``math``), :func:`.guidance.alos_3d_track` and :func:`.guidance.los_observer_lanes` (each step).
+The step runs in the block form of the lockstep skeleton (:func:`..kernel.lockstep.make_block_loop`
+says why): the lanes run in blocks of :data:`.layout.LANES` (the doubles of one vector of this CPU's
+vector path), every row of a block at a compile-time offset, so that LLVM vectorises the step's
+lane loop and calls libmvec for sin, cos and atan.
 """
 
 from __future__ import annotations

@@ -14,10 +14,13 @@ import math
 from dataclasses import dataclass
 
 from ..base import check_parameters, record_type
+from ..gnc.angles import ssa_lanes
+from ..gnc.autopilots import integral_smc_heading, pid_moment
 from ..gnc.saturation import sat
 from ..kernel.jit import compiled
 
-__all__ = ["Remus100Navigation", "Remus100PitchGains", "NavigationGains", "NavigationRecord", "propeller_command"]
+__all__ = ["Remus100Navigation", "Remus100PitchGains", "NavigationGains", "NavigationRecord", "heading_autopilot",
+           "pitch_autopilot", "propeller_command"]
 
 _DEG = math.pi / 180.0
 
@@ -109,3 +112,29 @@ def propeller_command(n_p, nav):
     """Move the propeller command ``n_rate`` RPM towards ``n_d`` and saturate it (SIMremus100)."""
     step = (1.0 if n_p < nav.n_d else 0.0) - (1.0 if n_p > nav.n_d else 0.0)
     return sat(n_p + step * nav.n_rate, nav.n_max)
+
+
+@compiled(inline="always")
+def heading_autopilot(psi, r, psi_d, r_d, psi_int, nav, h):
+    """The rudder: MSS's integral sliding-mode heading control (``integralSMCheading``, ``a_d = 0``).
+
+    Yaw ``psi`` (rad) and yaw rate ``r`` (rad/s), the references ``psi_d``, ``r_d`` of the LOS
+    observer, the SMC integral ``psi_int`` (rad s), ``nav`` the :class:`NavigationGains` record,
+    ``h`` (s).  Returns the rudder command (rad, saturated at ``delta_max``) and the next integral.
+    """
+    delta_r, psi_int_next = integral_smc_heading(
+        psi, r, psi_d, r_d, 0.0, psi_int, nav.k_d, nav.k_sigma, nav.lam, nav.phi_b, nav.k_yaw, nav.t_yaw, h)
+    return sat(delta_r, nav.delta_max), psi_int_next
+
+
+@compiled(inline="always")
+def pitch_autopilot(theta, q, theta_d, theta_int, nav):
+    """The stern planes (the depth autopilot: ALOS turns depth errors into ``theta_d``): a PID on pitch.
+
+    ``delta_s = sat(-Kp ssa(theta - theta_d) - Kd q - Ki theta_int, delta_max)`` (rad) for pitch
+    ``theta`` (rad), pitch rate ``q`` (rad/s), the observer's reference ``theta_d`` (rad) and the
+    integral ``theta_int`` (rad s); gains from :meth:`Remus100Navigation.pitch_gains`.  The model
+    takes ``-delta_s`` (SIMremus100's sign).
+    """
+    return sat(pid_moment(ssa_lanes(theta - theta_d), q, theta_int, nav.kp_theta, nav.kd_theta, nav.ki_theta),
+               nav.delta_max)

@@ -1,47 +1,26 @@
-"""The Remus 100 AUV (L = 1.6 m, D = 19 cm, m = 31.9 kg) with MSS's 3-D ALOS navigation.
+"""One step of the Remus 100's closed loop (MSS ``SIMremus100.m``, ControlFlag 4, KinematicsFlag 2)
+for every lane of a batch.
 
-Ports MSS ``remus100.m`` (a spheroid hull with Imlay added mass, linear and
-cross-flow damping, hull lift and drag, a tail rudder, stern planes and a
-single-screw propeller, in a time-varying ocean current) driven as
-``SIMremus100.m`` in ControlFlag 4 with KinematicsFlag 2: 3-D adaptive
-line-of-sight guidance (ALOS3D) with a 5 m sphere of acceptance, two LOS
-observers, an integral sliding-mode heading autopilot on the rudder and a PID
-pitch autopilot on the stern planes, integrated with unit quaternions.
+In MSS's order, for each lane (one plan per lane; a batch of one is ``Remus100.simulate``):
 
-State (13): ``nu = [u, v, w, p, q, r]`` BODY velocities (m/s, rad/s) about the
-centre of origin CO; ``p = [x_n, y_e, z_d]`` NED position of CO (m, z down);
-``quat = [eta, eps1, eps2, eps3]`` the BODY-to-NED unit quaternion.
-Inputs ``ui = [delta_r, delta_s, n]``: rudder and stern-plane angles (rad,
-saturated at 20 deg by the model) and propeller speed (RPM, saturated at 1525).
-
-One step of the loop (SIMremus100, mode 4), for every lane of a batch in lockstep
-(:func:`_lane`, one plan per lane; a batch of one is :meth:`Remus100.simulate`):
-
-1. rudder ``delta_r = integralSMCheading(psi, r, psi_d, r_d, a_d = 0)``, sat 20 deg;
-2. stern planes ``delta_s = -Kp ssa(theta - theta_d) - Kd q - Ki theta_int``, sat 20 deg;
-3. ``ALOS3D`` gives ``psi_ref``, ``theta_ref`` (and ``y_e``, ``z_e``, the switch);
-4. the LOS observers move ``theta_d, q_d`` and ``psi_d, r_d`` (``|r_d| <= r_max``),
-   so the autopilots of the *next* step use them (an MSS quirk kept as is);
-5. the ocean current follows its schedule (:class:`Remus100Current`);
+1. rudder: :func:`.navigation.heading_autopilot` (integral SMC, sat 20 deg);
+2. stern planes: :func:`.navigation.pitch_autopilot` (PID on pitch, sat 20 deg);
+3. ALOS3D on the cached leg (:func:`..gnc.guidance.alos_3d_track`) gives ``psi_ref``, ``theta_ref``
+   (and ``y_e``, ``z_e``, the switch);
+4. the LOS observers move ``theta_d, q_d`` and ``psi_d, r_d`` (``|r_d| <= r_max``), so the
+   autopilots of the *next* step use them (an MSS quirk kept as is);
+5. the ocean current follows its schedule (:mod:`.current`);
 6. the propeller speed moves 0.1 RPM towards ``n_d``;
 7. the row is logged (state before the step, commands of the step);
-8. forward Euler on ``nu``, then ``p += h R(q) nu+``, then
-   ``q = expm(h Tquat(omega+)) q`` normalised (:func:`quaternion_update`);
+8. forward Euler on ``nu`` (:func:`.model.nu_dot_lane`), then ``p += h R(q) nu+``, then
+   ``q = expm(h Tquat(omega+)) q`` normalised (:func:`..gnc.kinematics.quaternion_update`);
 9. ``theta_int += h ssa(theta - theta_d)`` with the already-updated ``theta_d``.
 
-Carried state (``_C_*``, rows of a (39, B) float64 array, one column per lane): the 13
-states ``nu, p, quat`` above, then ``k`` (active waypoint), the crab-angle estimates
-``alpha_hat``, ``beta_hat``, the LOS observers ``theta_d, q_d, psi_d, r_d``, the
-integrators ``psi_int`` (SMC) and ``theta_int`` (pitch PID), the propeller command
-``n_p``, the current ``V_c``, ``beta_Vc``, and the active leg as ALOS3D reads it
-(waypoint ``k``, the point it heads for, azimuth and elevation with their cosines and
-sines), cached when the lane switches.
-
-The kernel is a :mod:`.lockstep` step compiled per lane capacity (rows a constant
-distance apart, so that LLVM vectorises the lane loop); transcendentals come from :mod:`.vecmath` (libmvec), the same bits in every
-lane.  The equations of motion of a lane (:func:`nu_dot_lane`) are those of
-MSS's matrix form (``remus100.m``; the tests' reference model) with the products
-written out.
+State (13): ``nu = [u, v, w, p, q, r]`` BODY velocities (m/s, rad/s) about CO;
+``p = [x_n, y_e, z_d]`` NED position (m, z down); ``quat = [eta, eps1, eps2, eps3]`` BODY to NED.
+The carried state is laid out in :mod:`.layout`.  The step is a :mod:`..kernel.lockstep` step
+compiled per lane capacity (rows a constant distance apart, so that LLVM vectorises the lane
+loop); transcendentals come from :mod:`..kernel.vecmath` (libmvec), the same bits in every lane.
 """
 
 from __future__ import annotations
@@ -54,8 +33,7 @@ import numpy as np
 
 from ..kernel import vecmath as vm
 from ..gnc.angles import ssa_lanes
-from ..gnc.autopilots import integral_smc_heading
-from ..gnc.guidance import alos_3d_leg, projection_lanes
+from ..gnc.guidance import alos_3d_leg
 from ..gnc.kinematics import euler2q, euler_of_quaternion, quaternion_update
 from ..gnc.observers import los_observer_lanes
 from ..gnc.saturation import sat
@@ -70,6 +48,8 @@ from .layout import (C_ALPHA_HAT, C_BETA_C, C_BETA_HAT, C_COS_H, C_COS_V, C_HAS_
                      N_STATE)
 from .model import nu_dot_lane
 from .navigation import propeller_command
+from ..gnc.guidance import alos_3d_track
+from .navigation import heading_autopilot, pitch_autopilot
 
 
 # ---------------------------------------------------------------------------
@@ -139,7 +119,8 @@ def _make_step(lean: bool, lanes: int):
         # less than the scalar remainder loop would (each scalar vecmath call is a vector call).
         n_run = min(lanes, -(-n_lanes // _VECTOR) * _VECTOR)
         # The lane loop: SIMremus100 mode 4 in MSS's order, one lane per iteration.  Its body
-        # stays here, written out: as a numba-inlined function (arrays passed) it is not vectorised.
+        # stays here (its helpers take scalars): as a numba-inlined function passed the arrays it is
+        # not vectorised.
         for b in range(n_run):
             u = carry[C_NU + 0, b]
             v = carry[C_NU + 1, b]
@@ -166,30 +147,16 @@ def _make_step(lean: bool, lanes: int):
             phi, theta, psi = euler_of_quaternion(eta, e1, e2, e3)
 
             # 1-2. autopilots, with the references of the previous step
-            delta_r, psi_int_next = integral_smc_heading(
-                psi, r, psi_d, r_d, 0.0, psi_int, nav.k_d, nav.k_sigma, nav.lam, nav.phi_b, nav.k_yaw, nav.t_yaw, h)
-            delta_r = sat(delta_r, nav.delta_max)
-            delta_s = sat(-nav.kp_theta * ssa_lanes(theta - theta_d) - nav.kd_theta * q - nav.ki_theta * theta_int,
-                          nav.delta_max)
+            delta_r, psi_int_next = heading_autopilot(psi, r, psi_d, r_d, psi_int, nav, h)
+            delta_s = pitch_autopilot(theta, q, theta_d, theta_int, nav)
 
-            # 3. ALOS3D on the cached leg (guidance.alos_3d)
-            dx = x - carry[C_LEG_X, b]
-            dy = y - carry[C_LEG_Y, b]
-            dz = z - carry[C_LEG_Z, b]
-            cos_h = carry[C_COS_H, b]
-            sin_h = carry[C_SIN_H, b]
-            y_e = -sin_h * dx + cos_h * dy
-            z_e = carry[C_SIN_V, b] * (cos_h * dx + sin_h * dy) + carry[C_COS_V, b] * dz
-            ex = carry[C_NEXT_X, b] - x
-            ey = carry[C_NEXT_Y, b] - y
-            ez = carry[C_NEXT_Z, b] - z
-            inside = 1.0 if vm.sqrt(ex * ex + ey * ey + ez * ez) < nav.r_switch else 0.0
-            psi_ref = carry[C_PI_H, b] - beta_hat - vm.atan(y_e / nav.delta_h)
-            theta_ref = carry[C_PI_V, b] + alpha_hat + vm.atan(z_e / nav.delta_v)
-            alpha_next = alpha_hat + h * nav.gamma_v * nav.delta_v / vm.sqrt(nav.delta_v ** 2 + z_e ** 2) \
-                * projection_lanes(alpha_hat, z_e, nav.m_theta)
-            beta_next = beta_hat + h * nav.gamma_h * nav.delta_h / vm.sqrt(nav.delta_h ** 2 + y_e ** 2) \
-                * projection_lanes(beta_hat, y_e, nav.m_theta)
+            # 3. ALOS3D on the cached leg
+            leg = (carry[C_LEG_X, b], carry[C_LEG_Y, b], carry[C_LEG_Z, b], carry[C_NEXT_X, b], carry[C_NEXT_Y, b],
+                   carry[C_NEXT_Z, b], carry[C_PI_H, b], carry[C_PI_V, b], carry[C_COS_H, b], carry[C_SIN_H, b],
+                   carry[C_COS_V, b], carry[C_SIN_V, b])
+            psi_ref, theta_ref, y_e, z_e, switch, alpha_next, beta_next = alos_3d_track(
+                x, y, z, leg, carry[C_HAS_NEXT, b] != 0.0, alpha_hat, beta_hat, nav.delta_h, nav.delta_v,
+                nav.gamma_h, nav.gamma_v, nav.m_theta, h, nav.r_switch)
 
             # 4. LOS observers: the references of the next step
             theta_d, q_d = los_observer_lanes(theta_d, q_d, theta_ref, h, nav.k_f, constants.observer_phi)
@@ -283,7 +250,7 @@ def _make_step(lean: bool, lanes: int):
             carry[C_QUAT + 2, b] = quat[2]
             carry[C_QUAT + 3, b] = quat[3]
             # 9. guidance, observer and integrator states (theta_int with the updated theta_d)
-            carry[C_K, b] = k + inside * carry[C_HAS_NEXT, b]
+            carry[C_K, b] = k + 1.0 if switch else k
             carry[C_ALPHA_HAT, b] = alpha_next
             carry[C_BETA_HAT, b] = beta_next
             carry[C_THETA_D, b] = theta_d

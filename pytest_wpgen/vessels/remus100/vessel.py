@@ -10,6 +10,7 @@ import numpy as np
 from ...waypoints import Waypoints
 from ..base import Vessel, to_record
 from ..gnc.kinematics import euler_of_quaternion
+from ..gnc.observers import observer_decay
 from .current import CurrentRecord, Remus100Current
 from .layout import C_K, C_NU, C_POS, C_QUAT, LEAN, N_CARRY, N_ROWS, N_STATE, SIGNALS
 from .model import Body
@@ -90,10 +91,9 @@ class Remus100(Vessel):
 
     def _lockstep(self, lean, wpt, n_wpt, noise, navigation):
         gains = self._gains(navigation)
-        t_f = 1.0 / (gains.k_f + 2.0 * math.sqrt(gains.k_f) + 1.0)
         constants = StepConstants(decay_speed=math.exp(-self.h * self.current.w_speed),
                                    decay_direction=math.exp(-self.h * self.current.w_direction),
-                                   observer_phi=math.exp(-self.h / t_f))
+                                   observer_phi=observer_decay(self.h, gains.k_f))
         args = (wpt, n_wpt, noise, to_record(ModelRecord, self.parameters.compiled_constants()),
                 Body.of(self.parameters), to_record(NavigationRecord, gains),
                 to_record(CurrentRecord, self.current), float(self.h), constants)
