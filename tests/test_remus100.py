@@ -341,7 +341,7 @@ def test_lift_and_drag_of_the_hull():
 
 
 def test_cylinder_drag_follows_the_dnv_table():
-    table = hydro._CYLINDER_CD
+    table = hydro.CYLINDER_CD
     kappa_sub = np.interp(1.6 / 0.19, *hydro._KAPPA_SUBCRITICAL.T)
     kappa_super = np.interp(1.6 / 0.19, *hydro._KAPPA_SUPERCRITICAL.T)
     for speed in (1e-4, 0.05, 0.1, 0.5, 2.0, 10.0):
@@ -468,7 +468,7 @@ def test_lane_equations_of_motion_are_the_matrix_form():
 
 
 def test_branch_free_cylinder_drag_is_the_dnv_table():
-    table = hydro._CYLINDER_CD
+    table = hydro.CYLINDER_CD
     reynolds = np.concatenate((table[:, 0], table[:, 0] * (1 + 1e-9), np.geomspace(1.0, 1e8, 300), [0.0]))
     for re in reynolds:
         assert cylinder_cd(re) == pytest.approx(hydro._interp_clamped(table, re), rel=1e-14, abs=0.0)

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import math
 
-from pytest_wpgen.vessels.remus100.hull import _CYLINDER_CD, _RE_CRITICAL, _interp_clamped, cylinder_kappa
+from pytest_wpgen.vessels.remus100.hull import CYLINDER_CD, RE_CRITICAL, _interp_clamped, cylinder_kappa
 from pytest_wpgen.vessels.kernel import compiled
 
 
@@ -210,8 +210,8 @@ def cylinder_drag(length, beam, v_r, w_r):
     tables at the critical Reynolds number 2e5.
     """
     re = math.sqrt(v_r * v_r + w_r * w_r) * length * 1e6
-    cd = _interp_clamped(_CYLINDER_CD, re)
-    return cd * cylinder_kappa(length, beam, re < _RE_CRITICAL)
+    cd = _interp_clamped(CYLINDER_CD, re)
+    return cd * cylinder_kappa(length, beam, re < RE_CRITICAL)
 
 
 @compiled(cache=False)

@@ -1,18 +1,19 @@
-"""Waypoint guidance: LOS course (2-D) and adaptive LOS (3-D), and the LOS observer.
+"""Waypoint guidance in lane form: LOS course (2-D) and adaptive LOS (3-D), written once.
 
-The laws are MSS's ``LOSchi``, ``ALOS3D`` and ``LOSobserver`` (Fossen 2021, ch. 12),
-with one difference of form: MSS keeps the active waypoint index and the crab
-angle estimates in ``persistent`` variables; here that state is passed in and
-returned explicitly, so simulations never influence each other.
+The laws are MSS's ``LOSchi`` and ``ALOS3D`` (Fossen 2021, ch. 12), with one difference of
+form: MSS keeps the active waypoint index and the crab angle estimates in ``persistent``
+variables; here that state is passed in and returned explicitly, so simulations never
+influence each other.
 
 Waypoints are a (N, 2) or (N, 3) float64 array in NED (x north, y east, z down;
 metres).  The active-waypoint index ``k`` is 0-based: the active leg runs from
 waypoint ``k`` to ``k + 1``; ``k == N - 1`` means the last waypoint is active and
 the vessel holds the bearing (and depth) of the last leg.
 
-The lockstep kernels use the same laws in *lane form* (:func:`alos_3d_leg` once per
-switch, :func:`alos_3d_track`, :func:`los_observer_lanes` and :func:`projection_lanes`
-every step; vector maths from :mod:`.vecmath`), with the same values.
+Each law is split into the geometry of the active leg, computed once per switch with scalar
+``math`` (:func:`los_leg_geometry`, :func:`alos_3d_leg`), and the per-step law on it
+(:func:`los_track`, :func:`alos_3d_track`; vector maths from :mod:`..kernel.vecmath`).  The
+tests check them against MSS's one-call form (``tests/reference_models/guidance.py``).
 """
 
 from __future__ import annotations

@@ -18,7 +18,8 @@ __all__ = ["los_observer_lanes", "observer_decay"]
 
 @compiled(inline="always")
 def los_observer_lanes(angle, rate, command, h, k_f, phi):
-    """:func:`los_observer` in lane form: ``phi = exp(-h / T_f)`` given, ``ssa_lanes``."""
+    """One step of ``h`` s of the LOS observer towards ``command`` (rad), gain ``k_f``, pole ``phi``
+    (:func:`observer_decay`): the updated ``(angle, rate)`` (rad, rad/s)."""
     xi = angle - rate
     angle_next = angle + h * (rate + k_f * ssa_lanes(command - angle))
     xi = phi * xi + (1.0 - phi) * angle

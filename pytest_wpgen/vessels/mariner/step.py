@@ -38,7 +38,7 @@ from .navigation import course_autopilot
 
 
 @compiled
-def initial_state(wpt, n_wpt, u0, carry):
+def initial_lanes(wpt, n_wpt, u0, carry):
     """The carried state of step 0 of every lane: at its first waypoint, heading for the second, at ``u0``."""
     for b in range(carry.shape[1]):
         psi0 = math.atan2(wpt[b, 1, 1] - wpt[b, 0, 1], wpt[b, 1, 0] - wpt[b, 0, 0])

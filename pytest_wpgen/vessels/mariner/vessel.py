@@ -13,7 +13,7 @@ from .layout import C_K, LEAN, N_CARRY, N_ROWS, N_STATE, SIGNALS
 from .model import MassRecord, MassTerms, ParameterRecord
 from .navigation import MarinerNavigation, NavigationGains, NavigationRecord
 from .parameters import MarinerParameters
-from .step import closed_loop, initial_state
+from .step import closed_loop, initial_lanes
 
 __all__ = ["Mariner"]
 
@@ -61,7 +61,7 @@ class Mariner(Vessel):
     _lean = LEAN
 
     def _initial_lanes(self, wpt, n_wpt, navigation, carry) -> None:
-        initial_state(wpt, n_wpt, float(self.parameters.U0), carry)
+        initial_lanes(wpt, n_wpt, float(self.parameters.U0), carry)
 
     def _lockstep(self, lean, wpt, n_wpt, noise, navigation):
         gains = NavigationGains(**{f: getattr(navigation, f) for f in NavigationRecord._fields})

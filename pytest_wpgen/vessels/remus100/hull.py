@@ -21,9 +21,8 @@ import numpy as np
 
 from ..kernel.jit import compiled
 
-__all__ = [
-    "gravity", "hmtrx", "spheroid", "imlay61", "dmtrx_submerged", "cylinder_kappa",
-]
+__all__ = ["gravity", "hmtrx", "spheroid", "imlay61", "dmtrx_submerged", "cylinder_kappa", "CYLINDER_CD",
+           "RE_CRITICAL"]
 
 
 def _frozen(rows) -> np.ndarray:
@@ -33,7 +32,7 @@ def _frozen(rows) -> np.ndarray:
 
 
 # DNV-RP-C205 drag of a smooth circular cylinder: (Reynolds number, Cd), HYDRO/cylinderDrag.m.
-_CYLINDER_CD = _frozen([
+CYLINDER_CD = _frozen([
     (10211.0405297256, 1.20769), (15543.5423211490, 1.20369), (24434.8681540938, 1.20823),
     (35719.8807222993, 1.21060), (60880.7508493947, 1.21093), (86174.7436190610, 1.20901),
     (118086.431856986, 1.21134), (149262.255516420, 1.21148), (214708.876786124, 1.21171),
@@ -50,7 +49,7 @@ _KAPPA_SUBCRITICAL = _frozen([(2, 0.58), (5, 0.62), (10, 0.68), (20, 0.74), (40,
                               (50, 0.87), (100, 0.98)])
 _KAPPA_SUPERCRITICAL = _frozen([(2, 0.80), (5, 0.80), (10, 0.82), (20, 0.90), (40, 0.98),
                                 (50, 0.99), (100, 1.00)])
-_RE_CRITICAL = 2e5
+RE_CRITICAL = 2e5
 # ---------------------------------------------------------------------------
 # construction-time helpers (numpy)
 # ---------------------------------------------------------------------------

@@ -13,7 +13,7 @@ from typing import NamedTuple
 
 from ..kernel import vecmath as vm
 from ..kernel.jit import compiled
-from .hull import _CYLINDER_CD, _RE_CRITICAL, cylinder_kappa
+from .hull import CYLINDER_CD, RE_CRITICAL, cylinder_kappa
 from .parameters import N_STRIPS, Remus100Parameters
 
 __all__ = ["Body", "cylinder_cd", "nu_dot_lane"]
@@ -60,14 +60,14 @@ def cylinder_cd(re):
     """DNV-RP-C205 2-D drag Cd(Re) (MSS ``cylinderDrag``), clamped outside the table,
     branch-free (the interval found by counting, not by bisection)."""
     lo = 0
-    for j in range(1, _CYLINDER_CD.shape[0] - 1):
-        lo += _CYLINDER_CD[j, 0] <= re
-    x0 = _CYLINDER_CD[lo, 0]
-    y0 = _CYLINDER_CD[lo, 1]
-    cd = y0 + (_CYLINDER_CD[lo + 1, 1] - y0) * (re - x0) / (_CYLINDER_CD[lo + 1, 0] - x0)
-    last = _CYLINDER_CD.shape[0] - 1
-    cd = _CYLINDER_CD[0, 1] if re <= _CYLINDER_CD[0, 0] else cd
-    return _CYLINDER_CD[last, 1] if re >= _CYLINDER_CD[last, 0] else cd
+    for j in range(1, CYLINDER_CD.shape[0] - 1):
+        lo += CYLINDER_CD[j, 0] <= re
+    x0 = CYLINDER_CD[lo, 0]
+    y0 = CYLINDER_CD[lo, 1]
+    cd = y0 + (CYLINDER_CD[lo + 1, 1] - y0) * (re - x0) / (CYLINDER_CD[lo + 1, 0] - x0)
+    last = CYLINDER_CD.shape[0] - 1
+    cd = CYLINDER_CD[0, 1] if re <= CYLINDER_CD[0, 0] else cd
+    return CYLINDER_CD[last, 1] if re >= CYLINDER_CD[last, 0] else cd
 
 
 @compiled(inline="always")
@@ -175,7 +175,7 @@ def nu_dot_lane(nu, r31, r32, r33, psi, delta_r, delta_s, n_rpm, v_c, beta_c, w_
     x_ld = -ca * q_ld * cd + sa * q_ld * cl
     z_ld = -sa * q_ld * cd - ca * q_ld * cl
     re = vm.sqrt(v_r * v_r + w_r * w_r) * p.length * 1e6       # cylinder_drag
-    cd_2d = cylinder_cd(re) * (body.kappa_sub if re < _RE_CRITICAL else body.kappa_super)
+    cd_2d = cylinder_cd(re) * (body.kappa_sub if re < RE_CRITICAL else body.kappa_super)
     s_h, s_v, s_hx, s_vx = _cross_flow_sums(body.stations, v_r, w_r, q, r)
     k_cf = -0.5 * p.rho_hull * p.diameter * cd_2d * (p.length / N_STRIPS)
     gx, gy, gz = body.g_moment                 # grvect

@@ -37,7 +37,7 @@ from ..gnc.guidance import alos_3d_leg
 from ..gnc.kinematics import euler2q, euler_of_quaternion, quaternion_update
 from ..gnc.observers import los_observer_lanes
 from ..gnc.saturation import sat
-from ..kernel.intrinsics import fixed_shape
+from ..kernel.intrinsics import fixed_shape, lane_function
 from ..kernel.jit import compiled
 from ..kernel.lockstep import make_closed_loop
 from ..kernel.logs import ROW_ATTITUDE, ROW_POSITION, ROW_SIGNALS, ROW_VELOCITY, ROW_Y_E, ROW_Z_E
@@ -52,25 +52,9 @@ from ..gnc.guidance import alos_3d_track
 from .navigation import heading_autopilot, pitch_autopilot
 
 
-# ---------------------------------------------------------------------------
-# parameters
-# ---------------------------------------------------------------------------
 _VECTOR = vm.vector_width()    # doubles per vector of this process's vector path (1: scalar)
-# ---------------------------------------------------------------------------
-# equations of motion
-# ---------------------------------------------------------------------------
-# ---------------------------------------------------------------------------
-# lane helpers: pure functions of scalars, inlined into the vectorised lane loop
-# ---------------------------------------------------------------------------
-# ---------------------------------------------------------------------------
-# equations of motion of one lane (remus100.m with the products written out)
-# ---------------------------------------------------------------------------
-# ---------------------------------------------------------------------------
-# kinematics
-# ---------------------------------------------------------------------------
-# ---------------------------------------------------------------------------
-# the closed loop: every lane of a batch in lockstep (lockstep.make_closed_loop)
-# ---------------------------------------------------------------------------
+
+
 class StepConstants(NamedTuple):
     """Lane-uniform numbers of a run, computed once in Python (libm, as the one-plan loop had them)."""
 
@@ -81,8 +65,8 @@ class StepConstants(NamedTuple):
 
 @compiled
 def _cache_leg(wpt, n, carry, b):
-    """Cache the active leg of lane ``b`` of ``carry`` (waypoints ``wpt[:n]``) as
-    :func:`.guidance.alos_3d` computes it each step (:func:`.guidance.alos_3d_leg`: libm, the same values)."""
+    """Cache the active leg of lane ``b`` of ``carry`` (waypoints ``wpt[:n]``) as ALOS3D reads it
+    (:func:`..gnc.guidance.alos_3d_leg`, scalar ``math``)."""
     k = int(carry[C_K, b])
     x_k, y_k, z_k, x_next, y_next, z_next, pi_h, pi_v, cos_h, sin_h, cos_v, sin_v = alos_3d_leg(wpt, n, k)
     carry[C_LEG_K, b] = k
@@ -101,8 +85,154 @@ def _cache_leg(wpt, n, carry, b):
     carry[C_HAS_NEXT, b] = 1.0 if k < n - 1 else 0.0
 
 
+@compiled
+def _lane(i, noise_row, b, carry, log, noise, p, body, nav, cur, h, t, constants, lean):
+    """Step ``i`` (time ``t`` s) of lane ``b``: SIMremus100 mode 4 in MSS's order (the module docstring)."""
+    lane_function()
+    u = carry[C_NU + 0, b]
+    v = carry[C_NU + 1, b]
+    w = carry[C_NU + 2, b]
+    p_ = carry[C_NU + 3, b]
+    q = carry[C_NU + 4, b]
+    r = carry[C_NU + 5, b]
+    x = carry[C_POS + 0, b]
+    y = carry[C_POS + 1, b]
+    z = carry[C_POS + 2, b]
+    eta = carry[C_QUAT + 0, b]
+    e1 = carry[C_QUAT + 1, b]
+    e2 = carry[C_QUAT + 2, b]
+    e3 = carry[C_QUAT + 3, b]
+    k = carry[C_K, b]
+    alpha_hat = carry[C_ALPHA_HAT, b]
+    beta_hat = carry[C_BETA_HAT, b]
+    theta_d = carry[C_THETA_D, b]
+    q_d = carry[C_Q_D, b]
+    psi_d = carry[C_PSI_D, b]
+    r_d = carry[C_R_D, b]
+    psi_int = carry[C_PSI_INT, b]
+    theta_int = carry[C_THETA_INT, b]
+    phi, theta, psi = euler_of_quaternion(eta, e1, e2, e3)
+
+    # 1-2. autopilots, with the references of the previous step
+    delta_r, psi_int_next = heading_autopilot(psi, r, psi_d, r_d, psi_int, nav, h)
+    delta_s = pitch_autopilot(theta, q, theta_d, theta_int, nav)
+
+    # 3. ALOS3D on the cached leg
+    leg = (carry[C_LEG_X, b], carry[C_LEG_Y, b], carry[C_LEG_Z, b], carry[C_NEXT_X, b], carry[C_NEXT_Y, b],
+           carry[C_NEXT_Z, b], carry[C_PI_H, b], carry[C_PI_V, b], carry[C_COS_H, b], carry[C_SIN_H, b],
+           carry[C_COS_V, b], carry[C_SIN_V, b])
+    psi_ref, theta_ref, y_e, z_e, switch, alpha_next, beta_next = alos_3d_track(
+        x, y, z, leg, carry[C_HAS_NEXT, b] != 0.0, alpha_hat, beta_hat, nav.delta_h, nav.delta_v,
+        nav.gamma_h, nav.gamma_v, nav.m_theta, h, nav.r_switch)
+
+    # 4. LOS observers: the references of the next step
+    theta_d, q_d = los_observer_lanes(theta_d, q_d, theta_ref, h, nav.k_f, constants.observer_phi)
+    psi_d, r_d = los_observer_lanes(psi_d, r_d, psi_ref, h, nav.k_f, constants.observer_phi)
+    r_d = sat(r_d, nav.r_max)
+
+    # 5-6. ocean current (plus this step's noise) and propeller
+    v_c, beta_c = ocean_current(t, carry[C_V_C, b], carry[C_BETA_C, b], cur, constants.decay_speed,
+                                 constants.decay_direction)
+    beta_c += noise[noise_row, 0, b]
+    v_c += noise[noise_row, 1, b]
+    n_p = propeller_command(carry[C_N_P, b], nav)
+
+    # 7. the log row: the state before the step, the commands of the step
+    if lean:
+        log[i, 0, b] = x
+        log[i, 1, b] = y
+        log[i, 2, b] = z
+        log[i, 3, b] = phi
+        log[i, 4, b] = theta
+        log[i, 5, b] = psi
+        log[i, 6, b] = u
+        log[i, 7, b] = v
+    else:
+        log[i, ROW_POSITION, b] = x
+        log[i, ROW_POSITION + 1, b] = y
+        log[i, ROW_POSITION + 2, b] = z
+        log[i, ROW_ATTITUDE, b] = phi
+        log[i, ROW_ATTITUDE + 1, b] = theta
+        log[i, ROW_ATTITUDE + 2, b] = psi
+        log[i, ROW_VELOCITY, b] = u
+        log[i, ROW_VELOCITY + 1, b] = v
+        log[i, ROW_VELOCITY + 2, b] = w
+        log[i, ROW_VELOCITY + 3, b] = p_
+        log[i, ROW_VELOCITY + 4, b] = q
+        log[i, ROW_VELOCITY + 5, b] = r
+        log[i, ROW_Y_E, b] = y_e
+        log[i, ROW_Z_E, b] = z_e
+        log[i, ROW_SIGNALS, b] = delta_r
+        log[i, ROW_SIGNALS + 1, b] = -delta_s
+        log[i, ROW_SIGNALS + 2, b] = n_p
+        log[i, ROW_SIGNALS + 3, b] = theta_d
+        log[i, ROW_SIGNALS + 4, b] = q_d
+        log[i, ROW_SIGNALS + 5, b] = psi_d
+        log[i, ROW_SIGNALS + 6, b] = r_d
+        log[i, ROW_SIGNALS + 7, b] = psi_ref
+        log[i, ROW_SIGNALS + 8, b] = theta_ref
+        log[i, ROW_SIGNALS + 9, b] = alpha_hat
+        log[i, ROW_SIGNALS + 10, b] = beta_hat
+        log[i, ROW_SIGNALS + 11, b] = v_c
+        log[i, ROW_SIGNALS + 12, b] = beta_c
+        log[i, ROW_SIGNALS + 13, b] = vm.sqrt(u * u + v * v + w * w)
+        log[i, ROW_SIGNALS + 14, b] = eta
+        log[i, ROW_SIGNALS + 15, b] = e1
+        log[i, ROW_SIGNALS + 16, b] = e2
+        log[i, ROW_SIGNALS + 17, b] = e3
+
+    # 8. plant with ui = [delta_r, -delta_s, n_p]; forward Euler on nu, p += h R(q) nu+,
+    #    the exact quaternion step with the new angular velocity
+    r11 = 1.0 - 2.0 * (e2 * e2 + e3 * e3)
+    r12 = 2.0 * (e1 * e2 - e3 * eta)
+    r13 = 2.0 * (e1 * e3 + e2 * eta)
+    r21 = 2.0 * (e1 * e2 + e3 * eta)
+    r22 = 1.0 - 2.0 * (e1 * e1 + e3 * e3)
+    r23 = 2.0 * (e2 * e3 - e1 * eta)
+    r31 = 2.0 * (e1 * e3 - e2 * eta)
+    r32 = 2.0 * (e2 * e3 + e1 * eta)
+    r33 = 1.0 - 2.0 * (e1 * e1 + e2 * e2)
+    yaw = vm.atan2(2.0 * (eta * e3 + e1 * e2), 1.0 - 2.0 * (e2 * e2 + e3 * e3))   # remus100.m: not normalised
+    nu_dot = nu_dot_lane((u, v, w, p_, q, r), r31, r32, r33, yaw, delta_r, -delta_s, n_p, v_c, beta_c,
+                          cur.w_c, p, body)
+    u += h * nu_dot[0]
+    v += h * nu_dot[1]
+    w += h * nu_dot[2]
+    p_ += h * nu_dot[3]
+    q += h * nu_dot[4]
+    r += h * nu_dot[5]
+    quat = quaternion_update(eta, e1, e2, e3, p_, q, r, h)
+
+    carry[C_NU + 0, b] = u
+    carry[C_NU + 1, b] = v
+    carry[C_NU + 2, b] = w
+    carry[C_NU + 3, b] = p_
+    carry[C_NU + 4, b] = q
+    carry[C_NU + 5, b] = r
+    carry[C_POS + 0, b] = x + h * (r11 * u + r12 * v + r13 * w)
+    carry[C_POS + 1, b] = y + h * (r21 * u + r22 * v + r23 * w)
+    carry[C_POS + 2, b] = z + h * (r31 * u + r32 * v + r33 * w)
+    carry[C_QUAT + 0, b] = quat[0]
+    carry[C_QUAT + 1, b] = quat[1]
+    carry[C_QUAT + 2, b] = quat[2]
+    carry[C_QUAT + 3, b] = quat[3]
+    # 9. guidance, observer and integrator states (theta_int with the updated theta_d)
+    carry[C_K, b] = k + 1.0 if switch else k
+    carry[C_ALPHA_HAT, b] = alpha_next
+    carry[C_BETA_HAT, b] = beta_next
+    carry[C_THETA_D, b] = theta_d
+    carry[C_Q_D, b] = q_d
+    carry[C_PSI_D, b] = psi_d
+    carry[C_R_D, b] = r_d
+    carry[C_PSI_INT, b] = psi_int_next
+    carry[C_THETA_INT, b] = theta_int + h * ssa_lanes(theta - theta_d)
+    carry[C_N_P, b] = n_p
+    carry[C_V_C, b] = v_c
+    carry[C_BETA_C, b] = beta_c
+
+
 def _make_step(lean: bool, lanes: int):
-    """The lockstep step of the Remus 100 for a lane capacity ``lanes`` (:mod:`.lockstep`), writing
+    """The lockstep step of the Remus 100 for a lane capacity ``lanes`` (:mod:`..kernel.lockstep`), writing
     the full log or (``lean``) the lean one."""
     n_log = len(LEAN) if lean else N_ROWS
 
@@ -118,150 +248,8 @@ def _make_step(lean: bool, lanes: int):
         # Spare lanes (a valid plan, never reported) fill the last vector: computing them costs
         # less than the scalar remainder loop would (each scalar vecmath call is a vector call).
         n_run = min(lanes, -(-n_lanes // _VECTOR) * _VECTOR)
-        # The lane loop: SIMremus100 mode 4 in MSS's order, one lane per iteration.  Its body
-        # stays here (its helpers take scalars): as a numba-inlined function passed the arrays it is
-        # not vectorised.
         for b in range(n_run):
-            u = carry[C_NU + 0, b]
-            v = carry[C_NU + 1, b]
-            w = carry[C_NU + 2, b]
-            p_ = carry[C_NU + 3, b]
-            q = carry[C_NU + 4, b]
-            r = carry[C_NU + 5, b]
-            x = carry[C_POS + 0, b]
-            y = carry[C_POS + 1, b]
-            z = carry[C_POS + 2, b]
-            eta = carry[C_QUAT + 0, b]
-            e1 = carry[C_QUAT + 1, b]
-            e2 = carry[C_QUAT + 2, b]
-            e3 = carry[C_QUAT + 3, b]
-            k = carry[C_K, b]
-            alpha_hat = carry[C_ALPHA_HAT, b]
-            beta_hat = carry[C_BETA_HAT, b]
-            theta_d = carry[C_THETA_D, b]
-            q_d = carry[C_Q_D, b]
-            psi_d = carry[C_PSI_D, b]
-            r_d = carry[C_R_D, b]
-            psi_int = carry[C_PSI_INT, b]
-            theta_int = carry[C_THETA_INT, b]
-            phi, theta, psi = euler_of_quaternion(eta, e1, e2, e3)
-
-            # 1-2. autopilots, with the references of the previous step
-            delta_r, psi_int_next = heading_autopilot(psi, r, psi_d, r_d, psi_int, nav, h)
-            delta_s = pitch_autopilot(theta, q, theta_d, theta_int, nav)
-
-            # 3. ALOS3D on the cached leg
-            leg = (carry[C_LEG_X, b], carry[C_LEG_Y, b], carry[C_LEG_Z, b], carry[C_NEXT_X, b], carry[C_NEXT_Y, b],
-                   carry[C_NEXT_Z, b], carry[C_PI_H, b], carry[C_PI_V, b], carry[C_COS_H, b], carry[C_SIN_H, b],
-                   carry[C_COS_V, b], carry[C_SIN_V, b])
-            psi_ref, theta_ref, y_e, z_e, switch, alpha_next, beta_next = alos_3d_track(
-                x, y, z, leg, carry[C_HAS_NEXT, b] != 0.0, alpha_hat, beta_hat, nav.delta_h, nav.delta_v,
-                nav.gamma_h, nav.gamma_v, nav.m_theta, h, nav.r_switch)
-
-            # 4. LOS observers: the references of the next step
-            theta_d, q_d = los_observer_lanes(theta_d, q_d, theta_ref, h, nav.k_f, constants.observer_phi)
-            psi_d, r_d = los_observer_lanes(psi_d, r_d, psi_ref, h, nav.k_f, constants.observer_phi)
-            r_d = sat(r_d, nav.r_max)
-
-            # 5-6. ocean current (plus this step's noise) and propeller
-            v_c, beta_c = ocean_current(t, carry[C_V_C, b], carry[C_BETA_C, b], cur, constants.decay_speed,
-                                         constants.decay_direction)
-            beta_c += noise[noise_row, 0, b]
-            v_c += noise[noise_row, 1, b]
-            n_p = propeller_command(carry[C_N_P, b], nav)
-
-            # 7. the log row: the state before the step, the commands of the step
-            if lean:
-                log[i, 0, b] = x
-                log[i, 1, b] = y
-                log[i, 2, b] = z
-                log[i, 3, b] = phi
-                log[i, 4, b] = theta
-                log[i, 5, b] = psi
-                log[i, 6, b] = u
-                log[i, 7, b] = v
-            else:
-                log[i, ROW_POSITION, b] = x
-                log[i, ROW_POSITION + 1, b] = y
-                log[i, ROW_POSITION + 2, b] = z
-                log[i, ROW_ATTITUDE, b] = phi
-                log[i, ROW_ATTITUDE + 1, b] = theta
-                log[i, ROW_ATTITUDE + 2, b] = psi
-                log[i, ROW_VELOCITY, b] = u
-                log[i, ROW_VELOCITY + 1, b] = v
-                log[i, ROW_VELOCITY + 2, b] = w
-                log[i, ROW_VELOCITY + 3, b] = p_
-                log[i, ROW_VELOCITY + 4, b] = q
-                log[i, ROW_VELOCITY + 5, b] = r
-                log[i, ROW_Y_E, b] = y_e
-                log[i, ROW_Z_E, b] = z_e
-                log[i, ROW_SIGNALS, b] = delta_r
-                log[i, ROW_SIGNALS + 1, b] = -delta_s
-                log[i, ROW_SIGNALS + 2, b] = n_p
-                log[i, ROW_SIGNALS + 3, b] = theta_d
-                log[i, ROW_SIGNALS + 4, b] = q_d
-                log[i, ROW_SIGNALS + 5, b] = psi_d
-                log[i, ROW_SIGNALS + 6, b] = r_d
-                log[i, ROW_SIGNALS + 7, b] = psi_ref
-                log[i, ROW_SIGNALS + 8, b] = theta_ref
-                log[i, ROW_SIGNALS + 9, b] = alpha_hat
-                log[i, ROW_SIGNALS + 10, b] = beta_hat
-                log[i, ROW_SIGNALS + 11, b] = v_c
-                log[i, ROW_SIGNALS + 12, b] = beta_c
-                log[i, ROW_SIGNALS + 13, b] = vm.sqrt(u * u + v * v + w * w)
-                log[i, ROW_SIGNALS + 14, b] = eta
-                log[i, ROW_SIGNALS + 15, b] = e1
-                log[i, ROW_SIGNALS + 16, b] = e2
-                log[i, ROW_SIGNALS + 17, b] = e3
-
-            # 8. plant with ui = [delta_r, -delta_s, n_p]; forward Euler on nu, p += h R(q) nu+,
-            #    the exact quaternion step with the new angular velocity
-            r11 = 1.0 - 2.0 * (e2 * e2 + e3 * e3)
-            r12 = 2.0 * (e1 * e2 - e3 * eta)
-            r13 = 2.0 * (e1 * e3 + e2 * eta)
-            r21 = 2.0 * (e1 * e2 + e3 * eta)
-            r22 = 1.0 - 2.0 * (e1 * e1 + e3 * e3)
-            r23 = 2.0 * (e2 * e3 - e1 * eta)
-            r31 = 2.0 * (e1 * e3 - e2 * eta)
-            r32 = 2.0 * (e2 * e3 + e1 * eta)
-            r33 = 1.0 - 2.0 * (e1 * e1 + e2 * e2)
-            yaw = vm.atan2(2.0 * (eta * e3 + e1 * e2), 1.0 - 2.0 * (e2 * e2 + e3 * e3))   # remus100.m: not normalised
-            nu_dot = nu_dot_lane((u, v, w, p_, q, r), r31, r32, r33, yaw, delta_r, -delta_s, n_p, v_c, beta_c,
-                                  cur.w_c, p, body)
-            u += h * nu_dot[0]
-            v += h * nu_dot[1]
-            w += h * nu_dot[2]
-            p_ += h * nu_dot[3]
-            q += h * nu_dot[4]
-            r += h * nu_dot[5]
-            quat = quaternion_update(eta, e1, e2, e3, p_, q, r, h)
-
-            carry[C_NU + 0, b] = u
-            carry[C_NU + 1, b] = v
-            carry[C_NU + 2, b] = w
-            carry[C_NU + 3, b] = p_
-            carry[C_NU + 4, b] = q
-            carry[C_NU + 5, b] = r
-            carry[C_POS + 0, b] = x + h * (r11 * u + r12 * v + r13 * w)
-            carry[C_POS + 1, b] = y + h * (r21 * u + r22 * v + r23 * w)
-            carry[C_POS + 2, b] = z + h * (r31 * u + r32 * v + r33 * w)
-            carry[C_QUAT + 0, b] = quat[0]
-            carry[C_QUAT + 1, b] = quat[1]
-            carry[C_QUAT + 2, b] = quat[2]
-            carry[C_QUAT + 3, b] = quat[3]
-            # 9. guidance, observer and integrator states (theta_int with the updated theta_d)
-            carry[C_K, b] = k + 1.0 if switch else k
-            carry[C_ALPHA_HAT, b] = alpha_next
-            carry[C_BETA_HAT, b] = beta_next
-            carry[C_THETA_D, b] = theta_d
-            carry[C_Q_D, b] = q_d
-            carry[C_PSI_D, b] = psi_d
-            carry[C_R_D, b] = r_d
-            carry[C_PSI_INT, b] = psi_int_next
-            carry[C_THETA_INT, b] = theta_int + h * ssa_lanes(theta - theta_d)
-            carry[C_N_P, b] = n_p
-            carry[C_V_C, b] = v_c
-            carry[C_BETA_C, b] = beta_c
+            _lane(i, noise_row, b, carry, log, noise, p, body, nav, cur, h, t, constants, lean)
         for b in range(n_run):
             if carry[C_K, b] != carry[C_LEG_K, b]:    # switched: the next step follows the new leg
                 _cache_leg(wpt[b], n_wpt[b], carry, b)
@@ -291,8 +279,3 @@ def initial_lanes(wpt, n_wpt, nav, cur, u_0, carry):
         carry[C_V_C, b] = cur.v_c0
         carry[C_BETA_C, b] = cur.beta_c0
         _cache_leg(wpt[b], n_wpt[b], carry, b)
-
-
-# ---------------------------------------------------------------------------
-# the vessel
-# ---------------------------------------------------------------------------
