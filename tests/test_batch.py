@@ -7,6 +7,7 @@ without, the base default (a loop over ``simulate``) — the same promises eithe
 from __future__ import annotations
 
 import dataclasses
+import pickle
 
 import numpy as np
 import pytest
@@ -215,6 +216,31 @@ def test_an_adapted_batch_runs_lane_by_lane():
         single = ship.simulate(plan, t_final=300.0, adaptation=slower)
         assert_same_run(lane, single)
         assert len(lane.adaptations) == 1 and lane.adaptations[0].time == 100.0
+
+
+
+def _records(value):
+    """The record types (namedtuples) in a nest of tuples."""
+    if isinstance(value, tuple):
+        if hasattr(value, "_fields"):
+            yield type(value)
+        for item in value:
+            yield from _records(item)
+
+
+@pytest.mark.parametrize("name", BATCHED)
+def test_the_records_a_kernel_reads_are_found_where_the_cache_looks_for_them(name):
+    """numba's cache keys a loop by its argument types and finds a record type again by its module and
+    name (``base.record_type``): a record defined away from its dataclass's module makes every process
+    compile the loops again (the warm-start test, which is slow, sees that too)."""
+    vessel = vessels.get(name)
+    plan = vessel.validate_plan(vessel.default_waypoints)
+    _, args = vessel._lockstep(True, plan.array[None].copy(), np.array([plan.n]), np.zeros((1, 4, 1)),
+                               vessel.navigation)
+    records = set(_records(args))
+    assert records
+    for record in records:
+        assert pickle.loads(pickle.dumps(record)) is record, record
 
 
 _VECTORISED = r"""

@@ -10,8 +10,8 @@ from __future__ import annotations
 
 import math
 
-from pytest_wpgen.vessels.kernel import compiled
 from pytest_wpgen.vessels.gnc.guidance import next_point
+from pytest_wpgen.vessels.kernel import compiled
 
 _TWO_PI = 2.0 * math.pi
 

@@ -10,8 +10,8 @@ from __future__ import annotations
 
 import math
 
-from pytest_wpgen.vessels.remus100.hull import CYLINDER_CD, RE_CRITICAL, _interp_clamped, cylinder_kappa
 from pytest_wpgen.vessels.kernel import compiled
+from pytest_wpgen.vessels.remus100.hull import CYLINDER_CD, RE_CRITICAL, _interp_clamped, cylinder_kappa
 
 
 @compiled(cache=False)

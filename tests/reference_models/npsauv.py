@@ -5,8 +5,8 @@
 from __future__ import annotations
 
 from pytest_wpgen.vessels.kernel import compiled
-from pytest_wpgen.vessels.npsauv.model import N_STATE, state_rates
 from pytest_wpgen.vessels.kernel.vecmath import cos, sin
+from pytest_wpgen.vessels.npsauv.model import N_STATE, state_rates
 
 
 @compiled(inline="always", cache=False)

@@ -6,11 +6,9 @@ from __future__ import annotations
 
 import math
 
-from pytest_wpgen.vessels.kernel import compiled
 from pytest_wpgen.vessels.gnc.kinematics import quaternion_update
-
-from .hydro import (cross_flow_drag, current_in_body, cylinder_drag, force_lift_drag, grvect, m2c, matvec6,
-                    spheroid_crb)
+from pytest_wpgen.vessels.kernel import compiled
+from .hydro import cross_flow_drag, current_in_body, cylinder_drag, force_lift_drag, grvect, m2c, matvec6, spheroid_crb
 
 #: the entries of C_A that remus100.m sets to zero
 _CA_ZEROED = ((4, 2), (2, 4), (4, 0), (0, 4), (5, 0), (0, 5), (5, 1), (1, 5))

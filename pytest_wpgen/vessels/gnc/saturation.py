@@ -6,8 +6,8 @@
 
 from __future__ import annotations
 
-
 from ..kernel.jit import compiled
+
 
 @compiled(inline="always")
 def clamp(x: float, low: float, high: float) -> float:

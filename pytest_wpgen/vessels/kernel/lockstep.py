@@ -55,7 +55,7 @@ from types import FunctionType
 
 import numpy as np
 
-from ..adaptation import DIVERGED, HOOK_STOP, LAST_WAYPOINT, RAN, step_status
+from ..adaptation import HOOK_STOP, RAN, step_status
 from .jit import closure_values, compiled, kernel_name
 from .vecmath import vector_width
 
@@ -251,13 +251,11 @@ def _block_loop_template(start, stop, period, hook, n_lanes, carry, log, legs, n
                 b = b0 + l
                 if status[b] == RUNNING:
                     k = int(block[_ROW_K * _BLOCK_LANES + l])
-                    if not finite[l]:
-                        status[b] = DIVERGED
-                    elif stop_at_last_waypoint and k == n_wpt[b] - 1:
-                        status[b] = LAST_WAYPOINT
-                    else:
+                    why = step_status(finite[l], k, n_wpt[b], stop_at_last_waypoint)
+                    if why == RAN:
                         running += 1
                         continue
+                    status[b] = why
                     rows[b] = i + 1
                     k_end[b] = k
             if running == 0:

@@ -16,10 +16,9 @@ from ..kernel.integrate import make_rk4_tuple_step
 from ..kernel.jit import compiled
 from .parameters import MarinerParameters
 
-__all__ = ["ParameterRecord", "MassTerms", "MassRecord", "mariner_derivatives", "rk4_step"]
+__all__ = ["MassTerms", "MassRecord", "mariner_derivatives", "rk4_step"]
 
 
-ParameterRecord = record_type(MarinerParameters, "ParameterRecord")
 @dataclass(frozen=True)
 class MassTerms:
     """Inertia terms of ``mariner.m`` derived once from the parameters (reciprocals spare divisions)."""

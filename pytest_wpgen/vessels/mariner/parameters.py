@@ -5,7 +5,9 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-__all__ = ["MarinerParameters"]
+from ..base import record_type
+
+__all__ = ["MarinerParameters", "ParameterRecord"]
 
 _DEG = math.pi / 180.0
 
@@ -70,3 +72,7 @@ class MarinerParameters:
     N0u: float = 6e-5
     Y0uu: float = -4e-5
     N0uu: float = 3e-5
+
+
+#: the parameters as the compiled model reads them
+ParameterRecord = record_type(MarinerParameters, "ParameterRecord")

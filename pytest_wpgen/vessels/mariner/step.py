@@ -19,12 +19,11 @@ from __future__ import annotations
 import functools
 import math
 
-
-from ..kernel import vecmath as vm
 from ..gnc.angles import ssa_lanes
 from ..gnc.guidance import los_leg_geometry, los_track
 from ..gnc.observers import los_observer_lanes
 from ..gnc.saturation import clamp
+from ..kernel import vecmath as vm
 from ..kernel.intrinsics import fixed_shape, lane_function
 from ..kernel.jit import compiled
 from ..kernel.lockstep import make_closed_loop

@@ -10,9 +10,9 @@ from ...waypoints import Waypoints
 from ..base import Vessel, to_record
 from ..gnc.observers import observer_decay
 from .layout import C_K, LEAN, N_CARRY, N_ROWS, N_STATE, SIGNALS
-from .model import MassRecord, MassTerms, ParameterRecord
+from .model import MassRecord, MassTerms
 from .navigation import MarinerNavigation, NavigationGains, NavigationRecord
-from .parameters import MarinerParameters
+from .parameters import MarinerParameters, ParameterRecord
 from .step import closed_loop, initial_lanes
 
 __all__ = ["Mariner"]

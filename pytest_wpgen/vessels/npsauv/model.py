@@ -42,7 +42,7 @@ from ..gnc.saturation import sat, sign
 from ..kernel.integrate import make_rk4_tuple_step
 from ..kernel.jit import compiled
 from ..kernel.vecmath import cos, sin, sqrt
-from .parameters import HealeyLienardDerivatives, NPSAUVParameters
+from .parameters import DerivativesRecord, NPSAUVParameters
 
 __all__ = ["state_rates", "rk4_step", "N_STATE", "model_records"]
 
@@ -90,7 +90,6 @@ class _ModelScalars:
     n_max: float
 
 
-_DerivativesRecord = record_type(HealeyLienardDerivatives, "_DerivativesRecord")
 _ModelRecord = record_type(_ModelScalars, "_ModelRecord")
 
 
@@ -116,7 +115,7 @@ def model_records(p: NPSAUVParameters):
     )
     m_inv = tuple(float(v) for v in np.asarray(p.mass_matrix_inverse).ravel())
     stations = tuple(float(v) for v in p.stations)
-    return (to_record(_ModelRecord, scalars), to_record(_DerivativesRecord, p.derivatives), m_inv, stations)
+    return (to_record(_ModelRecord, scalars), to_record(DerivativesRecord, p.derivatives), m_inv, stations)
 
 
 # ---------------------------------------------------------------------------

@@ -8,7 +8,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-__all__ = ["HealeyLienardDerivatives", "NPSAUVParameters", "strip_positions"]
+from ..base import record_type
+
+__all__ = ["HealeyLienardDerivatives", "DerivativesRecord", "NPSAUVParameters", "strip_positions"]
 
 _DEG = math.pi / 180.0
 
@@ -254,3 +256,7 @@ def _b_delta(p: NPSAUVParameters) -> np.ndarray:
     ])
     b.setflags(write=False)
     return b
+
+
+#: the hydrodynamic derivatives as the compiled model reads them
+DerivativesRecord = record_type(HealeyLienardDerivatives, "DerivativesRecord")

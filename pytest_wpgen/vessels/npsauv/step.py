@@ -24,13 +24,12 @@ import functools
 import math
 from dataclasses import dataclass
 
-
-from ..kernel import vecmath as vm
 from ..base import record_type
 from ..gnc.angles import ssa_lanes
 from ..gnc.autopilots import pid_moment
 from ..gnc.guidance import alos_3d_leg, alos_3d_track
 from ..gnc.observers import los_observer_lanes
+from ..kernel import vecmath as vm
 from ..kernel.jit import compiled
 from ..kernel.lockstep import make_block_loop
 from ..kernel.logs import ROW_ATTITUDE, ROW_POSITION, ROW_VELOCITY, ROW_Y_E, ROW_Z_E

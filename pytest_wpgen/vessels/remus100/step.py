@@ -31,12 +31,12 @@ from typing import NamedTuple
 
 import numpy as np
 
-from ..kernel import vecmath as vm
 from ..gnc.angles import ssa_lanes
-from ..gnc.guidance import alos_3d_leg
+from ..gnc.guidance import alos_3d_leg, alos_3d_track
 from ..gnc.kinematics import euler2q, euler_of_quaternion, quaternion_update
 from ..gnc.observers import los_observer_lanes
 from ..gnc.saturation import sat
+from ..kernel import vecmath as vm
 from ..kernel.intrinsics import fixed_shape, lane_function
 from ..kernel.jit import compiled
 from ..kernel.lockstep import make_closed_loop
@@ -47,10 +47,7 @@ from .layout import (C_ALPHA_HAT, C_BETA_C, C_BETA_HAT, C_COS_H, C_COS_V, C_HAS_
                      C_QUAT, C_Q_D, C_R_D, C_SIN_H, C_SIN_V, C_THETA_D, C_THETA_INT, C_V_C, LEAN, N_CARRY, N_ROWS,
                      N_STATE)
 from .model import nu_dot_lane
-from .navigation import propeller_command
-from ..gnc.guidance import alos_3d_track
-from .navigation import heading_autopilot, pitch_autopilot
-
+from .navigation import heading_autopilot, pitch_autopilot, propeller_command
 
 _VECTOR = vm.vector_width()    # doubles per vector of this process's vector path (1: scalar)
 
