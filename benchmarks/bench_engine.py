@@ -14,7 +14,7 @@ an export of an older commit) and prints the median over ``--repeat`` timed call
   finished while others run costs time but counts no step);
 * simulations per second (B / wall time).
 
-It also prints the vector path (``WPGEN_VECMATH``, :mod:`pytest_wpgen.vessels.vecmath`).
+It also prints the vector path (``WPGEN_VECMATH``, :mod:`pytest_wpgen.vessels.kernel.vecmath`).
 Use a separate ``NUMBA_CACHE_DIR`` per path when switching paths by the environment.
 One core: the kernels are single-threaded.  Timings on a shared machine are noisy;
 compare engines or paths only as ratios of runs alternated in one session.
@@ -60,7 +60,7 @@ def main(argv=None) -> None:
 
     from pytest_wpgen import vessels
     try:
-        from pytest_wpgen.vessels import vecmath
+        from pytest_wpgen.vessels.kernel import vecmath
         path = vecmath.vector_path()
     except ImportError:
         path = "none (engine before vecmath)"

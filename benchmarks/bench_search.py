@@ -161,7 +161,7 @@ def _breakdown(engine: str, task, cases, sample: int) -> tuple[float, float]:
 
 def _vector_path() -> str:
     try:
-        from pytest_wpgen.vessels import vecmath
+        from pytest_wpgen.vessels.kernel import vecmath
     except ImportError:
         return "scalar loops (no vecmath)"
     return vecmath.vector_path()

@@ -29,7 +29,7 @@ def _version_of(distribution: str) -> str:
 def versions() -> dict[str, str]:
     """``{"pytest_wpgen", "python", "numpy", "scipy", "numba", "pymoo", "vector_path", "platform"}``."""
     from . import __version__
-    from .vessels.vecmath import vector_path
+    from .vessels.kernel import vector_path
 
     stamp = {name: _version_of(dist) for name, dist in _DISTRIBUTIONS.items()}
     stamp["pytest_wpgen"] = __version__             # the imported package's, also when run from a checkout

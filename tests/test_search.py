@@ -19,7 +19,7 @@ import pytest_wpgen as wpgen
 from pytest_wpgen import Case, SearchResult, vessels
 from pytest_wpgen.engine import SearchSpace
 from pytest_wpgen.engine import SearchProgress, non_dominated
-from pytest_wpgen.vessels.vecmath import vector_path
+from pytest_wpgen.vessels.kernel import vector_path
 
 BUDGET = 25          # not a multiple of the population: the last generation is truncated
 

@@ -3,7 +3,7 @@ non-editable into a fresh venv whose site-packages the user cannot write, it sea
 runs a marked test, and its search gives the editable install's ``result.json``.
 
 numba cannot cache next to a read-only package: it falls back to the user's cache
-(``~/.cache/numba``), and the stale-cache refresh of :mod:`pytest_wpgen.vessels.jit`
+(``~/.cache/numba``), and the stale-cache refresh of :mod:`pytest_wpgen.vessels.kernel.jit`
 leaves a folder it cannot write alone.  As root every folder is writable, so the
 installed package is then used as the unprivileged ``nobody``.
 """

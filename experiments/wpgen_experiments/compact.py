@@ -53,7 +53,7 @@ def _simulated(vessel: Any, cases: Sequence[Any], stop_at_last_waypoint: bool, n
     ``noise_seed`` and ``t_final``)."""
     from pytest_wpgen.engine.evaluate import lane_groups
     from pytest_wpgen.vessels import Vessel
-    from pytest_wpgen.vessels.vecmath import vector_width
+    from pytest_wpgen.vessels.kernel import vector_width
 
     alive = [i for i, case in enumerate(cases) if not case.diverged]
     # only the options asked for: a vessel of one's own need not take them

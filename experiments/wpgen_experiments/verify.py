@@ -17,7 +17,7 @@ change is checked this way before its runs are mixed with new ones
 reported as such): its members are in it, but a campaign writes compact ones.
 
 Results are reproducible bit for bit on the vector path they were made on
-(:mod:`~pytest_wpgen.vessels.vecmath`): on another, the transcendentals differ in
+(:mod:`~pytest_wpgen.vessels.kernel.vecmath`): on another, the transcendentals differ in
 their last bits, and a member that just grazes a switching circle or a classifier
 threshold can come out otherwise.  So each file is checked on its own path when this
 CPU has it (in worker processes started with ``WPGEN_VECMATH`` set): the path is in
@@ -121,7 +121,7 @@ def check_result(data: Mapping[str, Any], file: str) -> FileCheck:
 
 
 def _check_file(folder: Path, path: Path, made_on: str) -> FileCheck:
-    from pytest_wpgen.vessels.vecmath import vector_path
+    from pytest_wpgen.vessels.kernel import vector_path
 
     rel = path.relative_to(folder).as_posix()
     try:
@@ -198,7 +198,7 @@ def verify_campaign(folder: str | os.PathLike, progress: Callable[[int, int, Fil
     processes check files side by side.  Each file is checked on the vector path it was made
     on when this CPU has it (``own_path``; False: all on this process's path).  Raises
     ``ValueError`` when there is no file or the manifest is unreadable."""
-    from pytest_wpgen.vessels.vecmath import supported_paths, vector_path
+    from pytest_wpgen.vessels.kernel import supported_paths, vector_path
     from .campaign import load_manifest
 
     folder = Path(folder)
@@ -231,7 +231,7 @@ def verify_campaign(folder: str | os.PathLike, progress: Callable[[int, int, Fil
             for path in group:
                 done(path, _check_file(folder, path, made_on[path]))
             continue
-        # a worker takes its vector path from its environment when it starts (vessels.vecmath)
+        # a worker takes its vector path from its environment when it starts (vessels.kernel.vecmath)
         with _environment("WPGEN_VECMATH", on), \
                 ProcessPoolExecutor(max_workers=min(workers, len(group)),
                                     mp_context=multiprocessing.get_context("spawn")) as pool:
@@ -242,7 +242,7 @@ def verify_campaign(folder: str | os.PathLike, progress: Callable[[int, int, Fil
 
 
 def _path_notes(checked: Sequence[FileCheck]) -> str:
-    from pytest_wpgen.vessels.vecmath import supported_paths
+    from pytest_wpgen.vessels.kernel import supported_paths
 
     notes = []
     unrecorded = Counter(c.checked_on for c in checked if not c.made_on)

@@ -22,7 +22,7 @@ import numpy as np
 from .. import profiles
 from ..validation import integer
 from ..vessels import Vessel, is_vessel
-from ..vessels.contract import check_vessel
+from ..vessels import check_vessel
 from ..vessels import get as get_vessel
 from . import approaches
 from .classify import ClassifierSettings

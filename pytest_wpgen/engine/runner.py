@@ -528,6 +528,6 @@ def _settings(vessel: Vessel, space: SearchSpace, strategy: str, classifier: Cla
         "vessel_h": vessel.h,
         "vessel_t_final": vessel.t_final,
         "navigation": dataclasses.asdict(navigation) if dataclasses.is_dataclass(navigation) else repr(navigation),
-        # the vector path changes results in the last bits (vessels.vecmath): a run is reproducible on its own
+        # the vector path changes results in the last bits (vessels.kernel.vecmath): a run is reproducible on its own
         "versions": versions(),
     })

@@ -59,7 +59,7 @@ class SearchSpec:
                                  f"{', '.join(vessels.names())}")
         elif vessels.is_vessel(self.vessel):
             try:
-                vessels.contract.check_vessel(self.vessel)
+                vessels.check_vessel(self.vessel)
             except vessels.VesselContractError as exc:
                 raise ValueError(f"@wpgen.search: {exc}") from None
         else:
