@@ -6,7 +6,6 @@ The plugin (``pytest_wpgen``) never imports the experiments (``wpgen_experiments
 
 from __future__ import annotations
 
-import importlib
 import subprocess
 import sys
 

@@ -26,7 +26,7 @@ from . import approaches
 from .evaluate import EvaluationTask, make_evaluator
 from ..vessels import Vessel
 from .classify import ClassifierSettings, missed_waypoint
-from .request import CLASSIFY_CASES, REQUEST_ARGUMENTS, SearchRequest, resolve_vessel, task_from_settings
+from .request import REQUEST_ARGUMENTS, SearchRequest, resolve_vessel, task_from_settings
 from .operators import PM_ETA, SBX_ETA, SBX_PROB, WaypointPM, WaypointSBX
 from .problem import WPgenProblem
 from .result import Case, SearchResult, non_dominated

@@ -325,10 +325,10 @@ def _search_progress(writer: ProgressWriter, test_id: str, started: float):
     return progress
 
 
-def _search_result(config: pytest.Config, run: EffectiveSearch, request: Any, test_id: str,
+def _search_result(config: pytest.Config, run: EffectiveSearch, search_request: Any, test_id: str,
                    writer: ProgressWriter | None = None, started: float | None = None):
-    """The search of ``request`` (a :class:`~pytest_wpgen.engine.request.SearchRequest`), shared by
-    every test with the same configuration (``run``, the vessel and its navigation, the profile)
+    """The search of ``search_request`` (a :class:`~pytest_wpgen.engine.request.SearchRequest`), shared
+    by every test with the same configuration (``run``, the vessel and its navigation, the profile)
     in this session.
 
     A test that checks the front (``cases="front"``, the default) reads only the
@@ -340,25 +340,26 @@ def _search_result(config: pytest.Config, run: EffectiveSearch, request: Any, te
     from ..engine import classify_all, run_requests
 
     state = config.stash[STATE_KEY]
-    key = (run, repr(request.vessel), request.profile.name)   # the vessel with its parameters and navigation
+    # the vessel with its parameters and navigation, and the profile
+    key = (run, repr(search_request.vessel), search_request.profile.name)
     if key not in state.searches:
         if writer is not None and writer.enabled:
             from ..vessels import compile_notice
 
-            notice = compile_notice(request.vessel, (request.pop_size, "lean"), (1, "full"))
+            notice = compile_notice(search_request.vessel, (search_request.pop_size, "lean"), (1, "full"))
             if notice:
                 writer(TestProgress(test_id, "compiling", 0, None, 0, 0.0, notice))
         began = time.perf_counter()
         progress = None if writer is None else _search_progress(writer, test_id, began if started is None else started)
         try:
-            (result,) = run_requests([request.with_progress(progress)], workers=_search_workers(config))
+            (result,) = run_requests([search_request.with_progress(progress)], workers=_search_workers(config))
         finally:
             if writer is not None:
                 writer.close()
         state.searches[key] = (result, time.perf_counter() - began)
-    elif request.classify == "all":
+    elif search_request.classify == "all":
         result, wall = state.searches[key]
-        state.searches[key] = (classify_all(result, request.vessel, workers=_search_workers(config)), wall)
+        state.searches[key] = (classify_all(result, search_request.vessel, workers=_search_workers(config)), wall)
     return state.searches[key]
 
 
@@ -405,14 +406,14 @@ def run_marked_test(item: pytest.Function, oracle: Any, args: tuple, kwargs: dic
     try:
         # the one request of this test: the vessel with the navigation under test and under the profile
         # (the paper's reading searches, and so simulates, beyond a depth rating), space, task, budget
-        request = SearchRequest.resolve(
+        search_request = SearchRequest.resolve(
             apply_navigation(reference, slot.navigation), search.strategy, search.budget, search.pop_size,
             search.seed, profile=settings.profile, classify_cases="front" if spec.cases == "front" else "all",
             simulation_timeout=settings.case_timeout)
-        run = OracleRun(item.nodeid, request, search, settings, failure_types=(pytest.fail.Exception,),
+        run = OracleRun(item.nodeid, search_request, search, settings, failure_types=(pytest.fail.Exception,),
                         skip_types=(pytest.skip.Exception,),
                         reference_unstable=_reference_unstable(config, reference), progress=writer, started=started)
-        result, wall = _search_result(config, search, request, item.nodeid, writer, started)
+        result, wall = _search_result(config, search, search_request, item.nodeid, writer, started)
     except ValueError as exc:               # what a search refuses (a vessel workers cannot get, ...)
         pytest.fail(f"wpgen: {exc}", pytrace=False)
 
