@@ -270,6 +270,34 @@ def test_pytest_timeout_stops_a_hanging_marked_test(pytester):
     result.stdout.fnmatch_lines(["*Timeout*"])
 
 
+SPINNING_WITHOUT_A_LINE = """
+import pytest_wpgen as wpgen
+
+def spin():
+    while True:
+        pass
+
+# every instruction of spin() belongs to no source line, as the jump back of some of CPython's
+# loops does: pytest-timeout's alarm lands in a frame whose tb_lineno is None
+spin.__code__ = spin.__code__.replace(co_linetable=b"")
+
+@wpgen.search(vessel="mariner", budget=10, seed=1, cases="all", max_cases=1)
+def test_spins(case):
+    spin()
+"""
+
+
+def test_a_time_limit_landing_on_an_instruction_without_a_line_is_reported(pytester):
+    # the finding: pytest's report computed tb_lineno - 1 on such a frame: INTERNALERROR, the test's report lost
+    pytest.importorskip("pytest_timeout")
+    pytester.makepyfile(SPINNING_WITHOUT_A_LINE)
+    result = pytester.runpytest_subprocess("-p", "no:cacheprovider", "--wpgen-record=none", "--wpgen-no-shrink",
+                                           "--timeout=3", "--timeout-method=signal", timeout=120)
+    assert "INTERNALERROR" not in result.stdout.str() + result.stderr.str()
+    result.assert_outcomes(failed=1)
+    result.stdout.fnmatch_lines(["*Timeout*"])
+
+
 @pytest.mark.parametrize("source, message", [
     ("@wpgen.search(vessel='mariner', budget=5)\ndef test_small(case):\n    pass\n",
      "*test_small: budget = 5 is smaller than pop_size = 10*"),

@@ -20,6 +20,7 @@ from typing import Any, Callable
 
 from ..engine import approaches
 from ..validation import integer
+from .tracebacks import without_lineless_entries
 
 __all__ = ["SearchSpec", "search", "oracle_of", "CASE_SELECTIONS", "MARK_NAME"]
 
@@ -127,7 +128,11 @@ def _searching_test(oracle: Callable) -> Callable:
         from .hooks import run_marked_test
 
         request = kwargs.pop("request") if added_request else kwargs["request"]
-        run_marked_test(request.node, oracle, args, kwargs)
+        try:
+            run_marked_test(request.node, oracle, args, kwargs)
+        except BaseException as error:         # a timeout's alarm may land on a line-less instruction
+            without_lineless_entries(error)
+            raise
 
     # inspect and pytest read this signature (``__wrapped__`` still gives the test's file and line)
     searching_test.__signature__ = signature.replace(parameters=parameters)
