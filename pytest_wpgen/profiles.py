@@ -18,14 +18,26 @@ Two are registered:
     which the paper's NSGA-II runs reported.
 
 ``"authors-code"``
-    ``Karolinenylaender/MSSwaypointsSearch``: surge and sway for the Mariner,
+    ``Karolinenylaender/MSSwaypointsSearch`` to the letter where its code answers
+    (``experiments/authors-code-reading.md``): surge and sway for the Mariner,
     threshold 0.01, the autocorrelation of the raw samples, their peak rule,
     their leg split at the first sample within R_switch, fit_unstable over the
-    distance between the switch positions, depth in ``[0, z + Δ]``, PlatEMO's front.
+    distance between the switch positions, fit_distWPs as the sum of the
+    per-waypoint distances, depth in ``[0, z + Δ]``; seeded individuals are
+    copies of the plan with 1-4 changes of U(-5, 5) m (``seedPopulation.m``),
+    no duplicate elimination, and the front is that of the union of the parent
+    populations ``WPgen.m`` saves (every random-search batch), as their
+    ``calculateHV.m`` reads it.
+
+``"authors-objectives"``
+    the authors' classification and fit_unstable under the paper's search: what
+    ``"authors-code"`` was before it followed the seeding, the distance's form,
+    the duplicates and the front of their code (the committed campaign's first
+    ``authors-code`` runs were made with it).
 
 >>> from pytest_wpgen import profiles
 >>> profiles.names()
-('paper', 'authors-code')
+('paper', 'authors-code', 'authors-objectives')
 >>> profiles.get("authors-code").classifier_for("mariner").signals
 ('surge', 'sway')
 
@@ -41,14 +53,19 @@ from dataclasses import dataclass
 from types import MappingProxyType
 from typing import Any
 
-from .engine.fitness import UNSTABLE_DENOMINATORS
+from .engine.fitness import DISTANCE_FORMS, MIN_SPAN, UNSTABLE_DENOMINATORS
 from .engine.classify import LEG_SPLITS, PEAK_RULES, SIGNALS, ClassifierSettings
+from .engine.seeding import SEEDING_FORMS
 
-__all__ = ["FRONTS", "DEPTH_BOUNDS", "DEFAULT", "Profile", "PAPER", "AUTHORS_CODE", "names", "get"]
+__all__ = ["FRONTS", "DEPTH_BOUNDS", "SEEDING_FORMS", "DEFAULT", "Profile", "PAPER", "AUTHORS_CODE",
+           "AUTHORS_OBJECTIVES", "names", "get"]
 
 #: Which cases of a search are its Pareto front: the non-dominated members of the
-#: final population (PlatEMO's result) or of every evaluation (the archive).
-FRONTS = ("final-population", "archive")
+#: final population (PlatEMO's result), of every evaluation (the archive), or of the
+#: union of the parent populations the authors' ``WPgen.m`` saves (the initial population
+#: and every population a selection made, but the last; for random search every batch).
+FRONTS = ("final-population", "archive", "saved-parents")
+
 #: How the searched depth is bounded below: ``z - Δ`` at the surface at most (the
 #: paper's ±Δ box), or the surface itself (the authors' code: ``[0, z + Δ]``).
 DEPTH_BOUNDS = ("plan-delta", "surface")
@@ -66,6 +83,12 @@ class Profile:
     threshold, remove_mean, peak_rule, leg_split, min_peak_distance : the
         classifier (:class:`~pytest_wpgen.engine.classify.ClassifierSettings`).
     unstable_denominator : fit_unstable's ``"plan"`` or ``"switch"`` (:mod:`pytest_wpgen.engine.fitness`).
+    min_span : the floor (m) of a leg's travelled span under the ``"switch"`` denominator (this
+        project's choice: the authors' code has none, and a span of 0 m gives Inf there).
+    distance : fit_distWPs' form, one of :data:`~pytest_wpgen.engine.fitness.DISTANCE_FORMS`.
+    seeding : how seeded individuals are drawn, one of :data:`SEEDING_FORMS`.
+    eliminate_duplicates : NSGA-II drops offspring equal to a member (pymoo's choice; the
+        authors' code keeps them).
     depth_bounds : one of :data:`DEPTH_BOUNDS`.
     depth_rating : clip the searched depth to the vessel's rating (``max_depth``,
         e.g. the Remus 100's 100 m) and refuse deeper plans; off: search the
@@ -86,6 +109,10 @@ class Profile:
     depth_bounds: str = "plan-delta"
     depth_rating: bool = False
     front: str = "final-population"
+    min_span: float = MIN_SPAN
+    distance: str = "euclidean"
+    seeding: str = "algorithm-1"
+    eliminate_duplicates: bool = True
 
     def __post_init__(self) -> None:
         if not isinstance(self.name, str) or not self.name.strip():
@@ -96,12 +123,19 @@ class Profile:
         for choice, known, what in ((self.unstable_denominator, UNSTABLE_DENOMINATORS, "fit_unstable denominator"),
                                     (self.depth_bounds, DEPTH_BOUNDS, "depth bound"),
                                     (self.front, FRONTS, "front"),
+                                    (self.distance, DISTANCE_FORMS, "fit_distWPs form"),
+                                    (self.seeding, SEEDING_FORMS, "seeding"),
                                     (self.peak_rule, PEAK_RULES, "peak rule"),
                                     (self.leg_split, LEG_SPLITS, "leg split")):
             if choice not in known:
                 raise ValueError(f"profile {self.name!r}: unknown {what} {choice!r}; known: {', '.join(known)}")
-        if not isinstance(self.depth_rating, bool):
-            raise ValueError(f"profile {self.name!r}: depth_rating must be True or False; got {self.depth_rating!r}")
+        for flag in ("depth_rating", "eliminate_duplicates"):
+            if not isinstance(getattr(self, flag), bool):
+                raise ValueError(f"profile {self.name!r}: {flag} must be True or False; got {getattr(self, flag)!r}")
+        if not (isinstance(self.min_span, (int, float)) and not isinstance(self.min_span, bool)
+                and 0.0 < self.min_span < float("inf")):
+            raise ValueError(f"profile {self.name!r}: min_span must be a positive number of metres; "
+                             f"got {self.min_span!r}")
         for _, signals in ((None, self.signals), *self.vessel_signals):
             bad = [s for s in signals if s not in SIGNALS]
             if bad:
@@ -161,11 +195,12 @@ PAPER = Profile(
                 "plan-leg denominator, the ±Δ box without depth rating, PlatEMO's final-population front",
 )
 
-AUTHORS_CODE = Profile(
-    name="authors-code",
-    description="the authors' MATLAB code: Mariner surge/sway, threshold 0.01, raw xcorr, peaks minus lag 0, "
-                "legs ended by the first sample within R_switch, switch-position denominator, depth in [0, z+Δ], "
-                "PlatEMO's final-population front",
+AUTHORS_OBJECTIVES = Profile(
+    name="authors-objectives",
+    description="the authors' classification and fit_unstable under the paper's search: Mariner surge/sway, "
+                "threshold 0.01, raw xcorr, peaks minus lag 0, legs ended by the first sample within R_switch, "
+                "switch-position denominator (spans floored at 1 m), depth in [0, z+Δ]; Algorithm 1 seeding, "
+                "eq. 1 distance, PlatEMO's final-population front",
     vessel_signals=(("mariner", ("surge", "sway")),),
     threshold=0.01,
     remove_mean=False,
@@ -175,7 +210,19 @@ AUTHORS_CODE = Profile(
     depth_bounds="surface",
 )
 
-_REGISTRY: Mapping[str, Profile] = MappingProxyType({p.name: p for p in (PAPER, AUTHORS_CODE)})
+AUTHORS_CODE = AUTHORS_OBJECTIVES.replace(
+    name="authors-code",
+    description="the authors' MATLAB code: Mariner surge/sway, threshold 0.01, raw xcorr, peaks minus lag 0, "
+                "legs ended by the first sample within R_switch, switch-position denominator (spans floored at "
+                "1 m), fit_distWPs summed over waypoints, depth in [0, z+Δ]; seeds are the plan with 1-4 "
+                "U(-5, 5) m changes, duplicates kept, the front of the saved parent populations",
+    distance="sum",
+    seeding="plan-mutants",
+    eliminate_duplicates=False,
+    front="saved-parents",
+)
+
+_REGISTRY: Mapping[str, Profile] = MappingProxyType({p.name: p for p in (PAPER, AUTHORS_CODE, AUTHORS_OBJECTIVES)})
 
 
 def names() -> tuple[str, ...]:

@@ -45,6 +45,24 @@ def test_dist_equals_waypoints_distance_to(space, seed):
 def test_dist_refuses_sets_of_different_shapes():
     with pytest.raises(ValueError, match="shapes"):
         fit_dist_wps(PLAN, PLAN[:2])
+    with pytest.raises(ValueError, match="shapes"):
+        fit_dist_wps(PLAN, PLAN[:2], "sum")
+
+
+def test_the_authors_distance_sums_the_per_waypoint_distances():
+    moved = [[0, 0], [303, 404], [300, 1400 - 12]]   # offsets of 5 m and 12 m
+    assert fit_dist_wps(PLAN, moved, "sum") == pytest.approx(5.0 + 12.0)
+    with pytest.raises(ValueError, match="unknown fit_distWPs form 'manhattan'"):
+        fit_dist_wps(PLAN, moved, "manhattan")
+
+
+@given(spaces(), seeds)
+def test_each_form_stays_within_the_spaces_largest_distance_in_that_form(space, seed):
+    moved = space.decode(space.sample_uniform(generator(seed), 1)[0])
+    euclidean, summed = fit_dist_wps(space.plan, moved), fit_dist_wps(space.plan, moved, "sum")
+    assert euclidean <= summed + 1e-9                    # the triangle inequality over the waypoints
+    assert summed <= space.largest_distance("sum") + 1e-9
+    assert space.largest_distance("euclidean") == space.max_distance
 
 
 # ---- fit_unstable, paper denominator --------------------------------------------------------
@@ -81,6 +99,13 @@ def test_switch_denominator_counts_only_legs_with_samples():
 
 def test_switch_denominator_is_floored_at_one_metre():
     np.testing.assert_array_equal(leg_spans(np.array([[0.0, 0.0], [0.0, 0.0]])), [MIN_SPAN])
+
+
+def test_the_span_floor_is_a_parameter():
+    back_where_it_began = np.array([[0.0, 0.0], [0.2, 0.0], [0.2, 10.0]])
+    assert fit_unstable([4, 10], PLAN, "switch", back_where_it_began) == pytest.approx(4 / 1.0 + 10 / 10.0)
+    assert fit_unstable([4, 10], PLAN, "switch", back_where_it_began, min_span=0.1) == pytest.approx(4 / 0.2 + 1.0)
+    assert fit_unstable([4, 10], PLAN, "switch", back_where_it_began, min_span=5.0) == pytest.approx(4 / 5 + 1.0)
 
 
 def test_switch_denominator_needs_the_positions():

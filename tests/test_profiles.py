@@ -13,8 +13,8 @@ from pytest_wpgen.engine.classify import ClassifierSettings
 from pytest_wpgen.engine.space import SearchSpace
 
 
-def test_two_profiles_are_registered_the_paper_first():
-    assert profiles.names() == ("paper", "authors-code")
+def test_three_profiles_are_registered_the_paper_first():
+    assert profiles.names() == ("paper", "authors-code", "authors-objectives")
     assert profiles.get() is profiles.get("paper") is profiles.PAPER
 
 
@@ -30,11 +30,39 @@ def test_the_authors_code_profile_reads_their_code():
     assert p.classifier_for("mariner") == ClassifierSettings(threshold=0.01, signals=("surge", "sway"), remove_mean=False,
                                                             peak_rule="authors-code", leg_split="r-switch")
     assert p.classifier_for("remus100") == p.classifier_for("mariner").replace(signals=("roll", "pitch", "yaw"))
-    assert (p.unstable_denominator, p.depth_bounds, p.front) == ("switch", "surface", "final-population")
+    assert (p.unstable_denominator, p.depth_bounds, p.min_span) == ("switch", "surface", 1.0)
+    # their search to the letter (experiments/authors-code-reading.md): seedPopulation.m's plan mutants,
+    # the per-waypoint distances summed, no duplicate elimination, the front of the saved parents
+    assert (p.seeding, p.distance, p.eliminate_duplicates, p.front) == \
+        ("plan-mutants", "sum", False, "saved-parents")
+
+
+def test_the_earlier_authors_code_reading_stays_available_as_authors_objectives():
+    old, new = profiles.get("authors-objectives"), profiles.get("authors-code")
+    assert old.classifier_for("mariner") == new.classifier_for("mariner")
+    assert (old.unstable_denominator, old.depth_bounds) == (new.unstable_denominator, new.depth_bounds)
+    assert (old.seeding, old.distance, old.eliminate_duplicates, old.front) == \
+        ("algorithm-1", "euclidean", True, "final-population")
+    # a run file of the earlier authors-code reading (no seeding, distance, ... fields) reads as it
+    saved = {k: v for k, v in old.to_dict().items()
+             if k not in ("seeding", "distance", "eliminate_duplicates", "min_span")}
+    assert profiles.Profile.from_dict({**saved, "name": "authors-code"}) == old.replace(name="authors-code")
+
+
+@pytest.mark.parametrize("field, value, message", [
+    ("seeding", "algorithm-2", "unknown seeding 'algorithm-2'"),
+    ("distance", "manhattan", "unknown fit_distWPs form 'manhattan'"),
+    ("min_span", 0.0, "min_span must be a positive number of metres"),
+    ("min_span", float("inf"), "min_span must be a positive number of metres"),
+    ("eliminate_duplicates", "yes", "eliminate_duplicates must be True or False"),
+])
+def test_a_profile_refuses_unknown_choices(field, value, message):
+    with pytest.raises(ValueError, match=message):
+        profiles.get("paper").replace(name="x", **{field: value})
 
 
 def test_an_unknown_profile_is_refused_naming_the_known_ones():
-    with pytest.raises(ValueError, match="unknown profile 'matlab'; known: paper, authors-code"):
+    with pytest.raises(ValueError, match="unknown profile 'matlab'; known: paper, authors-code, authors-objectives"):
         profiles.get("matlab")
     with pytest.raises(ValueError, match="unknown front"):
         profiles.get("paper").replace(name="x", front="best")
@@ -130,7 +158,7 @@ def test_the_plugin_takes_a_profile_option_and_ini(pytester):
     pytester.makeini("[pytest]\nwpgen_profile = matlab\n")
     bad = pytester.runpytest("-p", "no:cacheprovider")
     assert bad.ret != 0
-    bad.stderr.fnmatch_lines(["*ini setting wpgen_profile must be one of paper, authors-code; got 'matlab'*"])
+    bad.stderr.fnmatch_lines(["*ini setting wpgen_profile must be one of paper, authors-code, authors-objectives; got 'matlab'*"])
 
 
 def test_the_plugin_option_defaults_to_the_default_profile(tmp_path):

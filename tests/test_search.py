@@ -140,7 +140,8 @@ def test_classify_front_classifies_the_front_and_the_final_population_as_classif
     every = wpgen.run_search(vessel, strategy="comb", budget=30, pop_size=10, seed=4, profile=profile)
     front = wpgen.run_search(vessel, strategy="comb", budget=30, pop_size=10, seed=4, profile=profile,
                              classify_cases="front")
-    members = set(front.archive_front_indices) | set(front.final_population)
+    # the profile's front too: the authors' code reads the front of the saved parent populations
+    members = set(front.archive_front_indices) | set(front.final_population) | set(front.front_indices)
     # the same search: the objectives never read the classes
     assert [c.waypoints for c in front.cases] == [c.waypoints for c in every.cases]
     assert [(c.dist, c.unstable, c.leg_counts) for c in front.cases] == \
@@ -303,3 +304,57 @@ def test_a_result_whose_final_population_is_not_among_its_cases_is_refused(tmp_p
     data["cases"] = data["cases"][:5]
     with pytest.raises(ValueError, match="final_population index .* is not one of the 5 cases"):
         SearchResult.from_dict(data)
+
+
+# ---- the authors' code to the letter: the saved parent populations, their distance ------------------
+@pytest.mark.parametrize("strategy", ["seed", "rnd"])
+def test_the_saved_parents_are_every_population_but_the_final_one(ship, strategy):
+    # WPgen.m saves the initial population, then the parents before every selection: a case evaluated
+    # in the last batch is never saved, and a final-population member not saved is from that batch
+    res = wpgen.run_search(ship, strategy=strategy, budget=60, pop_size=10, seed=2, profile="authors-code")
+    saved = set(res.saved_parents)
+    assert set(range(10)) <= saved                             # the initial population
+    assert max(saved) < 50                                     # nothing of the last batch
+    assert set(res.final_population) - saved <= set(range(50, 60))
+    assert res.front_kind == "saved-parents"
+    front = res.front_indices
+    assert set(front) <= saved
+    assert list(front) == [sorted(saved)[k] for k in non_dominated(
+        [res.cases[i].dist for i in sorted(saved)], [res.cases[i].unstable for i in sorted(saved)],
+        [not res.cases[i].diverged for i in sorted(saved)])]
+
+
+def test_the_saved_parents_of_one_generation_are_the_initial_population(ship):
+    res = wpgen.run_search(ship, strategy="comb", budget=10, pop_size=10, seed=1, profile="authors-code")
+    assert res.saved_parents == tuple(range(10))
+
+
+def test_random_search_saves_every_batch(ship):
+    res = wpgen.run_search(ship, strategy="random", budget=30, pop_size=10, seed=1, profile="authors-code")
+    assert res.saved_parents == tuple(range(30))
+    assert res.front_indices == res.archive_front_indices
+
+
+def test_the_authors_profile_sums_the_per_waypoint_distances_and_keeps_duplicates(ship):
+    res = wpgen.run_search(ship, strategy="seed", budget=20, pop_size=10, seed=3, profile="authors-code")
+    for case in res.cases:
+        offsets = np.linalg.norm(case.waypoints.array - res.plan.array, axis=1)
+        assert case.dist == pytest.approx(offsets.sum(), abs=1e-9)
+    assert res.settings["operators"]["eliminate_duplicates"] is False
+    assert res.settings["operators"]["seeding"] == "plan-mutants"
+    assert all(np.abs(c.waypoints.array - res.plan.array).max() <= 20.0 for c in res.cases[:10])
+
+
+def test_a_result_without_saved_parents_says_so_for_that_front(result):
+    old = dataclasses.replace(result, saved_parents=())
+    with pytest.raises(ValueError, match="does not record the parent populations"):
+        old.front_of("saved-parents")
+    with pytest.raises(ValueError, match="unknown front 'best'"):
+        result.front_of("best")
+    with pytest.raises(ValueError, match="saved_parents index 99"):
+        dataclasses.replace(result, saved_parents=(99,))
+
+
+def test_saved_parents_survive_the_json_round_trip(tmp_path, result):
+    again = SearchResult.load(result.save(tmp_path / "r.json"))
+    assert again.saved_parents == result.saved_parents and len(result.saved_parents) >= 10

@@ -14,7 +14,8 @@ from hypothesis import strategies as st
 
 from pytest_wpgen import Waypoints
 from pytest_wpgen.engine import SearchSpace
-from pytest_wpgen.engine.seeding import SEEDINGS, closeness_seed_raw, closeness_seeds, initial_population
+from pytest_wpgen.engine.seeding import (MUTANT_CHANGE, SEEDING_FORMS, SEEDINGS, closeness_seed_raw, closeness_seeds,
+                                        initial_population, plan_mutant_raw, plan_mutants)
 from pytest_wpgen.engine.space import InfeasibleDraw
 
 from .search_strategies import generator, seeds, spaces
@@ -163,6 +164,43 @@ def test_algorithm_1_usually_changes_one_waypoint():
                  for _ in range(2000)]
     assert 0.45 < np.mean(np.array(n_changed) == 1) < 0.60
     assert max(n_changed) <= 5
+
+
+# ---- the authors' seeding: plan mutants (seedPopulation.m) ----------------------------------------
+@given(spaces(), seeds, st.integers(1, 8))
+def test_plan_mutants_are_feasible_and_within_four_changes_of_five_metres(space, seed, n):
+    X = plan_mutants(space, generator(seed), n)
+    assert space.feasible(X).all()
+    offsets = np.abs(X - space.origin)
+    assert (offsets <= 4 * MUTANT_CHANGE + 1e-9).all()
+
+
+def test_a_plan_mutant_has_one_to_four_changes_with_their_code_s_probabilities():
+    # while rand < 0.5^k: P(M >= m) = 0.5^(m(m-1)/2): 0.5, 0.375, 0.109, 0.015 for M = 1..4
+    space = auv_space()
+    rng = generator(5)
+    changed = np.array([np.count_nonzero(plan_mutant_raw(space, rng) != space.origin) for _ in range(4000)])
+    shares = [np.mean(changed == m) for m in (1, 2, 3)]
+    # a coordinate drawn twice counts once, so 2 and 3 changes show slightly less often
+    assert 0.47 < shares[0] < 0.55 and 0.33 < shares[1] < 0.40 and 0.08 < shares[2] < 0.13
+    assert changed.min() >= 1 and changed.max() <= 5
+    x = plan_mutant_raw(space, generator(1))
+    assert np.abs(x - space.origin).max() <= 4 * MUTANT_CHANGE
+
+
+def test_the_authors_seeding_keeps_the_counts_of_each_approach():
+    space = ship_space()
+    for strategy, n_mutants in (("seed", 9), ("comb", 4), ("rnd", 0)):
+        X = initial_population(space, strategy, 10, generator(2), form="plan-mutants")
+        near = np.all(np.abs(X - space.origin) <= 4 * MUTANT_CHANGE, axis=1)
+        np.testing.assert_array_equal(X[0], space.origin)
+        assert near[1:].sum() == n_mutants, strategy          # the random rows move every waypoint
+
+
+def test_an_unknown_seeding_form_is_refused():
+    assert SEEDING_FORMS == ("algorithm-1", "plan-mutants")
+    with pytest.raises(ValueError, match="unknown seeding form 'mutants'"):
+        initial_population(ship_space(), "seed", 10, generator(0), form="mutants")
 
 
 @given(spaces(), seeds, st.sampled_from(SEEDINGS), st.integers(2, 12))

@@ -30,7 +30,7 @@ from typing import Any, Protocol, runtime_checkable
 
 import numpy as np
 
-from .fitness import UNSTABLE_DENOMINATORS, fit_dist_wps, fit_unstable
+from .fitness import DISTANCE_FORMS, MIN_SPAN, UNSTABLE_DENOMINATORS, fit_dist_wps, fit_unstable
 from .timelimit import time_limit
 from .classify import SIGNALS, ClassifierSettings, LaneRecord, classify_lanes
 from .result import Case
@@ -58,6 +58,8 @@ class EvaluationTask:
     worst_dist : fit_distWPs given to a diverged case (m; the space's largest).
     classifier : how legs are classified.
     unstable_denominator : ``"plan"`` (paper) or ``"switch"`` (authors' code).
+    distance : fit_distWPs' form, ``"euclidean"`` (paper, eq. 1) or ``"sum"`` (authors' code).
+    min_span : the floor (m) of a leg's travelled span under the ``"switch"`` denominator.
     classify : classify every case's legs (False: ``leg_classes`` stays empty; a
         campaign classifies only the front members afterwards, by re-simulation).
     simulation_timeout : seconds one waypoint set's simulation may take (None: no limit);
@@ -74,6 +76,8 @@ class EvaluationTask:
     unstable_denominator: str = "plan"
     classify: bool = True
     simulation_timeout: float | None = None
+    distance: str = "euclidean"
+    min_span: float = MIN_SPAN
 
     def __post_init__(self) -> None:
         if self.unstable_denominator not in UNSTABLE_DENOMINATORS:
@@ -81,6 +85,10 @@ class EvaluationTask:
                 f"unknown fit_unstable denominator {self.unstable_denominator!r}; "
                 f"known: {', '.join(UNSTABLE_DENOMINATORS)}"
             )
+        if self.distance not in DISTANCE_FORMS:
+            raise ValueError(f"unknown fit_distWPs form {self.distance!r}; known: {', '.join(DISTANCE_FORMS)}")
+        if not (isinstance(self.min_span, (int, float)) and 0.0 < self.min_span < float("inf")):
+            raise ValueError(f"min_span must be a positive number of metres; got {self.min_span!r}")
 
     @property
     def log(self) -> str:
@@ -140,7 +148,7 @@ def _unstable(task: EvaluationTask, lane: Any, counts: np.ndarray, switch_positi
         ends = [first, *switch_positions]
         if len(ends) < n_used + 1:                            # the run ended on an unfinished leg
             ends.append(last)
-        return fit_unstable(counts, task.plan, "switch", np.asarray(ends[: n_used + 1]))
+        return fit_unstable(counts, task.plan, "switch", np.asarray(ends[: n_used + 1]), task.min_span)
     return fit_unstable(counts, task.plan, "plan")
 
 
@@ -167,7 +175,7 @@ def summarise_lanes(task: EvaluationTask, lanes: Sequence[Any]) -> list[Case]:
             cases.append(Case(dist=float(task.worst_dist), unstable=0.0, leg_classes=("missing",) * (waypoints.n - 1),
                               reached_all=False, diverged=True, **summary))
         else:
-            cases.append(Case(dist=fit_dist_wps(task.plan, waypoints),
+            cases.append(Case(dist=fit_dist_wps(task.plan, waypoints, task.distance),
                               unstable=_unstable(task, lane, counts, switch_positions),
                               leg_classes=next(classes) if task.classify else (),
                               reached_all=bool(lane.reached_all), diverged=False,

@@ -118,10 +118,12 @@ class SearchRequest:
     def task(self, classify: bool | None = None) -> EvaluationTask:
         """What every evaluation of the search shares; it classifies the legs as ``classify`` says
         (default: only a search that classifies ``"all"`` cases does, as it evaluates them)."""
-        return EvaluationTask(vessel=self.vessel, plan=self.space.plan, worst_dist=self.space.max_distance,
+        return EvaluationTask(vessel=self.vessel, plan=self.space.plan,
+                              worst_dist=self.space.largest_distance(self.profile.distance),
                               classifier=self.classifier, unstable_denominator=self.unstable_denominator,
                               classify=self.classify == "all" if classify is None else classify,
-                              simulation_timeout=self.simulation_timeout)
+                              simulation_timeout=self.simulation_timeout, distance=self.profile.distance,
+                              min_span=self.profile.min_span)
 
     def with_progress(self, progress: Callable[[Any], Any] | None) -> "SearchRequest":
         """The same search reporting to ``progress``."""
@@ -131,13 +133,16 @@ class SearchRequest:
 def task_from_settings(vessel: Vessel, plan: Any, settings: Mapping[str, Any], classify: bool) -> EvaluationTask:
     """The evaluation task of a search on ``plan`` with ``vessel``, as its saved ``settings`` say
     (Δ, minWPdist and depth bounds for the worst distance, the classifier, the fit_unstable
-    denominator): what evaluating its waypoint sets again needs."""
+    denominator and its span floor, fit_distWPs' form): what evaluating its waypoint sets again
+    needs.  Results saved before a profile named the form and the floor used eq. 1 and 1 m."""
     space = SearchSpace.for_vessel(vessel, plan=plan, delta=settings["delta"],
                                    min_wp_distance=settings["min_wp_distance"],
                                    depth_bounds=settings.get("depth_bounds") or "plan-delta")
-    return EvaluationTask(vessel=vessel, plan=space.plan, worst_dist=space.max_distance,
+    profile = profile_from_settings(settings)
+    return EvaluationTask(vessel=vessel, plan=space.plan, worst_dist=space.largest_distance(profile.distance),
                           classifier=ClassifierSettings.from_dict(settings["classifier"]),
-                          unstable_denominator=settings["unstable_denominator"], classify=classify)
+                          unstable_denominator=settings["unstable_denominator"], classify=classify,
+                          distance=profile.distance, min_span=profile.min_span)
 
 
 def profile_from_settings(settings: Mapping[str, Any]) -> profiles.Profile:

@@ -131,6 +131,10 @@ class SearchResult:
     cases : every evaluated case, in evaluation order (batches of ``pop_size``).
     final_population : indices into ``cases`` of the last NSGA-II population
         (random search: of the front).
+    saved_parents : indices into ``cases`` of the union of the parent populations the
+        authors' ``WPgen.m`` saves: the initial population and the population before every
+        later selection, the final one excluded (random search: every case); empty in
+        results saved before it was recorded.
     settings : everything else needed to repeat the run (Δ, minWPdist, operator
         parameters, classifier, fitness variant, vessel navigation, versions).
     timing : wall-clock seconds (``wall``, ``evaluate``: waiting for simulations,
@@ -147,11 +151,13 @@ class SearchResult:
     final_population: tuple[int, ...]
     settings: Mapping[str, Any]
     timing: Mapping[str, Any] = field(default_factory=dict, compare=False)
+    saved_parents: tuple[int, ...] = ()
 
     def __post_init__(self) -> None:
-        outside = [i for i in self.final_population if not 0 <= i < len(self.cases)]
-        if outside:
-            raise ValueError(f"final_population index {outside[0]} is not one of the {len(self.cases)} cases")
+        for name in ("final_population", "saved_parents"):
+            outside = [i for i in getattr(self, name) if not 0 <= i < len(self.cases)]
+            if outside:
+                raise ValueError(f"{name} index {outside[0]} is not one of the {len(self.cases)} cases")
 
     @property
     def n_evaluations(self) -> int:
@@ -167,7 +173,22 @@ class SearchResult:
     @property
     def front_indices(self) -> tuple[int, ...]:
         """Indices into ``cases`` of :attr:`front`, by increasing dist."""
-        return self.final_front_indices if self.front_kind == "final-population" else self.archive_front_indices
+        return self.front_indices_of(self.front_kind)
+
+    def front_indices_of(self, kind: str) -> tuple[int, ...]:
+        """Indices into ``cases`` of the front of ``kind`` (:data:`pytest_wpgen.profiles.FRONTS`), by
+        increasing dist; ``ValueError`` for an unknown kind, or ``"saved-parents"`` of a result that
+        did not record its saved parent populations."""
+        if kind == "archive":
+            return self.archive_front_indices
+        if kind == "final-population":
+            return self.final_front_indices
+        if kind == "saved-parents":
+            if not self.saved_parents:
+                raise ValueError("this result does not record the parent populations a search saved (made before "
+                                 "they were recorded): its saved-parents front is unknown")
+            return self._front_among(self.saved_parents)
+        raise ValueError(f"unknown front {kind!r}; known: final-population, archive, saved-parents")
 
     @property
     def front(self) -> tuple[Case, ...]:
@@ -191,7 +212,11 @@ class SearchResult:
     def final_front_indices(self) -> tuple[int, ...]:
         """Indices into ``cases`` of the non-dominated, non-diverged members of the final population
         (PlatEMO's front, which the paper's NSGA-II runs reported), by increasing dist."""
-        members = list(self.final_population)
+        return self._front_among(self.final_population)
+
+    def _front_among(self, indices: Sequence[int]) -> tuple[int, ...]:
+        """The non-dominated, non-diverged cases among ``indices``, by increasing dist."""
+        members = list(indices)
         keep = non_dominated([self.cases[i].dist for i in members], [self.cases[i].unstable for i in members],
                              [not self.cases[i].diverged for i in members])
         return tuple(int(members[k]) for k in keep)
@@ -202,14 +227,9 @@ class SearchResult:
         return tuple(self.cases[i] for i in self.final_front_indices)
 
     def front_of(self, kind: str | None = None) -> tuple[Case, ...]:
-        """The front of ``kind`` — ``"final-population"`` or ``"archive"`` (None: the profile's choice)."""
-        if kind is None:
-            kind = self.front_kind
-        if kind == "archive":
-            return self.archive_front
-        if kind == "final-population":
-            return self.final_front
-        raise ValueError(f"unknown front {kind!r}; known: final-population, archive")
+        """The front of ``kind`` — ``"final-population"``, ``"archive"`` or ``"saved-parents"``
+        (None: the profile's choice)."""
+        return tuple(self.cases[i] for i in self.front_indices_of(self.front_kind if kind is None else kind))
 
     # ---- JSON ------------------------------------------------------------------
     def to_dict(self) -> dict[str, Any]:
@@ -225,6 +245,7 @@ class SearchResult:
             "settings": dict(self.settings),
             "timing": dict(self.timing),
             "final_population": list(self.final_population),
+            "saved_parents": list(self.saved_parents),
             "front": list(self.front_indices),                 # the profile's (front_kind)
             "archive_front": list(self.archive_front_indices),
             "cases": [c.to_dict() for c in self.cases],
@@ -247,6 +268,7 @@ class SearchResult:
             final_population=tuple(int(i) for i in data["final_population"]),
             settings=dict(data["settings"]),
             timing=dict(data.get("timing", {})),
+            saved_parents=tuple(int(i) for i in data.get("saved_parents", ())),
         )
 
     def save(self, path: str | os.PathLike) -> Path:

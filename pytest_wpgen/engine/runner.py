@@ -141,9 +141,14 @@ def _unreached_waypoint(case: Case) -> int | None:
 # the first one in the search's evaluation order).  Evaluation happens between the two calls,
 # so several searches can have their populations evaluated as one batch.
 class _NSGA2Proposer:
-    """pymoo's NSGA-II through ask/tell, so that exactly ``budget`` evaluations run."""
+    """pymoo's NSGA-II through ask/tell, so that exactly ``budget`` evaluations run.
 
-    def __init__(self, space: SearchSpace, seeding: str, pop_size: int, seed: int):
+    It also keeps the union of the parent populations the authors' ``WPgen.m`` saves
+    (:meth:`saved_parents`): the initial population and the population before every later
+    selection -- all of them but the final one.
+    """
+
+    def __init__(self, space: SearchSpace, seeding: str, pop_size: int, seed: int, profile: Any):
         from pymoo.algorithms.moo.nsga2 import NSGA2
         from pymoo.core.termination import NoTermination
 
@@ -151,13 +156,14 @@ class _NSGA2Proposer:
         self.pop_size = pop_size
         self._told: Sequence[Case] = ()
         self._infills = None
+        self._saved: set[int] = set()
         self._problem = WPgenProblem(space, self._cases_told)
         self._algorithm = NSGA2(
             pop_size=pop_size,
-            sampling=WaypointSampling(space, seeding),
+            sampling=WaypointSampling(space, seeding, profile.seeding),
             crossover=WaypointSBX(space),
             mutation=WaypointPM(space),
-            eliminate_duplicates=True,
+            eliminate_duplicates=profile.eliminate_duplicates,
         )
         self._algorithm.setup(self._problem, termination=NoTermination(), seed=seed, verbose=False)
 
@@ -186,10 +192,19 @@ class _NSGA2Proposer:
         finally:
             self._told = ()
         infills.set("case", np.arange(first, first + len(infills)))
+        parents = self._algorithm.pop
+        initial = parents is None or len(parents) == 0
+        if not initial:                             # saved before this selection (WPgen.m l.30)
+            self._saved.update(int(i) for i in parents.get("case"))
         self._algorithm.tell(infills=infills)
+        if initial:                                 # the initial population (WPgen.m l.23)
+            self._saved.update(int(i) for i in self._algorithm.pop.get("case"))
 
     def final_population(self, recorder: _Recorder) -> tuple[int, ...]:
         return tuple(int(i) for i in self._algorithm.pop.get("case"))
+
+    def saved_parents(self, recorder: _Recorder) -> tuple[int, ...]:
+        return tuple(sorted(self._saved))
 
 
 class _RandomProposer:
@@ -209,6 +224,9 @@ class _RandomProposer:
     def final_population(self, recorder: _Recorder) -> tuple[int, ...]:
         return tuple(recorder.front)
 
+    def saved_parents(self, recorder: _Recorder) -> tuple[int, ...]:
+        return tuple(range(len(recorder.cases)))        # every batch is saved (RandomSearchPopulation.m)
+
 
 class _Run:
     """One search being driven: its request, its evaluation task, its proposer and its cases."""
@@ -222,7 +240,7 @@ class _Run:
         self.recorder = _Recorder(self.budget, request.progress, start)
         seeding = approaches.get(self.strategy).seeding          # None: the random-search baseline
         self.proposer = (_RandomProposer(self.space, self.pop_size, self.seed) if seeding is None
-                         else _NSGA2Proposer(self.space, seeding, self.pop_size, self.seed))
+                         else _NSGA2Proposer(self.space, seeding, self.pop_size, self.seed, request.profile))
         self._pending: np.ndarray | None = None
 
     @property
@@ -249,10 +267,17 @@ class _Run:
 
     def unclassified_members(self) -> list[int]:
         """Indices of the cases ``classify_cases="front"`` classifies after the search: the
-        (non-diverged) cases on the front of every evaluation and in the final population."""
+        (non-diverged) cases on the front of every evaluation, in the final population and, for a
+        profile that reads it, on the front of the saved parent populations."""
         if self.classify != "front":
             return []
         members = set(self.recorder.front) | set(self.proposer.final_population(self.recorder))
+        if self.request.profile.front == "saved-parents":
+            saved = list(self.proposer.saved_parents(self.recorder))
+            cases = self.recorder.cases
+            members |= {saved[k] for k in non_dominated([cases[i].dist for i in saved],
+                                                         [cases[i].unstable for i in saved],
+                                                         [not cases[i].diverged for i in saved])}
         return sorted(i for i in members if not self.recorder.cases[i].diverged)
 
     def result(self, timing: Mapping[str, Any]) -> SearchResult:
@@ -266,6 +291,7 @@ class _Run:
             plan=self.space.plan,
             cases=tuple(recorder.cases),
             final_population=self.proposer.final_population(recorder),
+            saved_parents=self.proposer.saved_parents(recorder),
             settings=_settings(self.vessel, self.space, self.strategy, request.classifier,
                                request.unstable_denominator, request.profile, list(request.modified),
                                request.classify),
@@ -521,7 +547,8 @@ def _settings(vessel: Vessel, space: SearchSpace, strategy: str, classifier: Cla
             "mutation": "polynomial, infeasible mutations not applied",
             "pm_eta": PM_ETA, "pm_prob_var": 1.0 / space.n_var,
             "selection": "binary tournament (rank, crowding)",
-            "eliminate_duplicates": True,
+            "eliminate_duplicates": profile.eliminate_duplicates,
+            "seeding": profile.seeding,
         },
         "classifier": classifier.to_dict(),
         "unstable_denominator": unstable_denominator,

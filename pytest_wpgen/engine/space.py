@@ -157,9 +157,19 @@ class SearchSpace:
 
     @property
     def max_distance(self) -> float:
-        """The largest fit_distWPs (m) an individual of this space can have (farthest box corner)."""
-        o = self.origin
-        return float(np.sqrt(np.sum(np.maximum(o - self.lower, self.upper - o) ** 2)))
+        """The largest fit_distWPs (m, eq. 1's Euclidean form) an individual of this space can have
+        (farthest box corner)."""
+        return self.largest_distance("euclidean")
+
+    def largest_distance(self, form: str = "euclidean") -> float:
+        """The largest fit_distWPs (m) in ``form`` (:data:`~pytest_wpgen.engine.fitness.DISTANCE_FORMS`)
+        an individual of this space can have: every waypoint at its box's farthest corner."""
+        reach = np.maximum(self.origin - self.lower, self.upper - self.origin)
+        if form == "euclidean":
+            return float(np.sqrt(np.sum(reach ** 2)))
+        if form == "sum":
+            return float(np.sum(np.sqrt(np.sum(reach.reshape(-1, self.dim) ** 2, axis=1))))
+        raise ValueError(f"unknown fit_distWPs form {form!r}; known: euclidean, sum")
 
     # ---- encoding ---------------------------------------------------------------
     def encode(self, waypoints: Any) -> np.ndarray:

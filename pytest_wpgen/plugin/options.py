@@ -207,7 +207,8 @@ class Settings:
         "--wpgen-empty", "a marked test whose search gave no case to check: 'fail' (default) or 'skip'; never a pass",
         "fail|skip", _choice(lambda: EMPTY_CHOICES, "fail"))
     profile: str = option(
-        "--wpgen-profile", "the reading of the method: 'paper' (default) or 'authors-code' (pytest_wpgen.profiles)",
+        "--wpgen-profile", "the reading of the method: 'paper' (default), 'authors-code' or 'authors-objectives' "
+        "(pytest_wpgen.profiles)",
         # profiles.DEFAULT, written out: this module is read at every session's start and stays light
         # (pytest_wpgen.profiles imports the classifier); tests/test_profiles.py holds the two equal
         "NAME", _choice(lambda: _profiles().names(), "paper"))
