@@ -565,3 +565,19 @@ def test_workers_read_a_scheduler_address_as_wpgen_search_does(monkeypatch, tmp_
                               "--out", str(tmp_path)])
     assert commands.experiment_command(args, io.StringIO(), err) == 2
     assert "name two clusters" in err.getvalue()
+
+
+def test_a_run_made_under_an_earlier_reading_of_its_profile_is_made_again(campaign, tmp_path):
+    # the finding: a campaign checked a run file's profile by name only, so resuming after the
+    # authors-code profile began to follow their seeding and front would have kept the old runs
+    folder = tmp_path / "c"
+    shutil.copytree(campaign, folder)
+    task = CampaignSpec(runs=2, **TINY).tasks()[0]
+    data = json.loads((folder / task.relpath).read_text())
+    data["settings"]["profile"]["seeding"] = "plan-mutants"         # another reading, the same name
+    (folder / task.relpath).write_text(json.dumps(data))
+    ok, why = finished_result(task, folder / task.relpath)
+    assert not ok and "made under an earlier reading of profile 'paper' (seeding differ" in why
+    data["settings"]["profile"].pop("seeding")                      # a file from before the field: its default
+    (folder / task.relpath).write_text(json.dumps(data))
+    assert finished_result(task, folder / task.relpath)[0]

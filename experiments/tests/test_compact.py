@@ -38,6 +38,21 @@ def test_a_compact_result_keeps_both_fronts_and_round_trips(searched):
     assert len(json.dumps(compact.to_dict())) < len(json.dumps(res.to_dict())) / 2
 
 
+def test_a_compact_result_keeps_the_saved_parents_front_and_the_extremes(searched):
+    res, compact = searched
+    saved = [c.waypoints for c in compact.front_of("saved-parents")]
+    assert saved == [res.cases[i].waypoints for i in res.front_indices_of("saved-parents")] and saved
+    alive = [c for c in res.cases if not c.diverged]
+    assert compact.extremes["all"] == (max(c.dist for c in alive), max(c.unstable for c in alive))
+    parents = [res.cases[i] for i in res.saved_parents if not res.cases[i].diverged]
+    assert compact.extremes["saved-parents"] == (max(c.dist for c in parents), max(c.unstable for c in parents))
+    again = CompactResult.from_dict(json.loads(json.dumps(compact.to_dict())))
+    assert again.saved_parents_front == compact.saved_parents_front and again.extremes == compact.extremes
+    older = {k: v for k, v in compact.to_dict().items() if k not in ("saved_parents_front", "extremes")}
+    with pytest.raises(ValueError, match="made before the saved parent populations' front was kept"):
+        CompactResult.from_dict(older).front_of("saved-parents")
+
+
 def test_a_compact_file_keeps_every_bit_of_the_waypoints(searched, tmp_path):
     # a plan grazing a switching circle near T_final flips on the 11th digit (NPS AUV, campaign run 24)
     res, compact = searched
@@ -50,7 +65,7 @@ def test_a_compact_file_keeps_every_bit_of_the_waypoints(searched, tmp_path):
 def test_the_members_are_classified_under_every_profile_by_re_simulation(searched):
     res, compact = searched
     remus = profiles.get("paper").vessel_for(vessels.get("remus100"))
-    assert set(compact.classes) == {"paper", "authors-code", "run"}
+    assert set(compact.classes) == {"paper", "authors-code", "authors-objectives", "run"}
     for k, case in enumerate(compact.members):
         traj = remus.simulate(case.waypoints, stop_at_last_waypoint=False)
         for name in profiles.names():
@@ -170,7 +185,7 @@ def test_the_runs_of_a_second_profile_get_their_own_hv_rq1_rq2_and_rq3_tables(tm
     assert run_campaign(spec, tmp_path / "c").complete
     summary = write_report(tmp_path / "c", tmp_path / "r")
     page = (summary.out / "report.md").read_text()
-    assert "## The runs under the authors-code profile (final-population front)" in page
+    assert "## The runs under the authors-code profile (saved-parents front)" in page
     for table in ("hypervolume", "rq1_rq2", "rq3_subpaths", "rq3_unique_paths", "runs"):
         assert (summary.out / "tables" / f"authors-code_runs__{table}.csv").is_file()
     own = (summary.out / "tables" / "authors-code_runs__rq1_rq2.md").read_text()

@@ -33,3 +33,14 @@ def test_runs_without_a_front_take_no_part():
     assert cluster_edge([-np.inf, 1.0, 2.0, 10.0]) == 10.0
     assert cluster_edge([-np.inf, 10.0]) is None
     assert cluster_edge([]) is None
+
+
+def test_a_reading_within_five_points_is_called_agreeing_not_a_cause():
+    # the audit: "the reading ... explains the difference" claimed a cause where only agreement was shown
+    from wpgen_experiments.sidebyside import Reading, _rq3_reason
+
+    close, far = Reading("ours: a", (), "runs under a"), Reading("ours: b", (), "runs under b")
+    text = _rq3_reason([(far, 30.0), (close, 22.0)], 20.0, lambda reading: None, "%")
+    assert text == "ours: b 30.0% vs 20.0%; within 5 points: ours: a (runs under a) -- a reading that agrees, " \
+                   "not a cause shown"
+    assert "explain" not in text

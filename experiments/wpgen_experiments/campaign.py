@@ -302,9 +302,15 @@ def finished_result(task: CampaignTask, path: str | os.PathLike) -> tuple[bool, 
     expected = {"vessel": task.vessel, "strategy": task.approach, "seed": task.seed, "budget": task.budget,
                 "pop_size": task.pop_size}
     wrong = [f"{k} {data.get(k)!r} (expected {v!r})" for k, v in expected.items() if data.get(k) != v]
-    profile = ((data.get("settings") or {}).get("profile") or {}).get("name", "paper")
+    saved_profile = (data.get("settings") or {}).get("profile") or {}
+    profile = saved_profile.get("name", "paper") if isinstance(saved_profile, dict) else None
     if profile != task.profile:
         wrong.append(f"profile {profile!r} (expected {task.profile!r})")
+    else:
+        changed = _changed_profile_fields(saved_profile, task.profile)
+        if changed:
+            return False, (f"made under an earlier reading of profile {task.profile!r} "
+                           f"({', '.join(changed)} differ from the profile's now)")
     if wrong:
         return False, "belongs to another task: " + ", ".join(wrong)
     cases = data.get("cases")
@@ -319,6 +325,20 @@ def finished_result(task: CampaignTask, path: str | os.PathLike) -> tuple[bool, 
     except ValueError as exc:
         return False, str(exc)
     return True, ""
+
+
+def _changed_profile_fields(saved: Mapping[str, Any], name: str) -> list[str]:
+    """The fields of the registered profile ``name`` that a run file's saved profile does not have
+    (a field the file predates counts at its default): a profile's definition may change between
+    sessions of a campaign, and a run made under the earlier one is not a run of the profile now."""
+    from pytest_wpgen import profiles
+    from pytest_wpgen.engine.request import profile_from_settings
+
+    if name not in profiles.names():
+        return []
+    now = profiles.get(name).to_dict()
+    then = profile_from_settings({"profile": dict(saved)}).to_dict()
+    return sorted(k for k in now if k not in ("name", "description") and then.get(k) != now[k])
 
 
 # ---- backends --------------------------------------------------------------------------

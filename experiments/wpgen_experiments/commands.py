@@ -101,7 +101,8 @@ def add_subcommands(subparsers: Any) -> None:
                      help="run the tasks on this dask.distributed scheduler (tcp://host:8786) instead")
     exp.add_argument("--profile", type=name_list("profile", _profile_names), default=(profiles.DEFAULT,),
                      metavar="NAME[,NAME]",
-                     help="the profile(s) every search runs under: paper (default), authors-code, or both")
+                     help=f"the profile(s) every search runs under, comma-separated: {', '.join(profiles.names())} "
+                          f"(default: {profiles.DEFAULT})")
     exp.add_argument("--result-form", choices=("compact", "full"), default="compact",
                      help="compact result files (the fronts, their classes under every profile, the convergence; "
                           "small enough to commit; default) or full ones (every case)")

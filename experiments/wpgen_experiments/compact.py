@@ -5,9 +5,14 @@ each, ~9 MB per 10,000-evaluation run).  The report needs far less: the cases
 on the run's two fronts (the archive's and PlatEMO's final population's) and
 how the search converged.  :func:`compact_result` keeps
 
-* ``members``: every case of the archive front and of the final population
-  (with their index among the run's evaluations), summaries as in the full form;
-* ``archive_front`` / ``final_population`` / ``final_front``: positions in ``members``;
+* ``members``: every case of the archive front, of the final population and of the
+  front of the saved parent populations (with their index among the run's evaluations),
+  summaries as in the full form;
+* ``archive_front`` / ``final_population`` / ``final_front`` / ``saved_parents_front``:
+  positions in ``members`` (``saved_parents_front`` is None in files made before it was kept);
+* ``extremes``: the largest fit_distWPs and fit_unstable over every evaluation and over the
+  saved parent populations (the authors' hypervolume divides by the largest of all saved
+  individuals), None in older files;
 * ``classes``: the members' leg classes under every registered profile's
   classifier (and the run's own), from re-simulating them — the objectives do
   not depend on the classifier, so one campaign answers RQ3 under every profile;
@@ -183,9 +188,12 @@ class CompactResult:
     n_diverged: int
     settings: Mapping[str, Any]
     timing: Mapping[str, Any] = field(default_factory=dict, compare=False)
+    saved_parents_front: tuple[int, ...] | None = None
+    extremes: Mapping[str, tuple[float, float]] | None = None
 
     def front_of(self, kind: str) -> tuple[Any, ...]:
-        """The cases of the ``"archive"`` or ``"final-population"`` front (by increasing dist)."""
+        """The cases of the ``"archive"``, ``"final-population"`` or ``"saved-parents"`` front
+        (by increasing dist)."""
         return tuple(self.members[i] for i in self._positions(kind))
 
     def classes_of(self, kind: str, profile: str) -> tuple[tuple[str, ...], ...]:
@@ -199,7 +207,12 @@ class CompactResult:
             return self.archive_front
         if kind == "final-population":
             return self.final_front
-        raise ValueError(f"unknown front {kind!r}; known: final-population, archive")
+        if kind == "saved-parents":
+            if self.saved_parents_front is None:
+                raise ValueError("this compact result was made before the saved parent populations' front was "
+                                 "kept: its saved-parents front is unknown")
+            return self.saved_parents_front
+        raise ValueError(f"unknown front {kind!r}; known: final-population, archive, saved-parents")
 
     def to_dict(self) -> dict[str, Any]:
         """JSON-ready content."""
@@ -211,6 +224,8 @@ class CompactResult:
             "members": [_lean_case(c) for c in self.members], "member_index": list(self.member_index),
             "archive_front": list(self.archive_front), "final_population": list(self.final_population),
             "final_front": list(self.final_front),
+            **({} if self.saved_parents_front is None else {"saved_parents_front": list(self.saved_parents_front)}),
+            **({} if self.extremes is None else {"extremes": {k: list(v) for k, v in self.extremes.items()}}),
             "classes": {k: ["".join(x[0].upper() for x in t) for t in v] for k, v in self.classes.items()},
             "history_frame": dict(self.history_frame), "history": dict(self.history),
         }
@@ -240,6 +255,10 @@ class CompactResult:
             history=dict(data["history"]), history_frame=dict(data["history_frame"]),
             n_evaluations=int(data["n_evaluations"]), n_diverged=int(data["n_diverged"]),
             settings=dict(data["settings"]), timing=dict(data.get("timing") or {}),
+            saved_parents_front=None if data.get("saved_parents_front") is None
+            else tuple(int(i) for i in data["saved_parents_front"]),
+            extremes=None if data.get("extremes") is None
+            else {str(k): (float(v[0]), float(v[1])) for k, v in data["extremes"].items()},
         )
 
     def save(self, path: str | os.PathLike) -> Path:
@@ -283,7 +302,8 @@ def compact_result(result: Any, vessel: Any = None, profile_names: Sequence[str]
     archive = list(result.archive_front_indices)
     final_pop = list(result.final_population)
     final_front = list(result.final_front_indices)
-    index = sorted(set(archive) | set(final_pop))
+    saved_front = list(result.front_indices_of("saved-parents")) if result.saved_parents else None
+    index = sorted(set(archive) | set(final_pop) | set(saved_front or ()))
     where = {case_index: k for k, case_index in enumerate(index)}
     cases = [result.cases[i] for i in index]
     classes = member_classes(vessel, cases, result.settings, profile_names)
@@ -298,7 +318,22 @@ def compact_result(result: Any, vessel: Any = None, profile_names: Sequence[str]
         history=convergence_history(result.cases, result.pop_size, frame), history_frame=frame,
         n_evaluations=result.n_evaluations, n_diverged=sum(bool(c.diverged) for c in result.cases),
         settings=dict(result.settings), timing=dict(result.timing),
+        saved_parents_front=None if saved_front is None else tuple(where[i] for i in saved_front),
+        extremes=_extremes(result),
     )
+
+
+def _extremes(result: Any) -> dict[str, tuple[float, float]]:
+    """(largest fit_distWPs, largest fit_unstable) over the non-diverged cases of every evaluation
+    (``"all"``) and of the saved parent populations (``"saved-parents"``, when recorded)."""
+    def largest(indices: Sequence[int]) -> tuple[float, float]:
+        alive = [result.cases[i] for i in indices if not result.cases[i].diverged]
+        return (max((c.dist for c in alive), default=0.0), max((c.unstable for c in alive), default=0.0))
+
+    out = {"all": largest(range(len(result.cases)))}
+    if result.saved_parents:
+        out["saved-parents"] = largest(result.saved_parents)
+    return out
 
 
 @dataclass(frozen=True)

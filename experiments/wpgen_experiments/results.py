@@ -89,14 +89,22 @@ class RunSummary:
     classes: Mapping[tuple[str, str], tuple[tuple[str, ...], ...]] = field(repr=False, default_factory=dict)
     history: Mapping[str, Any] = field(repr=False, default_factory=dict)
     result_form: str = "full"
+    saved_parents_front: tuple[Any, ...] | None = field(repr=False, default=None)
+    extremes: Mapping[str, tuple[float, float]] | None = field(repr=False, default=None)
 
     def front_of(self, kind: str) -> tuple[Any, ...]:
-        """The ``"archive"`` or ``"final-population"`` front."""
+        """The ``"archive"``, ``"final-population"`` or ``"saved-parents"`` front (``ValueError`` for
+        the last in a file made before it was kept)."""
         if kind == "archive":
             return self.front
         if kind == "final-population":
             return self.final_front
-        raise ValueError(f"unknown front {kind!r}; known: final-population, archive")
+        if kind == "saved-parents":
+            if self.saved_parents_front is None:
+                raise ValueError(f"{self.file}: made before the saved parent populations were recorded: "
+                                 f"its saved-parents front is unknown")
+            return self.saved_parents_front
+        raise ValueError(f"unknown front {kind!r}; known: final-population, archive, saved-parents")
 
     def points_of(self, kind: str) -> np.ndarray:
         """(k, 2) minimisation-form objectives of the ``kind`` front."""
@@ -192,14 +200,16 @@ def _summary(file: str, *, vessel: str, approach: str, seed: int, budget: int, p
              front: tuple[Any, ...], n_cases: int, n_diverged: int, settings: Mapping[str, Any],
              timing: Mapping[str, Any], final_front: tuple[Any, ...] = (),
              classes: Mapping[tuple[str, str], tuple] | None = None, history: Mapping[str, Any] | None = None,
-             result_form: str = "full") -> RunSummary:
+             result_form: str = "full", saved_parents_front: tuple[Any, ...] | None = None,
+             extremes: Mapping[str, tuple[float, float]] | None = None) -> RunSummary:
     vessel, approach = file_name_part("vessel", vessel), file_name_part("strategy", approach)   # they name files
     settings = dict(settings)
     profile = str((settings.get("profile") or {}).get("name", "paper"))
     if classes is None:
         classes = {}
-    classes = {**{("archive", "run"): tuple(tuple(c.leg_classes) for c in front),
-                  ("final-population", "run"): tuple(tuple(c.leg_classes) for c in final_front)}, **classes}
+    own = {("archive", "run"): front, ("final-population", "run"): final_front,
+           **({} if saved_parents_front is None else {("saved-parents", "run"): saved_parents_front})}
+    classes = {**{k: tuple(tuple(c.leg_classes) for c in cases) for k, cases in own.items()}, **classes}
     classes = {k: v for k, v in classes.items() if all(len(t) for t in v)}       # unclassified cases: not stored
     shared = _signature({**settings, "budget": budget, "pop_size": pop_size, "plan": plan.tolist()},
                         None, _PER_APPROACH_KEYS + _IGNORED_KEYS)
@@ -214,6 +224,7 @@ def _summary(file: str, *, vessel: str, approach: str, seed: int, budget: int, p
         searches=int(searches) if isinstance(searches, int) and searches >= 1 else 1, plan=plan, settings=settings, shared_settings=shared, approach_settings=per_approach,
         profile=profile, final_front=tuple(final_front), classes=classes, history=dict(history or {}),
         result_form=result_form,
+        saved_parents_front=None if saved_parents_front is None else tuple(saved_parents_front), extremes=extremes,
     )
 
 
@@ -224,17 +235,20 @@ def summarise_result(result: Any, file: str) -> RunSummary:
     return _summary(file, vessel=result.vessel, approach=result.strategy, seed=result.seed, budget=result.budget,
                     pop_size=result.pop_size, plan=result.plan, front=tuple(result.archive_front),
                     n_cases=result.n_evaluations, n_diverged=sum(bool(c.diverged) for c in result.cases),
-                    settings=result.settings, timing=result.timing, final_front=tuple(result.final_front))
+                    settings=result.settings, timing=result.timing, final_front=tuple(result.final_front),
+                    saved_parents_front=result.front_of("saved-parents") if result.saved_parents else None)
 
 
 def _compact_summary(result: Any, file: str) -> RunSummary:
-    classes = {(kind, name): result.classes_of(kind, name)
-               for kind in ("archive", "final-population") for name in result.classes}
+    kinds = ("archive", "final-population") + (() if result.saved_parents_front is None else ("saved-parents",))
+    classes = {(kind, name): result.classes_of(kind, name) for kind in kinds for name in result.classes}
     return _summary(file, vessel=result.vessel, approach=result.strategy, seed=result.seed, budget=result.budget,
                     pop_size=result.pop_size, plan=result.plan, front=result.front_of("archive"),
                     n_cases=result.n_evaluations, n_diverged=result.n_diverged, settings=result.settings,
                     timing=result.timing, final_front=result.front_of("final-population"), classes=classes,
-                    history=result.history, result_form="compact")
+                    history=result.history, result_form="compact",
+                    saved_parents_front=None if result.saved_parents_front is None else result.front_of("saved-parents"),
+                    extremes=result.extremes)
 
 
 def summarise_result_json(data: Mapping[str, Any], file: str) -> RunSummary:
@@ -262,20 +276,26 @@ def summarise_result_json(data: Mapping[str, Any], file: str) -> RunSummary:
                          dtype=np.int64)                   # an incomplete file is reported as such later
     final = [int(final_pop[k]) for k in non_dominated(dist[final_pop], unstable[final_pop], ~diverged[final_pop])] \
         if final_pop.size else []
+    saved = np.array([int(i) for i in data.get("saved_parents", []) if 0 <= int(i) < len(cases)], dtype=np.int64)
+    saved_front = [int(saved[k]) for k in non_dominated(dist[saved], unstable[saved], ~diverged[saved])] \
+        if saved.size else None
     classes: dict[tuple[str, str], tuple] = {}
     stored = data.get("member_classes")
     if isinstance(stored, dict):                        # written by a campaign: the members under every profile
         letters = {"S": "stable", "U": "unstable", "M": "missing"}
         where = {int(i): k for k, i in enumerate(data["member_index"])}
         for name, types in stored.items():
-            for kind, indices in (("archive", archive), ("final-population", final)):
-                classes[(kind, name)] = tuple(tuple(letters[ch] for ch in types[where[i]]) for i in indices)
+            for kind, indices in (("archive", archive), ("final-population", final), ("saved-parents", saved_front)):
+                if indices is not None and all(i in where for i in indices):
+                    classes[(kind, name)] = tuple(tuple(letters[ch] for ch in types[where[i]]) for i in indices)
     return _summary(file, vessel=str(data["vessel"]), approach=str(data["strategy"]), seed=int(data["seed"]),
                     budget=int(data["budget"]), pop_size=int(data["pop_size"]), plan=Waypoints(data["plan"]),
                     front=tuple(Case.from_dict(cases[i]) for i in archive), n_cases=len(cases),
                     n_diverged=int(diverged.sum()), settings=dict(data["settings"]),
                     timing=dict(data.get("timing") or {}), final_front=tuple(Case.from_dict(cases[i]) for i in final),
-                    classes=classes)
+                    classes=classes,
+                    saved_parents_front=None if saved_front is None else tuple(Case.from_dict(cases[i])
+                                                                               for i in saved_front))
 
 
 def read_result_json(data: Mapping[str, Any], file: str) -> RunSummary:

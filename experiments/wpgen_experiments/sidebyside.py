@@ -178,8 +178,9 @@ def _rq3_reason(values: Sequence[tuple[Reading, float | None]], target: float, v
     close = [r for r, v in present if abs(v - target) <= AGREEMENT_POINTS]
     shown = ", ".join(f"{r.label} {v:.1f}{unit}" for r, v in off)
     if close:
-        return (f"{shown} vs {target:.1f}{unit}; {', '.join(r.label for r in close)} agrees: the reading "
-                f"({close[0].how}) explains the difference")
+        within = ", ".join(r.label for r in close)
+        return (f"{shown} vs {target:.1f}{unit}; within {AGREEMENT_POINTS:g} points: {within} "
+                f"({close[0].how}) -- a reading that agrees, not a cause shown")
     return f"{shown} vs {target:.1f}{unit}; no reading agrees; {_design(vr_of(off[0][0]))}"
 
 
