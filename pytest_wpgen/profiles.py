@@ -55,6 +55,7 @@ from typing import Any
 
 from .engine.fitness import DISTANCE_FORMS, MIN_SPAN, UNSTABLE_DENOMINATORS
 from .engine.classify import LEG_SPLITS, PEAK_RULES, SIGNALS, ClassifierSettings
+from .engine.hypervolume import HV_NORMALISATIONS
 from .engine.seeding import SEEDING_FORMS
 
 __all__ = ["FRONTS", "DEPTH_BOUNDS", "SEEDING_FORMS", "DEFAULT", "Profile", "PAPER", "AUTHORS_CODE",
@@ -71,6 +72,10 @@ FRONTS = ("final-population", "archive", "saved-parents")
 DEPTH_BOUNDS = ("plan-delta", "surface")
 #: The profile used when none is named.
 DEFAULT = "paper"
+#: The fields that say how a search's results are read (which front, how its hypervolume is
+#: normalised), not how it searches: a run made before one of them changed is still a run of
+#: the profile.
+READING_FIELDS = ("front", "hypervolume")
 
 
 @dataclass(frozen=True)
@@ -89,6 +94,8 @@ class Profile:
     seeding : how seeded individuals are drawn, one of :data:`SEEDING_FORMS`.
     eliminate_duplicates : NSGA-II drops offspring equal to a member (pymoo's choice; the
         authors' code keeps them).
+    hypervolume : how a campaign's hypervolumes are normalised, one of
+        :data:`~pytest_wpgen.engine.hypervolume.HV_NORMALISATIONS`.
     depth_bounds : one of :data:`DEPTH_BOUNDS`.
     depth_rating : clip the searched depth to the vessel's rating (``max_depth``,
         e.g. the Remus 100's 100 m) and refuse deeper plans; off: search the
@@ -113,6 +120,7 @@ class Profile:
     distance: str = "euclidean"
     seeding: str = "algorithm-1"
     eliminate_duplicates: bool = True
+    hypervolume: str = "platemo"
 
     def __post_init__(self) -> None:
         if not isinstance(self.name, str) or not self.name.strip():
@@ -125,6 +133,7 @@ class Profile:
                                     (self.front, FRONTS, "front"),
                                     (self.distance, DISTANCE_FORMS, "fit_distWPs form"),
                                     (self.seeding, SEEDING_FORMS, "seeding"),
+                                    (self.hypervolume, HV_NORMALISATIONS, "hypervolume normalisation"),
                                     (self.peak_rule, PEAK_RULES, "peak rule"),
                                     (self.leg_split, LEG_SPLITS, "leg split")):
             if choice not in known:
@@ -215,11 +224,13 @@ AUTHORS_CODE = AUTHORS_OBJECTIVES.replace(
     description="the authors' MATLAB code: Mariner surge/sway, threshold 0.01, raw xcorr, peaks minus lag 0, "
                 "legs ended by the first sample within R_switch, switch-position denominator (spans floored at "
                 "1 m), fit_distWPs summed over waypoints, depth in [0, z+Δ]; seeds are the plan with 1-4 "
-                "U(-5, 5) m changes, duplicates kept, the front of the saved parent populations",
+                "U(-5, 5) m changes, duplicates kept, the front of the saved parent populations, hypervolumes "
+                "divided by the largest saved values",
     distance="sum",
     seeding="plan-mutants",
     eliminate_duplicates=False,
     front="saved-parents",
+    hypervolume="ratio-to-max",
 )
 
 _REGISTRY: Mapping[str, Profile] = MappingProxyType({p.name: p for p in (PAPER, AUTHORS_CODE, AUTHORS_OBJECTIVES)})

@@ -121,3 +121,16 @@ def test_normalisation_refuses_inconsistent_bounds():
         CampaignNormalisation(ideal=(1.0, 0.0), nadir=(0.0, 1.0))
     with pytest.raises(ValueError, match="margin"):
         CampaignNormalisation(ideal=(0.0, 0.0), nadir=(1.0, 1.0), margin=0.5)
+
+
+def test_the_authors_normalisation_divides_by_the_largest_values():
+    # calculateHV.m: points (1 - f/F, d/D), reference (1, 1), F and D the largest saved values, no margin
+    from pytest_wpgen.engine.hypervolume import ratio_to_max_normalisation
+
+    norm = ratio_to_max_normalisation(800.0, 20.0)
+    np.testing.assert_allclose(norm.normalise(minimisation_form([200.0, 0.0], [5.0, 20.0])),
+                               [[0.25, 0.75], [0.0, 0.0]])
+    assert norm.hypervolume(minimisation_form([0.0], [20.0])) == pytest.approx(1.0)     # the ideal corner
+    assert norm.hypervolume(minimisation_form([400.0], [10.0])) == pytest.approx(0.25)
+    with pytest.raises(ValueError, match="positive and finite"):
+        ratio_to_max_normalisation(800.0, float("inf"))

@@ -581,3 +581,6 @@ def test_a_run_made_under_an_earlier_reading_of_its_profile_is_made_again(campai
     data["settings"]["profile"].pop("seeding")                      # a file from before the field: its default
     (folder / task.relpath).write_text(json.dumps(data))
     assert finished_result(task, folder / task.relpath)[0]
+    data["settings"]["profile"]["hypervolume"] = "ratio-to-max"      # how results are read: the run stands
+    (folder / task.relpath).write_text(json.dumps(data))
+    assert finished_result(task, folder / task.relpath)[0]

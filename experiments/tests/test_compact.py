@@ -186,6 +186,8 @@ def test_the_runs_of_a_second_profile_get_their_own_hv_rq1_rq2_and_rq3_tables(tm
     summary = write_report(tmp_path / "c", tmp_path / "r")
     page = (summary.out / "report.md").read_text()
     assert "## The runs under the authors-code profile (saved-parents front)" in page
+    # their hypervolume: divided by the largest saved values, not PlatEMO's min-max x 1.1
+    assert "the authors' calculateHV.m: each point divided by the largest fit_distWPs D" in page
     for table in ("hypervolume", "rq1_rq2", "rq3_subpaths", "rq3_unique_paths", "runs"):
         assert (summary.out / "tables" / f"authors-code_runs__{table}.csv").is_file()
     own = (summary.out / "tables" / "authors-code_runs__rq1_rq2.md").read_text()

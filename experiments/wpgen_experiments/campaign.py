@@ -330,7 +330,9 @@ def finished_result(task: CampaignTask, path: str | os.PathLike) -> tuple[bool, 
 def _changed_profile_fields(saved: Mapping[str, Any], name: str) -> list[str]:
     """The fields of the registered profile ``name`` that a run file's saved profile does not have
     (a field the file predates counts at its default): a profile's definition may change between
-    sessions of a campaign, and a run made under the earlier one is not a run of the profile now."""
+    sessions of a campaign, and a run made under the earlier one is not a run of the profile now.
+    The fields that only say how results are read (:data:`~pytest_wpgen.profiles.READING_FIELDS`)
+    do not count."""
     from pytest_wpgen import profiles
     from pytest_wpgen.engine.request import profile_from_settings
 
@@ -338,7 +340,8 @@ def _changed_profile_fields(saved: Mapping[str, Any], name: str) -> list[str]:
         return []
     now = profiles.get(name).to_dict()
     then = profile_from_settings({"profile": dict(saved)}).to_dict()
-    return sorted(k for k in now if k not in ("name", "description") and then.get(k) != now[k])
+    ignored = ("name", "description", *profiles.READING_FIELDS)
+    return sorted(k for k in now if k not in ignored and then.get(k) != now[k])
 
 
 # ---- backends --------------------------------------------------------------------------

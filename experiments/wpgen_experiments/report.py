@@ -224,8 +224,11 @@ def _campaign_section(data: CampaignData) -> list[str]:
 
 
 def _normalisation_lines(results: Sequence[VesselResults]) -> list[str]:
-    lines = ["Normalisation per vessel (minimisation form f = (fit_distWPs, −fit_unstable); ideal and nadir "
-             "over the fronts of all runs and approaches):", ""]
+    ratio = any(vr.normalisation.kind == "ratio-to-max" for vr in results)
+    lines = ["Normalisation per vessel (minimisation form f = (fit_distWPs, −fit_unstable); " +
+             ("the authors' calculateHV.m: each point divided by the largest fit_distWPs D and fit_unstable F "
+              "of every saved individual of all runs and approaches, (d/D, 1 − f/F), no margin):" if ratio else
+              "ideal and nadir over the fronts of all runs and approaches, ×1.1 as PlatEMO's HV):"), ""]
     for vr in results:
         n = vr.normalisation
         ref = n.reference_objectives

@@ -18,13 +18,13 @@ members' re-classification a compact result stores) or the run's own.
 from __future__ import annotations
 
 import itertools
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 
 import numpy as np
 
 from pytest_wpgen.engine import approaches
-from pytest_wpgen.engine.hypervolume import CampaignNormalisation, campaign_normalisation
+from pytest_wpgen.engine.hypervolume import CampaignNormalisation, campaign_normalisation, ratio_to_max_normalisation
 from .pathtypes import SubpathShares, max_path_types, mean_shares, subpath_shares, unique_path_percentage
 from .results import CampaignData, RunSummary
 from .statistics import ALPHA, Comparison, compare
@@ -92,7 +92,7 @@ def analyse_vessel(data: CampaignData, vessel: str, alpha: float = ALPHA, front:
     sizes = {r.n_waypoints for r in all_runs}
     if len(sizes) != 1:  # pragma: no cover - excluded by the settings check (same plan)
         raise ValueError(f"the {vessel} runs have plans of different sizes: {sorted(sizes)}")
-    norm = campaign_normalisation([r.points_of(front) for r in all_runs])
+    norm = _normalisation(all_runs, front)
     hv = {a: np.array([norm.hypervolume(r.points_of(front)) for r in runs[a]]) for a in approaches}
     comparisons = tuple(compare(a, hv[a], b, hv[b], alpha) for a, b in PAIRS if a in hv and b in hv)
     n = sizes.pop()
@@ -107,6 +107,22 @@ def analyse_vessel(data: CampaignData, vessel: str, alpha: float = ALPHA, front:
     return VesselResults(vessel=vessel, n_waypoints=n, normalisation=norm, approaches=approaches, runs=runs,
                          hv=hv, comparisons=comparisons, shares=shares, unique=unique, unique_counts=counts,
                          front=front, classifier=classifier, profile=profile)
+
+
+def _normalisation(runs: Sequence[RunSummary], front: str) -> CampaignNormalisation:
+    """The hypervolume normalisation of one vessel's runs, as their profile reads them
+    (``Profile.hypervolume``, as the runs recorded it): PlatEMO's min-max over the ``front``
+    fronts, or the authors' ratio to the largest values of every saved individual."""
+    from pytest_wpgen.engine.request import profile_from_settings
+
+    if profile_from_settings(runs[0].settings).hypervolume == "platemo":
+        return campaign_normalisation([r.points_of(front) for r in runs])
+    lacking = [r.file for r in runs if not r.extremes]
+    if lacking:
+        raise ValueError(f"{lacking[0]}: made before the largest objectives were kept, so the authors' "
+                         f"hypervolume normalisation (ratio to the largest saved values) is unknown")
+    largest = [r.extremes.get("saved-parents", r.extremes["all"]) for r in runs]
+    return ratio_to_max_normalisation(max(d for d, _ in largest), max(u for _, u in largest))
 
 
 def _one_profile(data: CampaignData, profile: str | None) -> str:

@@ -10,6 +10,10 @@ normalisation is the paper's/PlatEMO's instead: :func:`campaign_normalisation`
 takes the ideal and nadir over the fronts of all runs and approaches of the
 vessel, and :meth:`CampaignNormalisation.hypervolume` gives each run's exact
 hypervolume in [0, 1] with reference point (1, 1) after scaling by 1.1 x (nadir - ideal).
+The authors' ``calculateHV.m`` scales by the largest values instead
+(:func:`ratio_to_max_normalisation`): a point maps to ``(d / D, 1 - f / F)``, ``D`` and ``F``
+the largest fit_distWPs and fit_unstable of every saved individual of the vessel, with the
+ideal corner ``(0, F)`` and reference ``(1, 1)``, no margin.
 """
 
 from __future__ import annotations
@@ -19,7 +23,11 @@ from dataclasses import dataclass
 import numpy as np
 
 __all__ = ["hypervolume_2d", "normalised_objectives", "minimisation_form", "CampaignNormalisation",
-           "campaign_normalisation", "PLATEMO_MARGIN"]
+           "campaign_normalisation", "ratio_to_max_normalisation", "HV_NORMALISATIONS", "PLATEMO_MARGIN"]
+
+#: How a campaign's hypervolumes are normalised: PlatEMO's min-max over the fronts (x 1.1),
+#: or the authors' division by the largest values of every saved individual.
+HV_NORMALISATIONS = ("platemo", "ratio-to-max")
 
 
 def hypervolume_2d(points, reference) -> float:
@@ -78,7 +86,8 @@ class CampaignNormalisation:
 
     ideal, nadir : component-wise best and worst of the minimisation-form points
         ``(fit_distWPs m, -fit_unstable)`` over the Pareto fronts of *all* runs
-        and approaches of the vessel.
+        and approaches of the vessel (``kind="platemo"``); or ``(0, -F)`` and ``(D, 0)``,
+        the largest saved values (``kind="ratio-to-max"``, :func:`ratio_to_max_normalisation`).
     margin : the normalised point is ``(f - ideal) / (margin * (nadir - ideal))``
         (PlatEMO's HV convention, margin 1.1); a component whose range is zero
         (every front agrees on it) is divided by ``margin`` alone.
@@ -90,6 +99,7 @@ class CampaignNormalisation:
     ideal: tuple[float, float]
     nadir: tuple[float, float]
     margin: float = PLATEMO_MARGIN
+    kind: str = "platemo"
 
     REFERENCE = (1.0, 1.0)
 
@@ -103,6 +113,8 @@ class CampaignNormalisation:
             raise ValueError(f"nadir {self.nadir} is better than ideal {self.ideal} in some objective")
         if not self.margin >= 1.0:
             raise ValueError(f"margin must be >= 1; got {self.margin}")
+        if self.kind not in HV_NORMALISATIONS:
+            raise ValueError(f"unknown normalisation {self.kind!r}; known: {', '.join(HV_NORMALISATIONS)}")
 
     @property
     def scale(self) -> np.ndarray:
@@ -127,7 +139,7 @@ class CampaignNormalisation:
 
     def to_dict(self) -> dict:
         """JSON-ready description (ideal, nadir, margin, reference points)."""
-        return {"ideal": list(self.ideal), "nadir": list(self.nadir), "margin": self.margin,
+        return {"kind": self.kind, "ideal": list(self.ideal), "nadir": list(self.nadir), "margin": self.margin,
                 "reference_normalised": list(self.REFERENCE),
                 "reference_objectives": list(self.reference_objectives),
                 "objectives": ["fit_distWPs (m, minimised)", "-fit_unstable (minimised)"]}
@@ -148,3 +160,17 @@ def campaign_normalisation(fronts, margin: float = PLATEMO_MARGIN) -> CampaignNo
     nadir = pooled.max(axis=0)
     return CampaignNormalisation(ideal=(float(ideal[0]), float(ideal[1])),
                                  nadir=(float(nadir[0]), float(nadir[1])), margin=margin)
+
+
+def ratio_to_max_normalisation(largest_dist: float, largest_unstable: float) -> CampaignNormalisation:
+    """The authors' normalisation (``calculateHV.m``): ``(d / D, 1 - f / F)``, reference (1, 1).
+
+    ``largest_dist`` (D, m) and ``largest_unstable`` (F) are the largest fit_distWPs and
+    fit_unstable over every saved individual of all runs and approaches of the vessel; the
+    ideal corner is ``d = 0, f = F``, the nadir ``d = D, f = 0``, and there is no margin.
+    """
+    dist, unstable = float(largest_dist), float(largest_unstable)
+    if not (np.isfinite(dist) and np.isfinite(unstable) and dist > 0.0 and unstable > 0.0):
+        raise ValueError(f"the largest fit_distWPs and fit_unstable must be positive and finite; "
+                         f"got {largest_dist!r} m and {largest_unstable!r}")
+    return CampaignNormalisation(ideal=(0.0, -unstable), nadir=(dist, 0.0), margin=1.0, kind="ratio-to-max")
