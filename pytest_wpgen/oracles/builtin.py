@@ -21,31 +21,34 @@ from typing import Any
 import numpy as np
 
 from ..engine.classify import ClassifierSettings, classify_trajectory
+from .approach import closest_approach
+from .violation import OracleFailure, Violation
 
-__all__ = ["Verdict", "OracleFailure", "all_of", "reached_all_waypoints", "bounded_cross_track",
+__all__ = ["Verdict", "OracleFailure", "Violation", "all_of", "reached_all_waypoints", "bounded_cross_track",
            "attitude_within", "no_sustained_oscillation", "adaptation_fired_within", "adaptation_legitimate",
            "no_adaptation"]
 
 
-class OracleFailure(AssertionError):
-    """Raised by :meth:`Verdict.check` for a failed verdict (an ``AssertionError``, so pytest shows it as one)."""
-
-
 @dataclass(frozen=True)
 class Verdict:
-    """The outcome of one oracle: ``passed`` and the ``evidence`` behind it."""
+    """The outcome of one oracle: ``passed``, the ``evidence`` behind it and, for a failed verdict of a
+    ready-made oracle, ``where``: the :class:`~pytest_wpgen.oracles.violation.Violation` (time, leg,
+    signal, limit) of its worst violation, where the case's recording opens."""
 
     oracle: str
     passed: bool
     evidence: str
+    where: Violation | None = None
 
     def __bool__(self) -> bool:
         return self.passed
 
     def check(self) -> "Verdict":
-        """Raise :class:`OracleFailure` with the evidence when the verdict failed; return self otherwise."""
+        """Raise :class:`OracleFailure` with the evidence (and ``where``) when the verdict failed; return
+        self otherwise.  Its frame is hidden from pytest's traceback, which ends in the oracle."""
+        __tracebackhide__ = True
         if not self.passed:
-            raise OracleFailure(f"{self.oracle}: {self.evidence}")
+            raise OracleFailure(f"{self.oracle}: {self.evidence}", self.where)
         return self
 
     def __str__(self) -> str:
@@ -59,7 +62,8 @@ def all_of(*verdicts: Verdict | Iterable[Verdict]) -> Verdict:
         flat.extend([v] if isinstance(v, Verdict) else list(v))
     failed = [v for v in flat if not v.passed]
     shown = failed or flat
-    return Verdict("all_of", not failed, "; ".join(f"{v.oracle}: {v.evidence}" for v in shown))
+    where = next((v.where for v in failed if v.where is not None), None)      # the first failing one's
+    return Verdict("all_of", not failed, "; ".join(f"{v.oracle}: {v.evidence}" for v in shown), where)
 
 
 def _trajectory(subject: Any):
@@ -67,17 +71,29 @@ def _trajectory(subject: Any):
 
 
 def reached_all_waypoints(subject: Any) -> Verdict:
-    """The vessel switched to its last waypoint (``subject``: a trajectory or a case)."""
+    """The vessel switched to its last waypoint (``subject``: a trajectory or a case).
+
+    A failed verdict says how close the vessel came to the waypoint it missed (against the
+    switching distance, when ``subject`` is a case and so knows its vessel), and for an AUV the
+    depth it reached against the waypoint's and the vessel's depth rating; its ``where`` is
+    the time of that closest approach.
+    """
     traj = _trajectory(subject)
     n = traj.waypoints.n
     switches = len(traj.switch_times)
     if traj.reached_all:
         return Verdict("reached_all_waypoints", True, f"all {n} waypoints reached by t = {traj.t[-1]:.1f} s")
     stuck = int(traj.leg[-1]) if traj.leg.size else 0
-    return Verdict("reached_all_waypoints", False,
-                   f"reached {switches + 1} of {n} waypoints; still on leg {stuck + 1} "
-                   f"(waypoint {stuck + 1} -> {stuck + 2}) at t = {traj.t[-1]:.1f} s"
-                   + (" (simulation diverged)" if traj.diverged else ""))
+    evidence = (f"reached {switches + 1} of {n} waypoints; still on leg {stuck + 1} "
+                f"(waypoint {stuck + 1} -> {stuck + 2}) at t = {traj.t[-1]:.1f} s"
+                + (" (simulation diverged)" if traj.diverged else ""))
+    if not traj.t.size or stuck < 0:
+        return Verdict("reached_all_waypoints", False, evidence, Violation(leg=stuck + 1 if stuck >= 0 else None))
+    vessel = getattr(subject, "vessel", None)
+    approach = closest_approach(traj, stuck + 2, r_switch=getattr(vessel, "r_switch", None),
+                                rating=getattr(vessel, "max_depth", None))
+    return Verdict("reached_all_waypoints", False, f"{evidence}; {approach.describe()}",
+                   Violation(time=approach.time, leg=approach.leg))
 
 
 def bounded_cross_track(subject: Any, limit: float, settle_time: float = 0.0,
@@ -88,7 +104,7 @@ def bounded_cross_track(subject: Any, limit: float, settle_time: float = 0.0,
     error jumps by design.  ``vertical_limit`` bounds |z_e| the same way (AUVs).
     """
     traj = _trajectory(subject)
-    worst = (0.0, -1, math.nan, "y_e")
+    worst = (0.0, -1, -1, "y_e")              # (excess m, leg index, sample index, signal)
     for leg in range(traj.n_legs):
         idx = np.flatnonzero(traj.leg == leg)
         if idx.size == 0:
@@ -100,16 +116,20 @@ def bounded_cross_track(subject: Any, limit: float, settle_time: float = 0.0,
             excess = np.abs(values[settled]) - bound
             j = int(np.argmax(excess))
             if excess[j] > worst[0]:
-                worst = (float(excess[j]), leg, float(traj.t[settled[j]]), name)
+                worst = (float(excess[j]), leg, int(settled[j]), name)
     if worst[1] < 0:
         return Verdict("bounded_cross_track", True,
                        f"|y_e| <= {limit} m" + (f", |z_e| <= {vertical_limit} m" if vertical_limit else "")
                        + f" on every leg after {settle_time} s")
-    excess, leg, t, name = worst
+    excess, leg, k, name = worst
+    t = float(traj.t[k])
     bound = limit if name == "y_e" else vertical_limit
+    signal = "cross_track" if name == "y_e" else "vertical_track"
+    value = float(np.asarray(getattr(traj, signal))[k])
     return Verdict("bounded_cross_track", False,
                    f"|{name}| = {bound + excess:.2f} m > {bound} m on leg {leg + 1} at t = {t:.1f} s "
-                   f"({t - traj.t[traj.leg == leg][0]:.1f} s into the leg)")
+                   f"({t - traj.t[traj.leg == leg][0]:.1f} s into the leg)",
+                   Violation(time=t, leg=leg + 1, signal=signal, value=value, limit=bound))
 
 
 def attitude_within(subject: Any, roll: float | None = None, pitch: float | None = None) -> Verdict:
@@ -121,9 +141,13 @@ def attitude_within(subject: Any, roll: float | None = None, pitch: float | None
         values = np.abs(traj.attitude[:, j])
         k = int(np.argmax(values))
         if values[k] > bound:
+            leg = int(traj.leg[k]) + 1
+            where = f"leg {leg}" if leg > 0 else f"after the last waypoint WP{traj.waypoints.n}"
             return Verdict("attitude_within", False,
                            f"|{name}| = {math.degrees(values[k]):.1f} deg > {math.degrees(bound):.1f} deg "
-                           f"at t = {traj.t[k]:.1f} s (leg {int(traj.leg[k]) + 1})")
+                           f"at t = {traj.t[k]:.1f} s ({where})",
+                           Violation(time=float(traj.t[k]), leg=leg if leg > 0 else None, signal=name,
+                                     value=float(traj.attitude[k, j]), limit=float(bound)))
     return Verdict("attitude_within", True, "attitude within limits")
 
 
@@ -139,7 +163,8 @@ def no_sustained_oscillation(subject: Any, settings: ClassifierSettings | None =
     unstable = [i + 1 for i, c in enumerate(classes) if c == "unstable"]
     if unstable:
         return Verdict("no_sustained_oscillation", False,
-                       f"attitude oscillates on leg(s) {unstable} (classes: {', '.join(classes)})")
+                       f"attitude oscillates on leg(s) {unstable} (classes: {', '.join(classes)})",
+                       Violation(leg=unstable[0]))
     return Verdict("no_sustained_oscillation", True, f"no unstable leg (classes: {', '.join(classes)})")
 
 
@@ -193,9 +218,11 @@ def adaptation_fired_within(trajectory: Any, start_time: float, within: float) -
     else:
         others = "no adaptation at all"
     end = f"; the run ended at t = {_time(traj.duration)} s" if traj.duration < start + delay else ""
+    deadline = min(start + delay, float(traj.duration))
     return Verdict("adaptation_fired_within", False,
                    f"no adaptation within {delay:g} s of t = {_time(start)} s "
-                   f"(window {_time(start)} .. {_time(start + delay)} s); {others}{end}")
+                   f"(window {_time(start)} .. {_time(start + delay)} s); {others}{end}",
+                   Violation(time=deadline) if 0.0 <= deadline else None)
 
 
 def adaptation_legitimate(trajectory: Any, bounds: Mapping[str, tuple[float | None, float | None]]) -> Verdict:
@@ -218,7 +245,7 @@ def adaptation_legitimate(trajectory: Any, bounds: Mapping[str, tuple[float | No
             raise ValueError(f"bounds[{name!r}] = {pair!r} is not an interval low <= high")
         checked[name] = (low, high)
     adaptations = _adaptations(traj)
-    violations = []
+    violations, first_time = [], None
     for a in adaptations:
         for name, (low, high) in checked.items():
             if not hasattr(a.after, name):
@@ -227,12 +254,14 @@ def adaptation_legitimate(trajectory: Any, bounds: Mapping[str, tuple[float | No
                                  f"its parameters: {', '.join(known)}")
             value = float(getattr(a.after, name))
             if not low <= value <= high:
+                first_time = float(a.time) if first_time is None else first_time
                 violations.append(f"adaptation at t = {_time(a.time)} s set {name} = {value:.6g}, "
                                   f"outside [{low:g}, {high:g}]")
     limits = ", ".join(f"{name} in [{low:g}, {high:g}]" for name, (low, high) in checked.items())
     if violations:
         more = f" (and {len(violations) - 3} more)" if len(violations) > 3 else ""
-        return Verdict("adaptation_legitimate", False, "; ".join(violations[:3]) + more)
+        return Verdict("adaptation_legitimate", False, "; ".join(violations[:3]) + more,
+                       Violation(time=max(first_time, 0.0), leg=_leg_at(traj, first_time) + 1 or None))
     if not adaptations:
         return Verdict("adaptation_legitimate", True, "no adaptation made")
     return Verdict("adaptation_legitimate", True, f"all {len(adaptations)} adaptation(s) kept {limits}")
@@ -252,9 +281,11 @@ def no_adaptation(trajectory: Any, start_time: float = 0.0, end_time: float | No
         "the end" if end_time is None else f"{_time(end)} s")
     if hits:
         first = hits[0]
+        leg = int(_leg_at(traj, first.time)) + 1
         return Verdict("no_adaptation", False,
                        f"{len(hits)} adaptation(s) during {window}; the first at t = {_time(first.time)} s "
-                       f"(leg {int(_leg_at(traj, first.time)) + 1}): {_changes(first)}")
+                       f"(leg {leg}): {_changes(first)}",
+                       Violation(time=max(float(first.time), 0.0), leg=leg if leg > 0 else None))
     return Verdict("no_adaptation", True, f"no adaptation during {window}")
 
 
