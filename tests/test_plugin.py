@@ -59,7 +59,8 @@ def test_a_failing_oracle_names_the_closest_case_as_a_literal(pytester):
         "wpgen: * of * checked cases failed (vessel mariner, strategy comb, budget 20, seed 1).",
         "Closest failing case: search case #*, fit_distWPs = * m (waypoints numbered from 1, WP1 = the start*",
         "  waypoints = Waypoints([[]*",
-        f"Recording: .wpgen/recordings/{stem}__case*.rrd (search case #*)",   # relative to the rootdir
+        f"Recording: .wpgen/recordings/{stem}__wp*.rrd (search case #*)",   # relative to the rootdir
+        f"Open it with: rerun .wpgen/recordings/{stem}__wp*.rrd",
         "Failing cases are stored and replayed first: pytest *::test_cross_track_error_is_small",
         "The oracle's failure on that case:",
         "*AssertionError*",
@@ -384,8 +385,9 @@ def test_a_case_that_cannot_be_shrunk_says_so(pytester):
         def test_only_search_cases_fail(case):
             assert case.dist == 0.0 or case.shrunk_from is not None
     """)
-    result = _run(pytester, "--wpgen-shrink-budget=4", "--wpgen-db=none")
+    result = _run(pytester, "--wpgen-shrink-budget=4", "--wpgen-db=none", record=True)
     result.assert_outcomes(failed=1)
+    assert len(list((pytester.path / ".wpgen" / "recordings").glob("*.rrd"))) == 1, "no second file"
     result.stdout.fnmatch_lines([
         "Closest failing case: search case #*, fit_distWPs = * m (waypoints numbered from 1*",
         "    WP* moved * m: Δnorth * m, Δeast * m",
@@ -413,13 +415,14 @@ def test_by_default_the_closest_failure_and_its_shrunk_version_are_recorded_repl
     result.assert_outcomes(failed=1)
     written = sorted(p.name for p in folder.glob(f"{stem}__*.rrd"))
     assert len(written) == 2, written
-    case_file, shrunk_file = sorted(written, key=len)
-    assert shrunk_file == case_file.replace(".rrd", "-shrunk.rrd")
-    number = case_file[len(stem) + len("__case"):-len(".rrd")]
+    out = result.stdout.str()
+    case_file = next(name for name in written if f"{name} (search case #" in out)
+    shrunk_file = next(name for name in written if name != case_file)
     result.stdout.fnmatch_lines([
         "Recordings:",
-        f"    .wpgen/recordings/{case_file} (search case #{number})",
-        f"    .wpgen/recordings/{shrunk_file} (minimal failing change of search case #{number})",
+        f"    .wpgen/recordings/{case_file} (search case #*)",
+        f"    .wpgen/recordings/{shrunk_file} (minimal failing change of search case #*)",
+        f"Open one with: rerun .wpgen/recordings/*.rrd",
     ])
     stale = folder / f"{stem}__case999.rrd"
     stale.write_bytes(b"")
@@ -431,7 +434,7 @@ def test_by_default_the_closest_failure_and_its_shrunk_version_are_recorded_repl
     everything = _run(pytester, "--wpgen-no-shrink", "--wpgen-db=none", "--wpgen-record=failures")
     everything.assert_outcomes(failed=1)
     failing = sorted(folder.glob(f"{stem}__*.rrd"))
-    assert len(failing) > 2 and not any("shrunk" in p.name for p in failing)
+    assert len(failing) > 2 and "minimal failing change" not in everything.stdout.str()
 
 
 def test_inner_process_pools_never_oversubscribe_the_cores(monkeypatch):
@@ -508,3 +511,70 @@ def test_progress_in_a_pipe_is_plain_lines_for_every_phase(pytester):
     quiet = _run(pytester, "--wpgen-no-shrink", "--wpgen-db=none", "--wpgen-no-progress")
     quiet.assert_outcomes(failed=1)
     assert "wpgen test_progress_in_a_pipe" not in quiet.stdout.str()
+
+
+# ---- issue 23: a report that leads to the failure ---------------------------------------------------
+CROSS_TRACK = """
+import pytest_wpgen as wpgen
+from pytest_wpgen.oracles import bounded_cross_track
+
+
+@wpgen.search(vessel="mariner", budget=20, seed=1, max_cases=2)
+def test_ship_settles(case):
+    bounded_cross_track(case, limit=120.0).check()
+"""
+
+
+def test_a_failing_ready_made_oracle_opens_its_recording_where_it_failed(pytester):
+    import re
+
+    from rerun.chunk import RrdReader
+
+    pytester.makepyfile(test_where=CROSS_TRACK)
+    result = _run(pytester, "--wpgen-no-shrink", "--wpgen-db=none", record=True)
+    result.assert_outcomes(failed=1)
+    out = result.stdout.str()
+    found = re.search(r"\|y_e\| = ([\d.]+) m > 120.0 m on leg (\d) at t = ([\d.]+) s", out)
+    assert found, out
+    leg, time = found.group(2), found.group(3)
+    stem = test_file_stem("test_where.py::test_ship_settles")
+    result.stdout.fnmatch_lines([
+        f"Recording: .wpgen/recordings/{stem}__wp*.rrd (search case #*; opens on leg {leg} at t = {time} s, "
+        "where the oracle failed)",
+        f"Open it with: rerun .wpgen/recordings/{stem}__wp*.rrd",
+    ])
+    # the finding: 16 digits per coordinate; and the plugin's own Verdict.check() frame in every traceback
+    literal = re.search(r"  waypoints = Waypoints\((.*)\)", out).group(1)
+    assert all(len(number.split(".")[1]) <= 3 for number in re.findall(r"-?\d+\.\d+", literal)), literal
+    assert "builtin.py" not in out and "def check(self)" not in out
+    (path,) = (pytester.path / ".wpgen" / "recordings").glob(f"{stem}__wp*.rrd")
+    reader = RrdReader(str(path))
+    schema = str(reader.store().schema())
+    assert "/tracking/oracle_failed" in schema and "/tracking/limit_upper" in schema
+
+
+def test_a_plain_assert_keeps_the_recording_on_the_first_unstable_or_missing_leg(pytester):
+    pytester.makepyfile(FAILING)
+    result = _run(pytester, "--wpgen-no-shrink", "--wpgen-db=none", record=True)
+    result.assert_outcomes(failed=1)
+    assert "where the oracle failed" not in result.stdout.str()
+    (path,) = (pytester.path / ".wpgen" / "recordings").glob("*.rrd")
+    from rerun.chunk import RrdReader
+
+    assert "oracle_failed" not in str(RrdReader(str(path)).store().schema())
+
+
+def test_a_recording_keeps_its_name_when_its_case_is_replayed_in_the_next_run(pytester):
+    # the finding: case146-shrunk.rrd became replay2.rrd, so the first report's paths were gone
+    import re
+
+    pytester.makepyfile(test_where=CROSS_TRACK)
+    first = _run(pytester, "--wpgen-shrink-budget=4", record=True)
+    first.assert_outcomes(failed=1)
+    again = _run(pytester, "--wpgen-shrink-budget=4", record=True)
+    again.assert_outcomes(failed=1)
+    assert "replayed example" in again.stdout.str()
+    named = [set(re.findall(r"\.wpgen/recordings/(\S+\.rrd)", run.stdout.str())) for run in (first, again)]
+    assert named[0] and named[0] <= named[1], named
+    for name in named[0]:
+        assert (pytester.path / ".wpgen" / "recordings" / name).exists()

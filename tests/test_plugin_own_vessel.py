@@ -49,7 +49,7 @@ def test_a_user_vessel_is_searched_checked_recorded_and_replayed(pytester):
     result.stdout.fnmatch_lines(["*vessel nomoto, strategy comb, budget 20, seed 1*",
                                  "*nomoto: minimal failing change of search case #*", "*waypoints = Waypoints(*"])
 
-    recordings = sorted((pytester.path / ".wpgen" / "recordings").glob("*-shrunk.rrd"))
+    recordings = sorted((pytester.path / ".wpgen" / "recordings").glob("*__wp*.rrd"))
     assert recordings
     schema = str(RrdReader(str(recordings[0])).store().schema())
     for entity in ("/world/plan", "/world/waypoints", "/world/path/leg_1", "/attitude/yaw", "/tracking/cross_track"):

@@ -10,8 +10,10 @@ from rerun.chunk import RrdReader
 from pytest_wpgen import vessels
 from pytest_wpgen.testing.case import CaseUnderTest
 from pytest_wpgen.evidence.colours import LEG_CLASS_COLOURS, PLAN_COLOUR, VESSEL_COLOUR
+from pytest_wpgen.evidence.focus import recording_focus
 from pytest_wpgen.evidence.recording import (LEGEND, RecordingError, case_summary, focus_leg, safe_file_stem,
                                     write_recording)
+from pytest_wpgen.oracles import Violation
 
 NS = 1_000_000_000
 
@@ -79,8 +81,10 @@ def test_a_recording_reads_back_with_every_entity(mariner_recording):
     entities = chunks(path)
     for entity in ("/world/plan", "/world/moves", "/world/waypoints", "/world/waypoints/switching",
                    "/world/path/leg_1", "/world/path/leg_2", "/world/vessel", "/legs", "/events", "/legend",
-                   "/attitude/roll", "/attitude/yaw", "/tracking/cross_track", "/summary"):
+                   "/attitude/yaw", "/tracking/cross_track", "/summary"):
         assert entity in entities, entity
+    # the finding: the Mariner's roll and pitch plotted as constant zeros
+    assert "/attitude/roll" not in entities and "/attitude/pitch" not in entities, "a ship has no roll or pitch"
     assert "/depth/target" not in entities, "a ship has no depth plot"
     assert "/world/path/leg_3" not in entities, "the run never started leg 3"
 
@@ -90,8 +94,10 @@ def test_the_path_the_plan_and_the_legend_use_the_one_colour_map(mariner_recordi
     assert static(entities, "/world/path/leg_1", "LineStrips3D:colors") == [rgba(LEG_CLASS_COLOURS["stable"])]
     assert static(entities, "/world/path/leg_2", "LineStrips3D:colors") == [rgba(LEG_CLASS_COLOURS["unstable"])]
     assert static(entities, "/world/plan", "LineStrips3D:colors") == [rgba(PLAN_COLOUR)]
-    assert static(entities, "/legend", "Boxes2D:labels") == [label for label, _ in LEGEND]
-    assert static(entities, "/legend", "Boxes2D:colors") == [rgba(c) for _, c in LEGEND]
+    # the finding: swatches for classes and marks that appear nowhere; here legs 3-5 were never sailed
+    labels = static(entities, "/legend", "Boxes2D:labels")
+    assert labels == ["stable", "unstable", "plan", "waypoints, moves", "switching circle", "vessel"]
+    assert static(entities, "/legend", "Boxes2D:colors") == [rgba(dict(LEGEND)[label]) for label in labels]
     for cls, colour in LEG_CLASS_COLOURS.items():
         assert (cls, colour) in LEGEND
     # classes that cannot be confused with each other or with the plan's grey
@@ -128,8 +134,7 @@ def test_the_blueprint_shows_the_whole_run_and_selects_the_first_unstable_leg(ma
     for (value,) in axes:
         assert value == [{"start": 0, "end": end}]
     selection = static(blueprint, "/time_panel", "TimePanelBlueprint:time_selection")
-    stride = -(-traj.t.size // 6000)
-    on_leg_2 = traj.t[::stride][traj.leg[::stride] == 1]
+    on_leg_2 = traj.t[traj.leg == 1]
     assert selection == [{"min": int(round(on_leg_2[0] * NS)), "max": int(round(on_leg_2[-1] * NS))}]
     eye = static(blueprint, next(p for p in blueprint if p.endswith("/EyeControls3D")), "EyeControls3D:eye_up")
     assert eye == [[0.0, 0.0, -1.0]]          # NED: up is -z, so a top view has north up
@@ -143,7 +148,9 @@ def test_scrubbing_moves_the_vessel_along_its_path(mariner_recording):
     vectors = np.array([row[0] for row in columns["Arrows3D:vectors"]])
     stride = -(-traj.t.size // 6000)                       # the recording's decimation
     assert len(origins) == traj.t[::stride].size > 1000
-    np.testing.assert_allclose(origins + vectors / 2, traj.position[::stride], atol=1e-2)
+    centres = origins + vectors / 2
+    np.testing.assert_allclose(centres[:, :2], traj.position[::stride, :2], atol=1e-2)
+    assert np.all(centres[:, 2] == centres[0, 2]) and centres[0, 2] < 0, "a ship's marker is drawn above its path"
     heading = np.arctan2(vectors[:, 1], vectors[:, 0])
     np.testing.assert_allclose(np.unwrap(heading), np.unwrap(traj.attitude[::stride, 2]), atol=1e-5)
     times = np.array(columns["t"]) / NS
@@ -156,8 +163,15 @@ def test_moved_waypoints_get_an_arrow_from_the_plan(mariner_recording, mariner_r
     entities = chunks(mariner_recording[0])
     (origin,) = static(entities, "/world/moves", "Arrows3D:origins")
     (vector,) = static(entities, "/world/moves", "Arrows3D:vectors")
-    np.testing.assert_allclose(origin, [5000.0, 5000.0, 0.0])
+    np.testing.assert_allclose(origin[:2], [5000.0, 5000.0])
+    assert origin[2] < 0, "drawn above the ship's paths (z = 0), toward the viewer"
     np.testing.assert_allclose(vector, [100.0, -50.0, 0.0])
+    # the finding: moves hidden inside the switching circles at the Mariner's scale
+    assert static(entities, "/world/moves", "Arrows3D:labels") == ["WP3 +112 m"]
+    blueprint = chunks(mariner_recording[0], blueprint=True)
+    names = [c["ViewBlueprint:display_name"] for cols in blueprint.values() for c in cols
+             if "ViewBlueprint:display_name" in c]
+    assert [["zoom WP3 +112 m"]] in names, names
     labels = static(entities, "/world/waypoints", "Points3D:labels")
     assert labels == [f"WP{i}" for i in range(1, 7)]
     radii = static(entities, "/world/waypoints", "Points3D:radii")
@@ -172,9 +186,10 @@ def test_an_auv_recording_has_a_depth_plot_with_each_legs_target_depth(tmp_path)
     entities = chunks(path)
     depth = np.array(component(entities, "/depth/depth", "Scalars:scalars")).ravel()
     target = np.array(component(entities, "/depth/target", "Scalars:scalars")).ravel()
-    np.testing.assert_allclose(depth, traj.position[:, 2], atol=1e-9)
+    # the finding: deeper values drawn higher up; Rerun's plots cannot point an axis down, so -z
+    np.testing.assert_allclose(depth, -traj.position[:, 2], atol=1e-9)
     wp_depths = auv.default_waypoints.array[:, 2]
-    np.testing.assert_array_equal(target, wp_depths[traj.leg + 1])
+    np.testing.assert_array_equal(target, -wp_depths[traj.leg + 1])
     blueprint = chunks(path, blueprint=True)
     origins = [c["ViewBlueprint:space_origin"] for cols in blueprint.values() for c in cols
                if "ViewBlueprint:space_origin" in c]
@@ -227,23 +242,31 @@ def test_file_stems_are_safe_on_every_os(node_id):
 
 
 
-def test_recording_names_use_the_reports_case_numbers_and_only_the_tests_files_are_replaced(tmp_path):
+def test_recording_names_are_the_same_for_the_same_case_in_every_run_and_only_the_tests_files_are_replaced(
+        tmp_path):
+    # the finding: case146-shrunk.rrd became replay2.rrd in the next run, and the first report's paths were gone
     from types import SimpleNamespace
 
+    from pytest_wpgen import Waypoints
     from pytest_wpgen.evidence.recording import recording_file_name, remove_recordings
+    from pytest_wpgen.testing.database import StoredExample
 
-    search_case = SimpleNamespace(shrunk_from=None, replayed=False, index=17, replay_number=None)
-    replayed = SimpleNamespace(shrunk_from=None, replayed=True, index=None, replay_number=2)
-    shrunk = SimpleNamespace(shrunk_from=search_case, replayed=False, index=None, replay_number=None)
-    assert [recording_file_name("t_x", c) for c in (search_case, replayed, shrunk)] == \
-        ["t_x__case17.rrd", "t_x__replay2.rrd", "t_x__case17-shrunk.rrd"]
-    names = ["t_x__case17.rrd", "t_x__case3-shrunk.rrd", "t_x__shrunk003-failed.rrd",   # ours, also old names
-             "t_x_y__case1.rrd", "t_x__notes.rrd", "other.rrd"]                        # not ours
-    for name in names:
+    moved = Waypoints([[0.0, 0.0], [2000.0, 0.0], [5100.0, 4950.0]])
+    search_case = SimpleNamespace(waypoints=moved, shrunk_from=None, replayed=False, index=146, replay_number=None)
+    shrunk = SimpleNamespace(waypoints=moved, shrunk_from=search_case, replayed=False, index=None, replay_number=None)
+    replayed = SimpleNamespace(waypoints=moved, shrunk_from=None, replayed=True, index=None, replay_number=2)
+    names = {recording_file_name("t_x", c) for c in (search_case, shrunk, replayed)}
+    digest = StoredExample.new(moved.tolist()).name        # the name of its file in the example database
+    assert names == {f"t_x__wp{digest[:12]}.rrd"}
+    other = SimpleNamespace(waypoints=moved.with_points(2, (5100.0, 4950.001)))
+    assert recording_file_name("t_x", other) not in names
+    ours = [names.pop(), "t_x__case17.rrd", "t_x__case3-shrunk.rrd", "t_x__shrunk003-failed.rrd"]  # old names too
+    theirs = ["t_x_y__case1.rrd", "t_x__notes.rrd", "t_x__wpnothex.rrd", "other.rrd"]
+    for name in ours + theirs:
         (tmp_path / name).write_bytes(b"")
     removed = remove_recordings(tmp_path, "t_x")
-    assert sorted(p.name for p in removed) == sorted(names[:3])
-    assert sorted(p.name for p in tmp_path.iterdir()) == sorted(names[3:])
+    assert sorted(p.name for p in removed) == sorted(ours)
+    assert sorted(p.name for p in tmp_path.iterdir()) == sorted(theirs)
 
 
 def test_ids_that_sanitise_alike_get_recordings_of_their_own():
@@ -257,3 +280,69 @@ def test_ids_that_sanitise_alike_get_recordings_of_their_own():
     assert len(set(stems)) == len(ids)
     assert stems == [test_file_stem(i) for i in ids]              # the same in every run: report paths stay valid
     assert all(set(s) <= set("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789._-") for s in stems)
+
+
+# ---- the recording opens where the oracle failed (issue 23 item 1) ------------------------------
+def _selection(path):
+    blueprint = chunks(path, blueprint=True)
+    ((value,),) = component(blueprint, "/time_panel", "TimePanelBlueprint:time_selection")
+    return value["min"] / NS, value["max"] / NS
+
+
+def test_a_recording_opens_on_the_leg_and_time_where_the_oracle_failed(tmp_path, mariner_run):
+    ship, _, traj = mariner_run
+    k = int(np.flatnonzero(traj.leg == 0)[-200])              # on leg 1, though leg 2 is the unstable one
+    where = Violation(time=traj.t[k], leg=1, signal="cross_track", value=traj.cross_track[k], limit=150.0)
+    path = write_recording(tmp_path / "w.rrd", traj, plan=ship.default_waypoints, leg_classes=MARINER_CLASSES,
+                           summary="### case\n\nbody", r_switch=ship.r_switch, where=where)
+    on_leg_1 = traj.t[traj.leg == 0]
+    assert _selection(path) == pytest.approx((on_leg_1[0], on_leg_1[-1]), abs=1e-6)
+    entities = chunks(path)
+    for plot in ("/tracking", "/attitude"):                   # the time marked on every time plot
+        assert np.array(component(entities, f"{plot}/oracle_failed", "t")).ravel() / NS \
+            == pytest.approx([traj.t[k]] * 2, abs=1e-6)
+    assert np.ravel(component(entities, "/tracking/limit_upper", "Scalars:scalars")).tolist() == [150.0, 150.0]
+    assert np.ravel(component(entities, "/tracking/limit_lower", "Scalars:scalars")).tolist() == [-150.0, -150.0]
+    (marked,) = static(entities, "/world/oracle_failed", "Points3D:positions")
+    np.testing.assert_allclose(marked[:2], traj.position[k, :2], atol=1e-3)
+    (summary,) = static(entities, "/summary", "TextDocument:text")
+    assert summary.startswith(f"### case\n\n**Opens on leg 1 at t = {traj.t[k]:.1f} s, where the oracle failed.**")
+    texts = [row[0] for row in component(entities, "/events", "TextLog:text")]
+    assert any(text.startswith(f"t = {traj.t[k]:.1f} s: the oracle failed here") for text in texts)
+    assert "oracle failed" in static(entities, "/legend", "Boxes2D:labels")
+
+
+def test_without_where_the_recording_keeps_the_first_unstable_leg_and_marks_no_time(mariner_recording):
+    path, traj = mariner_recording
+    on_leg_2 = traj.t[traj.leg == 1]
+    assert _selection(path) == pytest.approx((on_leg_2[0], on_leg_2[-1]), abs=1e-6)
+    entities = chunks(path)
+    assert not [e for e in entities if e.endswith("/oracle_failed") or "/limit_" in e]
+    assert "oracle failed" not in static(entities, "/legend", "Boxes2D:labels")
+
+
+@pytest.mark.parametrize("where, note", [
+    (Violation(leg=9), "the oracle named leg 9, but this plan has 5 legs"),
+    (Violation(leg=4), "the oracle named leg 4, but the vessel never sailed it"),
+    (Violation(time=1e6, leg=1), "the oracle's time t = 1000000.0 s lies outside this run"),
+])
+def test_an_oracles_where_outside_the_run_is_named_and_set_aside(tmp_path, mariner_run, where, note):
+    ship, _, traj = mariner_run
+    path = write_recording(tmp_path / "x.rrd", traj, plan=ship.default_waypoints, leg_classes=MARINER_CLASSES,
+                           summary="### case", where=where)
+    entities = chunks(path)
+    assert note in static(entities, "/summary", "TextDocument:text")[0]
+    assert not [e for e in entities if e.endswith("/oracle_failed")], "no time marked that is not in the run"
+    low, high = _selection(path)
+    assert traj.t[0] <= low <= high <= traj.t[-1]
+
+
+def test_a_focus_from_a_time_alone_takes_the_leg_of_that_time():
+    t = np.arange(0.0, 100.0, 1.0)
+    leg = np.repeat([0, 1, 2, -1], 25)
+    focus = recording_focus(t, leg, ("stable", "stable", "unstable"), Violation(time=30.0))
+    assert (focus.leg, focus.time, focus.span) == (2, 30.0, (25.0, 49.0))
+    after = recording_focus(t, leg, ("stable", "stable", "unstable"), Violation(time=90.0))
+    assert after.leg is None and after.span[0] <= 90.0 <= after.span[1]
+    plain = recording_focus(t, leg, ("stable", "stable", "unstable"))
+    assert (plain.leg, plain.time, plain.span, plain.from_oracle) == (3, None, (50.0, 74.0), False)

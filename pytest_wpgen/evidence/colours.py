@@ -11,7 +11,7 @@ from __future__ import annotations
 from collections.abc import Sequence
 
 __all__ = ["LEG_CLASS_COLOURS", "AFTER_LAST_COLOUR", "PLAN_COLOUR", "WAYPOINT_COLOUR", "VESSEL_COLOUR",
-           "SWITCH_COLOUR", "hex_colour", "class_colour"]
+           "SWITCH_COLOUR", "FAILURE_COLOUR", "LIMIT_COLOUR", "FRONT_COLOUR", "hex_colour", "class_colour"]
 
 #: RGB colour of each sub-path class, in every output.
 LEG_CLASS_COLOURS: dict[str, tuple[int, int, int]] = {
@@ -25,8 +25,14 @@ AFTER_LAST_COLOUR = (0, 114, 178)
 PLAN_COLOUR = (120, 120, 120)
 #: The modified waypoints a case sets, and the arrows from the plan to them.
 WAYPOINT_COLOUR = (86, 180, 233)
-#: The vessel's pose marker.
-VESSEL_COLOUR = (240, 228, 66)
+#: The vessel's pose marker: black stands out on white, on the grey plan and on every class colour.
+VESSEL_COLOUR = (0, 0, 0)
+#: Where the oracle failed: the time marked on every time plot and the point on the path.
+FAILURE_COLOUR = (220, 20, 60)
+#: The limit an oracle checked (±limit on a time plot).
+LIMIT_COLOUR = (60, 60, 60)
+#: The Pareto front's staircase in the objective space: no class colour.
+FRONT_COLOUR = (0, 0, 0)
 #: Waypoint switches and switching circles.
 SWITCH_COLOUR = (230, 159, 0)
 

@@ -3,26 +3,35 @@
 A recording holds, in the NED world frame (x north, y east, z down, m):
 
 * ``world/plan``: the original plan as a grey line; ``world/moves``: an arrow from each
-  moved plan waypoint to its modified position;
+  moved plan waypoint to its modified position, labelled with its offset (``WP4 +402 m``),
+  and a close view of each moved waypoint as a tab beside the whole path;
 * ``world/waypoints``: the modified waypoints (``WP1`` ... ``WPN``, screen-sized points)
   and ``world/waypoints/switching``: their switching circles (radius R_switch, true size);
+  for a ship (z = 0 throughout) waypoints, moves and the vessel are drawn a little above the
+  paths (z < 0, toward the viewer), so that no path hides them;
+* ``world/oracle_failed``: where the vessel was when the oracle failed (when it said so);
 * ``world/path/leg_<k>``: the vessel's path on leg k (1-based, WPk -> WPk+1), coloured by
   the leg's class, and ``world/path/after`` once the last waypoint became active;
 * ``world/vessel``: the vessel's pose over time, an arrow at its position pointing where the
   bow points (yaw and pitch), so that scrubbing the timeline moves the vessel along its path;
 * ``legs``: the active leg, its class and its time span in seconds as states over time (one
   lane, coloured by class), and ``events``: one text event per waypoint switch;
-* ``attitude/{roll,pitch,yaw}`` (rad), ``tracking/{cross_track,vertical_track}`` (m) and,
-  for a 3-D plan, ``depth/{depth,target}`` (m, the active leg's target depth) on the ``t``
+* ``attitude/{roll,pitch,yaw}`` (rad; a signal zero throughout is left out),
+  ``tracking/{cross_track,vertical_track}`` (m) and, for a 3-D plan, ``depth/{depth,target}``
+  (m, the active leg's target depth; plotted as −z so that down points down) on the ``t``
   timeline (s), logged as whole columns;
+* when the oracle said where it failed (:mod:`~pytest_wpgen.evidence.focus`):
+  ``<plot>/oracle_failed``, a vertical line at that time on every time plot, an ``ERROR``
+  event, and ``<plot>/limit_{upper,lower}``, the limit it checked (e.g. ±150 m of y_e);
 * ``legend``: the colour map (:mod:`pytest_wpgen.evidence.colours`) as labelled swatches;
 * ``summary``: a short Markdown text of the case (:func:`case_summary`);
 * ``adaptation`` (only for a run with adaptations): one text event per navigation change
   and ``adaptation/count``, the number of changes so far.
 
 The default blueprint shows the whole run on every time plot (not a window following the
-cursor), selects the first unstable or unfinished leg on the timeline, and looks at the
-path from above and south, north up and east right, as the PNGs do.  Open a file with
+cursor), selects the leg where the oracle failed (else the first unstable or unfinished leg)
+on the timeline, and looks at the path from above and south, north up and east right, as the
+PNGs do.  Open a file with
 ``rerun FILE.rrd``.
 """
 
@@ -36,12 +45,13 @@ from typing import Any
 
 import numpy as np
 
-from .colours import (AFTER_LAST_COLOUR, LEG_CLASS_COLOURS, PLAN_COLOUR, SWITCH_COLOUR, VESSEL_COLOUR,
-                      WAYPOINT_COLOUR, class_colour)
+from .colours import (AFTER_LAST_COLOUR, FAILURE_COLOUR, LEG_CLASS_COLOURS, LIMIT_COLOUR, PLAN_COLOUR, SWITCH_COLOUR,
+                      VESSEL_COLOUR, WAYPOINT_COLOUR, class_colour)
+from .focus import RecordingFocus, focus_leg, recording_focus
 from ..testing.describe import NUMBERING, format_seconds, leg_rows, missed_waypoint, waypoint_offsets
 
 __all__ = ["RecordingError", "write_recording", "case_summary", "safe_file_stem", "test_file_stem", "LEG_CLASS_COLOURS",
-           "LEGEND", "focus_leg", "recording_file_name", "remove_recordings"]
+           "LEGEND", "focus_leg", "recording_file_name", "remove_recordings", "legend_entries", "TIME_PLOTS"]
 
 #: The legend's swatches: (label, colour), in the order shown.
 LEGEND = (
@@ -54,6 +64,32 @@ LEGEND = (
 )
 _WAYPOINT_UI_RADIUS = 5.0          # screen points: visible at ship and AUV scale alike
 _CIRCLE_SEGMENTS = 48
+
+#: The time plots of a recording: (entity origin, title).  The oracle's failure time is marked on each.
+TIME_PLOTS = (("attitude", "attitude (rad)"), ("tracking", "tracking errors (m)"),
+              ("depth", "depth (m; plotted as −z, so down is down)"))
+#: The plot of each signal a :class:`~pytest_wpgen.oracles.Violation` may name.
+_PLOT_OF = {"cross_track": "tracking", "vertical_track": "tracking", "roll": "attitude", "pitch": "attitude",
+            "yaw": "attitude", "depth": "depth"}
+
+
+def legend_entries(leg_classes: Sequence[str], *, after_last: bool, plan: bool, moved: bool, switching: bool,
+                   failure: bool) -> tuple[tuple[str, tuple[int, int, int]], ...]:
+    """The legend's swatches (label, colour) for what a recording draws: the classes its legs have,
+    the path after the last waypoint, the plan, moves, switching circles and the oracle's failure
+    only when present."""
+    entries = [(k, c) for k, c in LEG_CLASS_COLOURS.items() if k in leg_classes]
+    if after_last:
+        entries.append(("after last WP", AFTER_LAST_COLOUR))
+    if plan:
+        entries.append(("plan", PLAN_COLOUR))
+    entries.append(("waypoints, moves" if moved else "waypoints", WAYPOINT_COLOUR))
+    if switching:
+        entries.append(("switching circle", SWITCH_COLOUR))
+    entries.append(("vessel", VESSEL_COLOUR))
+    if failure:
+        entries.append(("oracle failed", FAILURE_COLOUR))
+    return tuple(entries)
 
 
 class RecordingError(OSError):
@@ -91,18 +127,21 @@ test_file_stem.__test__ = False            # not a test, despite its name
 
 
 def recording_file_name(stem: str, case: Any) -> str:
-    """The file name of ``case``'s recording, with the case number the report uses:
-    ``<stem>__case17.rrd`` (search case #17), ``<stem>__replay2.rrd`` (replayed example 2),
-    ``<stem>__case17-shrunk.rrd`` (the minimal failing change of search case #17)."""
-    if case.shrunk_from is not None:
-        return recording_file_name(stem, case.shrunk_from)[: -len(".rrd")] + "-shrunk.rrd"
-    if case.replayed:
-        return f"{stem}__replay{case.replay_number if case.replay_number is not None else ''}.rrd"
-    return f"{stem}__case{case.index if case.index is not None else ''}.rrd"
+    """The file name of ``case``'s recording: ``<stem>__wp<digest>.rrd``, named by a digest of its
+    waypoints, the digest that names its file in the example database.  The same case gets the same
+    name in every run, whatever it is that run (search case #17, replayed example 2, the minimal
+    failing change of a case), so that a report's paths stay valid; the report says what each shows."""
+    from ..testing.database import StoredExample
+
+    waypoints = getattr(case.waypoints, "tolist", lambda: case.waypoints)()
+    return f"{stem}__wp{StoredExample.new(waypoints).name[:RECORDING_DIGEST]}.rrd"
 
 
-# this module's names, and those of earlier versions (``shrunk003-failed``)
-_NAME_TAIL = re.compile(r"(case|replay|shrunk)\d*(-shrunk)?(-failed)?\.rrd")
+#: Hex digits of the waypoints' digest in a recording's name.
+RECORDING_DIGEST = 12
+
+# this module's names, and those of earlier versions (``case17-shrunk``, ``replay2``, ``shrunk003-failed``)
+_NAME_TAIL = re.compile(rf"(wp[0-9a-f]{{{RECORDING_DIGEST}}}|(case|replay|shrunk)\d*(-shrunk)?(-failed)?)\.rrd")
 
 
 def remove_recordings(folder: str | Path, stem: str) -> list[Path]:
@@ -117,19 +156,12 @@ def remove_recordings(folder: str | Path, stem: str) -> list[Path]:
     return removed
 
 
-def focus_leg(leg_classes: Sequence[str]) -> int | None:
-    """Index (0-based) of the leg a tester looks at first: the first unstable leg, else the
-    first missing one (the leg the vessel was on when it stopped); None if all are stable."""
-    for wanted in ("unstable", "missing"):
-        if wanted in leg_classes:
-            return list(leg_classes).index(wanted)
-    return None
-
-
-def case_summary(title: str, case: Any, *, error: BaseException | None = None, message_lines: int = 6) -> str:
+def case_summary(title: str, case: Any, *, error: BaseException | None = None, message_lines: int = 6,
+                 approach: Any = None) -> str:
     """The recording's short Markdown summary of ``case`` (a
     :class:`~pytest_wpgen.testing.case.CaseUnderTest`): verdict, the oracle's message (first lines),
-    the objectives, a per-leg table and the moved waypoints with their offsets."""
+    the objectives, for a missed waypoint ``approach`` (an :class:`~pytest_wpgen.oracles.Approach`:
+    how close it came, the depth reached), a per-leg table and the moved waypoints with their offsets."""
     lines = [f"### {title}", ""]
     if error is None:
         lines.append("**Verdict: passed**")
@@ -143,6 +175,8 @@ def case_summary(title: str, case: Any, *, error: BaseException | None = None, m
     missed = missed_waypoint(case.leg_classes)
     lines += ["", f"fit_distWPs = {case.dist:.1f} m, fit_unstable = {case.unstable:.4g}"
               + (f" (missed WP {missed}: it only counts an unfinished leg)" if missed else ""), ""]
+    if approach is not None:
+        lines += [f"**Missed WP{approach.waypoint}:** {approach.describe()}.", ""]
     lines += ["| leg | class | samples | time (s) | length (m) |", "|---|---|---|---|---|"]
     for row in leg_rows(case.trajectory, case.leg_classes):
         lines.append(f"| {row.number} (WP{row.number}→WP{row.number + 1}) | {row.leg_class} | {row.samples} | "
@@ -222,15 +256,34 @@ def _log_adaptations(rec, rr, adaptations) -> None:
                      columns=rr.Scalars.columns(scalars=np.arange(len(count_times), dtype=np.float64)))
 
 
-def _log_legend(rec, rr) -> None:
-    n = len(LEGEND)
+def _log_legend(rec, rr, entries) -> None:
+    n = len(entries)
     rec.log("legend", rr.Boxes2D(centers=[(10.0 * k, 0.0) for k in range(n)], half_sizes=[(1.5, 1.0)] * n,
-                                 colors=[c for _, c in LEGEND], labels=[label for label, _ in LEGEND],
+                                 colors=[c for _, c in entries], labels=[label for label, _ in entries],
                                  show_labels=True), static=True)
 
 
+def _log_failure_time(rec, rr, origin: str, time: float, low: float, high: float, label: str) -> None:
+    """A vertical line at ``time`` (s) from ``low`` to ``high`` on the time plot ``origin``: two values
+    at one time, kept apart by the min-max aggregation."""
+    rec.log(f"{origin}/oracle_failed", rr.SeriesLines(names=label, colors=[FAILURE_COLOUR], widths=[2.0],
+                                                       aggregation_policy="MinMax"), static=True)
+    rec.send_columns(f"{origin}/oracle_failed", indexes=[rr.TimeColumn("t", duration=[time, time])],
+                     columns=rr.Scalars.columns(scalars=[low, high]))
+
+
+def _log_limit(rec, rr, origin: str, t_end: float, limit: float, label: str, sides: Sequence[float]) -> None:
+    """The limit an oracle checked as horizontal lines over the whole run on the time plot ``origin``."""
+    for side in sides:
+        name = f"{origin}/limit_{'upper' if side > 0 else 'lower'}"
+        rec.log(name, rr.SeriesLines(names=label, colors=[LIMIT_COLOUR], widths=[1.5]), static=True)
+        rec.send_columns(name, indexes=[rr.TimeColumn("t", duration=[0.0, t_end])],
+                         columns=rr.Scalars.columns(scalars=[side * limit, side * limit]))
+
+
 def _blueprint(rrb, rre, *, t_end: float, focus: tuple[float, float] | None, three_d: bool, adaptations: bool,
-               eye: tuple[np.ndarray, np.ndarray]):
+               eye: tuple[np.ndarray, np.ndarray], legend_size: int, attitude: bool,
+               zooms: Sequence[tuple[str, np.ndarray, float]] = ()):
     start, end = rrb.TimeRangeBoundary.absolute(seconds=0.0), rrb.TimeRangeBoundary.absolute(seconds=t_end)
     whole_run = rrb.VisibleTimeRange("t", start=start, end=end)
     axis = rrb.TimeAxis(view_range=rrb.TimeRange(start=start, end=end))
@@ -239,28 +292,37 @@ def _blueprint(rrb, rre, *, t_end: float, focus: tuple[float, float] | None, thr
         return rrb.TimeSeriesView(origin=origin, name=name, time_ranges=whole_run, axis_x=axis,
                                   plot_legend=rrb.PlotLegend(visible=True))
 
-    plots = [rrb.StateTimelineView(origin="legs", name="legs (class)", time_ranges=whole_run, time_view=axis),
-             plot("attitude", "attitude (rad)"), plot("tracking", "tracking errors (m)")]
+    titles = dict(TIME_PLOTS)
+    plots = [rrb.StateTimelineView(origin="legs", name="legs (class)", time_ranges=whole_run, time_view=axis)]
+    plots += [plot(origin, titles[origin]) for origin in (("attitude",) if attitude else ()) + ("tracking",)]
     if three_d:
-        plots.append(plot("depth", "depth (m, down)"))
+        plots.append(plot("depth", titles["depth"]))
     tabs = [rrb.TextDocumentView(origin="summary", name="case"),
             rrb.TextLogView(origin="events", name="waypoint switches")]
     if adaptations:
         tabs.append(rrb.TextLogView(origin="adaptation", name="adaptations"))
     position, target = eye
+
+    def top_view(name: str, eye_at: np.ndarray, look_at: np.ndarray):
+        return rrb.Spatial3DView(origin="world", name=name,
+                                 eye_controls=rrb.EyeControls3D(position=eye_at.tolist(), look_target=look_at.tolist(),
+                                                                eye_up=[0.0, 0.0, -1.0]))
+
+    views = [top_view("path (NED, north up)", position, target)]
+    # one close view per moved waypoint, from above and south as the whole path: its move at any scale
+    views += [top_view(f"zoom {label}", centre + np.array([-0.45 * size, 0.0, -0.95 * size]), centre)
+              for label, centre, size in zooms]
     left = rrb.Vertical(
-        rrb.Spatial3DView(origin="world", name="path (NED, north up)",
-                          eye_controls=rrb.EyeControls3D(position=position.tolist(), look_target=target.tolist(),
-                                                         eye_up=[0.0, 0.0, -1.0])),
+        rrb.Tabs(*views, active_tab=0) if len(views) > 1 else views[0],
         rrb.Spatial2DView(origin="legend", name="legend",
-                          visual_bounds=rrb.VisualBounds2D(x_range=[-5.0, 10.0 * len(LEGEND) - 5.0], y_range=[-3.0, 3.0])),
+                          visual_bounds=rrb.VisualBounds2D(x_range=[-5.0, 10.0 * legend_size - 5.0], y_range=[-3.0, 3.0])),
         row_shares=[4, 1],
     )
     selection = None
     if focus is not None:
         selection = rre.AbsoluteTimeRange(min=rre.TimeInt(seconds=focus[0]), max=rre.TimeInt(seconds=focus[1]))
     return rrb.Blueprint(
-        rrb.Horizontal(left, rrb.Vertical(*plots, rrb.Tabs(*tabs), row_shares=[1.5, 2, 2, *([2] if three_d else []), 3]),
+        rrb.Horizontal(left, rrb.Vertical(*plots, rrb.Tabs(*tabs), row_shares=[1.5, *([2] * (len(plots) - 1)), 3]),
                        column_shares=[3, 2]),
         rrb.TimePanel(timeline="t", play_state="paused", time_selection=selection),
         rrb.SelectionPanel(state="collapsed"),
@@ -271,16 +333,20 @@ def _blueprint(rrb, rre, *, t_end: float, focus: tuple[float, float] | None, thr
 def write_recording(path: str | Path, trajectory, *, plan=None, leg_classes: Sequence[str] | None = None,
                     summary: str = "", application_id: str = "pytest_wpgen",
                     recording_id: str | None = None, max_samples: int = 6000,
-                    r_switch: float | None = None) -> Path:
+                    r_switch: float | None = None, where: Any = None) -> Path:
     """Write ``trajectory`` (a :class:`~pytest_wpgen.vessels.Trajectory`) as a Rerun ``.rrd``.
 
-    ``plan`` is the original waypoint set (drawn as a line, with arrows to the moved
-    waypoints), ``leg_classes`` the sub-path classes (one per leg) used to colour the
-    path and the ``legs`` lane, ``summary`` Markdown text (see :func:`case_summary`),
-    ``r_switch`` the switching radius (m) drawn around each waypoint.  Signals are
-    decimated to at most ``max_samples`` samples (every k-th sample, no averaging) to keep
-    files small (about 1 MB for a Mariner run).  Returns the path written.  Raises
-    :class:`RecordingError` naming the path when it cannot be written.
+    ``plan`` is the original waypoint set (drawn as a line, with labelled arrows to the moved
+    waypoints and a close view of each), ``leg_classes`` the sub-path classes (one per leg) used
+    to colour the path and the ``legs`` lane, ``summary`` Markdown text (see :func:`case_summary`;
+    where the recording opens is added to it), ``r_switch`` the switching radius (m) drawn
+    around each waypoint, ``where`` the oracle's :class:`~pytest_wpgen.oracles.Violation` (or
+    None): the recording opens on its leg, marks its time on every time plot and draws its
+    limit (:mod:`~pytest_wpgen.evidence.focus`).  Signals are decimated to at most
+    ``max_samples`` samples (every k-th sample, no averaging) to keep files small (about 1 MB for
+    a Mariner run); a signal that is zero throughout (the Mariner's roll and pitch) is not
+    plotted.  Returns the path written.  Raises :class:`RecordingError` naming the path when it
+    cannot be written.
     """
     import rerun as rr
     import rerun.blueprint as rrb
@@ -307,21 +373,31 @@ def write_recording(path: str | Path, trajectory, *, plan=None, leg_classes: Seq
     position = np.asarray(trajectory.position, dtype=float)[::stride]
     attitude = np.asarray(trajectory.attitude, dtype=float)[::stride]
     leg = np.asarray(trajectory.leg)[::stride]
+    cross_track = np.asarray(trajectory.cross_track, dtype=float)[::stride]
+    vertical_track = np.asarray(trajectory.vertical_track, dtype=float)[::stride] if three_d else None
     t_end = float(t[-1]) if t.size else 0.0
+    # the oracle's time is looked up on the full run: decimation must not move it off its sample
+    focus = recording_focus(np.asarray(trajectory.t, dtype=float), np.asarray(trajectory.leg), classes, where)
 
     everything = np.vstack([waypoints, position] + ([plan_points] if plan_points is not None else []))
     low, high = everything.min(axis=0), everything.max(axis=0)
     centre, extent = (low + high) / 2.0, float(max(np.max(high - low), 1.0))
     marker = extent / 15.0                                   # the vessel arrow's length (m)
     eye = (centre + np.array([-0.45 * extent, 0.0, -0.95 * extent]), centre)   # above and south: north up
+    lift = np.array([0.0, 0.0, 0.0 if three_d else -0.002 * extent])        # a 2-D plan's marks above its paths
 
-    focus_index = focus_leg(classes)
-    focus = None
-    if focus_index is not None and np.any(leg == focus_index):
-        on_leg = t[leg == focus_index]
-        focus = (float(on_leg[0]), float(on_leg[-1]))
-    blueprint = _blueprint(rrb, rre, t_end=t_end, focus=focus, three_d=three_d,
-                           adaptations=bool(getattr(trajectory, "adaptations", ())), eye=eye)
+    moved = [] if plan_points is None else [i for i in range(len(plan_points))
+                                            if not np.array_equal(plan_points[i], waypoints[i])]
+    offsets = waypoint_offsets(plan, trajectory.waypoints) if plan is not None else ()
+    zooms = [(o.label(), (plan_points[o.number - 1] + waypoints[o.number - 1]) / 2.0,
+              4.0 * max(o.distance, 2.0 * (r_switch or 0.0), 1.0)) for o in offsets]
+    angles = [(j, name) for j, name in enumerate(("roll", "pitch", "yaw")) if np.any(attitude[:, j] != 0.0)]
+    drawn = [c for i, c in enumerate(classes) if np.any(leg == i)]
+    entries = legend_entries(drawn, after_last=bool(np.any(leg < 0)), plan=plan_points is not None,
+                             moved=bool(moved), switching=r_switch is not None, failure=focus.time is not None)
+    blueprint = _blueprint(rrb, rre, t_end=t_end, focus=focus.span, three_d=three_d,
+                           adaptations=bool(getattr(trajectory, "adaptations", ())), eye=eye,
+                           legend_size=len(entries), attitude=bool(angles), zooms=zooms)
 
     rec = rr.RecordingStream(application_id, recording_id=recording_id or path.stem)
     try:
@@ -330,13 +406,14 @@ def write_recording(path: str | Path, trajectory, *, plan=None, leg_classes: Seq
         if plan_points is not None:
             rec.log("world/plan", rr.LineStrips3D([plan_points], colors=[PLAN_COLOUR], labels=["plan"],
                                                   radii=rr.components.Radius.ui_points(1.0)), static=True)
-            moved = [i for i in range(len(plan_points)) if not np.array_equal(plan_points[i], waypoints[i])]
             if moved:
-                rec.log("world/moves", rr.Arrows3D(origins=plan_points[moved],
+                rec.log("world/moves", rr.Arrows3D(origins=plan_points[moved] + lift,
                                                    vectors=waypoints[moved] - plan_points[moved],
                                                    colors=[WAYPOINT_COLOUR] * len(moved),
-                                                   radii=rr.components.Radius.ui_points(1.5)), static=True)
-        rec.log("world/waypoints", rr.Points3D(waypoints, radii=rr.components.Radius.ui_points(_WAYPOINT_UI_RADIUS),
+                                                   labels=[o.label() for o in offsets], show_labels=True,
+                                                   radii=rr.components.Radius.ui_points(3.0)), static=True)
+        rec.log("world/waypoints", rr.Points3D(waypoints + lift,
+                                               radii=rr.components.Radius.ui_points(_WAYPOINT_UI_RADIUS),
                                                colors=WAYPOINT_COLOUR,
                                                labels=[f"WP{i + 1}" for i in range(len(waypoints))]), static=True)
         if r_switch is not None:
@@ -349,44 +426,91 @@ def write_recording(path: str | Path, trajectory, *, plan=None, leg_classes: Seq
         heading = marker * _heading_vectors(attitude)
         rec.log("world/vessel", rr.Arrows3D.from_fields(colors=[VESSEL_COLOUR], radii=[marker / 10]), static=True)
         rec.send_columns("world/vessel", indexes=times,
-                         columns=rr.Arrows3D.columns(origins=position - heading / 2, vectors=heading))
+                         columns=rr.Arrows3D.columns(origins=position - heading / 2 + 2 * lift, vectors=heading))
         states_t, states, state_colours = _leg_states(t, leg, classes, len(waypoints))
         rec.log("legs", rr.StateConfiguration(values=states, colors=state_colours), static=True)
         rec.send_columns("legs", indexes=[rr.TimeColumn("t", duration=states_t)],
                          columns=rr.StateChange.columns(state=states))
         switch_t = np.asarray(trajectory.switch_times, dtype=float)
-        if switch_t.size:
-            texts = [f"t = {s:.1f} s: reached WP{k + 2}"
-                     + (f"; leg {k + 2} (WP{k + 2}→WP{k + 3}, {classes[k + 1]}) begins" if k + 1 < n_legs else "")
-                     for k, s in enumerate(switch_t)]
-            rec.send_columns("events", indexes=[rr.TimeColumn("t", duration=switch_t)],
-                             columns=rr.TextLog.columns(text=texts, level=["INFO"] * len(texts)))
+        event_t, texts, levels = [], [], []
+        for k, s in enumerate(switch_t):
+            event_t.append(float(s))
+            texts.append(f"t = {s:.1f} s: reached WP{k + 2}"
+                         + (f"; leg {k + 2} (WP{k + 2}→WP{k + 3}, {classes[k + 1]}) begins" if k + 1 < n_legs else ""))
+            levels.append("INFO")
+        if focus.time is not None:
+            event_t.append(focus.time)
+            texts.append(f"t = {focus.time:.1f} s: the oracle failed here ({focus.violation.describe()})")
+            levels.append("ERROR")
+        if event_t:
+            order = np.argsort(event_t, kind="stable")
+            rec.send_columns("events", indexes=[rr.TimeColumn("t", duration=np.asarray(event_t)[order])],
+                             columns=rr.TextLog.columns(text=[texts[i] for i in order],
+                                                        level=[levels[i] for i in order]))
 
-        for j, angle in enumerate(("roll", "pitch", "yaw")):
+        plotted: dict[str, list[np.ndarray]] = {"attitude": [], "tracking": [], "depth": []}
+        for j, angle in angles:
             rec.log(f"attitude/{angle}", rr.SeriesLines(names=f"{angle} (rad)"), static=True)
             rec.send_columns(f"attitude/{angle}", indexes=times, columns=rr.Scalars.columns(scalars=attitude[:, j]))
+            plotted["attitude"].append(attitude[:, j])
         rec.log("tracking/cross_track", rr.SeriesLines(names="cross-track y_e (m)"), static=True)
-        rec.send_columns("tracking/cross_track", indexes=times,
-                         columns=rr.Scalars.columns(scalars=np.asarray(trajectory.cross_track)[::stride]))
+        rec.send_columns("tracking/cross_track", indexes=times, columns=rr.Scalars.columns(scalars=cross_track))
+        plotted["tracking"].append(cross_track)
         if three_d:
             rec.log("tracking/vertical_track", rr.SeriesLines(names="vertical-track z_e (m)"), static=True)
             rec.send_columns("tracking/vertical_track", indexes=times,
-                             columns=rr.Scalars.columns(scalars=np.asarray(trajectory.vertical_track)[::stride]))
+                             columns=rr.Scalars.columns(scalars=vertical_track))
+            plotted["tracking"].append(vertical_track)
             target = np.where(leg >= 0, waypoints[np.clip(leg + 1, 0, n_legs), 2], waypoints[-1, 2])
-            rec.log("depth/depth", rr.SeriesLines(names="depth z (m)", colors=[VESSEL_COLOUR]), static=True)
-            rec.send_columns("depth/depth", indexes=times, columns=rr.Scalars.columns(scalars=position[:, 2]))
-            rec.log("depth/target", rr.SeriesLines(names="target depth of the active leg (m)",
-                                                   colors=[WAYPOINT_COLOUR]), static=True)
-            rec.send_columns("depth/target", indexes=times, columns=rr.Scalars.columns(scalars=target))
+            # plotted as -z: Rerun's plots cannot point an axis down, and down must look down
+            rec.log("depth/depth", rr.SeriesLines(names="depth z (m), as −z", colors=[AFTER_LAST_COLOUR]), static=True)
+            rec.send_columns("depth/depth", indexes=times, columns=rr.Scalars.columns(scalars=-position[:, 2]))
+            rec.log("depth/target", rr.SeriesLines(names="target depth of the active leg (m), as −z",
+                                                   colors=[SWITCH_COLOUR]), static=True)
+            rec.send_columns("depth/target", indexes=times, columns=rr.Scalars.columns(scalars=-target))
+            plotted["depth"] += [-position[:, 2], -target]
+        violation = focus.violation if focus.violation is not None else where
+        if violation is not None and violation.limit is not None and violation.signal in _PLOT_OF:
+            origin = _PLOT_OF[violation.signal]
+            if origin == "depth":
+                sides, label = (-1.0,), f"limit {violation.limit:g} m deep"
+            else:
+                sides, label = (1.0, -1.0), f"limit ±{violation.limit:g} {violation.unit} ({violation.signal})"
+            if plotted[origin]:
+                _log_limit(rec, rr, origin, t_end, violation.limit, label, sides)
+                plotted[origin].append(np.array([side * violation.limit for side in sides]))
+        if focus.time is not None:
+            label = f"oracle failed, t = {focus.time:.1f} s"
+            for origin, values in plotted.items():
+                if values:
+                    stacked = np.concatenate(values)
+                    _log_failure_time(rec, rr, origin, focus.time, float(stacked.min()), float(stacked.max()), label)
+            k = min(int(np.searchsorted(trajectory.t, focus.time)), len(trajectory.t) - 1)
+            rec.log("world/oracle_failed", rr.Points3D([np.asarray(trajectory.position, dtype=float)[k] + 3 * lift],
+                                                       colors=[FAILURE_COLOUR],
+                                                       radii=rr.components.Radius.ui_points(8.0),
+                                                       labels=[label], show_labels=True), static=True)
         adaptations = tuple(getattr(trajectory, "adaptations", ()) or ())
         if adaptations:
             _log_adaptations(rec, rr, adaptations)
-        _log_legend(rec, rr)
-        rec.log("summary", rr.TextDocument(summary or "pytest-wpgen case", media_type=rr.MediaType.MARKDOWN),
-                static=True)
+        _log_legend(rec, rr, entries)
+        rec.log("summary", rr.TextDocument(_with_focus(summary or "pytest-wpgen case", focus),
+                                           media_type=rr.MediaType.MARKDOWN), static=True)
         rec.flush()
     except OSError as exc:
         raise RecordingError(f"cannot write recording {str(path)!r}: {exc}") from None
     finally:
         del rec   # the footer is written when the stream closes
     return path
+
+
+def _with_focus(summary: str, focus: RecordingFocus) -> str:
+    """``summary`` with where the recording opens (and why an oracle's violation was set aside) after its title."""
+    lines = [f"**Opens on {focus.describe()}.**" if focus.leg is not None or focus.time is not None else ""]
+    if focus.note:
+        lines.append(f"_Note: {focus.note}._")
+    added = "\n\n".join(line for line in lines if line)
+    if not added:
+        return summary
+    head, sep, rest = summary.partition("\n\n")
+    return f"{head}\n\n{added}\n\n{rest}" if sep else f"{summary}\n\n{added}"

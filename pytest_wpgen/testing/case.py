@@ -109,7 +109,7 @@ class CaseUnderTest:
 
     def describe(self) -> str:
         """A few lines a tester can act on: which case, which waypoints moved by how much and which
-        way, what the vessel did, and the literal that rebuilds it."""
+        way, what the vessel did, and the literal that rebuilds it (to the millimetre)."""
         if self.shrunk_from is not None:
             origin = (f"{self.label}, shrunk from fit_distWPs = {self.shrunk_from.dist:.1f} m "
                       f"to {self.dist:.1f} m")
@@ -132,7 +132,7 @@ class CaseUnderTest:
             switches = ", ".join(f"{t:.1f}" for t in traj.switch_times)
             lines.append(("  reached all waypoints" if traj.reached_all else "  did not reach every waypoint")
                          + (f"; waypoint switches at {switches} s" if switches else "; no waypoint switch"))
-        lines.append(f"  waypoints = {waypoints_literal(self.waypoints)}")
+        lines.append(f"  waypoints = {waypoints_literal(self.waypoints, decimals=3)}")
         return "\n".join(lines)
 
     def __repr__(self) -> str:

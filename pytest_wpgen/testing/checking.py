@@ -131,7 +131,7 @@ def closest_failure(failures: Sequence[CaseFailure]) -> CaseFailure:
 def failure_note(failures: Sequence[CaseFailure], n_checked: int, *, test_id: str, settings: str,
                  recording: str | None, recording_problem: str | None = None,
                  recordings: Sequence[tuple[str, str]] = (), shrinking: str | None = None,
-                 n_skipped: int = 0) -> str:
+                 n_skipped: int = 0, approach: Any = None) -> str:
     """wpgen's report of a failed test: counts, the minimal failing change (or the closest failing
     case) with each moved waypoint's offset, the literal that rebuilds it, and where to look.
 
@@ -139,7 +139,9 @@ def failure_note(failures: Sequence[CaseFailure], n_checked: int, *, test_id: st
     ``recordings`` are (path, what it shows) pairs (paths as the tester should read them, e.g.
     relative to the rootdir), ``recording`` the closest case's when ``recordings`` is empty;
     ``shrinking`` says why no minimal failing change is reported (could not shrink, switched off);
-    ``n_skipped`` cases on which the oracle skipped itself.
+    ``n_skipped`` cases on which the oracle skipped itself; ``approach`` how close the reported case
+    came to the waypoint it missed (an :class:`~pytest_wpgen.oracles.Approach`), or None.
+    The literal is rounded to the millimetre (the example database keeps the exact values).
     """
     worst = closest_failure(failures)
     case = worst.case
@@ -158,7 +160,9 @@ def failure_note(failures: Sequence[CaseFailure], n_checked: int, *, test_id: st
     lines.append(f"  fit_unstable = {case.unstable:.4g}; leg classes: "
                  + ", ".join(f"{i + 1} {c}" for i, c in enumerate(case.leg_classes))
                  + (f"; missed WP {missed}" if missed is not None else ""))
-    lines.append(f"  waypoints = {waypoints_literal(case.waypoints)}")
+    if approach is not None:
+        lines.append(f"  {approach.describe()}")
+    lines.append(f"  waypoints = {waypoints_literal(case.waypoints, decimals=3)}")
     if case.shrunk_from is None and shrinking:
         lines.append(shrinking)
     shown = list(recordings) or ([(recording, case.label)] if recording else [])
@@ -167,6 +171,8 @@ def failure_note(failures: Sequence[CaseFailure], n_checked: int, *, test_id: st
     elif shown:
         lines.append("Recordings:")
         lines += [f"    {path} ({what})" for path, what in shown]
+    if shown:
+        lines.append(f"Open {'it' if len(shown) == 1 else 'one'} with: rerun {shlex.quote(str(shown[0][0]))}")
     if recording_problem:
         lines.append(f"Recording not written: {recording_problem}")
     lines.append(f"Failing cases are stored and replayed first: pytest {shlex.quote(str(test_id))}")

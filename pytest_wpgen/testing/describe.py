@@ -15,7 +15,7 @@ import numpy as np
 from ..engine.classify import missed_waypoint
 
 __all__ = ["NUMBERING", "WaypointOffset", "waypoint_offsets", "missed_waypoint", "case_label", "LegRow",
-           "leg_rows", "format_seconds"]
+           "leg_rows", "format_seconds", "missed_approach", "violation_of"]
 
 #: How every output numbers waypoints and legs.
 NUMBERING = "waypoints numbered from 1, WP1 = the start; leg k runs from WPk to WPk+1"
@@ -34,6 +34,11 @@ class WaypointOffset:
     def distance(self) -> float:
         """Euclidean length of the offset (m)."""
         return float(np.hypot(np.hypot(self.north, self.east), self.depth or 0.0))
+
+    def label(self) -> str:
+        """The short label the pictures and recordings put at the moved waypoint: ``"WP4 +402 m"``."""
+        d = self.distance
+        return f"WP{self.number} +{d:.0f} m" if d >= 10.0 else f"WP{self.number} +{d:.1f} m"
 
     def describe(self) -> str:
         """E.g. ``"WP3 moved 85.2 m: Δnorth +80.0 m, Δeast -29.3 m"``."""
@@ -103,3 +108,27 @@ def leg_rows(trajectory, leg_classes: Sequence[str]) -> tuple[LegRow, ...]:
 def format_seconds(t: float) -> str:
     """Seconds as the summaries write them: ``2126.0``."""
     return f"{t:.1f}"
+
+
+def missed_approach(case):
+    """How close ``case`` (a :class:`~pytest_wpgen.testing.case.CaseUnderTest`) came to the first
+    waypoint it missed (an :class:`~pytest_wpgen.oracles.Approach`: closest distance against the
+    vessel's switching distance, for an AUV the depth reached against the target and the depth
+    rating), or None when it reached every waypoint.  Simulates the case if it was not yet."""
+    from ..oracles.approach import closest_approach
+
+    missed = missed_waypoint(case.leg_classes)
+    if missed is None:
+        return None
+    vessel = case.vessel
+    return closest_approach(case.trajectory, missed, r_switch=getattr(vessel, "r_switch", None),
+                            rating=getattr(vessel, "max_depth", None))
+
+
+def violation_of(error):
+    """The :class:`~pytest_wpgen.oracles.Violation` an oracle's exception carries (``OracleFailure.where``,
+    from ``Verdict.check()`` or ``fail_at``), or None (a plain ``assert``)."""
+    from ..oracles.violation import Violation
+
+    where = getattr(error, "where", None)
+    return where if isinstance(where, Violation) else None

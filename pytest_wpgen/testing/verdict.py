@@ -32,6 +32,8 @@ from ..plugin.options import EffectiveSearch, Settings, flag
 from .progress import TestProgress
 from ..evidence.recording import (RecordingError, case_summary, recording_file_name, remove_recordings, test_file_stem,
                         write_recording)
+from .describe import missed_approach, missed_waypoint, violation_of
+from ..evidence.focus import recording_focus
 
 __all__ = ["OracleRun", "MarkedTestVerdict", "evaluate_waypoints", "plan_unstable"]
 
@@ -81,6 +83,8 @@ class MarkedTestVerdict:
     recordings : (path, what it shows) of the recordings written for the report, paths relative
         to the rootdir when inside it.
     shrinking : why no minimal failing change is reported (could not shrink, shrinking off), or None.
+    approach : for a closest failing case that missed a waypoint, how close it came
+        (:class:`~pytest_wpgen.oracles.Approach`), or None.
     """
 
     test_id: str
@@ -95,6 +99,7 @@ class MarkedTestVerdict:
     problems: tuple[str, ...] = ()
     recordings: tuple[tuple[str, str], ...] = ()
     shrinking: str | None = None
+    approach: Any = None
 
     @property
     def failed(self) -> bool:
@@ -130,7 +135,7 @@ class MarkedTestVerdict:
         return failure_note(self._all_failures, len(self.cases), test_id=self.test_id,
                             settings=self.search.describe(), recording=self.recording,
                             recording_problem=self.recording_problem, recordings=self.recordings,
-                            shrinking=self.shrinking, n_skipped=len(self.skips))
+                            shrinking=self.shrinking, n_skipped=len(self.skips), approach=self.approach)
 
     def headline(self) -> str:
         """What a CI's failure message shows first (JUnit XML keeps 500 characters of it under
@@ -398,21 +403,26 @@ class OracleRun:
             self._report("recording", number - 1, len(chosen), case.label)
             too_long = (f"simulating {case.label} for its recording took longer than {limit:g} s "
                         f"({flag('case_timeout')})" if limit is not None else "")
-            summary = case_summary(f"{self.test_id}: {case.label}", case, error=error_of.get(id(case)))
+            error = error_of.get(id(case))
+            where = violation_of(error)
             try:
                 if timed_out(case.case):
                     raise RecordingError(f"{case.label}: its simulation ran out of {flag('case_timeout')}")
                 with timelimit.time_limit(self.settings.case_timeout, too_long):
                     trajectory = case.trajectory
+                summary = case_summary(f"{self.test_id}: {case.label}", case, error=error,
+                                       approach=missed_approach(case))
                 path = write_recording(folder / recording_file_name(stem, case), trajectory, plan=case.plan,
                                        leg_classes=case.leg_classes, summary=summary,
-                                       r_switch=self.vessel.r_switch)
+                                       r_switch=self.vessel.r_switch, where=where)
             except (RecordingError, OSError, timelimit.CaseTimeout) as exc:
                 problem = str(exc)
                 self.problems.append(f"{self.test_id}: {exc}")
                 break
             shown = self._shown_path(path)
-            written.append((shown, case.label + ("" if id(case) in error_of else ", passed")))
+            focus = recording_focus(trajectory.t, trajectory.leg, case.leg_classes, where)
+            opens = f"; opens on {focus.describe()}" if focus.leg is not None or focus.time is not None else ""
+            written.append((shown, case.label + ("" if error is not None else ", passed") + opens))
             if case is closest:
                 closest_path = shown
         if chosen:
@@ -466,4 +476,18 @@ class OracleRun:
         return MarkedTestVerdict(test_id=self.test_id, search=self.search, cases=tuple(cases), failures=tuple(failures),
                        statistics=statistics, skips=tuple(skips), shrunk=shrunk, recording=recording,
                        recording_problem=problem, problems=tuple(self.problems),
-                       recordings=recordings if kept else (), shrinking=self.shrinking)
+                       recordings=recordings if kept else (), shrinking=self.shrinking,
+                       approach=self.approach_of(closest_failure(kept).case) if kept else None)
+
+    def approach_of(self, case: CaseUnderTest):
+        """How close ``case`` came to the waypoint it missed (None if it reached them all, or if its
+        simulation ran out of the case time limit)."""
+        from ..engine.evaluate import timed_out
+
+        if missed_waypoint(case.leg_classes) is None or timed_out(case.case):
+            return None
+        try:
+            with timelimit.time_limit(self.settings.case_timeout, "simulating for the report"):
+                return missed_approach(case)
+        except timelimit.CaseTimeout:
+            return None
