@@ -204,6 +204,8 @@ def _search(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
         written.append(plot_search(res, vessel, out_dir / "search.png"))
     # printed once every file is written: a reader that stops reading (| head) loses no file
     front = res.front_of()                  # the profile's front (PlatEMO's final population by default)
+    from .evidence.plotting import search_findings
+
     types = Counter(c.leg_classes for c in front)
     common = ", ".join(f"{'/'.join(t)} x{n}" for t, n in types.most_common(3))
     out.write(
@@ -211,7 +213,7 @@ def _search(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
         f"({res.timing['search']:.1f} s outside simulation), {sum(c.diverged for c in res.cases)} diverged; "
         f"{res.settings['profile']['front']} front of {len(front)}, best unstable "
         f"{max((c.unstable for c in front), default=float('nan')):.4f}; front path types: {common or 'none'}; "
-        f"profile {args.profile}\n"
+        f"{search_findings(front)}; profile {args.profile}\n"
     )
     for path in written:
         out.write(f"wrote {path}\n")

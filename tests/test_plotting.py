@@ -18,6 +18,7 @@ from pytest_wpgen.testing.describe import case_label, missed_waypoint  # noqa: E
 from pytest_wpgen.evidence.plotting import (draw_objective_space, front_sample, front_selection,  # noqa: E402
                                    simulation_figure)
 from pytest_wpgen.engine.result import Case  # noqa: E402
+from pytest_wpgen.evidence.colours import LEG_CLASS_COLOURS, hex_colour  # noqa: E402
 
 PLAN = vessels.get("remus100").default_waypoints
 
@@ -50,8 +51,10 @@ def test_a_case_that_missed_a_waypoint_says_so():
     assert missed_waypoint(("stable", "missing", "missing")) == 3
     assert missed_waypoint(MISSED) == 2
     assert missed_waypoint(UNSTABLE) is None
-    assert case_label(MISSED, 139.1, 152.7) == "dist 153 m, missed WP 2"
-    assert case_label(UNSTABLE, 57.63) == "unstable 57.6 (1 unstable leg)"
+    assert case_label(MISSED, 139.1, 152.7) == "fit_distWPs 153 m, missed WP 2"
+    # the finding: "unstable 14.1" on stable cases (it was fit_unstable): values by their names
+    assert case_label(UNSTABLE, 57.63) == "fit_unstable 57.6 (1 unstable leg)"
+    assert case_label(STABLE, 14.09, 862.0) == "fit_distWPs 862 m, fit_unstable 14.1"
 
 
 def test_a_missed_waypoint_does_not_set_the_objective_scale():
@@ -67,6 +70,9 @@ def test_a_missed_waypoint_does_not_set_the_objective_scale():
     assert any(t.startswith("missed a waypoint (2;") for t in legend)
     staircase = next(line for line in ax.get_lines() if line.get_drawstyle() == "steps-post")
     assert staircase.get_label() == "Pareto front (3)"
+    # the finding: a vermillion staircase, the colour of an unstable leg
+    classes = {hex_colour(c) for c in LEG_CLASS_COLOURS.values()}
+    assert staircase.get_color() not in classes
     plt.close(fig)
 
 
@@ -124,3 +130,36 @@ def test_the_search_picture_draws_the_front_wpgen_search_reports(tmp_path):
     labels = [t.get_text() for t in figure.axes[-1].get_legend().get_texts()]
     assert f"Pareto front, {kind} ({len(front)})" in labels
     plt.close(figure)
+
+
+def test_the_search_picture_says_what_it_found_draws_the_plan_once_and_names_what_it_leaves_out(tmp_path):
+    # the finding (wpgen search mariner --budget 1000 --seed 1): all ten front members stable, yet legend
+    # styles for unstable, missing and after-last legs; case #0, the plan, drawn twice; "8 of the 10"
+    # without saying which two; and nothing saying that no unstable leg was found
+    from types import SimpleNamespace
+
+    from pytest_wpgen.evidence.plotting import search_figure, search_findings
+
+    ship = vessels.get("mariner")
+    plan = ship.default_waypoints
+    members = [Case(waypoints=plan if k == 0 else plan.with_points(2, (5000.0 + 40.0 * k, 5000.0)), dist=40.0 * k,
+                    unstable=12.7 + 0.01 * k, leg_counts=(1,) * 5, leg_classes=("stable",) * 5, switch_times=(),
+                    switch_positions=(), reached_all=True, diverged=False) for k in range(5)]
+    result = SimpleNamespace(front_of=lambda: members, front_kind="final-population", cases=members, plan=plan,
+                             settings={}, vessel="mariner", strategy="comb", budget=5, seed=1)
+    runs = [ship.simulate(members[i].waypoints, t_final=300.0) for i in (1, 4)]
+    figure = search_figure(result, ship, max_paths=2, trajectories=runs)
+    title = figure.axes[0].get_title()
+    assert "2 of the 5 cases" in title
+    assert "case #0 is the plan itself, drawn as the plan" in title
+    assert "left out to keep 2 paths readable (stable on every leg): #2 and #3" in title
+    assert "no unstable or missing leg found: all 5 front cases are stable on every leg" in figure._suptitle.get_text()
+    legend = [t.get_text() for t in figure.axes[0].get_legend().get_texts()]
+    assert not [text for text in legend if "case #0" in text], "the plan is drawn once"
+    assert "path, stable leg" in legend
+    assert not [text for text in legend if "unstable leg" in text or "missing" in text or "after the last" in text]
+    plt.close(figure)
+    unstable = [*members[:2], Case(waypoints=plan, dist=1.0, unstable=20.0, leg_counts=(1,) * 5,
+                                   leg_classes=("stable", "unstable", "stable", "stable", "stable"), switch_times=(),
+                                   switch_positions=(), reached_all=True, diverged=False)]
+    assert search_findings(unstable) == "1 of the 3 front cases have an unstable leg, none missed a waypoint"

@@ -16,11 +16,12 @@ from typing import Any
 
 import numpy as np
 
-from .colours import AFTER_LAST_COLOUR, LEG_CLASS_COLOURS, SWITCH_COLOUR, WAYPOINT_COLOUR, hex_colour
+from .colours import AFTER_LAST_COLOUR, FRONT_COLOUR, LEG_CLASS_COLOURS, SWITCH_COLOUR, WAYPOINT_COLOUR, hex_colour
 from ..testing.describe import case_label, missed_waypoint
 
 __all__ = ["plot_simulation", "simulation_figure", "plot_search", "search_figure", "front_sample", "front_selection",
-           "draw_legs", "draw_depth", "draw_objective_space", "class_legend_handles", "limit_to_waypoints"]
+           "draw_legs", "draw_depth", "draw_objective_space", "class_legend_handles", "limit_to_waypoints",
+           "search_findings"]
 
 
 def _pyplot():
@@ -76,12 +77,40 @@ def draw_depth(ax, trajectory: Any, classes: Sequence[str], *, lw: float = 1.2, 
         ax.plot(t, goal, "--", color=hex_colour(WAYPOINT_COLOUR), lw=0.9, alpha=alpha, drawstyle="steps-post")
 
 
-def class_legend_handles(plt, classes: Sequence[str] | None = None) -> list:
-    """Legend entries of the leg-class colours (solid: the path); only ``classes`` when given."""
+def class_legend_handles(plt, classes: Sequence[str] | None = None, after_last: bool = True) -> list:
+    """Legend entries of the leg-class colours (solid: the path); only ``classes`` when given, and the
+    path after the last waypoint only when ``after_last``."""
     shown = [k for k in LEG_CLASS_COLOURS if classes is None or k in classes]
     handles = [plt.Line2D([], [], color=hex_colour(LEG_CLASS_COLOURS[k]), lw=2, label=f"path, {k} leg") for k in shown]
-    handles.append(plt.Line2D([], [], color=hex_colour(AFTER_LAST_COLOUR), lw=2, label="path after the last waypoint"))
+    if after_last:
+        handles.append(plt.Line2D([], [], color=hex_colour(AFTER_LAST_COLOUR), lw=2,
+                                  label="path after the last waypoint"))
     return handles
+
+
+def _case_numbers(numbers: Sequence[int | None], limit: int = 8) -> str:
+    """``"#12, #15 and #19"``; long lists end in "and k more"."""
+    shown = [f"#{n}" for n in numbers[:limit]]
+    more = len(numbers) - len(shown)
+    if more:
+        return ", ".join(shown) + f" and {more} more"
+    return shown[0] if len(shown) == 1 else ", ".join(shown[:-1]) + " and " + shown[-1]
+
+
+def search_findings(front: Sequence[Any]) -> str:
+    """What a front found, in words: ``"no unstable or missing leg found: all 10 front cases are stable on
+    every leg"`` or ``"3 of the 10 front cases have an unstable leg, 1 missed a waypoint"``."""
+    unstable = sum("unstable" in c.leg_classes for c in front)
+    missed = sum(missed_waypoint(c.leg_classes) is not None for c in front)
+    if not unstable and not missed:
+        return f"no unstable or missing leg found: all {len(front)} front cases are stable on every leg"
+    parts = []
+    if unstable:
+        parts.append(f"{unstable} of the {len(front)} front cases have an unstable leg")
+    else:
+        parts.append(f"no unstable leg found in the {len(front)} front cases")
+    parts.append(f"{missed} missed a waypoint" if missed else "none missed a waypoint")
+    return ", ".join(parts)
 
 
 #: Colours of the cases' dashed waypoint lines, none of them a class colour.
@@ -213,7 +242,13 @@ def search_figure(result: Any, vessel: Any, max_paths: int = 8, trajectories: Se
     # ``wpgen search`` prints it; the plan classified as its cases were
     front = list(result.front_of())
     front_kind = result.front_kind
-    chosen = front_selection(front, max_paths)
+    index_of = {id(c): i for i, c in enumerate(result.cases)}
+    plan_array = result.plan.array
+    # the plan is drawn once, as the plan: a front member that is the plan itself is not drawn again
+    is_plan = [np.array_equal(c.waypoints.array, plan_array) for c in front]
+    others = [i for i in range(len(front)) if not is_plan[i]]
+    chosen = [others[k] for k in front_selection([front[i] for i in others], max_paths)]
+    left_out = [index_of.get(id(front[i])) for i in others if i not in set(chosen)]
     if trajectories is None:
         trajectories = [vessel.simulate(front[i].waypoints) for i in chosen]
     original = vessel.simulate(result.plan)
@@ -227,31 +262,40 @@ def search_figure(result: Any, vessel: Any, max_paths: int = 8, trajectories: Se
                              gridspec_kw={"width_ratios": [3, 2, 2] if three_d else [3, 2]})
     ax, ax2 = axes[0], axes[-1]
     handles = [plt.Line2D([], [], color="k", marker="s", ls="--", label="original plan (waypoints dashed)")]
-    index_of = {id(c): i for i, c in enumerate(result.cases)}
     for k, (i, traj) in enumerate(zip(chosen, trajectories)):
         case = front[i]
         colour = CASE_COLOURS[k % len(CASE_COLOURS)]
         wp = case.waypoints.array
-        ax.plot(wp[:, 1], wp[:, 0], ".--", color=colour, ms=5, lw=0.9, alpha=0.9)
         draw_legs(ax, traj, case.leg_classes, lw=1.0, alpha=0.85)
+        # waypoints above the paths (zorder), big enough to see at the Mariner's 12 km
+        ax.plot(wp[:, 1], wp[:, 0], "o--", color=colour, ms=6, mec="white", mew=0.8, lw=1.1, alpha=0.95, zorder=4)
         number = index_of.get(id(case))
-        handles.append(plt.Line2D([], [], color=colour, ls="--", marker=".",
+        handles.append(plt.Line2D([], [], color=colour, ls="--", marker="o",
                                   label=f"case #{number}: " + case_label(case.leg_classes, case.unstable, case.dist)))
         if three_d:
             draw_depth(axes[1], traj, case.leg_classes, lw=0.9, alpha=0.8, target=False)
     plan = result.plan.array
-    ax.plot(plan[:, 1], plan[:, 0], "s--", color="k", ms=5, lw=1.2)
     draw_legs(ax, original, plan_classes, lw=2.2)
+    ax.plot(plan[:, 1], plan[:, 0], "s--", color="k", ms=6, lw=1.2, zorder=5)
     for j, (x, y) in enumerate(plan[:, :2]):
-        ax.annotate(f"WP{j + 1}", (y, x), textcoords="offset points", xytext=(6, 6), fontsize=8)
+        ax.annotate(f"WP{j + 1}", (y, x), textcoords="offset points", xytext=(6, 6), fontsize=8, zorder=6)
     limit_to_waypoints(ax, [plan] + [front[i].waypoints.array for i in chosen], pad=vessel.r_switch)
     ax.set_xlabel("East y (m)")
     ax.set_ylabel("North x (m)")
     ax.grid(True, alpha=0.3)
-    ax.legend(handles=handles + class_legend_handles(plt), loc="upper left", bbox_to_anchor=(0.0, -0.16), ncol=2,
-              fontsize=7)
-    ax.set_title(f"original plan and {len(chosen)} of the {len(front)} cases of the {front_kind} front "
-                 "(dashed: waypoints, solid: path coloured by leg class)", fontsize=10)
+    drawn_classes = set(plan_classes).union(*(front[i].leg_classes for i in chosen))
+    after_last = any(np.any(np.asarray(tr.leg) < 0) for tr in [original, *trajectories])
+    ax.legend(handles=handles + class_legend_handles(plt, drawn_classes, after_last), loc="upper left",
+              bbox_to_anchor=(0.0, -0.16), ncol=2, fontsize=7)
+    title = (f"original plan and {len(chosen)} of the {len(front)} cases of the {front_kind} front "
+             "(dashed: waypoints, solid: path coloured by leg class)")
+    notes = []
+    if any(is_plan):
+        notes.append(f"case {_case_numbers([index_of.get(id(front[i])) for i in range(len(front)) if is_plan[i]])} "
+                     "is the plan itself, drawn as the plan")
+    if left_out:
+        notes.append(f"left out to keep {max_paths} paths readable (stable on every leg): {_case_numbers(left_out)}")
+    ax.set_title(title + ("\n" + "; ".join(notes) if notes else ""), fontsize=9)
     if three_d:
         ax3 = axes[1]
         draw_depth(ax3, original, plan_classes, lw=2.0)
@@ -261,7 +305,8 @@ def search_figure(result: Any, vessel: Any, max_paths: int = 8, trajectories: Se
         ax3.grid(True, alpha=0.3)
         ax3.set_title("depth (thick: original plan; dashed: its target depths)", fontsize=10)
     draw_objective_space(ax2, result.cases, front, f"Pareto front, {front_kind}")
-    fig.suptitle(f"{result.vessel}: strategy {result.strategy}, budget {result.budget}, seed {result.seed}")
+    fig.suptitle(f"{result.vessel}: strategy {result.strategy}, budget {result.budget}, seed {result.seed} — "
+                 f"{search_findings(front)}")
     fig.tight_layout()
     return fig
 
@@ -281,9 +326,9 @@ def draw_objective_space(ax, cases: Sequence[Any], front: Sequence[Any], front_l
     f_front = sorted(front, key=lambda c: c.dist)
     d = [c.dist for c in f_front]
     u = [min(c.unstable, ceiling) for c in f_front]
-    ax.step(d, u, where="post", color=hex_colour(LEG_CLASS_COLOURS["unstable"]), lw=1.2,
-            label=f"{front_label} ({len(front)})")
-    ax.plot(d, u, "o", color=hex_colour(LEG_CLASS_COLOURS["unstable"]), ms=4)
+    # black: no class colour (vermillion would say "unstable" about every member)
+    ax.step(d, u, where="post", color=hex_colour(FRONT_COLOUR), lw=1.2, label=f"{front_label} ({len(front)})")
+    ax.plot(d, u, "o", color=hex_colour(FRONT_COLOUR), ms=4)
     if missed:
         ax.plot([c.dist for c in missed], [ceiling] * len(missed), "^", color=hex_colour(LEG_CLASS_COLOURS["missing"]),
                 ms=6, label=f"missed a waypoint ({len(missed)}; fit_unstable off the scale)")

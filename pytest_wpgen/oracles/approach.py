@@ -14,7 +14,16 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["Approach", "closest_approach"]
+__all__ = ["Approach", "closest_approach", "depth_rating"]
+
+
+def depth_rating(vessel: Any) -> float | None:
+    """The depth rating (m) of ``vessel``'s class (the Remus 100's 100 m), or None.  The class's, not
+    the instance's: a profile that searches beyond the rating lifts the instance's limit."""
+    rating = getattr(type(vessel), "max_depth", None)
+    if rating is None:
+        rating = getattr(vessel, "max_depth", None)
+    return None if rating is None else float(rating)
 
 
 @dataclass(frozen=True)

@@ -21,7 +21,7 @@ from typing import Any
 import numpy as np
 
 from ..engine.classify import ClassifierSettings, classify_trajectory
-from .approach import closest_approach
+from .approach import closest_approach, depth_rating
 from .violation import OracleFailure, Violation
 
 __all__ = ["Verdict", "OracleFailure", "Violation", "all_of", "reached_all_waypoints", "bounded_cross_track",
@@ -91,7 +91,7 @@ def reached_all_waypoints(subject: Any) -> Verdict:
         return Verdict("reached_all_waypoints", False, evidence, Violation(leg=stuck + 1 if stuck >= 0 else None))
     vessel = getattr(subject, "vessel", None)
     approach = closest_approach(traj, stuck + 2, r_switch=getattr(vessel, "r_switch", None),
-                                rating=getattr(vessel, "max_depth", None))
+                                rating=depth_rating(vessel) if vessel is not None else None)
     return Verdict("reached_all_waypoints", False, f"{evidence}; {approach.describe()}",
                    Violation(time=approach.time, leg=approach.leg))
 

@@ -111,6 +111,9 @@ class OracleFailure(AssertionError):
         self.where = where
 
 
+OracleFailure.__module__ = "pytest_wpgen.oracles"        # how tracebacks name it: where users import it from
+
+
 def fail_at(message: str, *, time: float | None = None, leg: int | None = None, signal: str | None = None,
             value: float | None = None, limit: float | None = None) -> NoReturn:
     """Fail the oracle with ``message``, saying where (see :class:`Violation` for the fields and units)."""

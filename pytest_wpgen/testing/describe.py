@@ -64,15 +64,16 @@ def waypoint_offsets(plan, waypoints) -> tuple[WaypointOffset, ...]:
 
 
 def case_label(leg_classes: Sequence[str], unstable: float, dist: float | None = None) -> str:
-    """A short legend label: ``"missed WP 2"`` for a case that lost a waypoint (its fit_unstable
-    then only counts the samples of an unfinished leg), else its fit_unstable."""
-    prefix = "" if dist is None else f"dist {dist:.0f} m, "
+    """A short legend label naming each value by its objective: ``"fit_distWPs 153 m, missed WP 2"``
+    for a case that lost a waypoint (its fit_unstable then only counts the samples of an unfinished
+    leg), else its fit_unstable (``"fit_unstable 14.1"``, which says nothing of a leg's class)."""
+    prefix = "" if dist is None else f"fit_distWPs {dist:.0f} m, "
     missed = missed_waypoint(leg_classes)
     if missed is not None:
         return f"{prefix}missed WP {missed}"
     n_unstable = sum(c == "unstable" for c in leg_classes)
     tail = f" ({n_unstable} unstable leg{'s' if n_unstable != 1 else ''})" if n_unstable else ""
-    return f"{prefix}unstable {unstable:.3g}{tail}"
+    return f"{prefix}fit_unstable {unstable:.3g}{tail}"
 
 
 @dataclass(frozen=True)
@@ -115,14 +116,14 @@ def missed_approach(case):
     waypoint it missed (an :class:`~pytest_wpgen.oracles.Approach`: closest distance against the
     vessel's switching distance, for an AUV the depth reached against the target and the depth
     rating), or None when it reached every waypoint.  Simulates the case if it was not yet."""
-    from ..oracles.approach import closest_approach
+    from ..oracles.approach import closest_approach, depth_rating
 
     missed = missed_waypoint(case.leg_classes)
     if missed is None:
         return None
     vessel = case.vessel
     return closest_approach(case.trajectory, missed, r_switch=getattr(vessel, "r_switch", None),
-                            rating=getattr(vessel, "max_depth", None))
+                            rating=depth_rating(vessel))
 
 
 def violation_of(error):
