@@ -217,6 +217,14 @@ def test_the_summary_is_short_verdict_message_legs_and_offsets():
     assert "Trajectory(" not in text and "array(" not in text
     assert len(text.splitlines()) < 30
     assert "**Verdict: passed**" in case_summary("t", under_test)
+    # the finding: a missed waypoint not explained (closest approach, depth against target and rating)
+    from pytest_wpgen.testing.describe import missed_approach
+
+    approach = missed_approach(under_test)
+    assert approach.waypoint == 4 and approach.r_switch == ship.r_switch
+    explained = case_summary("t", under_test, error=error, approach=approach)
+    assert f"**Missed WP4:** closest approach to WP4: {approach.distance:.1f} m at t = {approach.time:.1f} s " \
+           f"(R_switch 400 m)" in explained
 
 
 def test_leg_classes_must_match_the_plan(tmp_path):
