@@ -578,3 +578,59 @@ def test_a_recording_keeps_its_name_when_its_case_is_replayed_in_the_next_run(py
     assert named[0] and named[0] <= named[1], named
     for name in named[0]:
         assert (pytester.path / ".wpgen" / "recordings" / name).exists()
+
+
+# ---- one process pool per session ----------------------------------------------------------------
+THREE_SEARCHES = """
+import pytest_wpgen as wpgen
+
+@wpgen.search(vessel="mariner", budget=20, seed=1, max_cases=1)
+def test_one(case):
+    pass
+
+@wpgen.search(vessel="mariner", budget=20, seed=2, max_cases=1)
+def test_two(case):
+    pass
+
+@wpgen.search(vessel="remus100", budget=20, seed=1, max_cases=1)
+def test_three(case):
+    pass
+"""
+
+
+def _counting_pools(monkeypatch):
+    """Started pools' worker counts and closed pools, counted (in-process runs only)."""
+    from pytest_wpgen.engine import evaluate
+    from pytest_wpgen.engine.workers import available_cores
+
+    if available_cores() < 2:
+        pytest.skip("a process pool needs two cores here (--wpgen-workers is capped by the cores)")
+    started, closed = [], []
+
+    class CountingPool(evaluate.ProcessEvaluator):
+        def __init__(self, workers):
+            started.append(workers)
+            super().__init__(workers)
+
+        def close(self):
+            closed.append(self.n_workers)
+            super().close()
+
+    monkeypatch.setattr(evaluate, "ProcessEvaluator", CountingPool)
+    monkeypatch.delenv("PYTEST_XDIST_WORKER_COUNT", raising=False)     # else the xdist share caps it at 1
+    return started, closed
+
+
+def test_the_searches_of_a_session_share_one_process_pool(pytester, monkeypatch):
+    # the finding (issue 24): every search started its own pool, paying its start each time
+    started, closed = _counting_pools(monkeypatch)
+    pytester.makepyfile(THREE_SEARCHES)
+    _run(pytester, "--wpgen-workers=2", "--wpgen-db=none").assert_outcomes(passed=3)
+    assert started == [2] and closed == [2]          # one pool, ended with the session
+
+
+def test_a_serial_session_starts_no_pool(pytester, monkeypatch):
+    started, closed = _counting_pools(monkeypatch)
+    pytester.makepyfile(THREE_SEARCHES)
+    _run(pytester, "--wpgen-db=none").assert_outcomes(passed=3)
+    assert started == [] and closed == []

@@ -688,6 +688,27 @@ def test_workers_never_outlive_a_test_stopped_by_pytest_timeout(pytester, monkey
     assert not _processes_running("test_project"), "a worker outlived the session"
 
 
+@pytest.mark.timeout(300)
+def test_a_search_after_a_timed_out_one_gets_a_fresh_pool(pytester, monkeypatch):
+    # the session's pool serves every search: one whose workers a timeout left busy is ended, not reused
+    pytest.importorskip("pytest_timeout")
+    monkeypatch.delenv("PYTEST_XDIST_WORKER_COUNT", raising=False)
+    _user_vessel_project(pytester, HANGING_VESSEL + """
+
+@wpgen.search(vessel="mariner", budget=20, seed=1, max_cases=1)
+def test_after_the_hang(case):
+    assert case.trajectory.reached_all
+""")
+    result = pytester.runpytest_subprocess("-p", "no:cacheprovider", "--wpgen-record=none", "--wpgen-no-shrink",
+                                           "--wpgen-workers=2", "--timeout=12", "--timeout-method=signal",
+                                           "test_project.py", timeout=240)
+    result.assert_outcomes(failed=1, passed=1)
+    deadline = time.monotonic() + 10
+    while _processes_running("test_project") and time.monotonic() < deadline:
+        time.sleep(0.2)
+    assert not _processes_running("test_project"), "a worker outlived the session"
+
+
 def _processes_running(marker: str) -> list[int]:
     """Pids of processes whose command line or environment-free cwd names the pytester project."""
     import os

@@ -73,6 +73,7 @@ class SessionState:
     problems: list = field(default_factory=list)        # database/recording problems to report
     reference_unstable: dict = field(default_factory=dict)  # repr(vessel) -> fit_unstable of its own plan
     dask_client: Any = None                             # the session's distributed.Client (--wpgen-workers=ADDRESS)
+    pool: Any = None                                    # the session's ProcessEvaluator (--wpgen-workers > 1)
     gate_failed: bool = False
 
 
@@ -260,7 +261,9 @@ def pytest_collection_modifyitems(session: pytest.Session, config: pytest.Config
         raise pytest.UsageError("\n".join(problems))
     if not config.option.collectonly and any(isinstance(i, pytest.Function) and i.get_closest_marker(MARK_NAME)
                                              for i in items):
-        _search_workers(config)                  # an unreachable Dask scheduler: a usage error before any test
+        workers = settings.workers
+        if isinstance(workers, str) and workers != "auto":
+            _dask_client(config, workers)        # an unreachable Dask scheduler: a usage error before any test
 
 
 # ---- running a marked test ----------------------------------------------------------------
@@ -300,14 +303,39 @@ def _dask_client(config: pytest.Config, address: str) -> Any:
 
 
 def _search_workers(config: pytest.Config) -> Any:
-    """What ``run_search`` gets as ``workers``: a process count, or the session's Dask client."""
+    """What ``run_search`` gets as ``workers``: 1 (serial), the session's process pool, or the
+    session's Dask client.
+
+    The pool is started when a search first needs it and serves every later search of the
+    session (a pool's start, a few seconds of spawning and importing per worker, is paid once);
+    :func:`_discard_pool` ends it after a search that did not finish, and
+    :func:`pytest_unconfigure` at the session's end.
+    """
     workers = config.stash[SETTINGS_KEY].workers
     if isinstance(workers, str) and workers != "auto":
         return _dask_client(config, workers)
-    return _inner_workers(workers)
+    n = _inner_workers(workers)
+    if n == 1:
+        return 1
+    state = config.stash[STATE_KEY]
+    if state.pool is None:
+        from ..engine.evaluate import ProcessEvaluator
+
+        state.pool = ProcessEvaluator(n)
+    return state.pool
+
+
+def _discard_pool(config: pytest.Config) -> None:
+    """End the session's process pool (its workers may still be simulating: a timeout, Ctrl-C or
+    an error stopped the search); the next search starts a new one."""
+    state = config.stash.get(STATE_KEY, None)
+    if state is not None and state.pool is not None:
+        pool, state.pool = state.pool, None
+        pool.close()
 
 
 def pytest_unconfigure(config: pytest.Config) -> None:
+    _discard_pool(config)
     state = config.stash.get(STATE_KEY, None)
     if state is not None and state.dask_client is not None:
         state.dask_client.close()
@@ -353,13 +381,21 @@ def _search_result(config: pytest.Config, run: EffectiveSearch, search_request: 
         progress = None if writer is None else _search_progress(writer, test_id, began if started is None else started)
         try:
             (result,) = run_requests([search_request.with_progress(progress)], workers=_search_workers(config))
+        except BaseException:
+            _discard_pool(config)                # its workers may still be busy with this search
+            raise
         finally:
             if writer is not None:
                 writer.close()
         state.searches[key] = (result, time.perf_counter() - began)
     elif search_request.classify == "all":
         result, wall = state.searches[key]
-        state.searches[key] = (classify_all(result, search_request.vessel, workers=_search_workers(config)), wall)
+        try:
+            classified = classify_all(result, search_request.vessel, workers=_search_workers(config))
+        except BaseException:
+            _discard_pool(config)
+            raise
+        state.searches[key] = (classified, wall)
     return state.searches[key]
 
 
