@@ -746,6 +746,22 @@ def test_navigation(case):
     assert "concurrent.futures" not in result.stdout.str()
 
 
+def test_under_the_default_auto_a_vessel_that_cannot_be_sent_runs_in_this_process(pytester, monkeypatch):
+    # auto (the default) takes what the session can use; only a number of workers asked for is refused
+    monkeypatch.delenv("PYTEST_XDIST_WORKER_COUNT", raising=False)
+    _user_vessel_project(pytester, """
+import pytest_wpgen as wpgen
+from tests.user_vessels import CarriesALambda
+
+@wpgen.search(vessel=CarriesALambda(), budget=4, pop_size=2, seed=1)
+def test_navigation(case):
+    pass
+""")
+    result = pytester.runpytest_subprocess("-p", "no:cacheprovider", "--wpgen-record=none", "test_project.py",
+                                           timeout=240)
+    result.assert_outcomes(passed=1)
+
+
 def test_a_time_limit_waits_while_numba_compiles_and_then_holds():
     # the finding (Python 3.13, cold cache): a limit that ran out inside numba's compiler broke the
     # first simulation ("generator raised StopIteration"); compiling is not the limited code's time

@@ -302,6 +302,20 @@ def _dask_client(config: pytest.Config, address: str) -> Any:
     return state.dask_client
 
 
+def _workers_for(config: pytest.Config, search_request: Any) -> Any:
+    """:func:`_search_workers` for one search: under ``auto`` (the default) a vessel that cannot be
+    sent to worker processes is simulated in this one (``auto`` takes what the session can use;
+    a number of workers asked for keeps its usage error naming the field that does not pickle)."""
+    if config.stash[SETTINGS_KEY].workers == "auto":
+        from ..engine.evaluate import check_picklable
+
+        try:
+            check_picklable(search_request.task())
+        except ValueError:
+            return 1
+    return _search_workers(config)
+
+
 def _search_workers(config: pytest.Config) -> Any:
     """What ``run_search`` gets as ``workers``: 1 (serial), the session's process pool, or the
     session's Dask client.
@@ -380,7 +394,8 @@ def _search_result(config: pytest.Config, run: EffectiveSearch, search_request: 
         began = time.perf_counter()
         progress = None if writer is None else _search_progress(writer, test_id, began if started is None else started)
         try:
-            (result,) = run_requests([search_request.with_progress(progress)], workers=_search_workers(config))
+            (result,) = run_requests([search_request.with_progress(progress)],
+                                     workers=_workers_for(config, search_request))
         except BaseException:
             _discard_pool(config)                # its workers may still be busy with this search
             raise
@@ -391,7 +406,7 @@ def _search_result(config: pytest.Config, run: EffectiveSearch, search_request: 
     elif search_request.classify == "all":
         result, wall = state.searches[key]
         try:
-            classified = classify_all(result, search_request.vessel, workers=_search_workers(config))
+            classified = classify_all(result, search_request.vessel, workers=_workers_for(config, search_request))
         except BaseException:
             _discard_pool(config)
             raise
