@@ -9,7 +9,7 @@ from rerun.chunk import RrdReader
 
 from pytest_wpgen import vessels
 from pytest_wpgen.testing.case import CaseUnderTest
-from pytest_wpgen.evidence.colours import LEG_CLASS_COLOURS, PLAN_COLOUR, VESSEL_COLOUR
+from pytest_wpgen.evidence.colours import LEG_CLASS_COLOURS, PLAN_COLOUR, SIGNAL_COLOURS, VESSEL_COLOUR
 from pytest_wpgen.evidence.focus import recording_focus
 from pytest_wpgen.evidence.recording import (LEGEND, RecordingError, case_summary, focus_leg, safe_file_stem,
                                     write_recording)
@@ -117,6 +117,8 @@ def test_the_legs_lane_marks_every_switch_and_class(mariner_recording):
     assert times[1] == pytest.approx(traj.switch_times[0] * NS, abs=traj.h * NS * 10)
     config = static(entities, "/legs", "StateConfiguration:colors")
     assert config == [rgba(LEG_CLASS_COLOURS["stable"]), rgba(LEG_CLASS_COLOURS["unstable"])]
+    # the finding: a short leg's bar cut to "leg 1 un"; the bar says which leg, its colour the class
+    assert static(entities, "/legs", "StateConfiguration:labels") == ["leg 1", "leg 2"]
     (event,) = component(entities, "/events", "TextLog:text")
     assert event == [f"t = {traj.switch_times[0]:.1f} s: reached WP2; leg 2 (WP2→WP3, unstable) begins"]
 
@@ -166,14 +168,15 @@ def test_moved_waypoints_get_an_arrow_from_the_plan(mariner_recording, mariner_r
     np.testing.assert_allclose(origin[:2], [5000.0, 5000.0])
     assert origin[2] < 0, "drawn above the ship's paths (z = 0), toward the viewer"
     np.testing.assert_allclose(vector, [100.0, -50.0, 0.0])
-    # the finding: moves hidden inside the switching circles at the Mariner's scale
-    assert static(entities, "/world/moves", "Arrows3D:labels") == ["WP3 +112 m"]
+    # the finding: moves hidden inside the switching circles at the Mariner's scale, labelled at the
+    # moved waypoint; then the finding: "WP3 +112 m" drawn over a plain "WP3" (one label per waypoint)
+    labels = static(entities, "/world/waypoints", "Points3D:labels")
+    assert labels == ["WP1", "WP2", "WP3 +112 m", "WP4", "WP5", "WP6"]
+    assert "Arrows3D:labels" not in str(entities["/world/moves"])
     blueprint = chunks(mariner_recording[0], blueprint=True)
     names = [c["ViewBlueprint:display_name"] for cols in blueprint.values() for c in cols
              if "ViewBlueprint:display_name" in c]
     assert [["zoom WP3 +112 m"]] in names, names
-    labels = static(entities, "/world/waypoints", "Points3D:labels")
-    assert labels == [f"WP{i}" for i in range(1, 7)]
     radii = static(entities, "/world/waypoints", "Points3D:radii")
     assert radii[0] < 0, "waypoints are screen-sized points (visible at every scale)"
 
@@ -225,6 +228,8 @@ def test_the_summary_is_short_verdict_message_legs_and_offsets():
     explained = case_summary("t", under_test, error=error, approach=approach)
     assert f"**Missed WP4:** closest approach to WP4: {approach.distance:.1f} m at t = {approach.time:.1f} s " \
            f"(R_switch 400 m)" in explained
+    # the finding: the missed-waypoint line below the fold; it comes before the numbers and the leg table
+    assert explained.index("**Missed WP4:**") < explained.index("fit_distWPs") < explained.index("| leg |")
 
 
 def test_leg_classes_must_match_the_plan(tmp_path):
@@ -354,3 +359,67 @@ def test_a_focus_from_a_time_alone_takes_the_leg_of_that_time():
     assert after.leg is None and after.span[0] <= 90.0 <= after.span[1]
     plain = recording_focus(t, leg, ("stable", "stable", "unstable"))
     assert (plain.leg, plain.time, plain.span, plain.from_oracle) == (3, None, (50.0, 74.0), False)
+
+
+def view_extents(blueprint) -> dict[str, tuple[float, float]]:
+    """Display name -> (width, height) of each view of a blueprint, as fractions of the viewport."""
+    import uuid
+
+    def row(path, name):
+        """The component batch ``name`` of ``path``'s first row holding it, or None."""
+        rows = [c[name] for c in blueprint.get(path, []) if name in c]
+        return rows[0][0] if rows else None
+
+    out: dict[str, tuple[float, float]] = {}
+
+    def walk(path: str, width: float, height: float) -> None:
+        if path.startswith("/view/"):
+            out[row(path, "ViewBlueprint:display_name")[0]] = (width, height)
+            return
+        kind = row(path, "ContainerBlueprint:container_kind")[0]        # 1: tabs, 2: horizontal, 3: vertical
+        contents = row(path, "ContainerBlueprint:contents")
+        shares = row(path, "ContainerBlueprint:col_shares" if kind == 2 else "ContainerBlueprint:row_shares")
+        shares = shares or [1.0] * len(contents)
+        for child, share in zip(contents, shares):
+            part = 1.0 if kind == 1 else share / sum(shares)
+            walk("/" + child, width * (part if kind == 2 else 1.0), height * (part if kind == 3 else 1.0))
+
+    root = row("/viewport", "ViewportBlueprint:root_container")[0]
+    walk(f"/container/{uuid.UUID(bytes=bytes(root))}", 1.0, 1.0)
+    return out
+
+
+def test_the_case_summary_has_a_wide_panel_of_its_own(tmp_path):
+    """The finding: at 1600x1000 the summary sat under four time plots, its missed-waypoint line below
+    the fold.  It now has more than the plots' column in width and two fifths of the height."""
+    auv = vessels.get("remus100")
+    path = write_recording(tmp_path / "auv.rrd", auv.simulate(t_final=200.0), plan=auv.default_waypoints,
+                           leg_classes=("stable",) * 6, r_switch=auv.r_switch, summary="### case")
+    extents = view_extents(chunks(path, blueprint=True))
+    width, height = extents["case"]
+    assert width > 0.4 and height >= 0.4, extents
+    plots = [name for name in extents if name.startswith(("attitude", "tracking", "depth"))]
+    assert len(plots) == 3 and all(extents[name][1] < height for name in plots), extents
+
+
+def test_the_time_plots_show_no_legend_box_and_name_their_signals_colours(tmp_path):
+    """The finding: the plots' legend boxes covered their data.  Each title names its signals' colours,
+    the colours they are drawn in."""
+    auv = vessels.get("remus100")
+    traj = auv.simulate(t_final=200.0)
+    where = Violation(leg=1, time=100.0, signal="cross_track", value=3.0, limit=2.0)
+    path = write_recording(tmp_path / "auv.rrd", traj, plan=auv.default_waypoints, leg_classes=("stable",) * 6,
+                           r_switch=auv.r_switch, where=where)
+    blueprint = chunks(path, blueprint=True)
+    legends = [c["PlotLegend:visible"] for cols in blueprint.values() for c in cols if "PlotLegend:visible" in c]
+    assert legends == [[[False]]] * 3
+    names = set(view_extents(blueprint))
+    assert "attitude (rad): roll orange, pitch pink, yaw blue, oracle failed red" in names
+    assert "tracking errors (m): y_e blue, z_e orange, limit grey, oracle failed red" in names
+    assert "depth (m, as −z: down is down): depth blue, target orange, oracle failed red" in names
+    entities = chunks(path)
+    for entity, signal in (("/attitude/roll", "roll"), ("/attitude/pitch", "pitch"), ("/attitude/yaw", "yaw"),
+                           ("/tracking/cross_track", "y_e"), ("/tracking/vertical_track", "z_e"),
+                           ("/depth/depth", "depth"), ("/depth/target", "target"),
+                           ("/tracking/limit_upper", "limit"), ("/tracking/oracle_failed", "oracle failed")):
+        assert static(entities, entity, "SeriesLines:colors") == [rgba(SIGNAL_COLOURS[signal][1])], entity

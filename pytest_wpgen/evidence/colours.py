@@ -11,7 +11,8 @@ from __future__ import annotations
 from collections.abc import Sequence
 
 __all__ = ["LEG_CLASS_COLOURS", "AFTER_LAST_COLOUR", "PLAN_COLOUR", "WAYPOINT_COLOUR", "VESSEL_COLOUR",
-           "SWITCH_COLOUR", "FAILURE_COLOUR", "LIMIT_COLOUR", "FRONT_COLOUR", "hex_colour", "class_colour"]
+           "SWITCH_COLOUR", "FAILURE_COLOUR", "LIMIT_COLOUR", "FRONT_COLOUR", "SIGNAL_COLOURS", "hex_colour",
+           "class_colour"]
 
 #: RGB colour of each sub-path class, in every output.
 LEG_CLASS_COLOURS: dict[str, tuple[int, int, int]] = {
@@ -35,6 +36,20 @@ LIMIT_COLOUR = (60, 60, 60)
 FRONT_COLOUR = (0, 0, 0)
 #: Waypoint switches and switching circles.
 SWITCH_COLOUR = (230, 159, 0)
+
+#: Each time plot's signal: (the colour's name, its RGB).  A recording's time plots show no legend box
+#: (it would cover the data): each plot's title names its signals by these colours instead.
+SIGNAL_COLOURS: dict[str, tuple[str, tuple[int, int, int]]] = {
+    "roll": ("orange", (230, 159, 0)),
+    "pitch": ("pink", (204, 121, 167)),
+    "yaw": ("blue", (0, 114, 178)),
+    "y_e": ("blue", (0, 114, 178)),
+    "z_e": ("orange", (230, 159, 0)),
+    "depth": ("blue", (0, 114, 178)),
+    "target": ("orange", (230, 159, 0)),
+    "limit": ("grey", LIMIT_COLOUR),
+    "oracle failed": ("red", FAILURE_COLOUR),
+}
 
 
 def hex_colour(rgb: Sequence[int]) -> str:

@@ -3,9 +3,10 @@
 A recording holds, in the NED world frame (x north, y east, z down, m):
 
 * ``world/plan``: the original plan as a grey line; ``world/moves``: an arrow from each
-  moved plan waypoint to its modified position, labelled with its offset (``WP4 +402 m``),
-  and a close view of each moved waypoint as a tab beside the whole path;
-* ``world/waypoints``: the modified waypoints (``WP1`` ... ``WPN``, screen-sized points)
+  moved plan waypoint to its modified position, and a close view of each moved waypoint as a
+  tab beside the whole path;
+* ``world/waypoints``: the modified waypoints (screen-sized points), each with one label:
+  ``WP3``, or its offset at a moved one (``WP4 +402 m``)
   and ``world/waypoints/switching``: their switching circles (radius R_switch, true size);
   for a ship (z = 0 throughout) waypoints, moves and the vessel are drawn a little above the
   paths (z < 0, toward the viewer), so that no path hides them;
@@ -15,7 +16,8 @@ A recording holds, in the NED world frame (x north, y east, z down, m):
 * ``world/vessel``: the vessel's pose over time, an arrow at its position pointing where the
   bow points (yaw and pitch), so that scrubbing the timeline moves the vessel along its path;
 * ``legs``: the active leg, its class and its time span in seconds as states over time (one
-  lane, coloured by class), and ``events``: one text event per waypoint switch;
+  lane, coloured by class, each bar labelled short enough to fit: ``leg 3``), and ``events``:
+  one text event per waypoint switch;
 * ``attitude/{roll,pitch,yaw}`` (rad; a signal zero throughout is left out),
   ``tracking/{cross_track,vertical_track}`` (m) and, for a 3-D plan, ``depth/{depth,target}``
   (m, the active leg's target depth; plotted as −z so that down points down) on the ``t``
@@ -31,8 +33,10 @@ A recording holds, in the NED world frame (x north, y east, z down, m):
 The default blueprint shows the whole run on every time plot (not a window following the
 cursor), selects the leg where the oracle failed (else the first unstable or unfinished leg)
 on the timeline, and looks at the path from above and south, north up and east right, as the
-PNGs do.  Open a file with
-``rerun FILE.rrd``.
+PNGs do.  The case summary has a wide panel of its own under the path (its key lines first:
+where it opens, the verdict, a missed waypoint's closest approach), beside the legend; the time
+plots show no legend box over their data, their titles name each signal's colour
+(:data:`~pytest_wpgen.evidence.colours.SIGNAL_COLOURS`).  Open a file with ``rerun FILE.rrd``.
 """
 
 from __future__ import annotations
@@ -45,13 +49,14 @@ from typing import Any
 
 import numpy as np
 
-from .colours import (AFTER_LAST_COLOUR, FAILURE_COLOUR, LEG_CLASS_COLOURS, LIMIT_COLOUR, PLAN_COLOUR, SWITCH_COLOUR,
-                      VESSEL_COLOUR, WAYPOINT_COLOUR, class_colour)
+from .colours import (AFTER_LAST_COLOUR, FAILURE_COLOUR, LEG_CLASS_COLOURS, LIMIT_COLOUR, PLAN_COLOUR, SIGNAL_COLOURS,
+                      SWITCH_COLOUR, VESSEL_COLOUR, WAYPOINT_COLOUR, class_colour)
 from .focus import RecordingFocus, focus_leg, recording_focus
 from ..testing.describe import NUMBERING, format_seconds, leg_rows, missed_waypoint, waypoint_offsets
 
 __all__ = ["RecordingError", "write_recording", "case_summary", "safe_file_stem", "test_file_stem", "LEG_CLASS_COLOURS",
-           "LEGEND", "focus_leg", "recording_file_name", "remove_recordings", "legend_entries", "TIME_PLOTS"]
+           "LEGEND", "focus_leg", "recording_file_name", "remove_recordings", "legend_entries", "TIME_PLOTS",
+           "plot_title", "LEGEND_COLUMNS"]
 
 #: The legend's swatches: (label, colour), in the order shown.
 LEGEND = (
@@ -67,7 +72,17 @@ _CIRCLE_SEGMENTS = 48
 
 #: The time plots of a recording: (entity origin, title).  The oracle's failure time is marked on each.
 TIME_PLOTS = (("attitude", "attitude (rad)"), ("tracking", "tracking errors (m)"),
-              ("depth", "depth (m; plotted as −z, so down is down)"))
+              ("depth", "depth (m, as −z: down is down)"))
+
+
+def plot_title(base: str, signals: Sequence[str]) -> str:
+    """A time plot's title naming its signals by colour (:data:`~pytest_wpgen.evidence.colours.SIGNAL_COLOURS`),
+    since the plots show no legend box over the data: ``"tracking errors (m): y_e blue, limit grey"``."""
+    if not signals:
+        return base
+    return f"{base}: " + ", ".join(f"{name} {SIGNAL_COLOURS[name][0]}" for name in signals)
+
+
 #: The plot of each signal a :class:`~pytest_wpgen.oracles.Violation` may name.
 _PLOT_OF = {"cross_track": "tracking", "vertical_track": "tracking", "roll": "attitude", "pitch": "attitude",
             "yaw": "attitude", "depth": "depth"}
@@ -172,11 +187,11 @@ def case_summary(title: str, case: Any, *, error: BaseException | None = None, m
         if len(message) > message_lines:
             lines.append(f"... ({len(message) - message_lines} more lines in the pytest report)")
         lines.append("```")
+    if approach is not None:                 # before the numbers: why it failed, above the fold
+        lines += ["", f"**Missed WP{approach.waypoint}:** {approach.describe()}."]
     missed = missed_waypoint(case.leg_classes)
     lines += ["", f"fit_distWPs = {case.dist:.1f} m, fit_unstable = {case.unstable:.4g}"
               + (f" (missed WP {missed}: it only counts an unfinished leg)" if missed else ""), ""]
-    if approach is not None:
-        lines += [f"**Missed WP{approach.waypoint}:** {approach.describe()}.", ""]
     lines += ["| leg | class | samples | time (s) | length (m) |", "|---|---|---|---|---|"]
     for row in leg_rows(case.trajectory, case.leg_classes):
         lines.append(f"| {row.number} (WP{row.number}→WP{row.number + 1}) | {row.leg_class} | {row.samples} | "
@@ -225,23 +240,26 @@ def _leg_strips(position: np.ndarray, leg: np.ndarray, leg_classes: Sequence[str
 
 
 def _leg_states(t: np.ndarray, leg: np.ndarray, leg_classes: Sequence[str], n_waypoints: int):
-    """(times, states, colours) of the ``legs`` lane: one state per leg the run entered, named
-    with its class and its time span in seconds ("leg 5 unstable, 2138.3–2679.8 s")."""
+    """(times, states, labels, colours) of the ``legs`` lane: one state per leg the run entered, named
+    with its class and its time span in seconds ("leg 5 unstable, 2138.3–2679.8 s", shown when hovered),
+    labelled short enough for a short leg's bar ("leg 5"; the class is its colour)."""
     if leg.size == 0:
-        return t[:0], [], []
+        return t[:0], [], [], []
     starts = np.flatnonzero(np.r_[True, leg[1:] != leg[:-1]])
     ends = np.r_[starts[1:], leg.size] - 1
-    states, colours = [], []
+    states, labels, colours = [], [], []
     for k, last in zip(starts, ends):
         i = int(leg[k])
         span = f"{format_seconds(t[k])}–{format_seconds(t[last])} s"
         if i < 0:
             states.append(f"after WP{n_waypoints}, {span}")
+            labels.append("after")
             colours.append(AFTER_LAST_COLOUR)
         else:
             states.append(f"leg {i + 1} {leg_classes[i]}, {span}")
+            labels.append(f"leg {i + 1}")
             colours.append(class_colour(leg_classes[i]))
-    return t[starts], states, colours
+    return t[starts], states, labels, colours
 
 
 # ---- writing -----------------------------------------------------------------------------
@@ -256,9 +274,18 @@ def _log_adaptations(rec, rr, adaptations) -> None:
                      columns=rr.Scalars.columns(scalars=np.arange(len(count_times), dtype=np.float64)))
 
 
+#: Columns of the legend's grid of swatches (it sits beside the case summary).
+LEGEND_COLUMNS = 2
+
+
+def _legend_centres(n: int) -> list[tuple[float, float]]:
+    """Centres of ``n`` swatches in rows of :data:`LEGEND_COLUMNS` (10 units apart across, 6 down)."""
+    return [(10.0 * (k % LEGEND_COLUMNS), 6.0 * (k // LEGEND_COLUMNS)) for k in range(n)]
+
+
 def _log_legend(rec, rr, entries) -> None:
     n = len(entries)
-    rec.log("legend", rr.Boxes2D(centers=[(10.0 * k, 0.0) for k in range(n)], half_sizes=[(1.5, 1.0)] * n,
+    rec.log("legend", rr.Boxes2D(centers=_legend_centres(n), half_sizes=[(1.5, 1.0)] * n,
                                  colors=[c for _, c in entries], labels=[label for label, _ in entries],
                                  show_labels=True), static=True)
 
@@ -281,22 +308,58 @@ def _log_limit(rec, rr, origin: str, t_end: float, limit: float, label: str, sid
                          columns=rr.Scalars.columns(scalars=[side * limit, side * limit]))
 
 
+def _waypoint_labels(n: int, offsets) -> list[str]:
+    """One label per waypoint: ``"WP4 +402 m"`` at a moved one (its move), ``"WP3"`` at the others."""
+    moved = {o.number: o.label() for o in offsets}
+    return [moved.get(k, f"WP{k}") for k in range(1, n + 1)]
+
+
+def _signal_colour(name: str) -> tuple[int, int, int]:
+    return SIGNAL_COLOURS[name][1]
+
+
+def _limit_drawn(violation: Any, *, attitude: bool, three_d: bool):
+    """(plot origin, sides, series label) of the limit ``violation`` checked, when a drawn plot shows
+    its signal; else None.  A depth limit is one line (m deep, plotted as −z), others are ±limit."""
+    if violation is None or violation.limit is None or violation.signal not in _PLOT_OF:
+        return None
+    origin = _PLOT_OF[violation.signal]
+    if (origin == "attitude" and not attitude) or (origin == "depth" and not three_d):
+        return None
+    if origin == "depth":
+        return origin, (-1.0,), f"limit {violation.limit:g} m deep"
+    return origin, (1.0, -1.0), f"limit ±{violation.limit:g} {violation.unit} ({violation.signal})"
+
+
+def _plotted_signals(angles: Sequence[str], *, three_d: bool, limit_on: str | None,
+                     failure: bool) -> list[tuple[str, tuple[str, ...]]]:
+    """(plot origin, its signals' names in :data:`SIGNAL_COLOURS`) of each time plot drawn, in order."""
+    plots = [("attitude", tuple(angles))] if angles else []
+    plots.append(("tracking", ("y_e", "z_e") if three_d else ("y_e",)))
+    if three_d:
+        plots.append(("depth", ("depth", "target")))
+    return [(origin, signals + (("limit",) if origin == limit_on else ()) + (("oracle failed",) if failure else ()))
+            for origin, signals in plots]
+
+
 def _blueprint(rrb, rre, *, t_end: float, focus: tuple[float, float] | None, three_d: bool, adaptations: bool,
-               eye: tuple[np.ndarray, np.ndarray], legend_size: int, attitude: bool,
-               zooms: Sequence[tuple[str, np.ndarray, float]] = ()):
+               eye: tuple[np.ndarray, np.ndarray], legend_size: int,
+               plotted: Sequence[tuple[str, Sequence[str]]] = (), zooms: Sequence[tuple[str, np.ndarray, float]] = ()):
+    """The default layout: left the path (and a zoom tab per moved waypoint) above the case summary (its
+    own wide panel, the key lines first) beside the legend; right the legs lane and the time plots
+    ``plotted`` ((origin, the signals it draws), in order), each titled with its signals' colours and
+    without a legend box over its data."""
     start, end = rrb.TimeRangeBoundary.absolute(seconds=0.0), rrb.TimeRangeBoundary.absolute(seconds=t_end)
     whole_run = rrb.VisibleTimeRange("t", start=start, end=end)
     axis = rrb.TimeAxis(view_range=rrb.TimeRange(start=start, end=end))
 
-    def plot(origin: str, name: str):
-        return rrb.TimeSeriesView(origin=origin, name=name, time_ranges=whole_run, axis_x=axis,
-                                  plot_legend=rrb.PlotLegend(visible=True))
+    def plot(origin: str, signals: Sequence[str]):
+        return rrb.TimeSeriesView(origin=origin, name=plot_title(titles[origin], signals), time_ranges=whole_run,
+                                  axis_x=axis, plot_legend=rrb.PlotLegend(visible=False))
 
     titles = dict(TIME_PLOTS)
-    plots = [rrb.StateTimelineView(origin="legs", name="legs (class)", time_ranges=whole_run, time_view=axis)]
-    plots += [plot(origin, titles[origin]) for origin in (("attitude",) if attitude else ()) + ("tracking",)]
-    if three_d:
-        plots.append(plot("depth", titles["depth"]))
+    plots = [rrb.StateTimelineView(origin="legs", name="legs (colour: class)", time_ranges=whole_run, time_view=axis)]
+    plots += [plot(origin, signals) for origin, signals in plotted]
     tabs = [rrb.TextDocumentView(origin="summary", name="case"),
             rrb.TextLogView(origin="events", name="waypoint switches")]
     if adaptations:
@@ -312,18 +375,19 @@ def _blueprint(rrb, rre, *, t_end: float, focus: tuple[float, float] | None, thr
     # one close view per moved waypoint, from above and south as the whole path: its move at any scale
     views += [top_view(f"zoom {label}", centre + np.array([-0.45 * size, 0.0, -0.95 * size]), centre)
               for label, centre, size in zooms]
+    rows = -(-legend_size // LEGEND_COLUMNS)
+    legend = rrb.Spatial2DView(origin="legend", name="legend", visual_bounds=rrb.VisualBounds2D(
+        x_range=[-5.0, 10.0 * LEGEND_COLUMNS - 5.0], y_range=[-3.0, 6.0 * rows - 1.0]))
     left = rrb.Vertical(
         rrb.Tabs(*views, active_tab=0) if len(views) > 1 else views[0],
-        rrb.Spatial2DView(origin="legend", name="legend",
-                          visual_bounds=rrb.VisualBounds2D(x_range=[-5.0, 10.0 * legend_size - 5.0], y_range=[-3.0, 3.0])),
-        row_shares=[4, 1],
+        rrb.Horizontal(rrb.Tabs(*tabs, active_tab=0), legend, column_shares=[3, 1]),
+        row_shares=[3, 2],
     )
     selection = None
     if focus is not None:
         selection = rre.AbsoluteTimeRange(min=rre.TimeInt(seconds=focus[0]), max=rre.TimeInt(seconds=focus[1]))
     return rrb.Blueprint(
-        rrb.Horizontal(left, rrb.Vertical(*plots, rrb.Tabs(*tabs), row_shares=[1.5, *([2] * (len(plots) - 1)), 3]),
-                       column_shares=[3, 2]),
+        rrb.Horizontal(left, rrb.Vertical(*plots, row_shares=[1, *([2] * (len(plots) - 1))]), column_shares=[3, 2]),
         rrb.TimePanel(timeline="t", play_state="paused", time_selection=selection),
         rrb.SelectionPanel(state="collapsed"),
         rrb.BlueprintPanel(state="collapsed"),
@@ -395,9 +459,13 @@ def write_recording(path: str | Path, trajectory, *, plan=None, leg_classes: Seq
     drawn = [c for i, c in enumerate(classes) if np.any(leg == i)]
     entries = legend_entries(drawn, after_last=bool(np.any(leg < 0)), plan=plan_points is not None,
                              moved=bool(moved), switching=r_switch is not None, failure=focus.time is not None)
+    violation = focus.violation if focus.violation is not None else where
+    limit = _limit_drawn(violation, attitude=bool(angles), three_d=three_d)
+    plotted = _plotted_signals([name for _, name in angles], three_d=three_d,
+                               limit_on=None if limit is None else limit[0], failure=focus.time is not None)
     blueprint = _blueprint(rrb, rre, t_end=t_end, focus=focus.span, three_d=three_d,
                            adaptations=bool(getattr(trajectory, "adaptations", ())), eye=eye,
-                           legend_size=len(entries), attitude=bool(angles), zooms=zooms)
+                           legend_size=len(entries), plotted=plotted, zooms=zooms)
 
     rec = rr.RecordingStream(application_id, recording_id=recording_id or path.stem)
     try:
@@ -410,12 +478,11 @@ def write_recording(path: str | Path, trajectory, *, plan=None, leg_classes: Seq
                 rec.log("world/moves", rr.Arrows3D(origins=plan_points[moved] + lift,
                                                    vectors=waypoints[moved] - plan_points[moved],
                                                    colors=[WAYPOINT_COLOUR] * len(moved),
-                                                   labels=[o.label() for o in offsets], show_labels=True,
                                                    radii=rr.components.Radius.ui_points(3.0)), static=True)
         rec.log("world/waypoints", rr.Points3D(waypoints + lift,
                                                radii=rr.components.Radius.ui_points(_WAYPOINT_UI_RADIUS),
                                                colors=WAYPOINT_COLOUR,
-                                               labels=[f"WP{i + 1}" for i in range(len(waypoints))]), static=True)
+                                               labels=_waypoint_labels(len(waypoints), offsets)), static=True)
         if r_switch is not None:
             rec.log("world/waypoints/switching", rr.LineStrips3D([_circle(w, r_switch) for w in waypoints[1:]],
                                                                  colors=[SWITCH_COLOUR]), static=True)
@@ -427,8 +494,8 @@ def write_recording(path: str | Path, trajectory, *, plan=None, leg_classes: Seq
         rec.log("world/vessel", rr.Arrows3D.from_fields(colors=[VESSEL_COLOUR], radii=[marker / 10]), static=True)
         rec.send_columns("world/vessel", indexes=times,
                          columns=rr.Arrows3D.columns(origins=position - heading / 2 + 2 * lift, vectors=heading))
-        states_t, states, state_colours = _leg_states(t, leg, classes, len(waypoints))
-        rec.log("legs", rr.StateConfiguration(values=states, colors=state_colours), static=True)
+        states_t, states, state_labels, state_colours = _leg_states(t, leg, classes, len(waypoints))
+        rec.log("legs", rr.StateConfiguration(values=states, labels=state_labels, colors=state_colours), static=True)
         rec.send_columns("legs", indexes=[rr.TimeColumn("t", duration=states_t)],
                          columns=rr.StateChange.columns(state=states))
         switch_t = np.asarray(trajectory.switch_times, dtype=float)
@@ -450,35 +517,33 @@ def write_recording(path: str | Path, trajectory, *, plan=None, leg_classes: Seq
 
         plotted: dict[str, list[np.ndarray]] = {"attitude": [], "tracking": [], "depth": []}
         for j, angle in angles:
-            rec.log(f"attitude/{angle}", rr.SeriesLines(names=f"{angle} (rad)"), static=True)
+            rec.log(f"attitude/{angle}", rr.SeriesLines(names=f"{angle} (rad)", colors=[_signal_colour(angle)]),
+                    static=True)
             rec.send_columns(f"attitude/{angle}", indexes=times, columns=rr.Scalars.columns(scalars=attitude[:, j]))
             plotted["attitude"].append(attitude[:, j])
-        rec.log("tracking/cross_track", rr.SeriesLines(names="cross-track y_e (m)"), static=True)
+        rec.log("tracking/cross_track", rr.SeriesLines(names="cross-track y_e (m)", colors=[_signal_colour("y_e")]),
+                static=True)
         rec.send_columns("tracking/cross_track", indexes=times, columns=rr.Scalars.columns(scalars=cross_track))
         plotted["tracking"].append(cross_track)
         if three_d:
-            rec.log("tracking/vertical_track", rr.SeriesLines(names="vertical-track z_e (m)"), static=True)
+            rec.log("tracking/vertical_track", rr.SeriesLines(names="vertical-track z_e (m)",
+                                                              colors=[_signal_colour("z_e")]), static=True)
             rec.send_columns("tracking/vertical_track", indexes=times,
                              columns=rr.Scalars.columns(scalars=vertical_track))
             plotted["tracking"].append(vertical_track)
             target = np.where(leg >= 0, waypoints[np.clip(leg + 1, 0, n_legs), 2], waypoints[-1, 2])
             # plotted as -z: Rerun's plots cannot point an axis down, and down must look down
-            rec.log("depth/depth", rr.SeriesLines(names="depth z (m), as −z", colors=[AFTER_LAST_COLOUR]), static=True)
+            rec.log("depth/depth", rr.SeriesLines(names="depth z (m), as −z", colors=[_signal_colour("depth")]),
+                    static=True)
             rec.send_columns("depth/depth", indexes=times, columns=rr.Scalars.columns(scalars=-position[:, 2]))
             rec.log("depth/target", rr.SeriesLines(names="target depth of the active leg (m), as −z",
-                                                   colors=[SWITCH_COLOUR]), static=True)
+                                                   colors=[_signal_colour("target")]), static=True)
             rec.send_columns("depth/target", indexes=times, columns=rr.Scalars.columns(scalars=-target))
             plotted["depth"] += [-position[:, 2], -target]
-        violation = focus.violation if focus.violation is not None else where
-        if violation is not None and violation.limit is not None and violation.signal in _PLOT_OF:
-            origin = _PLOT_OF[violation.signal]
-            if origin == "depth":
-                sides, label = (-1.0,), f"limit {violation.limit:g} m deep"
-            else:
-                sides, label = (1.0, -1.0), f"limit ±{violation.limit:g} {violation.unit} ({violation.signal})"
-            if plotted[origin]:
-                _log_limit(rec, rr, origin, t_end, violation.limit, label, sides)
-                plotted[origin].append(np.array([side * violation.limit for side in sides]))
+        if limit is not None:
+            origin, sides, label = limit
+            _log_limit(rec, rr, origin, t_end, violation.limit, label, sides)
+            plotted[origin].append(np.array([side * violation.limit for side in sides]))
         if focus.time is not None:
             label = f"oracle failed, t = {focus.time:.1f} s"
             for origin, values in plotted.items():
