@@ -395,8 +395,11 @@ def test_the_case_summary_has_a_wide_panel_of_its_own(tmp_path):
     auv = vessels.get("remus100")
     path = write_recording(tmp_path / "auv.rrd", auv.simulate(t_final=200.0), plan=auv.default_waypoints,
                            leg_classes=("stable",) * 6, r_switch=auv.r_switch, summary="### case")
-    extents = view_extents(chunks(path, blueprint=True))
+    blueprint = chunks(path, blueprint=True)
+    extents = view_extents(blueprint)
     width, height = extents["case"]
+    # the time panel collapsed to its bar (which still shows the selected leg): its stream tree took the fold
+    assert static(blueprint, "/time_panel", "TimePanelBlueprint:state") == [2], "2: collapsed"
     assert width > 0.4 and height >= 0.4, extents
     plots = [name for name in extents if name.startswith(("attitude", "tracking", "depth"))]
     assert len(plots) == 3 and all(extents[name][1] < height for name in plots), extents

@@ -33,7 +33,8 @@ A recording holds, in the NED world frame (x north, y east, z down, m):
 The default blueprint shows the whole run on every time plot (not a window following the
 cursor), selects the leg where the oracle failed (else the first unstable or unfinished leg)
 on the timeline, and looks at the path from above and south, north up and east right, as the
-PNGs do.  The case summary has a wide panel of its own under the path (its key lines first:
+PNGs do, with the time panel collapsed to its bar (the selection shows on it).  The case summary
+has a wide panel of its own under the path (its key lines first:
 where it opens, the verdict, a missed waypoint's closest approach), beside the legend; the time
 plots show no legend box over their data, their titles name each signal's colour
 (:data:`~pytest_wpgen.evidence.colours.SIGNAL_COLOURS`).  Open a file with ``rerun FILE.rrd``.
@@ -388,7 +389,7 @@ def _blueprint(rrb, rre, *, t_end: float, focus: tuple[float, float] | None, thr
         selection = rre.AbsoluteTimeRange(min=rre.TimeInt(seconds=focus[0]), max=rre.TimeInt(seconds=focus[1]))
     return rrb.Blueprint(
         rrb.Horizontal(left, rrb.Vertical(*plots, row_shares=[1, *([2] * (len(plots) - 1))]), column_shares=[3, 2]),
-        rrb.TimePanel(timeline="t", play_state="paused", time_selection=selection),
+        rrb.TimePanel(timeline="t", play_state="paused", time_selection=selection, state="collapsed"),
         rrb.SelectionPanel(state="collapsed"),
         rrb.BlueprintPanel(state="collapsed"),
     )
