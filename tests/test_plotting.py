@@ -23,6 +23,12 @@ from pytest_wpgen.evidence.colours import LEG_CLASS_COLOURS, hex_colour  # noqa:
 PLAN = vessels.get("remus100").default_waypoints
 
 
+def panel(figure, title: str):
+    """The one axes of ``figure`` titled ``title`` (or whose title starts with it)."""
+    (found,) = [ax for ax in figure.axes if ax.get_title().startswith(title)]
+    return found
+
+
 def case(dist: float, unstable: float, classes: tuple[str, ...]) -> Case:
     return Case(waypoints=PLAN, dist=dist, unstable=unstable, leg_counts=(1,) * 6, leg_classes=classes,
                 switch_times=(), switch_positions=(), reached_all="missing" not in classes, diverged=False)
@@ -127,7 +133,7 @@ def test_the_search_picture_draws_the_front_wpgen_search_reports(tmp_path):
     figure = search_figure(result, profiles.get("paper").vessel_for(vessels.get("remus100")))
     title = figure.axes[0].get_title()
     assert f"of the {len(front)} cases of the {kind} front" in title
-    labels = [t.get_text() for t in figure.axes[-1].get_legend().get_texts()]
+    labels = [t.get_text() for t in panel(figure, "objective space").get_legend().get_texts()]
     assert f"Pareto front, {kind} ({len(front)})" in labels
     plt.close(figure)
 
@@ -163,3 +169,68 @@ def test_the_search_picture_says_what_it_found_draws_the_plan_once_and_names_wha
                                    leg_classes=("stable", "unstable", "stable", "stable", "stable"), switch_times=(),
                                    switch_positions=(), reached_all=True, diverged=False)]
     assert search_findings(unstable) == "1 of the 3 front cases have an unstable leg, none missed a waypoint"
+
+
+def _mariner_result(members):
+    from types import SimpleNamespace
+
+    plan = vessels.get("mariner").default_waypoints
+    return SimpleNamespace(front_of=lambda: members, front_kind="final-population", cases=members, plan=plan,
+                           settings={}, vessel="mariner", strategy="comb", budget=5, seed=1)
+
+
+def _member(waypoints, dist, classes=("stable",) * 5):
+    return Case(waypoints=waypoints, dist=dist, unstable=12.7, leg_counts=(1,) * 5, leg_classes=classes,
+                switch_times=(), switch_positions=(), reached_all="missing" not in classes, diverged=False)
+
+
+def test_the_search_picture_labels_each_move_and_zooms_on_each_moved_waypoint():
+    # the finding: a move of a few metres invisible at 12 km, and no offset written anywhere in the PNG
+    from pytest_wpgen.evidence.plotting import search_figure
+
+    ship = vessels.get("mariner")
+    plan = ship.default_waypoints
+    far, near = plan.with_points(3, (3000.0 - 402.0, 8000.0)), plan.with_points(2, (5000.0, 5000.0 + 4.0))
+    members = [_member(far, 402.0), _member(near, 4.0)]
+    runs = [ship.simulate(m.waypoints, t_final=300.0) for m in members]
+    figure = search_figure(_mariner_result(members), ship, trajectories=runs)
+    plan_view = figure.axes[0]
+    assert "WP4 +402 m" in [t.get_text() for t in plan_view.texts], "a move visible at this scale is labelled"
+    assert "WP3 +4.0 m" not in [t.get_text() for t in plan_view.texts], "one of 4 m is labelled in its zoom"
+    zoom3, zoom4 = panel(figure, "zoom on WP3"), panel(figure, "zoom on WP4")
+    assert "+4 m" in [t.get_text() for t in zoom3.texts]
+    assert "+402 m" in [t.get_text() for t in zoom4.texts]
+    low, high = zoom3.get_xlim()
+    assert high - low < 2000.0, "a close view: the 4 m move and the 400 m switching circle, not the plan"
+    assert not [ax for ax in figure.axes if ax.get_title().startswith("zoom on WP2")], "WP2 never moved"
+    plt.close(figure)
+
+
+def test_the_search_picture_explains_a_missed_waypoint():
+    # the finding: "missed WP 3" with nothing on how close it came or the distance it had to come within
+    from pytest_wpgen.evidence.plotting import search_figure
+
+    ship = vessels.get("mariner")
+    moved = ship.default_waypoints.with_points(2, (5100.0, 4950.0))
+    classes = ("stable", "missing", "missing", "missing", "missing")
+    member = _member(moved, 111.8, classes)
+    run = ship.simulate(moved, t_final=600.0)                 # stopped on leg 2: WP3 never reached
+    figure = search_figure(_mariner_result([member]), ship, trajectories=[run])
+    legend = " ".join(t.get_text() for t in figure.axes[0].get_legend().get_texts())
+    assert "missed WP 3,\n    closest" in legend and "(R_switch 400 m)" in legend
+    assert "closest approach to the missed waypoint" in legend
+    zoom = panel(figure, "zoom on WP3: missed by case #")
+    assert any(t.get_text().startswith("closest ") for t in zoom.texts)
+    plt.close(figure)
+
+
+def test_the_simulation_picture_explains_a_missed_waypoint_and_keeps_legends_off_the_data(remus_figure):
+    fig, traj = remus_figure                                   # 250 s: WP3 never reached
+    plan_view, depth = fig.axes[0], fig.axes[1]
+    legend = [t.get_text() for t in plan_view.get_legend().get_texts()]
+    assert any(text.startswith("closest approach to WP3: ") for text in legend), legend
+    assert "missed WP 3 (closest " in fig._suptitle.get_text()
+    fig.canvas.draw()
+    for ax in (plan_view, depth):                              # the finding: the depth legend over the dive
+        box, frame = ax.get_legend().get_window_extent(), ax.get_window_extent()
+        assert box.y1 <= frame.y0, f"{ax.get_ylabel()}: the legend overlaps the data"

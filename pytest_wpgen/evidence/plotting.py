@@ -3,25 +3,31 @@
 Plan views are North-East with East to the right and North up (x north, y east
 in NED), metres; depth panels show z (m, down) against time (s).  Paths are solid
 lines coloured by each leg's class (:mod:`pytest_wpgen.evidence.colours`, the colours of the
-recordings); waypoint sets are dashed.  Used by the ``wpgen`` command and the
-campaign's pictures; importable on its own.
+recordings); waypoint sets are dashed.  Moves are visible at any scale: a move large enough to
+see on the plan view is labelled there (``WP4 +402 m``), and the search picture has a close view
+of each moved waypoint below (:func:`draw_waypoint_zoom`, every move labelled).  A missed waypoint
+is explained: the closest approach marked (an X, a dotted line to the waypoint), its switching
+circle (R_switch) drawn, the distance, the depth reached, the target and the rating in the legend
+(:func:`approach_note`).  Legends sit below their panels, off the data.  Used by the ``wpgen``
+command and the campaign's pictures; importable on its own.
 """
 
 from __future__ import annotations
 
 import os
 from collections.abc import Sequence
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
 from .colours import AFTER_LAST_COLOUR, FRONT_COLOUR, LEG_CLASS_COLOURS, SWITCH_COLOUR, WAYPOINT_COLOUR, hex_colour
-from ..testing.describe import case_label, missed_waypoint
+from ..testing.describe import case_label, missed_waypoint, waypoint_offsets
 
 __all__ = ["plot_simulation", "simulation_figure", "plot_search", "search_figure", "front_sample", "front_selection",
            "draw_legs", "draw_depth", "draw_objective_space", "class_legend_handles", "limit_to_waypoints",
-           "search_findings"]
+           "search_findings", "approach_note", "zoomed_waypoints", "draw_waypoint_zoom", "DrawnCase"]
 
 
 def _pyplot():
@@ -142,6 +148,115 @@ def _switching_circles(ax, waypoints: np.ndarray, r_switch: float) -> None:
         ax.plot(y + r_switch * np.sin(a), x + r_switch * np.cos(a), "-", color=hex_colour(SWITCH_COLOUR), lw=0.8)
 
 
+def approach_note(approach: Any) -> str:
+    """A missed waypoint's closest approach in a few words, for a legend or a title:
+    ``"closest 7.9 m (R_switch 5 m); deepest 1596 m, target 90 m (rating 100 m)"``."""
+    text = f"closest {approach.distance:.1f} m"
+    if approach.r_switch is not None:
+        text += f" (R_switch {approach.r_switch:g} m)"
+    if approach.depth_reached is not None:
+        text += f"; deepest {approach.depth_reached:.0f} m, target {approach.target_depth:.0f} m"
+        if approach.rating is not None:
+            text += f" (rating {approach.rating:g} m)"
+    return text
+
+
+def _approach(trajectory: Any, leg_classes: Sequence[str], vessel: Any = None, r_switch: float | None = None):
+    """The closest approach to the first missed waypoint of a run (an
+    :class:`~pytest_wpgen.oracles.Approach`), or None when it reached them all."""
+    from ..oracles.approach import closest_approach, depth_rating
+
+    missed = missed_waypoint(leg_classes)
+    if missed is None:
+        return None
+    r = r_switch if r_switch is not None else getattr(vessel, "r_switch", None)
+    return closest_approach(trajectory, missed, r_switch=r, rating=None if vessel is None else depth_rating(vessel))
+
+
+def _mark_approach(ax, trajectory: Any, approach: Any, colour: str, circle: bool = True) -> None:
+    """The closest approach on North-East axes: an X where the vessel was, a dotted line to the
+    waypoint it missed and, when known and ``circle``, that waypoint's switching circle (R_switch)."""
+    k = min(int(np.searchsorted(np.asarray(trajectory.t), approach.time)), len(trajectory.t) - 1)
+    x, y = np.asarray(trajectory.position)[k, :2]
+    wx, wy = np.asarray(trajectory.waypoints.array)[approach.waypoint - 1, :2]
+    ax.plot([y, wy], [x, wx], ":", color=colour, lw=1.0, zorder=6)
+    ax.plot([y], [x], "X", color=colour, ms=9, mec="white", mew=0.8, zorder=7)
+    if circle and approach.r_switch is not None:
+        a = np.linspace(0.0, 2.0 * np.pi, 73)
+        ax.plot(wy + approach.r_switch * np.sin(a), wx + approach.r_switch * np.cos(a), "-",
+                color=hex_colour(SWITCH_COLOUR), lw=1.4, zorder=6)
+
+
+def zoomed_waypoints(plan: np.ndarray, case_waypoints: Sequence[np.ndarray],
+                     missed: Sequence[int | None] = ()) -> list[int]:
+    """The waypoints (1-based) a picture zooms on: every one a case moved, and every one a case missed."""
+    plan = np.asarray(plan, dtype=float)
+    wanted = {o.number for w in case_waypoints for o in waypoint_offsets(plan, w)}
+    wanted |= {m for m in missed if m is not None}
+    return sorted(wanted)
+
+
+@dataclass(frozen=True)
+class DrawnCase:
+    """One case as a picture draws it: waypoints (N, 2|3 array, m, NED), its run, its leg classes,
+    its colour (``"#rrggbb"``) and its name (``"case #12"``)."""
+
+    waypoints: np.ndarray
+    trajectory: Any
+    leg_classes: tuple[str, ...]
+    colour: str
+    name: str
+
+
+def draw_waypoint_zoom(ax, number: int, plan: np.ndarray, cases: Sequence[DrawnCase], *,
+                       r_switch: float | None = None, vessel: Any = None) -> None:
+    """A close North-East view (m) of waypoint ``number`` (1-based): the plan's waypoint (black square), each
+    case's (a circle in its colour, an arrow from the plan's, labelled with its offset ``+402 m``), their
+    paths and, for a case that missed it, its closest
+    approach (an X, a dotted line to the waypoint, ``closest 7.9 m``) and that waypoint's switching circle.
+    The plan's waypoint has its switching circle dashed."""
+    plan = np.asarray(plan, dtype=float)
+    centre = plan[number - 1, :2]
+    reach = [1.0, r_switch or 0.0]
+    missed_by = []
+    for case in cases:
+        w = np.asarray(case.waypoints, dtype=float)
+        reach.append(float(np.linalg.norm(w[number - 1, :2] - centre)))
+        draw_legs(ax, case.trajectory, case.leg_classes, lw=1.0, alpha=0.8)
+        if missed_waypoint(case.leg_classes) == number:
+            approach = _approach(case.trajectory, case.leg_classes, vessel, r_switch)
+            reach.append(approach.distance)
+            _mark_approach(ax, case.trajectory, approach, case.colour)
+            k = min(int(np.searchsorted(np.asarray(case.trajectory.t), approach.time)), len(case.trajectory.t) - 1)
+            x, y = np.asarray(case.trajectory.position)[k, :2]
+            ax.annotate(f"closest {approach.distance:.1f} m", (y, x), textcoords="offset points", xytext=(6, -11),
+                        fontsize=7, color=case.colour, zorder=8)
+            missed_by.append(case.name)
+    if r_switch is not None:                   # the plan's; a missed waypoint's own is drawn with its approach
+        a = np.linspace(0.0, 2.0 * np.pi, 73)
+        ax.plot(centre[1] + r_switch * np.sin(a), centre[0] + r_switch * np.cos(a), "--",
+                color=hex_colour(SWITCH_COLOUR), lw=0.8, zorder=3)
+    for case in cases:
+        w = np.asarray(case.waypoints, dtype=float)
+        offset = float(np.linalg.norm(w[number - 1] - plan[number - 1]))
+        north, east = w[number - 1, :2]
+        if offset > 0.0:
+            ax.annotate("", (east, north), (centre[1], centre[0]), zorder=6,
+                        arrowprops={"arrowstyle": "->", "color": case.colour, "lw": 1.2})
+            ax.annotate(f"+{offset:.0f} m" if offset >= 10.0 else f"+{offset:.2g} m", (east, north),
+                        textcoords="offset points", xytext=(5, 4), fontsize=7, color=case.colour, zorder=8,
+                        bbox={"boxstyle": "round,pad=0.15", "fc": "white", "ec": "none", "alpha": 0.8})
+        ax.plot([east], [north], "o", color=case.colour, ms=6, mec="white", mew=0.8, zorder=7)
+    ax.plot([centre[1]], [centre[0]], "s", color="k", ms=6, zorder=7)
+    half = 1.35 * max(reach)
+    ax.set_xlim(centre[1] - half, centre[1] + half)
+    ax.set_ylim(centre[0] - half, centre[0] + half)
+    ax.set_aspect("equal", adjustable="box")
+    ax.tick_params(labelsize=6)
+    ax.grid(True, alpha=0.3)
+    ax.set_title(f"zoom on WP{number}" + (f": missed by {', '.join(missed_by)}" if missed_by else ""), fontsize=8)
+
+
 def plot_simulation(trajectory: Any, path: str | os.PathLike, title: str | None = None, *,
                     r_switch: float | None = None, leg_classes: Sequence[str] | None = None) -> Path:
     """Save :func:`simulation_figure` as a PNG at ``path``; returns the path."""
@@ -179,11 +294,16 @@ def simulation_figure(trajectory: Any, title: str | None = None, *, r_switch: fl
         ax.plot(where[:, 1], where[:, 0], "x", color="k", ms=7, mew=1.5)
         handles.append(plt.Line2D([], [], marker="x", ls="", color="k", label="waypoint switch"))
     handles[1:1 + len(LEG_CLASS_COLOURS) + 1] = class_legend_handles(plt, classes)
+    approach = _approach(trajectory, classes, r_switch=r_switch)
+    if approach is not None:
+        _mark_approach(ax, trajectory, approach, "k", circle=False)      # every waypoint has its circle here
+        handles.append(plt.Line2D([], [], marker="X", ls=":", color="k",
+                                  label=f"closest approach to WP{approach.waypoint}: {approach.distance:.1f} m"))
     ax.set_xlabel("East y (m)")
     ax.set_ylabel("North x (m)")
     limit_to_waypoints(ax, [wp], margin=0.08, pad=r_switch or 0.0)
     ax.grid(True, alpha=0.3)
-    ax.legend(handles=handles, loc="upper left", bbox_to_anchor=(0.0, -0.1), ncol=2, fontsize=7)
+    ax.legend(handles=handles, loc="upper left", bbox_to_anchor=(0.0, -0.2), ncol=2, fontsize=7)
     if three_d:
         ax2 = axes[0, 1]
         draw_depth(ax2, trajectory, classes)
@@ -195,10 +315,11 @@ def simulation_figure(trajectory: Any, title: str | None = None, *, r_switch: fl
         ax2.grid(True, alpha=0.3)
         ax2.legend(handles=[plt.Line2D([], [], color=hex_colour(LEG_CLASS_COLOURS["stable"]), label="depth (by leg class)"),
                             plt.Line2D([], [], ls="--", color=hex_colour(WAYPOINT_COLOUR), label="target depth of the leg"),
-                            plt.Line2D([], [], ls=":", color="k", label="waypoint switch")], fontsize=8, loc="best")
-    missed = missed_waypoint(classes)
+                            plt.Line2D([], [], ls=":", color="k", label="waypoint switch")], fontsize=8,
+                   loc="upper left", bbox_to_anchor=(0.0, -0.1), ncol=2)          # off the data
+    missed = "" if approach is None else f"missed WP {approach.waypoint} ({approach_note(approach)})"
     fig.suptitle(title or f"{trajectory.vessel}: {len(switches)} waypoint switches, "
-                 + ("reached all waypoints" if trajectory.reached_all else f"missed WP {missed}"))
+                 + ("reached all waypoints" if trajectory.reached_all else missed or "did not reach every waypoint"))
     fig.tight_layout()
     return fig
 
@@ -258,23 +379,42 @@ def search_figure(result: Any, vessel: Any, max_paths: int = 8, trajectories: Se
     settings = ClassifierSettings() if classifier is None else ClassifierSettings.from_dict(classifier)
     plan_classes = classify_trajectory(original, settings, vessel.r_switch)
     three_d = result.plan.array.shape[1] == 3
-    fig, axes = plt.subplots(1, 3 if three_d else 2, figsize=(20 if three_d else 15, 7.5),
-                             gridspec_kw={"width_ratios": [3, 2, 2] if three_d else [3, 2]})
-    ax, ax2 = axes[0], axes[-1]
-    handles = [plt.Line2D([], [], color="k", marker="s", ls="--", label="original plan (waypoints dashed)")]
-    for k, (i, traj) in enumerate(zip(chosen, trajectories)):
-        case = front[i]
-        colour = CASE_COLOURS[k % len(CASE_COLOURS)]
-        wp = case.waypoints.array
-        draw_legs(ax, traj, case.leg_classes, lw=1.0, alpha=0.85)
-        # waypoints above the paths (zorder), big enough to see at the Mariner's 12 km
-        ax.plot(wp[:, 1], wp[:, 0], "o--", color=colour, ms=6, mec="white", mew=0.8, lw=1.1, alpha=0.95, zorder=4)
-        number = index_of.get(id(case))
-        handles.append(plt.Line2D([], [], color=colour, ls="--", marker="o",
-                                  label=f"case #{number}: " + case_label(case.leg_classes, case.unstable, case.dist)))
-        if three_d:
-            draw_depth(axes[1], traj, case.leg_classes, lw=0.9, alpha=0.8, target=False)
     plan = result.plan.array
+    drawn = [DrawnCase(front[i].waypoints.array, traj, tuple(front[i].leg_classes), CASE_COLOURS[k % len(CASE_COLOURS)],
+                       f"case #{index_of.get(id(front[i]))}") for k, (i, traj) in enumerate(zip(chosen, trajectories))]
+    zooms = zoomed_waypoints(plan, [c.waypoints for c in drawn], [missed_waypoint(c.leg_classes) for c in drawn])
+    # the panels above; below them room for their legends, then a close view of each moved or missed waypoint
+    fig = plt.figure(figsize=(20 if three_d else 15, 11.5 if zooms else 8.5))
+    grid = fig.add_gridspec(3 if zooms else 2, 1, height_ratios=[3.0, 0.8, 1.45][:3 if zooms else 2],
+                            left=0.05, right=0.98, top=0.91, bottom=0.04, hspace=0.12)
+    top = grid[0].subgridspec(1, 3 if three_d else 2, width_ratios=[3, 2, 2] if three_d else [3, 2], wspace=0.18)
+    axes = [fig.add_subplot(top[0, j]) for j in range(3 if three_d else 2)]
+    ax, ax2 = axes[0], axes[-1]
+    span = float(max(np.ptp(plan[:, 0]), np.ptp(plan[:, 1]), 1.0))
+    handles = [plt.Line2D([], [], color="k", marker="s", ls="--", label="original plan (waypoints dashed)")]
+    for case, i in zip(drawn, chosen):
+        wp = case.waypoints
+        draw_legs(ax, case.trajectory, case.leg_classes, lw=1.0, alpha=0.85)
+        # waypoints above the paths (zorder), big enough to see at the Mariner's 12 km
+        ax.plot(wp[:, 1], wp[:, 0], "o--", color=case.colour, ms=6, mec="white", mew=0.8, lw=1.1, alpha=0.95,
+                zorder=4)
+        for o in waypoint_offsets(plan, wp):
+            if o.distance >= 0.02 * span:          # visible here; every move is labelled in its zoom below
+                ax.annotate(o.label(), (wp[o.number - 1, 1], wp[o.number - 1, 0]), textcoords="offset points",
+                            xytext=(6, -12), fontsize=7, color=case.colour, zorder=8,
+                            bbox={"boxstyle": "round,pad=0.15", "fc": "white", "ec": "none", "alpha": 0.8})
+        label = f"{case.name}: " + case_label(case.leg_classes, front[i].unstable, front[i].dist)
+        approach = _approach(case.trajectory, case.leg_classes, vessel)
+        if approach is not None:
+            _mark_approach(ax, case.trajectory, approach, case.colour)
+            label += f",\n    {approach_note(approach)}"
+        handles.append(plt.Line2D([], [], color=case.colour, ls="--", marker="o", label=label))
+        if three_d:
+            draw_depth(axes[1], case.trajectory, case.leg_classes, lw=0.9, alpha=0.8, target=False)
+    if any(missed_waypoint(c.leg_classes) is not None for c in drawn):
+        handles += [plt.Line2D([], [], marker="X", ls=":", color="0.3", label="closest approach to the missed waypoint"),
+                    plt.Line2D([], [], color=hex_colour(SWITCH_COLOUR), lw=1.4,
+                               label=f"its switching circle (R_switch = {vessel.r_switch:g} m)")]
     draw_legs(ax, original, plan_classes, lw=2.2)
     ax.plot(plan[:, 1], plan[:, 0], "s--", color="k", ms=6, lw=1.2, zorder=5)
     for j, (x, y) in enumerate(plan[:, :2]):
@@ -305,9 +445,13 @@ def search_figure(result: Any, vessel: Any, max_paths: int = 8, trajectories: Se
         ax3.grid(True, alpha=0.3)
         ax3.set_title("depth (thick: original plan; dashed: its target depths)", fontsize=10)
     draw_objective_space(ax2, result.cases, front, f"Pareto front, {front_kind}")
+    if zooms:
+        row = grid[2].subgridspec(1, max(len(zooms), 4), wspace=0.25)
+        for j, number in enumerate(zooms):
+            draw_waypoint_zoom(fig.add_subplot(row[0, j]), number, plan, drawn, r_switch=vessel.r_switch,
+                               vessel=vessel)
     fig.suptitle(f"{result.vessel}: strategy {result.strategy}, budget {result.budget}, seed {result.seed} — "
                  f"{search_findings(front)}")
-    fig.tight_layout()
     return fig
 
 
