@@ -239,6 +239,12 @@ def _normalisation_lines(results: Sequence[VesselResults]) -> list[str]:
     return lines
 
 
+#: What each front kind is, in the report's words.
+_FRONT_WORDS = {"final-population": "PlatEMO's: the non-dominated members of the final population",
+                "archive": "the non-dominated cases of all evaluations",
+                "saved-parents": "the non-dominated members of the parent populations WPgen.m saves"}
+
+
 def _profile_lines(data: CampaignData, primary: str, front: str) -> list[str]:
     from pytest_wpgen import profiles
 
@@ -251,7 +257,7 @@ def _profile_lines(data: CampaignData, primary: str, front: str) -> list[str]:
         lines.append(f"- runs under **{name}**" + (f" ({description})" if description else "")
                      + (f"; modified: {', '.join(modified)}" if modified else ""))
     lines += ["", f"Primary reading: the runs under **{primary}**, on the **{front}** front "
-                  f"({'PlatEMO' + chr(39) + 's: the non-dominated members of the final population' if front == 'final-population' else 'the non-dominated cases of all evaluations'}). "
+                  f"({_FRONT_WORDS.get(front, front)}). "
                   "The other front and the other classifiers are reported below too.", ""]
     return lines
 
