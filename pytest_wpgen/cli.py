@@ -236,9 +236,14 @@ def main(argv: Sequence[str] | None = None, stdout: TextIO | None = None, stderr
         if args.command == "search":
             return _search(args, out, err)
         return args.handler(args, out, err)
-    except BrokenPipeError:                 # the reader of stdout went away (| head): not an error of ours
-        _silence(out)
-        return 141
+    except BrokenPipeError as exc:
+        if _reader_gone(out):               # the reader of stdout went away (| head): not an error of ours
+            _silence(out)
+            return 141
+        # another pipe broke (a worker process that died): an error, said as such
+        err.write(f"wpgen {args.command}: error: a pipe to another process broke ({exc}); "
+                  f"a worker process ended unexpectedly? --workers 1 runs in this process\n")
+        return 1
     except (ValueError, OSError, ImportError) as exc:
         message = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
         err.write(f"wpgen {args.command}: error: {message}\n")
@@ -246,6 +251,17 @@ def main(argv: Sequence[str] | None = None, stdout: TextIO | None = None, stderr
     except KeyboardInterrupt:
         err.write("wpgen: interrupted\n")
         return 130
+
+
+def _reader_gone(stream: TextIO) -> bool:
+    """Whether writing to ``stream`` fails because its reader went away (a closed pipe)."""
+    try:
+        stream.flush()
+    except BrokenPipeError:
+        return True
+    except (OSError, ValueError):
+        return False
+    return False
 
 
 def _silence(stream: TextIO) -> None:

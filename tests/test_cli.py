@@ -67,6 +67,9 @@ class ClosedPipe(io.StringIO):
     def write(self, text):
         raise BrokenPipeError(32, "Broken pipe")
 
+    def flush(self):
+        raise BrokenPipeError(32, "Broken pipe")
+
 
 def test_a_reader_that_goes_away_loses_no_file_and_gets_no_error(tmp_path):
     # the finding: "wpgen search ... | head" printed "error: Broken pipe" and never wrote search.png
@@ -76,6 +79,22 @@ def test_a_reader_that_goes_away_loses_no_file_and_gets_no_error(tmp_path):
     assert status == 141 and err.getvalue() == ""                  # 128 + SIGPIPE, as `yes | head` ends
     assert SearchResult.load(tmp_path / "result.json").n_evaluations == 20
     assert (tmp_path / "search.png").read_bytes().startswith(PNG_MAGIC)
+
+
+def test_a_broken_pipe_to_a_worker_is_an_error_not_a_silent_exit(tmp_path, monkeypatch):
+    # the finding: any BrokenPipeError was taken for "stdout's reader went away": a dead worker pool
+    # made `wpgen search` exit 141 with nothing said
+    import pytest_wpgen.engine as engine
+
+    def broken(*args, **kwargs):
+        raise BrokenPipeError(32, "Broken pipe")
+
+    monkeypatch.setattr(engine, "run_requests", broken)
+    out, err = io.StringIO(), io.StringIO()
+    status = main(["search", "mariner", "--budget", "20", "--quiet", "--no-plot", "--out", str(tmp_path)],
+                  stdout=out, stderr=err)
+    assert status == 1
+    assert "wpgen search: error: a pipe to another process broke" in err.getvalue()
 
 
 def test_quiet_search_prints_no_progress(tmp_path):
