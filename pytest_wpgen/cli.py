@@ -130,9 +130,9 @@ def build_parser() -> argparse.ArgumentParser:
     search.add_argument("--pop-size", type=int, default=approaches.POP_SIZE,
                         help=f"population size (default: {approaches.POP_SIZE}, as in the paper)")
     search.add_argument("--seed", type=int, default=0, help="random seed (default: 0)")
-    search.add_argument("--workers", type=workers, default="auto",
-                        help="'auto' (one process per core; default), a number of processes (1: serial), "
-                             "or a Dask scheduler address")
+    search.add_argument("--workers", type=workers, default=1,
+                        help="1 (serial; default), a number of processes, 'auto' (one per core), or a Dask "
+                             "scheduler address")
     search.add_argument("--out", required=True, metavar="DIR", help="directory for result.json and search.png")
     search.add_argument("--profile", default=profiles.DEFAULT, choices=profiles.names(),
                         help=f"the reading of the method (default: {profiles.DEFAULT}; see pytest_wpgen.profiles)")

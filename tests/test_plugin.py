@@ -632,18 +632,18 @@ def test_the_searches_of_a_session_share_one_process_pool(pytester, monkeypatch)
 def test_a_serial_session_starts_no_pool(pytester, monkeypatch):
     started, closed = _counting_pools(monkeypatch)
     pytester.makepyfile(THREE_SEARCHES)
-    _run(pytester, "--wpgen-db=none", "--wpgen-workers=1").assert_outcomes(passed=3)
+    _run(pytester, "--wpgen-db=none").assert_outcomes(passed=3)                 # the default: serial
     assert started == [] and closed == []
 
 
-def test_the_workers_default_to_the_cores_of_the_session(pytester, monkeypatch):
-    # issue 24: --wpgen-workers defaults to auto (cores // xdist workers); 1 stays the serial choice
+
+def test_auto_takes_the_cores_of_the_session(pytester, monkeypatch):
     from pytest_wpgen.engine.workers import available_cores
 
     started, _ = _counting_pools(monkeypatch)
     pytester.makepyfile(THREE_SEARCHES)
-    _run(pytester, "--wpgen-db=none").assert_outcomes(passed=3)
+    _run(pytester, "--wpgen-db=none", "--wpgen-workers=auto").assert_outcomes(passed=3)
     assert started == [available_cores()]
     monkeypatch.setenv("PYTEST_XDIST_WORKER_COUNT", str(available_cores()))     # one core per xdist worker
-    _run(pytester, "--wpgen-db=none").assert_outcomes(passed=3)
+    _run(pytester, "--wpgen-db=none", "--wpgen-workers=auto").assert_outcomes(passed=3)
     assert started == [available_cores()]                                      # serial: no second pool

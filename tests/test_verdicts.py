@@ -746,8 +746,8 @@ def test_navigation(case):
     assert "concurrent.futures" not in result.stdout.str()
 
 
-def test_under_the_default_auto_a_vessel_that_cannot_be_sent_runs_in_this_process(pytester, monkeypatch):
-    # auto (the default) takes what the session can use; only a number of workers asked for is refused
+def test_under_auto_a_vessel_that_cannot_be_sent_runs_in_this_process(pytester, monkeypatch):
+    # auto takes what the session can use; only a number of workers asked for is refused
     monkeypatch.delenv("PYTEST_XDIST_WORKER_COUNT", raising=False)
     _user_vessel_project(pytester, """
 import pytest_wpgen as wpgen
@@ -757,8 +757,8 @@ from tests.user_vessels import CarriesALambda
 def test_navigation(case):
     pass
 """)
-    result = pytester.runpytest_subprocess("-p", "no:cacheprovider", "--wpgen-record=none", "test_project.py",
-                                           timeout=240)
+    result = pytester.runpytest_subprocess("-p", "no:cacheprovider", "--wpgen-record=none", "--wpgen-workers=auto",
+                                           "test_project.py", timeout=240)
     result.assert_outcomes(passed=1)
 
 

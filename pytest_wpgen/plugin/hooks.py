@@ -303,7 +303,7 @@ def _dask_client(config: pytest.Config, address: str) -> Any:
 
 
 def _workers_for(config: pytest.Config, search_request: Any) -> Any:
-    """:func:`_search_workers` for one search: under ``auto`` (the default) a vessel that cannot be
+    """:func:`_search_workers` for one search: under ``auto`` a vessel that cannot be
     sent to worker processes is simulated in this one (``auto`` takes what the session can use;
     a number of workers asked for keeps its usage error naming the field that does not pickle)."""
     if config.stash[SETTINGS_KEY].workers == "auto":

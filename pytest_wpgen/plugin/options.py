@@ -101,8 +101,8 @@ def _choice(choices: Callable[[], tuple[str, ...]], default: str | None = None) 
 
 
 def _workers(flag: str, value: Any, rootdir: Path) -> int | str:
-    """``auto`` when not given (the cores this xdist worker's share holds; 1 is the serial choice)."""
-    return parse_workers("auto" if value is None or value == "" else value, name=flag)
+    """1 (serial) when not given."""
+    return parse_workers(value, name=flag)
 
 
 def _folder(default: str, none_disables: bool = False) -> Parser:
@@ -170,8 +170,8 @@ class Settings:
         "--wpgen-strategy", f"search strategy ({', '.join(approaches.names())}; overrides the marker)",
         "NAME", _choice(approaches.names))
     workers: int | str = option(
-        "--wpgen-workers", "simulation processes of the session's searches: 'auto' (default: cores // xdist "
-        "workers), an integer (1: serial), or a Dask scheduler address (tcp://host:8786) that runs every "
+        "--wpgen-workers", "simulation processes of the session's searches: an integer (default 1: serial), "
+        "'auto' (cores // xdist workers), or a Dask scheduler address (tcp://host:8786) that runs every "
         "search of the session",
         "N|auto|ADDRESS", _workers)
     record: str = option(
