@@ -190,3 +190,17 @@ def test_a_dask_scheduler_address_is_accepted(dask_client):
 def test_an_unreachable_scheduler_is_a_value_error():
     with pytest.raises(ValueError, match="cannot connect"):
         DaskEvaluator("tcp://127.0.0.1:9", timeout=1.0)
+
+
+def test_a_worker_that_ends_abruptly_is_said_so_not_a_traceback_from_concurrent_futures():
+    # the finding: in a read-only install run by another user, spawned workers died and `wpgen search`
+    # printed a BrokenProcessPool traceback from concurrent.futures
+    from pytest_wpgen.engine.evaluate import WorkerProcessesEnded
+
+    from .user_vessels import DiesInWorkers
+
+    vessel = DiesInWorkers()
+    task = EvaluationTask(vessel=vessel, plan=vessel.default_waypoints, worst_dist=1e4, classify=False)
+    with ProcessEvaluator(2) as pool:
+        with pytest.raises(WorkerProcessesEnded, match="a worker process ended abruptly.*--wpgen-workers=1"):
+            pool.evaluate(task, [vessel.default_waypoints.array] * 2)

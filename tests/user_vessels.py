@@ -120,6 +120,20 @@ class HangsOffPlan(NomotoShip):
         return super().simulate(waypoints, t_final, stop_at_last_waypoint)
 
 
+class DiesInWorkers(NomotoShip):
+    """Ends its process abruptly when simulated in a worker process (as the operating system might)."""
+
+    name = "dies-in-workers"
+
+    def simulate(self, waypoints=None, t_final=None, stop_at_last_waypoint=True):
+        import multiprocessing
+        import os
+
+        if multiprocessing.parent_process() is not None:
+            os._exit(3)
+        return super().simulate(waypoints, t_final, stop_at_last_waypoint)
+
+
 def _keep(observation):
     return None
 

@@ -43,6 +43,7 @@ from .workers import AUTO, available_cores, parse_workers
 __all__ = [
     "EvaluationTask", "evaluate_case", "evaluate_batch", "timed_out", "SIMULATION_TIMED_OUT", "check_picklable", "simulate_lanes", "summarise", "summarise_lanes", "lane_groups", "shares",
     "Evaluator", "SerialEvaluator", "ProcessEvaluator", "DaskEvaluator", "make_evaluator", "available_cores",
+    "WorkerProcessesEnded",
 ]
 
 #: Signals a lean log holds, by name (``LeanTrajectory`` fields); the others need the full log.
@@ -376,6 +377,11 @@ def _unpicklable_field(value: Any, path: str, dataclasses: Any, pickle: Any, dep
     return None
 
 
+class WorkerProcessesEnded(OSError):
+    """A worker process of a :class:`ProcessEvaluator` ended abruptly (killed, out of memory, a
+    crash in compiled code, an environment in which spawned processes cannot run)."""
+
+
 def _end_with_parent() -> None:
     """In a worker process: be sent SIGTERM when the parent dies (Linux), so that no worker
     outlives a killed pytest or ``wpgen`` (orphaned workers kept simulating at full CPU)."""
@@ -412,10 +418,17 @@ class ProcessEvaluator(_ContextManager):
         if not any(task is known for known in self._sendable):     # once per search, not per generation
             check_picklable(task)
             self._sendable.append(task)
+        from concurrent.futures.process import BrokenProcessPool
+
         points = [np.asarray(p) for p in points]
-        futures = [self._pool.submit(evaluate_batch, task, points[share])
-                   for share in shares(len(points), self.n_workers)]
-        return [case for f in futures for case in f.result()]
+        try:
+            futures = [self._pool.submit(evaluate_batch, task, points[share])
+                       for share in shares(len(points), self.n_workers)]
+            return [case for f in futures for case in f.result()]
+        except BrokenProcessPool as exc:
+            raise WorkerProcessesEnded(
+                f"a worker process ended abruptly while simulating ({exc}); the search cannot go on in this "
+                f"pool: run it with one worker (--wpgen-workers=1, wpgen search --workers 1, workers=1)") from None
 
     def close(self) -> None:
         processes = list((getattr(self._pool, "_processes", None) or {}).values())
