@@ -727,17 +727,20 @@ def _processes_running(marker: str) -> list[int]:
     return found
 
 
-def test_a_vessel_workers_cannot_get_is_named_before_the_search(pytester, monkeypatch):
-    # the finding: a 93-line traceback through concurrent.futures ending in PicklingError
-    monkeypatch.delenv("PYTEST_XDIST_WORKER_COUNT", raising=False)     # else our xdist share caps it at 1 worker
-    _user_vessel_project(pytester, """
+LAMBDA_VESSEL = """
 import pytest_wpgen as wpgen
 from tests.user_vessels import CarriesALambda
 
 @wpgen.search(vessel=CarriesALambda(), budget=4, pop_size=2, seed=1)
 def test_navigation(case):
     pass
-""")
+"""
+
+
+def test_a_vessel_workers_cannot_get_is_named_before_the_search(pytester, monkeypatch):
+    # the finding: a 93-line traceback through concurrent.futures ending in PicklingError
+    monkeypatch.delenv("PYTEST_XDIST_WORKER_COUNT", raising=False)     # else our xdist share caps it at 1 worker
+    _user_vessel_project(pytester, LAMBDA_VESSEL)
     result = pytester.runpytest_subprocess("-p", "no:cacheprovider", "--wpgen-record=none", "--wpgen-workers=2",
                                            "test_project.py", timeout=240)
     result.assert_outcomes(failed=1)
@@ -749,14 +752,7 @@ def test_navigation(case):
 def test_under_auto_a_vessel_that_cannot_be_sent_runs_in_this_process(pytester, monkeypatch):
     # auto takes what the session can use; only a number of workers asked for is refused
     monkeypatch.delenv("PYTEST_XDIST_WORKER_COUNT", raising=False)
-    _user_vessel_project(pytester, """
-import pytest_wpgen as wpgen
-from tests.user_vessels import CarriesALambda
-
-@wpgen.search(vessel=CarriesALambda(), budget=4, pop_size=2, seed=1)
-def test_navigation(case):
-    pass
-""")
+    _user_vessel_project(pytester, LAMBDA_VESSEL)
     result = pytester.runpytest_subprocess("-p", "no:cacheprovider", "--wpgen-record=none", "--wpgen-workers=auto",
                                            "test_project.py", timeout=240)
     result.assert_outcomes(passed=1)
