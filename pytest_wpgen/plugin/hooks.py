@@ -11,6 +11,7 @@ kept in ``config.stash``, never in module globals.
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
 import inspect
 import os
@@ -339,6 +340,17 @@ def _search_workers(config: pytest.Config) -> Any:
     return state.pool
 
 
+@contextlib.contextmanager
+def _session_workers(config: pytest.Config, search_request: Any):
+    """The workers of one search (:func:`_workers_for`); a search that does not finish (a timeout,
+    Ctrl-C, an error) ends the session's pool, whose workers may still be busy with it."""
+    try:
+        yield _workers_for(config, search_request)
+    except BaseException:
+        _discard_pool(config)
+        raise
+
+
 def _discard_pool(config: pytest.Config) -> None:
     """End the session's process pool (its workers may still be simulating: a timeout, Ctrl-C or
     an error stopped the search); the next search starts a new one."""
@@ -394,22 +406,16 @@ def _search_result(config: pytest.Config, run: EffectiveSearch, search_request: 
         began = time.perf_counter()
         progress = None if writer is None else _search_progress(writer, test_id, began if started is None else started)
         try:
-            (result,) = run_requests([search_request.with_progress(progress)],
-                                     workers=_workers_for(config, search_request))
-        except BaseException:
-            _discard_pool(config)                # its workers may still be busy with this search
-            raise
+            with _session_workers(config, search_request) as workers:
+                (result,) = run_requests([search_request.with_progress(progress)], workers=workers)
         finally:
             if writer is not None:
                 writer.close()
         state.searches[key] = (result, time.perf_counter() - began)
     elif search_request.classify == "all":
         result, wall = state.searches[key]
-        try:
-            classified = classify_all(result, search_request.vessel, workers=_workers_for(config, search_request))
-        except BaseException:
-            _discard_pool(config)
-            raise
+        with _session_workers(config, search_request) as workers:
+            classified = classify_all(result, search_request.vessel, workers=workers)
         state.searches[key] = (classified, wall)
     return state.searches[key]
 
