@@ -7,6 +7,8 @@ and runs pytest on it, as a user would.
 from __future__ import annotations
 
 import json
+import os
+import textwrap
 
 import pytest
 
@@ -627,6 +629,77 @@ def test_the_searches_of_a_session_share_one_process_pool(pytester, monkeypatch)
     pytester.makepyfile(THREE_SEARCHES)
     _run(pytester, "--wpgen-workers=2", "--wpgen-db=none").assert_outcomes(passed=3)
     assert started == [2] and closed == [2]          # one pool, ended with the session
+
+
+def _recording_submissions(monkeypatch) -> list[tuple[str, str, int]]:
+    """(test running, vessel, seed) of every search handed to the session's scheduler (in-process runs)."""
+    from pytest_wpgen.engine import scheduler
+
+    submitted = []
+    submit = scheduler.SearchScheduler.submit
+
+    def recording(self, request):
+        running = os.environ.get("PYTEST_CURRENT_TEST", "").split(" ")[0].rpartition("::")[2]
+        submitted.append((running, request.vessel.name, request.seed))
+        return submit(self, request)
+
+    monkeypatch.setattr(scheduler.SearchScheduler, "submit", recording)
+    return submitted
+
+
+def test_the_later_searches_of_a_session_start_with_the_first(pytester, monkeypatch):
+    # the finding (issue 24): a session's searches ran one after the other although independent,
+    # each on half a population per worker
+    _counting_pools(monkeypatch)
+    submitted = _recording_submissions(monkeypatch)
+    pytester.makepyfile(THREE_SEARCHES + """
+import pytest
+
+@pytest.mark.skip(reason="not today")
+@wpgen.search(vessel="npsauv", budget=20, seed=1, max_cases=1)
+def test_skipped(case):
+    pass
+""")
+    _run(pytester, "--wpgen-workers=2", "--wpgen-db=none").assert_outcomes(passed=3, skipped=1)
+    # all three when the first ran; never the skipped test's
+    assert submitted == [("test_one", "mariner", 1), ("test_one", "mariner", 2), ("test_one", "remus100", 1)]
+
+
+def test_a_test_with_its_own_navigation_is_not_anticipated_with_another(pytester, monkeypatch):
+    # a later test is anticipated only under the same wpgen_navigation definition as the running one
+    _counting_pools(monkeypatch)
+    submitted = _recording_submissions(monkeypatch)
+    same = '''
+import pytest_wpgen as wpgen
+
+@wpgen.search(vessel="mariner", budget=20, seed=2, max_cases=1)
+def test_{name}(case):
+    pass
+'''
+    pytester.makepyfile(test_a=same.format(name="a"), test_c=same.format(name="c").replace("seed=2", "seed=3"))
+    sub = pytester.mkpydir("sub")
+    (sub / "conftest.py").write_text(textwrap.dedent('''
+        import pytest
+
+        @pytest.fixture
+        def wpgen_navigation():
+            return {"mariner": {"delta_h": 800.0}}
+    '''))
+    (sub / "test_b.py").write_text(same.format(name="b"))
+    processes = _run(pytester, "--wpgen-workers=2", "--wpgen-db=none", "--wpgen-save=procs", "-p", "no:randomly")
+    processes.assert_outcomes(passed=3)
+    # test_b (sub/, its own navigation) was submitted when it ran, not guessed from test_a's
+    assert ("test_b", "mariner", 2) in submitted and ("test_a", "mariner", 3) in submitted, submitted
+    serial = _run(pytester, "--wpgen-db=none", "--wpgen-save=serial", "-p", "no:randomly")
+    serial.assert_outcomes(passed=3)
+    stats = pytester.path / ".wpgen" / "stats"
+    one, two = (json.loads((stats / f"{name}.json").read_text())["tests"] for name in ("serial", "procs"))
+    def without_wall_time(tests):
+        return {test: {k: v for k, v in row.items() if k != "wall_time"} for test, row in tests.items()}
+
+    assert without_wall_time(one) == without_wall_time(two)
+    a, b = (next(row for test, row in one.items() if test.endswith(f"test_{n}")) for n in "ab")
+    assert a["hypervolume"] != b["hypervolume"]          # the navigation matters: a guess would have shown
 
 
 def test_a_serial_session_starts_no_pool(pytester, monkeypatch):

@@ -24,7 +24,7 @@ from __future__ import annotations
 
 import multiprocessing
 from collections.abc import Sequence
-from concurrent.futures import ProcessPoolExecutor
+from concurrent.futures import Future, ProcessPoolExecutor
 from dataclasses import dataclass, field
 from typing import Any, Protocol, runtime_checkable
 
@@ -41,7 +41,7 @@ from ..validation import integer
 from .workers import AUTO, available_cores, parse_workers
 
 __all__ = [
-    "EvaluationTask", "evaluate_case", "evaluate_batch", "timed_out", "SIMULATION_TIMED_OUT", "check_picklable", "simulate_lanes", "summarise", "summarise_lanes", "lane_groups", "shares",
+    "EvaluationTask", "evaluate_case", "evaluate_batch", "timed_out", "SIMULATION_TIMED_OUT", "check_picklable", "simulate_lanes", "summarise", "summarise_lanes", "lane_groups", "shares", "vector_shares",
     "Evaluator", "SerialEvaluator", "ProcessEvaluator", "DaskEvaluator", "make_evaluator", "available_cores",
     "WorkerProcessesEnded",
 ]
@@ -299,6 +299,20 @@ def shares(n: int, parts: int) -> list[slice]:
     return [slice(int(a), int(b)) for a, b in zip(bounds[:-1], bounds[1:])]
 
 
+def vector_shares(n: int, parts: int, width: int) -> list[slice]:
+    """Split ``range(n)`` into at most ``parts`` contiguous shares of whole vectors of ``width`` lanes.
+
+    A lockstep call computes its lanes in whole vectors, so a share of 5 lanes costs what one of
+    8 does at ``width`` 4: the ``ceil(n / width)`` vectors are dealt out as evenly as possible
+    (the larger shares first) and only the last share holds a partial vector.  ``n = 10``,
+    ``width = 4``, two parts: 8 + 2 lanes (3 vectors), not 5 + 5 (4 vectors).
+    """
+    if width < 1:
+        raise ValueError(f"a vector holds at least one lane; got width {width}")
+    vectors = shares(-(-n // width), parts)
+    return [slice(s.start * width, min(n, s.stop * width)) for s in vectors]
+
+
 @runtime_checkable
 class Evaluator(Protocol):
     """Evaluates batches of waypoint sets; results in input order.
@@ -395,6 +409,12 @@ def _end_with_parent() -> None:
         pass
 
 
+def _pool_ended(exc: BaseException) -> WorkerProcessesEnded:
+    return WorkerProcessesEnded(
+        f"a worker process ended abruptly while simulating ({exc}); the search cannot go on in this "
+        f"pool: run it with one worker (--wpgen-workers=1, wpgen search --workers 1, workers=1)")
+
+
 #: Seconds :meth:`ProcessEvaluator.close` waits for idle workers to exit before it terminates them.
 WORKER_EXIT_GRACE = 2.0
 
@@ -415,20 +435,32 @@ class ProcessEvaluator(_ContextManager):
         self._sendable: list[EvaluationTask] = []        # tasks checked by check_picklable (once each)
 
     def evaluate(self, task: EvaluationTask, points: Sequence[Any]) -> list[Case]:
+        points = [np.asarray(p) for p in points]
+        futures = [self.submit(task, points[share]) for share in shares(len(points), self.n_workers)]
+        return [case for f in futures for case in self.cases(f)]
+
+    def submit(self, task: EvaluationTask, points: Sequence[Any]) -> Future:
+        """Send ``points`` to one worker as one batch (:func:`evaluate_batch`); the future of its cases,
+        to be read with :meth:`cases`.  Safe to call from several threads."""
         if not any(task is known for known in self._sendable):     # once per search, not per generation
             check_picklable(task)
             self._sendable.append(task)
         from concurrent.futures.process import BrokenProcessPool
 
-        points = [np.asarray(p) for p in points]
         try:
-            futures = [self._pool.submit(evaluate_batch, task, points[share])
-                       for share in shares(len(points), self.n_workers)]
-            return [case for f in futures for case in f.result()]
+            return self._pool.submit(evaluate_batch, task, [np.asarray(p) for p in points])
         except BrokenProcessPool as exc:
-            raise WorkerProcessesEnded(
-                f"a worker process ended abruptly while simulating ({exc}); the search cannot go on in this "
-                f"pool: run it with one worker (--wpgen-workers=1, wpgen search --workers 1, workers=1)") from None
+            raise _pool_ended(exc) from None
+
+    @staticmethod
+    def cases(future: Future) -> list[Case]:
+        """The cases of a :meth:`submit`; :class:`WorkerProcessesEnded` when the pool lost a worker."""
+        from concurrent.futures.process import BrokenProcessPool
+
+        try:
+            return future.result()
+        except BrokenProcessPool as exc:
+            raise _pool_ended(exc) from None
 
     def close(self) -> None:
         processes = list((getattr(self._pool, "_processes", None) or {}).values())

@@ -75,6 +75,8 @@ class SessionState:
     reference_unstable: dict = field(default_factory=dict)  # repr(vessel) -> fit_unstable of its own plan
     dask_client: Any = None                             # the session's distributed.Client (--wpgen-workers=ADDRESS)
     pool: Any = None                                    # the session's ProcessEvaluator (--wpgen-workers > 1)
+    scheduler: Any = None                               # the session's SearchScheduler on that pool
+    tickets: dict = field(default_factory=dict)         # search key -> SearchTicket (submitted, not yet taken)
     gate_failed: bool = False
 
 
@@ -352,10 +354,17 @@ def _session_workers(config: pytest.Config, search_request: Any):
 
 
 def _discard_pool(config: pytest.Config) -> None:
-    """End the session's process pool (its workers may still be simulating: a timeout, Ctrl-C or
-    an error stopped the search); the next search starts a new one."""
+    """End the session's searches under way and its process pool (its workers may still be
+    simulating: a timeout, Ctrl-C or an error stopped a search); the next search starts a new one,
+    and a test whose search was under way runs it again."""
     state = config.stash.get(STATE_KEY, None)
-    if state is not None and state.pool is not None:
+    if state is None:
+        return
+    if state.scheduler is not None:
+        scheduler, state.scheduler = state.scheduler, None
+        state.tickets.clear()
+        scheduler.close()
+    if state.pool is not None:
         pool, state.pool = state.pool, None
         pool.close()
 
@@ -379,11 +388,22 @@ def _search_progress(writer: ProgressWriter, test_id: str, started: float):
     return progress
 
 
-def _search_result(config: pytest.Config, run: EffectiveSearch, search_request: Any, test_id: str,
-                   writer: ProgressWriter | None = None, started: float | None = None):
+def _search_key(run: EffectiveSearch, search_request: Any) -> tuple:
+    """What makes two tests' searches one: the configuration, the vessel with its parameters and
+    navigation, the profile."""
+    return (run, repr(search_request.vessel), search_request.profile.name)
+
+
+def _search_result(config: pytest.Config, run: EffectiveSearch, search_request: Any, item: pytest.Function,
+                   navigation: Any, writer: ProgressWriter | None = None, started: float | None = None):
     """The search of ``search_request`` (a :class:`~pytest_wpgen.engine.request.SearchRequest`), shared
     by every test with the same configuration (``run``, the vessel and its navigation, the profile)
-    in this session.
+    in this session; and its wall time (s).
+
+    On the session's process pool the search runs on the session's
+    :class:`~pytest_wpgen.engine.scheduler.SearchScheduler`, and the searches of the later tests
+    that this one already determines (:func:`_anticipate`) start with it: the workers compute
+    whole populations of several searches at once, and those tests find their results waiting.
 
     A test that checks the front (``cases="front"``, the default) reads only the
     front's leg classes, so a search first needed by one classifies just those
@@ -394,30 +414,131 @@ def _search_result(config: pytest.Config, run: EffectiveSearch, search_request: 
     from ..engine import classify_all, run_requests
 
     state = config.stash[STATE_KEY]
-    # the vessel with its parameters and navigation, and the profile
-    key = (run, repr(search_request.vessel), search_request.profile.name)
+    key = _search_key(run, search_request)
     if key not in state.searches:
         if writer is not None and writer.enabled:
             from ..vessels import compile_notice
 
             notice = compile_notice(search_request.vessel, (search_request.pop_size, "lean"), (1, "full"))
             if notice:
-                writer(TestProgress(test_id, "compiling", 0, None, 0, 0.0, notice))
+                writer(TestProgress(item.nodeid, "compiling", 0, None, 0, 0.0, notice))
         began = time.perf_counter()
-        progress = None if writer is None else _search_progress(writer, test_id, began if started is None else started)
+        progress = None if writer is None else _search_progress(writer, item.nodeid,
+                                                                began if started is None else started)
         try:
-            with _session_workers(config, search_request) as workers:
-                (result,) = run_requests([search_request.with_progress(progress)], workers=workers)
+            scheduler = _scheduler(config, _workers_for(config, search_request))
+            if scheduler is not None:
+                state.searches[key] = _scheduled_search(config, scheduler, key, search_request, item, navigation,
+                                                        progress)
+            else:
+                with _session_workers(config, search_request) as workers:
+                    (result,) = run_requests([search_request.with_progress(progress)], workers=workers)
+                state.searches[key] = (result, time.perf_counter() - began)
         finally:
             if writer is not None:
                 writer.close()
-        state.searches[key] = (result, time.perf_counter() - began)
     elif search_request.classify == "all":
         result, wall = state.searches[key]
         with _session_workers(config, search_request) as workers:
             classified = classify_all(result, search_request.vessel, workers=workers)
         state.searches[key] = (classified, wall)
     return state.searches[key]
+
+
+def _scheduler(config: pytest.Config, workers: Any) -> Any:
+    """The session's :class:`~pytest_wpgen.engine.scheduler.SearchScheduler` when ``workers`` is the
+    session's process pool (None for one worker or a Dask cluster: their searches run as they come)."""
+    state = config.stash[STATE_KEY]
+    if state.pool is None or workers is not state.pool:
+        return None
+    if state.scheduler is None:
+        from ..engine.scheduler import SearchScheduler
+
+        state.scheduler = SearchScheduler(state.pool)
+    return state.scheduler
+
+
+def _scheduled_search(config: pytest.Config, scheduler: Any, key: tuple, search_request: Any,
+                      item: pytest.Function, navigation: Any, progress: Any) -> tuple[Any, float]:
+    """This test's search on the scheduler (submitted by an earlier test, or now, with the later
+    tests' searches it determines); its result and wall time once it is done."""
+    from ..engine.evaluate import WorkerProcessesEnded
+
+    state = config.stash[STATE_KEY]
+    ticket = state.tickets.pop(key, None)
+    try:
+        if ticket is None:
+            ticket = scheduler.submit(search_request)      # a vessel workers cannot get: ValueError, as before
+            _anticipate(config, scheduler, item, navigation)
+        result = scheduler.wait(ticket, progress)
+    except BaseException as exc:
+        # a search's own error (a vessel that broke its contract) leaves the others running; a test
+        # stopped while it waited (a time limit, Ctrl-C) or a pool that lost a worker ends them all
+        if ticket is None or exc is not ticket.error or isinstance(exc, WorkerProcessesEnded):
+            _discard_pool(config)
+        raise
+    return result, ticket.wall
+
+
+def _anticipate(config: pytest.Config, scheduler: Any, item: pytest.Function, navigation: Any) -> None:
+    """Submit the searches of the session's later marked tests that ``item`` already determines.
+
+    A later test's search is known once its navigation is: a test whose ``wpgen_navigation`` is
+    the same fixture definition as ``item``'s, not parametrized, gets ``navigation``, the value
+    ``item`` got.  That is a guess for a fixture whose value depends on the test asking (it reads
+    ``request.node``): the guess is then a search no test takes, never a wrong result, since a
+    test takes a search only under its own request's key.  Not anticipated: tests with a
+    ``skip``/``skipif`` mark, searches already done or submitted, a search whose request fails
+    (its own test reports why), and everything in an xdist worker (it knows only the tests it is sent).
+    """
+    if hasattr(config, "workerinput"):
+        return
+    state, settings = config.stash[STATE_KEY], config.stash[SETTINGS_KEY]
+    items = item.session.items
+    if item not in items:
+        return
+    mine = _navigation_definition(item)
+    if mine is None:
+        return
+    for later in items[items.index(item) + 1:]:
+        if not isinstance(later, pytest.Function) or later.get_closest_marker(MARK_NAME) is None \
+                or oracle_of(later.function) is None or _navigation_definition(later) is not mine \
+                or any(later.get_closest_marker(name) is not None for name in ("skip", "skipif")):
+            continue
+        try:
+            spec = _item_spec(later)
+            search = effective_search(spec, settings)
+            request = _search_request(spec, search, settings, apply_navigation(spec.resolve_vessel(), navigation))
+            key = _search_key(search, request)
+            if key in state.searches or key in state.tickets:
+                continue
+            state.tickets[key] = scheduler.submit(request)
+        except Exception:  # noqa: BLE001 - a usage error, a bad navigation...: that test's own run says so
+            continue
+
+
+def _navigation_definition(item: pytest.Function) -> Any:
+    """The ``wpgen_navigation`` fixture definition ``item`` gets its navigation from, or None when
+    its value may differ from test to test of that definition (parametrized)."""
+    definitions = item._fixtureinfo.name2fixturedefs.get("wpgen_navigation") or ()
+    if not definitions:
+        return None
+    definition = definitions[-1]
+    callspec = getattr(item, "callspec", None)
+    if definition.params is not None or (callspec is not None and "wpgen_navigation" in callspec.params):
+        return None
+    return definition
+
+
+def _search_request(spec: SearchSpec, search: EffectiveSearch, settings: Settings, vessel: Any) -> Any:
+    """The one :class:`~pytest_wpgen.engine.request.SearchRequest` of a marked test: ``vessel`` (with
+    the navigation under test) under the profile, with the marker's and the options' search."""
+    from ..engine.request import SearchRequest
+
+    # the paper's reading searches, and so simulates, beyond a depth rating: the profile decides the vessel
+    return SearchRequest.resolve(
+        vessel, search.strategy, search.budget, search.pop_size, search.seed, profile=settings.profile,
+        classify_cases="front" if spec.cases == "front" else "all", simulation_timeout=settings.case_timeout)
 
 
 def _reference_unstable(config: pytest.Config, reference: Any) -> float:
@@ -454,23 +575,17 @@ def run_marked_test(item: pytest.Function, oracle: Any, args: tuple, kwargs: dic
     from ..testing.verdict import OracleRun
 
     slot: _CaseSlot = kwargs["case"]
-    from ..engine.request import SearchRequest
-
     _check_writable_folders(settings)
     reference = spec.resolve_vessel()          # a registered name's vessel, or the instance given
     started = time.perf_counter()
     writer = ProgressWriter(config, item, enabled=not settings.no_progress)
     try:
-        # the one request of this test: the vessel with the navigation under test and under the profile
-        # (the paper's reading searches, and so simulates, beyond a depth rating), space, task, budget
-        search_request = SearchRequest.resolve(
-            apply_navigation(reference, slot.navigation), search.strategy, search.budget, search.pop_size,
-            search.seed, profile=settings.profile, classify_cases="front" if spec.cases == "front" else "all",
-            simulation_timeout=settings.case_timeout)
+        # the one request of this test: the vessel with the navigation under test, its space, task, budget
+        search_request = _search_request(spec, search, settings, apply_navigation(reference, slot.navigation))
         run = OracleRun(item.nodeid, search_request, search, settings, failure_types=(pytest.fail.Exception,),
                         skip_types=(pytest.skip.Exception,),
                         reference_unstable=_reference_unstable(config, reference), progress=writer, started=started)
-        result, wall = _search_result(config, search, search_request, item.nodeid, writer, started)
+        result, wall = _search_result(config, search, search_request, item, slot.navigation, writer, started)
     except ValueError as exc:               # what a search refuses (a vessel workers cannot get, ...)
         pytest.fail(f"wpgen: {exc}", pytrace=False)
 
