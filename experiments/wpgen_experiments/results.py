@@ -14,11 +14,14 @@ reason a person understands:
   fitness variant, navigation, plan, ...) other than those of the majority of
   the vessel's runs; operator settings are compared within an approach;
 * duplicates (same vessel, approach and seed as a file already kept);
+* with ``by_definition``, runs whose recorded profile definition is no registered profile's
+  (a run under an earlier definition of a name that no profile has now);
 * runs with no feasible case (every simulation diverged: no front, no hypervolume).
 """
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import os
 import re
@@ -35,8 +38,8 @@ from pytest_wpgen.files import TMP_SUFFIX, read_json
 from pytest_wpgen.validation import file_name_part
 from .campaign import MANIFEST_NAME, load_manifest
 
-__all__ = ["RunSummary", "Skipped", "CampaignData", "load_campaign", "summarise_result", "summarise_result_json",
-           "read_result_json"]
+__all__ = ["RunSummary", "Skipped", "CampaignData", "load_campaign", "reading_of", "summarise_result",
+           "summarise_result_json", "read_result_json"]
 
 #: Settings keys that legitimately differ between approaches (compared within an approach only).
 _PER_APPROACH_KEYS = ("algorithm", "operators")
@@ -153,6 +156,8 @@ class CampaignData:
     runs: tuple[RunSummary, ...]
     skipped: tuple[Skipped, ...]
     manifest: Mapping[str, Any] | None = None
+    #: file -> why its run is read as another profile than the one its file names (``by_definition``)
+    relabelled: Mapping[str, str] = field(default_factory=dict)
 
     @property
     def vessels(self) -> tuple[str, ...]:
@@ -181,7 +186,7 @@ class CampaignData:
     def only(self, profile: str) -> "CampaignData":
         """The same campaign restricted to the runs made under ``profile``."""
         return CampaignData(folder=self.folder, runs=tuple(r for r in self.runs if r.profile == profile),
-                            skipped=self.skipped, manifest=self.manifest)
+                            skipped=self.skipped, manifest=self.manifest, relabelled=self.relabelled)
 
 
 def _ordered(present, preferred) -> tuple[str, ...]:
@@ -375,8 +380,73 @@ def _files(folder: Path, exclude: Sequence[Path]) -> list[Path]:
     return out
 
 
-def load_campaign(folder: str | os.PathLike, exclude: Sequence[str | os.PathLike] = ()) -> CampaignData:
+def _definition(saved: Mapping[str, Any]) -> dict[str, Any]:
+    """A recorded profile's fields as a registered profile has them (a field the file predates at its
+    default: the behaviour of the code that wrote it), without ``name``, ``description`` and ``modified``;
+    ``ValueError`` when the record does not make a profile."""
+    from pytest_wpgen import profiles
+
+    data = {k: v for k, v in dict(saved).items() if k != "modified"}
+    try:
+        profile = profiles.Profile.from_dict({"name": "paper", **data})
+    except (TypeError, ValueError) as exc:
+        raise ValueError((str(exc).splitlines() or [type(exc).__name__])[0]) from None
+    return {k: v for k, v in profile.to_dict().items() if k not in ("name", "description")}
+
+
+def reading_of(run: RunSummary) -> tuple[str, str]:
+    """``(reading, why)``: the registered profile whose definition the run's recorded profile has.
+
+    The reading is the recorded name when that profile's definition is still the recorded one
+    (``why`` is then ""), else the registered profile whose definition it matches, with ``why``
+    saying which fields of the recorded name's profile differ.  Every field counts, those that
+    only say how results are read (front, hypervolume) too: a report reads a run on its
+    profile's front.  ``ValueError`` (the reason a report gives for refusing the run) when the
+    recorded definition is no registered profile's, or cannot be read.
+    """
+    from pytest_wpgen import profiles
+
+    saved = run.settings.get("profile") or {}
+    if not isinstance(saved, Mapping):
+        raise ValueError(f"its recorded profile is not a profile record ({type(saved).__name__})")
+    name = str(saved.get("name", profiles.DEFAULT))
+    try:
+        recorded = _definition(saved)
+    except ValueError as exc:
+        raise ValueError(f"its recorded profile {name!r} cannot be read ({exc})") from None
+    registered = {p: _definition(profiles.get(p).to_dict()) for p in profiles.names()}
+    if registered.get(name) == recorded:
+        return name, ""
+    changed = "" if name not in registered else \
+        ", ".join(sorted(k for k in recorded if recorded[k] != registered[name].get(k)))
+    earlier = (f"made under an earlier definition of {name!r} ({changed} differ from the registered one)"
+               if changed else f"made under the unregistered profile {name!r}")
+    match = next((p for p, fields in registered.items() if fields == recorded), None)
+    if match is None:
+        raise ValueError(f"{earlier}, and its definition is no registered profile's: not mixed with the "
+                         f"runs of any reading")
+    return match, f"{earlier}; its definition is that of {match!r}"
+
+
+def _read_as(run: RunSummary, reading: str) -> RunSummary:
+    """``run`` under ``reading`` (a registered profile with the run's definition): its settings'
+    signature names the registered profile, so runs of one definition compare equal whatever name
+    and description their files recorded."""
+    from pytest_wpgen import profiles
+
+    shared = json.loads(run.shared_settings)
+    shared["profile"] = profiles.get(reading).to_dict()
+    return dataclasses.replace(run, profile=reading, shared_settings=json.dumps(shared, sort_keys=True, default=repr))
+
+
+def load_campaign(folder: str | os.PathLike, exclude: Sequence[str | os.PathLike] = (),
+                  by_definition: bool = False) -> CampaignData:
     """Read every file under ``folder`` (except ``manifest.json`` and the ``exclude`` folders).
+
+    ``by_definition``: each run's profile is the registered profile whose definition its file
+    records (:func:`reading_of`), not the name it records: a run made under an earlier
+    definition of a name is read as the profile it matches (``relabelled`` says which), or
+    skipped when it matches none.  Off (the default), a run's profile is the recorded name.
 
     Raises ``ValueError`` when the folder does not exist or its manifest is not
     a campaign manifest; everything wrong with single files is reported in
@@ -389,6 +459,7 @@ def load_campaign(folder: str | os.PathLike, exclude: Sequence[str | os.PathLike
     spec = (manifest or {}).get("spec", {})
     kept: list[RunSummary] = []
     skipped: list[Skipped] = []
+    relabelled: dict[str, str] = {}
     for path in _files(folder, [Path(p) for p in exclude]):
         rel = path.relative_to(folder).as_posix()
         item = _read(path, rel)
@@ -400,6 +471,15 @@ def load_campaign(folder: str | os.PathLike, exclude: Sequence[str | os.PathLike
         if wrong:
             skipped.append(Skipped(rel, "settings differ from the campaign: " + ", ".join(wrong)))
             continue
+        if by_definition:
+            try:
+                reading, why = reading_of(item)
+            except ValueError as exc:
+                skipped.append(Skipped(rel, str(exc)))
+                continue
+            item = _read_as(item, reading)
+            if why:
+                relabelled[rel] = why
         kept.append(item)
 
     # duplicates: the same (profile, vessel, approach, seed) twice
@@ -440,4 +520,6 @@ def load_campaign(folder: str | os.PathLike, exclude: Sequence[str | os.PathLike
                                                    f"{approach} runs: {_diff(r.approach_settings, ref_a)}"))
     consistent.sort(key=lambda r: r.file)
     skipped.sort(key=lambda s: s.file)
-    return CampaignData(folder=folder, runs=tuple(consistent), skipped=tuple(skipped), manifest=manifest)
+    used = {r.file for r in consistent}
+    return CampaignData(folder=folder, runs=tuple(consistent), skipped=tuple(skipped), manifest=manifest,
+                        relabelled={f: why for f, why in sorted(relabelled.items()) if f in used})
