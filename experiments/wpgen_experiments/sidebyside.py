@@ -111,23 +111,41 @@ def _cluster_evidence(vr: VesselResults, a: str, b: str) -> str:
             f"{approach_label(a)} {ka} of {na}, {approach_label(b)} {kb} of {nb}")
 
 
-def rq1_rq2_side_by_side(readings: Sequence[Reading]) -> Table:
+def _runs_of(vr: VesselResults | None, approach: str) -> int:
+    """How many usable runs of ``approach`` a reading's vessel has (0 without them)."""
+    return 0 if vr is None else len(vr.runs.get(approach, ()))
+
+
+def rq1_rq2_side_by_side(readings: Sequence[Reading], counts: bool = False) -> Table:
     """Per vessel and pair: the paper's verdict, ours under each reading, the reason for a disagreement.
 
     A reason also says how many runs of each approach are in the upper cluster of fit_unstable
-    (:func:`cluster_edge`) when those shares differ."""
+    (:func:`cluster_edge`) when those shares differ.  ``counts``: each reading's verdict is
+    followed by the runs of A and B it rests on (a reading of a partial campaign), and a pair
+    a reading cannot compare (an approach without runs) says so in the reason."""
     rows, csv_rows = [], []
     for (vessel, a, b), (p_best, p_strength) in paper.RQ1_RQ2.items():
         cells, reasons, raw = [], [], []
         for reading in readings:
             vr = reading.vessel(vessel)
             c = None if vr is None else next((c for c in vr.comparisons if (c.a, c.b) == (a, b)), None)
+            if counts:
+                n_a, n_b = _runs_of(vr, a), _runs_of(vr, b)
             if c is None:
                 cells.append("–")
                 raw.extend(["", "", ""])
+                if counts:
+                    cells.append(f"{n_a}/{n_b}")
+                    raw.extend([n_a, n_b])
+                    if n_a or n_b:
+                        reasons.append(f"{reading.label}: not compared ({approach_label(a)} {n_a} runs, "
+                                       f"{approach_label(b)} {n_b} runs)")
                 continue
             cells.append(_verdict(c.best, c.strength))
             raw.extend([c.best or NO_DIFFERENCE, c.strength or NO_DIFFERENCE, c.p_value])
+            if counts:
+                cells.append(f"{c.n_a}/{c.n_b}")
+                raw.extend([c.n_a, c.n_b])
             if (c.best, c.strength) == (p_best, p_strength):
                 continue
             if c.best is None:
@@ -141,23 +159,29 @@ def rq1_rq2_side_by_side(readings: Sequence[Reading]) -> Table:
             else:
                 why = f"same winner, strength {c.strength} (Â12 = {c.a12:.2f})"
             reasons.append(f"{reading.label}: {why}{_cluster_evidence(vr, a, b)}")
-        verdict = "; ".join(reasons) or ("agrees" if any(c != "–" for c in cells) else NOT_RUN)
+        verdicts = cells[::2] if counts else cells
+        verdict = "; ".join(reasons) or ("agrees" if any(c != "–" for c in verdicts) else NOT_RUN)
         rows.append((vessel_label(vessel), approach_label(a), approach_label(b), _verdict(p_best, p_strength),
                      *cells, verdict))
         csv_rows.append((vessel, a, b, p_best or NO_DIFFERENCE, p_strength or NO_DIFFERENCE, *raw,
                          "; ".join(reasons)))
+    keys = ("best", "strength", "p_value") + (("runs_a", "runs_b") if counts else ())
     return Table(
         name="paper_rq1_rq2",
         title="RQ1 and RQ2 side by side: the paper's verdicts and ours",
-        columns=("AV", "A", "B", "Paper", *(r.label for r in readings), "Reason for a disagreement"),
+        columns=("AV", "A", "B", "Paper", *(c for r in readings for c in ((r.label, f"{r.label} runs A/B")
+                                                                         if counts else (r.label,))),
+                 "Reason for a disagreement"),
         rows=tuple(rows),
         csv_columns=("vessel", "a", "b", "paper_best", "paper_strength",
-                     *(f"{r.label} {k}" for r in readings for k in ("best", "strength", "p_value")), "reason"),
+                     *(f"{r.label} {k}" for r in readings for k in keys), "reason"),
         csv_rows=tuple(csv_rows),
         notes=("Fronts in the upper cluster of fit_unstable: a vessel's runs, by the largest fit_unstable on "
                f"their front, split at the widest gap when it exceeds {CLUSTER_GAP:.0%} of the largest (the "
                "upper group's range is given, or its one value); that group's cases span most of the "
                "normalised fit_unstable axis, so its runs' hypervolume is far above the others'.",
+               *((f"Runs A/B: the usable runs of A and of B a reading's verdict rests on (the paper: "
+                  f"{paper.RUNS} and {paper.RUNS}); a verdict needs runs of both.",) if counts else ()),
                *(f"{r.label}: {r.how}." for r in readings)),
     )
 
@@ -223,11 +247,31 @@ def _missing_evidence(readings: Sequence[Reading], values, target: float, vessel
     return ""
 
 
-def rq3_subpaths_side_by_side(readings: Sequence[Reading]) -> Table:
+def _rq3_cells(values, vessel: str, approach: str, counts: bool, fmt) -> tuple[list[str], list]:
+    """Each reading's formatted value (and, with ``counts``, the runs it is the mean of) and the raw ones."""
+    cells, raw = [], []
+    for r, v in values:
+        cells.append(fmt(v))
+        raw.append("" if v is None else v)
+        if counts:
+            n = _runs_of(r.vessel(vessel), approach) if v is not None else 0
+            cells.append(str(n))
+            raw.append(n)
+    return cells, raw
+
+
+def _rq3_columns(readings: Sequence[Reading], counts: bool) -> tuple[str, ...]:
+    if not counts:
+        return tuple(r.label for r in readings)
+    return tuple(c for r in readings for c in (r.label, f"{r.label} runs"))
+
+
+def rq3_subpaths_side_by_side(readings: Sequence[Reading], counts: bool = False) -> Table:
     """Per vessel, approach and class: the paper's % of sub-paths on the fronts, ours, the reason.
 
     A missing share above the paper's also says how many of the front members that miss a
-    waypoint ran until the vessel's T_final (:func:`ran_to_t_final`)."""
+    waypoint ran until the vessel's T_final (:func:`ran_to_t_final`).  ``counts``: each reading's
+    share is followed by the number of runs it is the mean of."""
     rows, csv_rows = [], []
     for (vessel, approach, cls), target in paper.RQ3_SUBPATHS.items():
         values = [(r, _share(r.vessel(vessel), approach, cls)) for r in readings]
@@ -235,18 +279,21 @@ def rq3_subpaths_side_by_side(readings: Sequence[Reading]) -> Table:
         if reason and cls == "missing":
             reason = "; ".join(filter(None, [reason, _missing_evidence(readings, values, target, vessel, approach)]))
         first = cls == LEG_CLASSES[0]
+        cells, raw = _rq3_cells(values, vessel, approach, counts, _pct)
         rows.append((vessel_label(vessel) if first and approach == "seed" else "",
                      approach_label(approach) if first else "", cls.capitalize(), _pct(target),
-                     *(_pct(v) for _, v in values), reason or _agrees(values)))
-        csv_rows.append((vessel, approach, cls, target, *("" if v is None else v for _, v in values), reason))
+                     *cells, reason or _agrees(values)))
+        csv_rows.append((vessel, approach, cls, target, *raw, reason))
     return Table(
         name="paper_rq3_subpaths",
         title="RQ3 side by side: % of stable, unstable and missing sub-paths on the Pareto fronts",
-        columns=("AV", "Approach", "Type", "Paper", *(r.label for r in readings), "Reason for a disagreement"),
+        columns=("AV", "Approach", "Type", "Paper", *_rq3_columns(readings, counts), "Reason for a disagreement"),
         rows=tuple(rows),
-        csv_columns=("vessel", "approach", "type", "paper", *(r.label for r in readings), "reason"),
+        csv_columns=("vessel", "approach", "type", "paper", *_rq3_columns(readings, counts), "reason"),
         csv_rows=tuple(csv_rows),
         notes=(f"A share agrees when it is within {AGREEMENT_POINTS:g} percentage points of the paper's.",
+               *((f"Runs: the usable runs a reading's share is the mean of (the paper: {paper.RUNS}).",)
+                 if counts else ()),
                *(f"{r.label}: {r.how}." for r in readings)),
     )
 
@@ -273,11 +320,12 @@ def _front_size_evidence(readings: Sequence[Reading], values, target: float, ves
     return ""
 
 
-def rq3_unique_side_by_side(readings: Sequence[Reading]) -> Table:
+def rq3_unique_side_by_side(readings: Sequence[Reading], counts: bool = False) -> Table:
     """Per vessel and approach: the paper's mean % of unique path types on a front, ours, the reason.
 
     A share below the paper's also says when the reading's fronts are too small to show the
-    paper's share at all (:func:`most_unique_types`)."""
+    paper's share at all (:func:`most_unique_types`).  ``counts``: each reading's share is
+    followed by the number of runs it is the mean of."""
     rows, csv_rows = [], []
     for (vessel, approach), target in paper.RQ3_UNIQUE.items():
         values = []
@@ -288,17 +336,20 @@ def rq3_unique_side_by_side(readings: Sequence[Reading]) -> Table:
         if reason:
             reason = "; ".join(filter(None, [reason, _front_size_evidence(readings, values, target, vessel,
                                                                           approach)]))
+        cells, raw = _rq3_cells(values, vessel, approach, counts, _pct)
         rows.append((vessel_label(vessel) if approach == "seed" else "", approach_label(approach), _pct(target),
-                     *(_pct(v) for _, v in values), reason or _agrees(values)))
-        csv_rows.append((vessel, approach, target, *("" if v is None else v for _, v in values), reason))
+                     *cells, reason or _agrees(values)))
+        csv_rows.append((vessel, approach, target, *raw, reason))
     return Table(
         name="paper_rq3_unique_paths",
         title="RQ3 side by side: mean % of unique path types on a Pareto front",
-        columns=("AV", "Approach", "Paper", *(r.label for r in readings), "Reason for a disagreement"),
+        columns=("AV", "Approach", "Paper", *_rq3_columns(readings, counts), "Reason for a disagreement"),
         rows=tuple(rows),
-        csv_columns=("vessel", "approach", "paper", *(r.label for r in readings), "reason"),
+        csv_columns=("vessel", "approach", "paper", *_rq3_columns(readings, counts), "reason"),
         csv_rows=tuple(csv_rows),
         notes=("A population of 10 holds at most 10 path types: PlatEMO's final-population front can show at "
                "most 10 of the 40 (N = 6) or 74 (N = 7) possible types.",
+               *((f"Runs: the usable runs a reading's share is the mean of (the paper: {paper.RUNS}).",)
+                 if counts else ()),
                *(f"{r.label}: {r.how}." for r in readings)),
     )
