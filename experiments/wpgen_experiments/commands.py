@@ -6,11 +6,13 @@
                      --runs 30 --budget 10000 --out campaign/          [--scheduler tcp://host:8786]
                      [--profile paper[,authors-code]] [--result-form compact|full] [--share K]
     wpgen report campaign/ [--out campaign/report] [--profile NAME]
+    wpgen report campaign/ other-campaign/ ... --out DIR
     wpgen verify campaign/ [--workers K] [--this-path]
 
 ``experiment`` runs (or resumes: run the same command again) a campaign and
 shows a progress bar with ETA on stderr; ``report`` rebuilds the tables and
-plots from the result files alone; ``verify`` simulates every stored front
+plots from the result files alone (given several campaigns, one report with a
+reading per profile, :mod:`~wpgen_experiments.combined`); ``verify`` simulates every stored front
 member again and says whether the files agree with this engine (exit 1 when
 one does not).  Bad arguments exit with status 2 and a one-line message; an
 interrupted campaign exits with 130.
@@ -114,15 +116,19 @@ def add_subcommands(subparsers: Any) -> None:
     exp.set_defaults(handler=experiment_command)
 
     rep = subparsers.add_parser(
-        "report", help="tables (Markdown, CSV) and plots (PNG) of a campaign folder",
-        description="Rebuild the RQ1-RQ3 tables and the plots from the result files of a campaign folder.")
-    rep.add_argument("folder", metavar="CAMPAIGN", help="campaign folder (with runs/ and manifest.json)")
-    rep.add_argument("--out", metavar="DIR", default=None, help="output folder (default: CAMPAIGN/report)")
+        "report", help="tables (Markdown, CSV) and plots (PNG) of a campaign folder, or of several side by side",
+        description="Rebuild the RQ1-RQ3 tables and the plots from the result files of a campaign folder. "
+                    "Given several, write one report (--out) in which each run is read as the registered profile "
+                    "whose definition its file records, the readings side by side with the paper's figures.")
+    rep.add_argument("folder", metavar="CAMPAIGN", nargs="+",
+                     help="campaign folder (with runs/ and manifest.json); several: one report over all of them")
+    rep.add_argument("--out", metavar="DIR", default=None,
+                     help="output folder (default: CAMPAIGN/report; required with several campaigns)")
     rep.add_argument("--alpha", type=_alpha, default=0.05, help="significance level (default: 0.05)")
     rep.add_argument("--no-plots", action="store_true", help="tables only (plots re-simulate cases)")
     rep.add_argument("--profile", choices=_profile_names(), default=None,
                      help="the runs to report on first when the campaign has several profiles "
-                          "(default: the paper's when present)")
+                          "(default: the paper's when present; one campaign only)")
     rep.set_defaults(handler=report_command)
 
     ver = subparsers.add_parser(
@@ -228,17 +234,32 @@ def _campaign_folder(path: str, command: str, err: TextIO) -> Path | None:
 
 
 def report_command(args: argparse.Namespace, stdout: TextIO | None = None, stderr: TextIO | None = None) -> int:
-    """Write the report of ``args.folder``; 0 on success, 2 when nothing usable was found."""
+    """Write the report of ``args.folder`` (one folder or several); 0 on success, 2 when nothing usable was
+    found or the folders cannot be reported on together."""
     from .report import write_report
 
     out = sys.stdout if stdout is None else stdout
     err = sys.stderr if stderr is None else stderr
-    folder = _campaign_folder(args.folder, "report", err)
-    if folder is None:
+    given = [args.folder] if isinstance(args.folder, str) else list(args.folder)
+    folders = [_campaign_folder(path, "report", err) for path in given]
+    if any(folder is None for folder in folders):
         return 2
+    if len(folders) > 1:
+        if args.out is None:
+            err.write("wpgen report: error: several campaigns need --out DIR (there is no one campaign's report/)\n")
+            return 2
+        if getattr(args, "profile", None) is not None:
+            err.write("wpgen report: error: --profile chooses the primary runs of one campaign; a report on several "
+                      "shows every reading\n")
+            return 2
     try:
-        summary = write_report(folder, args.out, alpha=args.alpha, plots=not args.no_plots,
-                               profile=getattr(args, "profile", None))
+        if len(folders) > 1:
+            from .combined import write_combined_report
+
+            summary = write_combined_report(folders, args.out, alpha=args.alpha, plots=not args.no_plots)
+        else:
+            summary = write_report(folders[0], args.out, alpha=args.alpha, plots=not args.no_plots,
+                                   profile=getattr(args, "profile", None))
     except (ValueError, OSError, ImportError) as exc:
         err.write(f"wpgen report: error: {_one_line(exc)}\n")
         return 2

@@ -66,10 +66,13 @@ class ReportSummary:
     skipped: tuple[Skipped, ...]
     notes: tuple[str, ...] = ()
     written: tuple[Path, ...] = field(default_factory=tuple)
+    #: every folder of a report on several campaigns (empty for one: ``folder``)
+    folders: tuple[Path, ...] = ()
 
     def headline(self) -> str:
         """One line: runs used, files skipped, where the report is."""
-        return (f"report of {self.folder}: {self.used} runs used, {len(self.skipped)} files skipped; "
+        which = " + ".join(map(str, self.folders)) if self.folders else self.folder
+        return (f"report of {which}: {self.used} runs used, {len(self.skipped)} files skipped; "
                 f"see {self.out / 'report.md'}")
 
     def skipped_lines(self) -> list[str]:
