@@ -134,6 +134,22 @@ def test_the_search_waited_for_gets_the_workers_first():
         one.close()
 
 
+def test_after_the_waited_for_search_the_one_with_most_work_left_goes_first(threads):
+    with SearchScheduler(threads, width=4) as scheduler:
+        wanted = scheduler.submit(request("mariner", budget=40, seed=1, classify_cases="all"))
+        short = scheduler.submit(request("remus100", budget=20, seed=2, classify_cases="all"))
+        long = scheduler.submit(request("npsauv", budget=100, seed=3, classify_cases="all"))
+        scheduler.wait(wanted)
+        assert scheduler.wait(short).n_evaluations == 20 and scheduler.wait(long).n_evaluations == 100
+    # one worker for the waited-for search, the other for the search with most work left (each
+    # search's first population measures its pace): while the waited-for search ran, the short
+    # search got no more than that first population
+    order = [name for name, _ in threads.sent]
+    assert order[:2] == ["mariner", "npsauv"]
+    last_of_wanted = max(i for i, name in enumerate(order) if name == "mariner")
+    assert order[:last_of_wanted].count("remus100") == 1
+
+
 # ---- errors reach their waiters, never a hang ----------------------------------------------------------
 class BrokenVessel(type(wpgen.vessels.get("remus100"))):
     """A Remus 100 whose batches break the contract."""

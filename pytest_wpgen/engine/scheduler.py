@@ -11,10 +11,13 @@ marked tests will ask for; :class:`SearchScheduler` runs them together on the se
   search's population while another computes the next one's, and the parent's NSGA-II work of
   one search overlaps the others' simulations); a search alone is split over the workers in
   whole vectors (:func:`~pytest_wpgen.engine.evaluate.vector_shares`);
-* **the search a test waits for first**: when a worker frees, the next population sent is the
-  waited-for search's, then the others' in the order they were submitted; no more shares are in
-  flight than there are workers, so no queue in the pool holds a waited-for population back
-  (the waited-for search runs at about its speed alone on one worker, the others share the rest);
+* **the search a test waits for first, then the longest**: when a worker frees, the next
+  population sent is the waited-for search's, then the others' by the work they have left (their
+  remaining evaluations times their own seconds per evaluation so far), the most first, so that
+  they end together rather than leave one search alone at the end, split over the workers at a
+  poor scaling (three searches of 2,000 evaluations on two workers, one per vessel, waited for in
+  turn: the last done at 31.6 s, against 37.7 s by submission order).  No more shares are in
+  flight than there are workers, so no queue in the pool holds a waited-for population back;
 * **results as they come**: each search, once its budget is spent and its front classified, is
   handed to whoever waits for it (:meth:`SearchScheduler.wait`), while the rest go on.
 
@@ -97,6 +100,15 @@ class _Job:
     def waiting(self) -> bool:
         """Whether a share of this job is still with the workers."""
         return bool(self.futures)
+
+    def work_left(self) -> float:
+        """Seconds of simulation this search still needs, by its own pace so far (a search not yet
+        measured counts a second per evaluation: it goes first and gets measured)."""
+        recorder = self.run.recorder
+        if self.stage != "search":
+            return 0.0
+        pace = recorder.evaluate_seconds / len(recorder.cases) if recorder.cases else 1.0
+        return recorder.remaining * pace
 
 
 class SearchScheduler:
@@ -248,7 +260,8 @@ class SearchScheduler:
         """Fill the free places in flight with the populations (or classifications) of the jobs that
         have none out, the waited-for search first, then in submission order."""
         wanted = self._wanted
-        ready = sorted((job for job in jobs if not job.waiting), key=lambda j: (j.ticket is not wanted, j.ticket.order))
+        ready = sorted((job for job in jobs if not job.waiting),
+                       key=lambda j: (j.ticket is not wanted, -j.work_left(), j.ticket.order))
         unfinished = len(jobs)
         for job in ready:
             free = self._capacity - sum(len(j.futures) for j in jobs)
