@@ -186,7 +186,9 @@ def test_a_process_pool_ships_one_contiguous_share_per_worker(task, space, three
     monkeypatch.setattr(three_processes._pool, "submit", spy)
     points = some_waypoints(space, 7, seed=3)
     cases = three_processes.evaluate(task, points)
-    assert [len(s) for s in submitted] == [3, 2, 2]
+    # in whole vectors: 3 + 2 + 2 on the scalar path, 4 + 3 at 4 lanes per vector (the same wall
+    # time: a vector each), all 7 in one share at 8 lanes per vector
+    assert [len(s) for s in submitted] == {1: [3, 2, 2], 2: [4, 2, 1], 4: [4, 3], 8: [7]}[vector_width()]
     assert [p for s in submitted for p in s] == points.tolist()
     assert cases == SerialEvaluator().evaluate(task, points)
 

@@ -420,7 +420,8 @@ WORKER_EXIT_GRACE = 2.0
 
 
 class ProcessEvaluator(_ContextManager):
-    """Evaluate in a pool of ``workers`` spawned processes, each a contiguous share of the batch (:func:`shares`).
+    """Evaluate in a pool of ``workers`` spawned processes, each a contiguous share of the batch in whole
+    vectors (:func:`vector_shares`; the workers run on this machine's vector path).
 
     :meth:`close` never waits without bound: after a timeout (pytest-timeout's), Ctrl-C or
     an error, the workers may still be simulating; they are terminated, then killed.
@@ -435,8 +436,14 @@ class ProcessEvaluator(_ContextManager):
         self._sendable: list[EvaluationTask] = []        # tasks checked by check_picklable (once each)
 
     def evaluate(self, task: EvaluationTask, points: Sequence[Any]) -> list[Case]:
+        """The cases of ``points``, one contiguous share of whole vectors per worker (:func:`vector_shares`:
+        a population of 10 at 4 lanes per vector is 8 + 2 lanes, the same wall time as 5 + 5 for a
+        vector less of work)."""
+        from ..vessels.kernel import vector_width
+
         points = [np.asarray(p) for p in points]
-        futures = [self.submit(task, points[share]) for share in shares(len(points), self.n_workers)]
+        futures = [self.submit(task, points[share])
+                   for share in vector_shares(len(points), self.n_workers, vector_width())]
         return [case for f in futures for case in self.cases(f)]
 
     def submit(self, task: EvaluationTask, points: Sequence[Any]) -> Future:
