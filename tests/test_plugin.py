@@ -705,8 +705,21 @@ def test_{name}(case):
 def test_a_serial_session_starts_no_pool(pytester, monkeypatch):
     started, closed = _counting_pools(monkeypatch)
     pytester.makepyfile(THREE_SEARCHES)
-    _run(pytester, "--wpgen-db=none").assert_outcomes(passed=3)                 # the default: serial
+    _run(pytester, "--wpgen-db=none", "--wpgen-workers=1").assert_outcomes(passed=3)
     assert started == [] and closed == []
+
+
+def test_the_default_takes_the_cores_of_the_session(pytester, monkeypatch):
+    # issue 24: the default was serial, leaving every core but one idle
+    from pytest_wpgen.engine.workers import available_cores
+
+    started, closed = _counting_pools(monkeypatch)
+    pytester.makepyfile(THREE_SEARCHES)
+    _run(pytester, "--wpgen-db=none").assert_outcomes(passed=3)
+    assert started == [available_cores()] and closed == started
+    monkeypatch.setenv("PYTEST_XDIST_WORKER_COUNT", str(available_cores()))     # one core per xdist worker
+    _run(pytester, "--wpgen-db=none").assert_outcomes(passed=3)
+    assert started == [available_cores()]                                      # serial: no second pool
 
 
 

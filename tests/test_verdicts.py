@@ -758,6 +758,42 @@ def test_under_auto_a_vessel_that_cannot_be_sent_runs_in_this_process(pytester, 
     result.assert_outcomes(passed=1)
 
 
+DYING_VESSEL = """
+import pytest_wpgen as wpgen
+from tests.user_vessels import DiesInWorkers
+
+@wpgen.search(vessel=DiesInWorkers(), budget=6, pop_size=3, seed=1, max_cases=1)
+def test_navigation(case):
+    assert case.trajectory.reached_all
+
+@wpgen.search(vessel=DiesInWorkers(), budget=6, pop_size=3, seed=2, max_cases=1)
+def test_navigation_again(case):
+    assert case.trajectory.reached_all
+"""
+
+
+@pytest.mark.timeout(300)
+def test_under_auto_a_machine_whose_worker_processes_die_runs_the_session_serially(pytester, monkeypatch):
+    # auto (the default) takes what the session can use: workers that die (a sandbox, memory limits)
+    # make the session serial, said once among the problems; a number of workers asked for stays an error
+    from pytest_wpgen.engine.workers import available_cores
+
+    if available_cores() < 2:
+        pytest.skip("auto is serial on one core: no pool to lose")
+    monkeypatch.delenv("PYTEST_XDIST_WORKER_COUNT", raising=False)
+    _user_vessel_project(pytester, DYING_VESSEL)
+    result = pytester.runpytest_subprocess("-p", "no:cacheprovider", "--wpgen-record=none", "test_project.py",
+                                           timeout=240)
+    result.assert_outcomes(passed=2)
+    result.stdout.fnmatch_lines(["*wpgen: a worker process ended abruptly while simulating*under "
+                                 "--wpgen-workers=auto the session's searches run in this process from here on*"])
+    assert result.stdout.str().count("a worker process ended abruptly") == 1
+    asked = pytester.runpytest_subprocess("-p", "no:cacheprovider", "--wpgen-record=none", "--wpgen-workers=2",
+                                          "test_project.py", timeout=240)
+    asked.assert_outcomes(failed=2)
+    asked.stdout.fnmatch_lines(["*a worker process ended abruptly while simulating*--wpgen-workers=1*"])
+
+
 def test_a_time_limit_waits_while_numba_compiles_and_then_holds():
     # the finding (Python 3.13, cold cache): a limit that ran out inside numba's compiler broke the
     # first simulation ("generator raised StopIteration"); compiling is not the limited code's time

@@ -77,6 +77,7 @@ class SessionState:
     pool: Any = None                                    # the session's ProcessEvaluator (--wpgen-workers > 1)
     scheduler: Any = None                               # the session's SearchScheduler on that pool
     tickets: dict = field(default_factory=dict)         # search key -> SearchTicket (submitted, not yet taken)
+    workers_ended: str | None = None                    # why worker processes cannot run here (under auto)
     gate_failed: bool = False
 
 
@@ -319,6 +320,25 @@ def _workers_for(config: pytest.Config, search_request: Any) -> Any:
     return _search_workers(config)
 
 
+def _workers_ended(config: pytest.Config, exc: BaseException) -> bool:
+    """Under ``auto``, the first pool that lost a worker makes the session serial: ``auto`` takes what the
+    session can use, and a machine on which worker processes die cannot use them.  Records why (reported
+    among the problems) and says whether the search is to be run again in this process; a number of
+    workers asked for keeps the error."""
+    from ..engine.evaluate import WorkerProcessesEnded
+
+    state = config.stash[STATE_KEY]
+    if not isinstance(exc, WorkerProcessesEnded) or config.stash[SETTINGS_KEY].workers != "auto" \
+            or state.workers_ended is not None:
+        return False
+    _discard_pool(config)
+    state.workers_ended = str(exc).split("; ")[0]
+    state.problems.append(f"wpgen: {state.workers_ended}; under {flag('workers')}=auto the session's searches "
+                          f"run in this process from here on (the same results, serially; "
+                          f"{flag('workers')}=N keeps it an error)")
+    return True
+
+
 def _search_workers(config: pytest.Config) -> Any:
     """What ``run_search`` gets as ``workers``: 1 (serial), the session's process pool, or the
     session's Dask client.
@@ -331,10 +351,10 @@ def _search_workers(config: pytest.Config) -> Any:
     workers = config.stash[SETTINGS_KEY].workers
     if isinstance(workers, str) and workers != "auto":
         return _dask_client(config, workers)
-    n = _inner_workers(workers)
+    state = config.stash[STATE_KEY]
+    n = 1 if state.workers_ended is not None else _inner_workers(workers)
     if n == 1:
         return 1
-    state = config.stash[STATE_KEY]
     if state.pool is None:
         from ..engine.evaluate import ProcessEvaluator
 
@@ -411,7 +431,7 @@ def _search_result(config: pytest.Config, run: EffectiveSearch, search_request: 
     evaluation (a fifth to a third).  A later test of the same search that selects from every case gets
     the rest classified then (:func:`~pytest_wpgen.engine.classify_all`).
     """
-    from ..engine import classify_all, run_requests
+    from ..engine import classify_all
 
     state = config.stash[STATE_KEY]
     key = _search_key(run, search_request)
@@ -426,23 +446,39 @@ def _search_result(config: pytest.Config, run: EffectiveSearch, search_request: 
         progress = None if writer is None else _search_progress(writer, item.nodeid,
                                                                 began if started is None else started)
         try:
-            scheduler = _scheduler(config, _workers_for(config, search_request))
-            if scheduler is not None:
-                state.searches[key] = _scheduled_search(config, scheduler, key, search_request, item, navigation,
-                                                        progress)
-            else:
-                with _session_workers(config, search_request) as workers:
-                    (result,) = run_requests([search_request.with_progress(progress)], workers=workers)
-                state.searches[key] = (result, time.perf_counter() - began)
+            try:
+                state.searches[key] = _run_search(config, key, search_request, item, navigation, progress, began)
+            except Exception as exc:
+                if not _workers_ended(config, exc):
+                    raise
+                state.searches[key] = _run_search(config, key, search_request, item, navigation, progress, began)
         finally:
             if writer is not None:
                 writer.close()
     elif search_request.classify == "all":
         result, wall = state.searches[key]
-        with _session_workers(config, search_request) as workers:
-            classified = classify_all(result, search_request.vessel, workers=workers)
+        try:
+            with _session_workers(config, search_request) as workers:
+                classified = classify_all(result, search_request.vessel, workers=workers)
+        except Exception as exc:
+            if not _workers_ended(config, exc):
+                raise
+            classified = classify_all(result, search_request.vessel, workers=1)
         state.searches[key] = (classified, wall)
     return state.searches[key]
+
+
+def _run_search(config: pytest.Config, key: tuple, search_request: Any, item: pytest.Function, navigation: Any,
+                progress: Any, began: float) -> tuple[Any, float]:
+    """The search and its wall time: on the session's scheduler (with the pool), else as it comes."""
+    from ..engine import run_requests
+
+    scheduler = _scheduler(config, _workers_for(config, search_request))
+    if scheduler is not None:
+        return _scheduled_search(config, scheduler, key, search_request, item, navigation, progress)
+    with _session_workers(config, search_request) as workers:
+        (result,) = run_requests([search_request.with_progress(progress)], workers=workers)
+    return result, time.perf_counter() - began
 
 
 def _scheduler(config: pytest.Config, workers: Any) -> Any:

@@ -24,7 +24,7 @@ from typing import Any
 from ..engine import approaches
 from ..engine.approaches import check_budget
 from ..validation import integer
-from ..engine.workers import parse_workers
+from ..engine.workers import AUTO, parse_workers
 
 __all__ = ["Option", "Settings", "option", "options", "flag", "parse_settings", "EffectiveSearch", "effective_search",
            "DEFAULT_BUDGET", "DEFAULT_SEED", "DEFAULT_STRATEGY", "DEFAULT_POP_SIZE", "DEFAULT_SHRINK_BUDGET",
@@ -101,7 +101,9 @@ def _choice(choices: Callable[[], tuple[str, ...]], default: str | None = None) 
 
 
 def _workers(flag: str, value: Any, rootdir: Path) -> int | str:
-    """1 (serial) when not given."""
+    """``"auto"`` (the cores this session may use) when not given."""
+    if value in (None, ""):
+        return AUTO
     return parse_workers(value, name=flag)
 
 
@@ -170,9 +172,9 @@ class Settings:
         "--wpgen-strategy", f"search strategy ({', '.join(approaches.names())}; overrides the marker)",
         "NAME", _choice(approaches.names))
     workers: int | str = option(
-        "--wpgen-workers", "simulation processes of the session's searches: an integer (default 1: serial), "
-        "'auto' (cores // xdist workers), or a Dask scheduler address (tcp://host:8786) that runs every "
-        "search of the session",
+        "--wpgen-workers", "simulation processes of the session's searches: 'auto' (default: the cores // "
+        "xdist workers), an integer (1: serial, in this process), or a Dask scheduler address "
+        "(tcp://host:8786) that runs every search of the session",
         "N|auto|ADDRESS", _workers)
     record: str = option(
         "--wpgen-record", "write Rerun .rrd recordings of the 'closest' failing case and its shrunk version "
