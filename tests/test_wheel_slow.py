@@ -45,6 +45,16 @@ def _as_user(command: list[str]) -> list[str]:
     return ["setpriv", "--reuid=65534", "--regid=65534", "--clear-groups", *command]
 
 
+def _skip_unless_the_user_can_run(python: Path) -> None:
+    """Skip when the unprivileged user cannot run the venv's interpreter (a base Python under a
+    private HOME, such as pyenv's under a ``/root`` of mode 700): then nothing here can be run as
+    someone who cannot write the package, and a failure would say nothing about the wheel."""
+    probe = subprocess.run(_as_user([str(python), "-c", "pass"]), capture_output=True, text=True, timeout=60)
+    if probe.returncode != 0:
+        pytest.skip(f"the unprivileged user cannot run {python} (its base interpreter is {Path(sys.base_prefix)}): "
+                    f"{probe.stderr.strip()[:200]}")
+
+
 def _same_cases(a: SearchResult, b: SearchResult) -> bool:
     return [(c.waypoints, c.dist, c.unstable, c.leg_classes) for c in a.cases] == \
         [(c.waypoints, c.dist, c.unstable, c.leg_classes) for c in b.cases]
@@ -72,6 +82,7 @@ def test_the_wheel_installed_read_only_searches_and_runs_a_marked_test(tmp_path)
         venv = shared / "venv"
         subprocess.run([sys.executable, "-m", "venv", str(venv)], check=True, timeout=300)
         python = venv / "bin" / "python"
+        _skip_unless_the_user_can_run(python)
         subprocess.run([python, "-m", "pip", "install", "--quiet", str(wheel)], check=True, timeout=1200)
         site = Path(subprocess.run([python, "-c", "import pytest_wpgen, pathlib; "
                                     "print(pathlib.Path(pytest_wpgen.__file__).parent)"],
