@@ -42,7 +42,7 @@ from typing import Any
 from pytest_wpgen.files import atomic_write_text
 from . import paper
 from .campaign import MANIFEST_NAME, load_manifest
-from .results import CampaignData, RunSummary, Skipped, _diff, _majority, load_campaign
+from .results import CampaignData, RunSummary, Skipped, consistent_runs, load_campaign
 from .rq import VesselResults, analyse
 from .statistics import ALPHA
 from .tables import (Table, approach_label, hypervolume_table, rq1_rq2_table, rq3_subpath_table, rq3_unique_table,
@@ -139,31 +139,7 @@ def load_campaigns(folders: Sequence[str | os.PathLike], exclude: Sequence[str |
                                  f"leave one of the two files out")
 
     # within a reading and vessel, the folders' settings must agree (as a folder's own runs do)
-    groups: dict[tuple[str, str], list[RunSummary]] = defaultdict(list)
-    for run in runs:
-        groups[(run.profile, run.vessel)].append(run)
-    consistent: list[RunSummary] = []
-    for (reading, vessel), group in groups.items():
-        ref = _majority([r.shared_settings for r in group])
-        same = []
-        for r in group:
-            if r.shared_settings == ref:
-                same.append(r)
-            else:
-                skipped.append(Skipped(r.file, f"settings differ from the other {vessel} runs under {reading} "
-                                               f"in the other folders: {_diff(r.shared_settings, ref)}"))
-        by_approach: dict[str, list[RunSummary]] = defaultdict(list)
-        for r in same:
-            by_approach[r.approach].append(r)
-        for approach, members in by_approach.items():
-            ref_a = _majority([r.approach_settings for r in members])
-            for r in members:
-                if r.approach_settings == ref_a:
-                    consistent.append(r)
-                else:
-                    skipped.append(Skipped(r.file, f"operator settings differ from the other {vessel} {approach} "
-                                                   f"runs under {reading}: {_diff(r.approach_settings, ref_a)}"))
-    consistent.sort(key=lambda r: r.file)
+    consistent = consistent_runs(runs, skipped, across=" in the other folders")
     present = {r.profile for r in consistent}
     order = [p for p in (profiles.DEFAULT,) if p in present]
     for s in sources:

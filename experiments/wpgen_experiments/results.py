@@ -439,6 +439,35 @@ def _read_as(run: RunSummary, reading: str) -> RunSummary:
     return dataclasses.replace(run, profile=reading, shared_settings=json.dumps(shared, sort_keys=True, default=repr))
 
 
+def consistent_runs(runs: Sequence[RunSummary], skipped: list[Skipped], across: str = "") -> list[RunSummary]:
+    """The runs whose settings agree with the majority of their profile and vessel, and whose operators
+    agree within an approach, sorted by file; each other run is appended to ``skipped`` with what
+    differs.  ``across`` qualifies the reason (e.g. ``" in the other folders"``)."""
+    by_vessel: dict[tuple[str, str], list[RunSummary]] = defaultdict(list)
+    for run in runs:
+        by_vessel[(run.profile, run.vessel)].append(run)
+    consistent: list[RunSummary] = []
+    for (reading, vessel), group in by_vessel.items():
+        under = f" under {reading}{across}" if across else ""
+        ref = _majority([r.shared_settings for r in group])
+        by_approach: dict[str, list[RunSummary]] = defaultdict(list)
+        for r in group:
+            if r.shared_settings == ref:
+                by_approach[r.approach].append(r)
+            else:
+                skipped.append(Skipped(r.file, f"settings differ from the other {vessel} runs{under}: "
+                                               f"{_diff(r.shared_settings, ref)}"))
+        for approach, members in by_approach.items():
+            ref_a = _majority([r.approach_settings for r in members])
+            for r in members:
+                if r.approach_settings == ref_a:
+                    consistent.append(r)
+                else:
+                    skipped.append(Skipped(r.file, f"operator settings differ from the other {vessel} "
+                                                   f"{approach} runs{under}: {_diff(r.approach_settings, ref_a)}"))
+    return sorted(consistent, key=lambda r: r.file)
+
+
 def load_campaign(folder: str | os.PathLike, exclude: Sequence[str | os.PathLike] = (),
                   by_definition: bool = False) -> CampaignData:
     """Read every file under ``folder`` (except ``manifest.json`` and the ``exclude`` folders).
@@ -493,32 +522,7 @@ def load_campaign(folder: str | os.PathLike, exclude: Sequence[str | os.PathLike
             seen[key] = run.file
             unique.append(run)
 
-    # settings must agree within a profile and vessel (and operators within an approach)
-    by_vessel: dict[tuple[str, str], list[RunSummary]] = defaultdict(list)
-    for run in unique:
-        by_vessel[(run.profile, run.vessel)].append(run)
-    consistent: list[RunSummary] = []
-    for (_, vessel), runs in by_vessel.items():
-        ref = _majority([r.shared_settings for r in runs])
-        same = []
-        for r in runs:
-            if r.shared_settings == ref:
-                same.append(r)
-            else:
-                skipped.append(Skipped(r.file, f"settings differ from the other {vessel} runs: "
-                                               f"{_diff(r.shared_settings, ref)}"))
-        by_approach: dict[str, list[RunSummary]] = defaultdict(list)
-        for r in same:
-            by_approach[r.approach].append(r)
-        for approach, group in by_approach.items():
-            ref_a = _majority([r.approach_settings for r in group])
-            for r in group:
-                if r.approach_settings == ref_a:
-                    consistent.append(r)
-                else:
-                    skipped.append(Skipped(r.file, f"operator settings differ from the other {vessel} "
-                                                   f"{approach} runs: {_diff(r.approach_settings, ref_a)}"))
-    consistent.sort(key=lambda r: r.file)
+    consistent = consistent_runs(unique, skipped)
     skipped.sort(key=lambda s: s.file)
     used = {r.file for r in consistent}
     return CampaignData(folder=folder, runs=tuple(consistent), skipped=tuple(skipped), manifest=manifest,
