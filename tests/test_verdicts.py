@@ -694,7 +694,11 @@ def test_a_search_after_a_timed_out_one_gets_a_fresh_pool(pytester, monkeypatch)
     pytest.importorskip("pytest_timeout")
     monkeypatch.delenv("PYTEST_XDIST_WORKER_COUNT", raising=False)
     _user_vessel_project(pytester, HANGING_VESSEL + """
+import pytest
 
+# its own limit: a fresh pool's start (spawn, imports, cached kernels) took 15 s under Python 3.13
+# on a loaded 2-core machine, on this tree as before it; the point is a fresh pool, not its speed
+@pytest.mark.timeout(120)
 @wpgen.search(vessel="mariner", budget=20, seed=1, max_cases=1)
 def test_after_the_hang(case):
     assert case.trajectory.reached_all
