@@ -257,7 +257,7 @@ body = ir[ir.index("define"):]
 body = body[:body.index("define linkonce_odr double @wpgen_vm_")] if "@wpgen_vm_" in body else body
 isa, width = next((i, w) for name, i, w, _ in vecmath.PATHS if name == vecmath.vector_path())
 print(vecmath.vector_path(), len(re.findall(rf"call <{width} x double> @_ZGV{isa}N{width}v+_\w+", body)),
-      body.count("vector.body:"), int(hasattr(module, "make_block_loop")))
+      body.count("vector.body:"))
 """
 
 
@@ -276,12 +276,10 @@ def test_the_lane_loop_is_vectorised_with_libmvec(name, tmp_path):
     env = dict(os.environ, NUMBA_CACHE_DIR=str(tmp_path))
     out = subprocess.run([sys.executable, "-c", _VECTORISED, name], env=env, capture_output=True, text=True,
                          check=True, timeout=1200).stdout.split()
-    path, vector_calls, vector_loops, block_loop = out[0], int(out[1]), int(out[2]), bool(int(out[3]))
+    path, vector_calls, vector_loops = out[0], int(out[1]), int(out[2])
     assert path == vecmath.vector_path()
     assert vector_calls >= 3, vector_calls
-    # a lockstep step vectorises its lane loop; the NPS AUV's block loop computes one vector of
-    # lanes as straight-line code (no loop for the vectoriser to find)
-    assert block_loop or vector_loops >= 1, vector_loops
+    assert vector_loops >= 1, vector_loops             # every vessel's step vectorises its lane loop
 
 
 _WARM = r"""

@@ -25,7 +25,6 @@ import pytest
 from numba import njit
 
 from pytest_wpgen import Waypoints, vessels
-from pytest_wpgen.vessels.npsauv import layout as npsauv_layout
 from pytest_wpgen.vessels.npsauv import step as npsauv_step
 from pytest_wpgen.vessels.npsauv import NPSAUV, NPSAUVNavigation, allocation_matrix
 from pytest_wpgen.vessels.npsauv.model import N_STATE, model_records
@@ -218,28 +217,30 @@ def test_noise_seeds_per_lane_match_the_single_runs(auv):
 
 @pytest.mark.slow
 def test_the_lane_loop_is_vectorised_with_vector_maths():
-    """The compiled step's IR holds vector arithmetic and libmvec's vector sin/cos/atan (NOTES sec. 7).
+    """The compiled step's IR holds a vectorised lane loop with libmvec's vector sin/cos/atan and
+    vector square roots (NOTES sec. 7), with the noise on or off (the current's walk is selected,
+    not branched around).
 
     Compiled afresh (the cached kernel has no IR to inspect); on a CPU or system without a
     vector path (no libmvec) there is nothing to check.
     """
-    from numba import njit
-
     from pytest_wpgen.vessels.kernel import vecmath
     if vecmath.vector_path() == "scalar":
         pytest.skip("no libmvec on this system: the scalar path is used")
     auv = NPSAUV()
-    width = npsauv_layout.LANES
+    lanes = 16
+    width = vecmath.vector_width()
     plan = auv.validate_plan(auv.default_waypoints)
-    wpt = plan.array[None, :, :].copy()
-    n_wpt = np.array([plan.n])
-    _, (_, _, step_args) = auv._lockstep(False, wpt, n_wpt, np.zeros((1, 3, 1)), auv.navigation)
-    step = njit(error_model="numpy")(npsauv_step._make_step(False, width).py_func)
-    block = np.zeros(npsauv_layout.N_BLOCK * width)
-    step(block, False, step_args)
+    wpt = np.repeat(plan.array[None], lanes, axis=0)
+    n_wpt = np.full(lanes, plan.n)
+    carry = np.empty((auv._n_carry, lanes))
+    auv._initial_lanes(wpt, n_wpt, auv.navigation, carry)
+    _, args = auv._lockstep(False, wpt, n_wpt, np.zeros((1, 3, lanes)), auv.navigation)
+    step = njit(error_model="numpy")(npsauv_step._make_step(False, lanes).py_func)   # fresh: cached code has no IR
+    step(0, 0, lanes, carry, np.empty((1, auv._n_rows, lanes)), args)
     ir = step.inspect_llvm(step.signatures[0])
-    assert width == vecmath.vector_width()
     isa = {8: "e", 4: "d", 2: "b"}[width]
+    assert "vector.body:" in ir
     assert f"<{width} x double>" in ir
     for name in ("sin", "cos", "atan"):
         assert f"_ZGV{isa}N{width}v_{name}" in ir, name

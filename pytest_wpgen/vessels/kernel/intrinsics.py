@@ -63,7 +63,8 @@ def fixed_shape(typingctx, array, shape):
 
 @intrinsic
 def lane_function(typingctx):
-    """Declare the compiled function that calls this a per-lane helper of a step (returns nothing).
+    """Declare the compiled function that calls this inlined by LLVM into its caller (returns nothing):
+    a per-lane helper of a step, or a step into the lockstep loop (:mod:`.lockstep`).
 
     It becomes LLVM ``alwaysinline``, and its array arguments ``noalias`` (the caller
     promises that no two of them overlap — true of the separate carry, log, noise and
@@ -72,7 +73,8 @@ def lane_function(typingctx):
     instructions) inside the lane loop, and LLVM would need run-time overlap checks
     between every pair of arrays; both stop it from vectorising the lane loop.  Compiled
     as a function and inlined by LLVM, a call passes its arrays as borrowed references,
-    and the ``noalias`` promise survives the inlining.
+    and the ``noalias`` promise survives the inlining.  A step inlined into the loop also
+    stops receiving its flattened parameter records anew at every step.
     """
 
     def codegen(context, builder, signature, args):

@@ -43,7 +43,17 @@ that LLVM vectorises it; ``n_lanes`` here is the batch rounded up to whole vecto
 the capacity); ``noise_row`` is ``i`` when the measurement noise is on and 0
 otherwise (the noise array is then one row of zeros, so the step needs no branch);
 ``args`` is a tuple of whatever else the vessel needs.  It must be compiled with
-``jit.compiled`` (cached; not inlined).
+``jit.compiled`` (cached; not inlined by numba) and call :func:`.intrinsics.lane_function`
+first, so that LLVM inlines it into the loop.  Why: numba passes a tuple argument as its
+flattened fields, and a vessel's ``args`` hold its parameter records (the NPS AUV's about
+250 numbers); a step called as a function receives them all again at every step, while
+inlined it has them once per call of the loop, its lane-uniform constants hoisted out of the
+time loop (measured on the NPS AUV's ``simulate()``: 15 % of its time, benchmarks/README.md).
+
+Every vessel uses this one contract.  Its step's lane loop vectorises when the loop body has
+no branch around a memory access (a branch on a lane-uniform flag included: the NPS AUV
+computes its current's random walk in every lane and selects it, rather than reading its
+noise under ``if has_noise``).
 """
 
 from __future__ import annotations
@@ -53,13 +63,11 @@ import re
 from collections.abc import Callable
 from types import FunctionType
 
-import numpy as np
-
 from ..adaptation import HOOK_STOP, RAN, step_status
 from .jit import closure_values, compiled, kernel_name
 from .vecmath import vector_width
 
-__all__ = ["RUNNING", "MAX_LANES", "LANE_CAPACITIES", "lane_capacity", "make_closed_loop", "make_block_loop"]
+__all__ = ["RUNNING", "MAX_LANES", "LANE_CAPACITIES", "lane_capacity", "make_closed_loop"]
 
 #: ``status`` of a lane still running (or that ran to ``stop``)
 RUNNING = -1
@@ -175,111 +183,3 @@ def _closed_loop_template(start, stop, period, hook, n_lanes, carry, log, legs, 
         if status[b] == RUNNING:
             rows[b] = stop
             k_end[b] = int(carry[_ROW_K, b])
-
-
-# ---------------------------------------------------------------------------
-# the same loop over blocks of lanes (a step too big to unroll: the NPS AUV's)
-# ---------------------------------------------------------------------------
-def make_block_loop(step, refresh, width: int, n_state: int, row_k: int, n_carry: int, row_log: int, row_noise: int,
-                    n_noise: int, n_block: int) -> Callable:
-    """The lockstep loop of :func:`make_closed_loop` (same arguments and semantics) over blocks.
-
-    Why not that skeleton as it is (measured on the NPS step, ENGINE_CONTRACT N5/N7): the
-    step is far too big to be unrolled, and LLVM vectorises its lane loop only with a
-    compile-time trip count and with every access one constant distance from another -
-    one flat block per ``width`` lanes, row ``r`` of block lane ``l`` at ``r * width + l``:
-    the carried state (rows ``0 .. n_carry``), the row buffer of the step's log values
-    (``row_log ..``) and the step's noise draws (``row_noise ..``).  Each block of the
-    batch's lanes is gathered from ``carry`` (a block short of ``width`` lanes repeats its
-    first lane; those copies are computed and never written out), stepped from ``start``
-    until none of its lanes runs (``step(block, has_noise, step_args)`` returns how many
-    lanes switched waypoint, and then ``refresh(block, lane_of, step_args)`` updates what
-    the vessel caches per leg; ``lane_of[l]`` is the batch lane of block lane ``l``; then
-    the buffer rows go to ``log[i, :, lane]``), and scattered back; ``args = (noise,
-    step_args)``.  Lanes never read each other's data: a lane gives the same bits in any
-    block position and any batch.
-    """
-    return _bound_copy(_block_loop_template, "block_loop", step, _STEP=step, _REFRESH=refresh,
-                       _BLOCK_LANES=int(width), _N_STATE=int(n_state), _ROW_K=int(row_k), _N_CARRY_=int(n_carry),
-                       _ROW_LOG=int(row_log), _ROW_NOISE=int(row_noise), _N_NOISE_=int(n_noise),
-                       _N_BLOCK_=int(n_block))
-
-
-# The block loop itself, bound by ``make_block_loop`` as a named copy (:func:`_bound_copy`).
-_REFRESH = _BLOCK_LANES = _N_CARRY_ = _ROW_LOG = _ROW_NOISE = _N_NOISE_ = _N_BLOCK_ = None
-
-
-def _block_loop_template(start, stop, period, hook, n_lanes, carry, log, legs, n_wpt, stop_at_last_waypoint,
-                has_noise, status, rows, k_end, args):
-    noise, leg_args, step_args = args
-    n_log = log.shape[1]
-    block = np.zeros(_N_BLOCK_ * _BLOCK_LANES)
-    lane_of = np.zeros(_BLOCK_LANES, dtype=np.int64)
-    finite = np.zeros(_BLOCK_LANES, dtype=np.bool_)
-    for b0 in range(0, n_lanes, _BLOCK_LANES):
-        m = min(_BLOCK_LANES, n_lanes - b0)
-        running = 0
-        for l in range(m):
-            if status[b0 + l] == RUNNING:
-                running += 1
-        if running == 0:
-            continue
-        for l in range(_BLOCK_LANES):
-            lane_of[l] = b0 + l if l < m else b0
-            for r in range(_N_CARRY_):
-                block[r * _BLOCK_LANES + l] = carry[r, lane_of[l]]
-        next_hook = (start // period + 1) * period if period > 0 else -1
-        for i in range(start, stop):
-            if has_noise:
-                for r in range(_N_NOISE_):
-                    for l in range(_BLOCK_LANES):
-                        block[(_ROW_NOISE + r) * _BLOCK_LANES + l] = noise[i, r, lane_of[l]]
-            for l in range(m):
-                legs[i, b0 + l] = int(block[_ROW_K * _BLOCK_LANES + l])
-            if _STEP(block, has_noise, step_args) > 0:
-                _REFRESH(block, lane_of, leg_args)
-            for l in range(m):
-                for r in range(n_log):
-                    log[i, r, b0 + l] = block[(_ROW_LOG + r) * _BLOCK_LANES + l]
-            for l in range(_BLOCK_LANES):
-                ok = True
-                for r in range(_N_STATE):
-                    ok &= math.isfinite(block[r * _BLOCK_LANES + l])
-                finite[l] = ok
-            running = 0
-            for l in range(m):
-                b = b0 + l
-                if status[b] == RUNNING:
-                    k = int(block[_ROW_K * _BLOCK_LANES + l])
-                    why = step_status(finite[l], k, n_wpt[b], stop_at_last_waypoint)
-                    if why == RAN:
-                        running += 1
-                        continue
-                    status[b] = why
-                    rows[b] = i + 1
-                    k_end[b] = k
-            if running == 0:
-                break
-            if i + 1 == next_hook:
-                next_hook += period
-                if i + 1 < stop:
-                    for l in range(m):          # the supervisor reads the live state
-                        for r in range(_N_CARRY_):
-                            carry[r, b0 + l] = block[r * _BLOCK_LANES + l]
-                    if hook(i + 1) != 0:
-                        for l in range(m):
-                            b = b0 + l
-                            if status[b] == RUNNING:
-                                status[b] = HOOK_STOP
-                                rows[b] = i + 1
-                                k_end[b] = int(block[_ROW_K * _BLOCK_LANES + l])
-                        break
-        for l in range(m):
-            b = b0 + l
-            if status[b] == RUNNING:
-                rows[b] = stop
-                k_end[b] = int(block[_ROW_K * _BLOCK_LANES + l])
-            for r in range(_N_CARRY_):
-                carry[r, b] = block[r * _BLOCK_LANES + l]
-
-

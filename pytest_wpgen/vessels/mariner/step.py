@@ -147,6 +147,7 @@ def _make_step(lean: bool, lanes: int):
 
     @compiled
     def step(i, noise_row, n_lanes, carry, log, args):
+        lane_function()
         vm.wide_vectors()
         wpt, n_wpt, noise, model, nav, h, phi = args
         # constant shapes: LLVM sees the rows a constant distance apart (lockstep module)

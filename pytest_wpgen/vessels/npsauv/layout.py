@@ -1,20 +1,16 @@
-"""What the NPS AUV's closed loop carries from step to step and what it logs, and its block layout.
+"""What the NPS AUV's closed loop carries from step to step and what it logs.
 
 Carried state, one column per lane (``carry`` (N_CARRY, B)): the 17 model states (:mod:`.model`),
 then the guidance, observer, PID and current states, then the cached geometry of the active leg
-(refreshed only when the lane switches waypoint).  A block of ``LANES`` lanes (the compiled
-step's unit, :func:`..kernel.lockstep.make_block_loop`) holds row ``r`` of lane ``l`` at
-``r * LANES + l``: the carried state, then the row buffer of the step's log values, then the
-step's noise draws.
+(refreshed only when the lane switches waypoint); the noise is three draws per step and lane.
 """
 
 from __future__ import annotations
 
-from ..kernel import vecmath as vm
 from ..kernel.logs import ROW_SIGNALS
 from .model import N_STATE
 
-__all__ = ["N_CARRY", "SIGNALS", "N_ROWS", "LEAN", "N_NOISE", "B_LOG", "B_NOISE", "N_BLOCK", "LANES"]
+__all__ = ["N_CARRY", "SIGNALS", "N_ROWS", "LEAN", "N_NOISE"]
 
 
 # Carried state, one column per lane (``carry`` (N_CARRY, B)): the 17 model states,
@@ -55,13 +51,3 @@ N_ROWS = ROW_SIGNALS + len(SIGNALS)
 LEAN = ("x", "y", "z", "roll", "pitch", "yaw", "surge", "sway")
 
 N_NOISE = 3                    # draws per step: beta_c, V_c, w_c (MSS's order)
-
-# A block of w lanes (the compiled step's unit): row r of lane l at ``r * w + l`` - the carried
-# state, then the row buffer of the step's log values, then the step's noise draws.
-B_LOG = N_CARRY
-B_NOISE = B_LOG + N_ROWS
-N_BLOCK = B_NOISE + N_NOISE
-
-
-#: lanes per block: the doubles of one vector of this process's vector path (1 without libmvec)
-LANES = max(1, vm.vector_width())

@@ -12,10 +12,12 @@ kept: the PID integrates ``ssa(theta - theta_d)`` and ``ssa(psi - psi_d)`` witho
 is an integrated state and is not wrapped; after a missed 5 m sphere the vehicle keeps following
 the extended leg.
 
-The step runs in the block form of the lockstep skeleton (:func:`..kernel.lockstep.make_block_loop`
-says why): the lanes run in blocks of :data:`.layout.LANES` (the doubles of one vector of this CPU's
-vector path), every row of a block at a compile-time offset, so that LLVM vectorises the step's
-lane loop and calls libmvec for sin, cos and atan.
+The step runs in the lockstep skeleton (:func:`..kernel.lockstep.make_closed_loop`), one plan per
+lane, on the carried state of :mod:`.layout`, compiled per lane capacity (rows a constant distance
+apart) and inlined into the loop, so that LLVM vectorises its lane loop and calls libmvec for sin,
+cos and atan: the same bits in every lane of any batch.  The current's random walk is computed in
+every lane and kept only with the noise on (a branch around the noise reads would keep the lane
+loop scalar).
 """
 
 from __future__ import annotations
@@ -30,14 +32,15 @@ from ..gnc.autopilots import pid_moment
 from ..gnc.guidance import alos_3d_leg, alos_3d_track
 from ..gnc.observers import los_observer_lanes
 from ..kernel import vecmath as vm
+from ..kernel.intrinsics import fixed_shape, lane_function
 from ..kernel.jit import compiled
-from ..kernel.lockstep import make_block_loop
+from ..kernel.lockstep import make_closed_loop
 from ..kernel.logs import ROW_ATTITUDE, ROW_POSITION, ROW_VELOCITY, ROW_Y_E, ROW_Z_E
 from .current import current_random_walk
-from .layout import (B_LOG, B_NOISE, C_ALPHA_HAT, C_BETA_C, C_BETA_HAT, C_CAN_SWITCH, C_COS_H, C_COS_V, C_K, C_LEG,
-                     C_LEG_K, C_PI_H, C_PI_V, C_PSI_D, C_PSI_INT, C_Q_D, C_R_D, C_SIN_H, C_SIN_V, C_THETA_D,
-                     C_THETA_INT, C_V_C, C_W_C, C_X_K, C_X_NEXT, C_Y_K, C_Y_NEXT, C_Z_K, C_Z_NEXT, LANES, N_BLOCK,
-                     N_CARRY, N_NOISE, ROW_ACTUAL, ROW_COMMAND, ROW_CURRENT, ROW_REFERENCES)
+from .layout import (C_ALPHA_HAT, C_BETA_C, C_BETA_HAT, C_CAN_SWITCH, C_COS_H, C_COS_V, C_K, C_LEG, C_LEG_K,
+                     C_PI_H, C_PI_V, C_PSI_D, C_PSI_INT, C_Q_D, C_R_D, C_SIN_H, C_SIN_V, C_THETA_D, C_THETA_INT,
+                     C_V_C, C_W_C, C_X_K, C_X_NEXT, C_Y_K, C_Y_NEXT, C_Z_K, C_Z_NEXT, LEAN, N_CARRY, N_NOISE, N_ROWS,
+                     ROW_ACTUAL, ROW_COMMAND, ROW_CURRENT, ROW_REFERENCES)
 from .model import N_STATE, rk4_step
 from .navigation import allocate, propeller_command
 
@@ -79,201 +82,174 @@ class LoopSettings:
 LoopRecord = record_type(LoopSettings, "LoopRecord")
 
 # ---------------------------------------------------------------------------
-# the lane step (the layouts are in .layout; the block loop is kernel.lockstep.make_block_loop)
+# the lane step (the carried state and the log rows are in .layout)
 # ---------------------------------------------------------------------------
-@compiled(inline="always")
-def _state(cc, b):
-    """The 17 model states of lane ``b`` of a block, as a tuple (kept in registers)."""
-    return (cc[0 * LANES + b], cc[1 * LANES + b], cc[2 * LANES + b], cc[3 * LANES + b], cc[4 * LANES + b],
-            cc[5 * LANES + b], cc[6 * LANES + b], cc[7 * LANES + b], cc[8 * LANES + b], cc[9 * LANES + b],
-            cc[10 * LANES + b], cc[11 * LANES + b],
-            cc[12 * LANES + b], cc[13 * LANES + b], cc[14 * LANES + b], cc[15 * LANES + b], cc[16 * LANES + b])
-
-
-@compiled(inline="always")
-def _put_state(cc, b, x):
-    """Store the 17-tuple ``x`` as lane ``b``'s model state (constant indices: a tuple indexed by a
-    loop counter is a ``switch`` that keeps the lane loop scalar)."""
-    cc[0 * LANES + b] = x[0]
-    cc[1 * LANES + b] = x[1]
-    cc[2 * LANES + b] = x[2]
-    cc[3 * LANES + b] = x[3]
-    cc[4 * LANES + b] = x[4]
-    cc[5 * LANES + b] = x[5]
-    cc[6 * LANES + b] = x[6]
-    cc[7 * LANES + b] = x[7]
-    cc[8 * LANES + b] = x[8]
-    cc[9 * LANES + b] = x[9]
-    cc[10 * LANES + b] = x[10]
-    cc[11 * LANES + b] = x[11]
-    cc[12 * LANES + b] = x[12]
-    cc[13 * LANES + b] = x[13]
-    cc[14 * LANES + b] = x[14]
-    cc[15 * LANES + b] = x[15]
-    cc[16 * LANES + b] = x[16]
-
-
-
-
-@compiled(inline="always")
-def _put_leg(cc, b, wpt, n, k):
-    """Cache leg ``k`` of the plan ``wpt`` (``n`` waypoints) in lane ``b``'s carried state."""
+@compiled
+def _cache_leg(wpt, n, carry, b):
+    """Cache the active leg of lane ``b`` of ``carry`` (waypoints ``wpt[:n]``) as ALOS3D reads it
+    (:func:`..gnc.guidance.alos_3d_leg`, scalar ``math``)."""
+    k = int(carry[C_K, b])
     leg = alos_3d_leg(wpt, n, k)
-    cc[C_X_K * LANES + b] = leg[0]
-    cc[C_Y_K * LANES + b] = leg[1]
-    cc[C_Z_K * LANES + b] = leg[2]
-    cc[C_X_NEXT * LANES + b] = leg[3]
-    cc[C_Y_NEXT * LANES + b] = leg[4]
-    cc[C_Z_NEXT * LANES + b] = leg[5]
-    cc[C_PI_H * LANES + b] = leg[6]
-    cc[C_PI_V * LANES + b] = leg[7]
-    cc[C_COS_H * LANES + b] = leg[8]
-    cc[C_SIN_H * LANES + b] = leg[9]
-    cc[C_COS_V * LANES + b] = leg[10]
-    cc[C_SIN_V * LANES + b] = leg[11]
-    cc[C_CAN_SWITCH * LANES + b] = 1.0 if k < n - 1 else 0.0
-    cc[C_LEG_K * LANES + b] = k
+    for j in range(12):
+        carry[C_LEG + j, b] = leg[j]
+    carry[C_CAN_SWITCH, b] = 1.0 if k < n - 1 else 0.0
+    carry[C_LEG_K, b] = k
 
 
-def _make_step(lean: bool, width: int):
-    """The step of one block of ``width`` lanes, writing the full log or (``lean``) the lean one."""
+@compiled
+def _lane(i, noise_row, b, carry, log, noise, has_noise, c, model, b_pseudo, phi, h, lean):
+    """Step ``i`` of lane ``b`` (SIMnpsauv, ControlFlag 2) in MSS's order (the module docstring)."""
+    lane_function()
+    x = (carry[0, b], carry[1, b], carry[2, b], carry[3, b], carry[4, b], carry[5, b], carry[6, b], carry[7, b],
+         carry[8, b], carry[9, b], carry[10, b], carry[11, b], carry[12, b], carry[13, b], carry[14, b],
+         carry[15, b], carry[16, b])
+    k = carry[C_K, b]
+    alpha_hat = carry[C_ALPHA_HAT, b]
+    beta_hat = carry[C_BETA_HAT, b]
+    theta_d = carry[C_THETA_D, b]
+    q_d = carry[C_Q_D, b]
+    psi_d = carry[C_PSI_D, b]
+    r_d = carry[C_R_D, b]
+    theta_int = carry[C_THETA_INT, b]
+    psi_int = carry[C_PSI_INT, b]
+    v_c = carry[C_V_C, b]
+    beta_c = carry[C_BETA_C, b]
+    w_c = carry[C_W_C, b]
+    leg = (carry[C_X_K, b], carry[C_Y_K, b], carry[C_Z_K, b], carry[C_X_NEXT, b], carry[C_Y_NEXT, b],
+           carry[C_Z_NEXT, b], carry[C_PI_H, b], carry[C_PI_V, b], carry[C_COS_H, b], carry[C_SIN_H, b],
+           carry[C_COS_V, b], carry[C_SIN_V, b])
+
+    # ALOS3D -> LOS observers -> PID with the just-updated references
+    psi_ref, theta_ref, y_e, z_e, switch, alpha_next, beta_next = alos_3d_track(
+        x[6], x[7], x[8], leg, carry[C_CAN_SWITCH, b] != 0.0, alpha_hat, beta_hat,
+        c.delta_h, c.delta_v, c.gamma_h, c.gamma_v, c.m_theta, h, c.r_switch)
+    theta_d, q_d = los_observer_lanes(theta_d, q_d, theta_ref, h, c.k_f, phi)
+    psi_d, r_d = los_observer_lanes(psi_d, r_d, psi_ref, h, c.k_f, phi)
+    e_theta = ssa_lanes(x[10] - theta_d)
+    e_psi = ssa_lanes(x[11] - psi_d)
+    tau_pitch = pid_moment(e_theta, x[4], theta_int, c.kp_theta, c.kd_theta, c.ki_theta)
+    tau_yaw = pid_moment(e_psi, x[5], psi_int, c.kp_psi, c.kd_psi, c.ki_psi)
+
+    # propeller command, allocation and saturation, the current's random walk
+    fins = allocate(x[0], tau_pitch, tau_yaw, b_pseudo, c.fin_max)
+    n_cmd = propeller_command(x[16], c.n_target, c.n_increment, c.n_max)
+    # the walk with the noise on, else the current as it is: computed for every lane and selected
+    # (a branch around the noise reads would keep the lane loop scalar)
+    walked = current_random_walk(v_c, beta_c, w_c, c, h, noise[noise_row, 0, b], noise[noise_row, 1, b],
+                                 noise[noise_row, 2, b])
+    if has_noise:
+        v_c, beta_c, w_c = walked
+
+    # log row i: the state before the step, the step's commands and references
+    if lean:
+        log[i, 0, b] = x[6]
+        log[i, 1, b] = x[7]
+        log[i, 2, b] = x[8]
+        log[i, 3, b] = x[9]
+        log[i, 4, b] = x[10]
+        log[i, 5, b] = x[11]
+        log[i, 6, b] = x[0]
+        log[i, 7, b] = x[1]
+    else:
+        log[i, ROW_POSITION, b] = x[6]
+        log[i, ROW_POSITION + 1, b] = x[7]
+        log[i, ROW_POSITION + 2, b] = x[8]
+        log[i, ROW_ATTITUDE, b] = x[9]
+        log[i, ROW_ATTITUDE + 1, b] = x[10]
+        log[i, ROW_ATTITUDE + 2, b] = x[11]
+        log[i, ROW_VELOCITY, b] = x[0]
+        log[i, ROW_VELOCITY + 1, b] = x[1]
+        log[i, ROW_VELOCITY + 2, b] = x[2]
+        log[i, ROW_VELOCITY + 3, b] = x[3]
+        log[i, ROW_VELOCITY + 4, b] = x[4]
+        log[i, ROW_VELOCITY + 5, b] = x[5]
+        log[i, ROW_Y_E, b] = y_e
+        log[i, ROW_Z_E, b] = z_e
+        log[i, ROW_ACTUAL, b] = x[12]
+        log[i, ROW_ACTUAL + 1, b] = x[13]
+        log[i, ROW_ACTUAL + 2, b] = x[14]
+        log[i, ROW_ACTUAL + 3, b] = x[15]
+        log[i, ROW_ACTUAL + 4, b] = x[16]
+        log[i, ROW_COMMAND, b] = fins[0]
+        log[i, ROW_COMMAND + 1, b] = fins[1]
+        log[i, ROW_COMMAND + 2, b] = fins[2]
+        log[i, ROW_COMMAND + 3, b] = fins[3]
+        log[i, ROW_COMMAND + 4, b] = n_cmd
+        log[i, ROW_REFERENCES, b] = theta_d
+        log[i, ROW_REFERENCES + 1, b] = q_d
+        log[i, ROW_REFERENCES + 2, b] = psi_d
+        log[i, ROW_REFERENCES + 3, b] = r_d
+        log[i, ROW_REFERENCES + 4, b] = psi_ref
+        log[i, ROW_REFERENCES + 5, b] = theta_ref
+        log[i, ROW_REFERENCES + 6, b] = alpha_hat      # the estimates used (pre-update)
+        log[i, ROW_REFERENCES + 7, b] = beta_hat
+        log[i, ROW_REFERENCES + 8, b] = tau_pitch
+        log[i, ROW_REFERENCES + 9, b] = tau_yaw
+        log[i, ROW_CURRENT, b] = v_c
+        log[i, ROW_CURRENT + 1, b] = beta_c
+        log[i, ROW_CURRENT + 2, b] = w_c
+
+    # RK4 of the 17-state model, then the forward-Euler PID integrators
+    x = rk4_step(x, ((fins[0], fins[1], fins[2], fins[3], n_cmd), (v_c, vm.cos(beta_c), vm.sin(beta_c), w_c)),
+                 model, h)
+    carry[0, b] = x[0]
+    carry[1, b] = x[1]
+    carry[2, b] = x[2]
+    carry[3, b] = x[3]
+    carry[4, b] = x[4]
+    carry[5, b] = x[5]
+    carry[6, b] = x[6]
+    carry[7, b] = x[7]
+    carry[8, b] = x[8]
+    carry[9, b] = x[9]
+    carry[10, b] = x[10]
+    carry[11, b] = x[11]
+    carry[12, b] = x[12]
+    carry[13, b] = x[13]
+    carry[14, b] = x[14]
+    carry[15, b] = x[15]
+    carry[16, b] = x[16]
+    carry[C_K, b] = k + 1.0 if switch else k
+    carry[C_ALPHA_HAT, b] = alpha_next
+    carry[C_BETA_HAT, b] = beta_next
+    carry[C_THETA_D, b] = theta_d
+    carry[C_Q_D, b] = q_d
+    carry[C_PSI_D, b] = psi_d
+    carry[C_R_D, b] = r_d
+    carry[C_THETA_INT, b] = theta_int + h * e_theta
+    carry[C_PSI_INT, b] = psi_int + h * e_psi
+    carry[C_V_C, b] = v_c
+    carry[C_BETA_C, b] = beta_c
+    carry[C_W_C, b] = w_c
+
+
+def _make_step(lean: bool, lanes: int):
+    """The lockstep step of the NPS AUV for a lane capacity ``lanes`` (:mod:`..kernel.lockstep`), writing
+    the full log or (``lean``) the lean one."""
+    n_log = len(LEAN) if lean else N_ROWS
 
     @compiled
-    def step(block, has_noise, args):
-        """One step of the block's lanes; returns how many switched waypoint."""
-        c, model, b_pseudo, phi, h = args
-        switched = 0
-        for b in range(width):          # a compile-time trip count: the loop LLVM vectorises
-            # lane b, in MSS's order: ALOS3D -> LOS observers -> PID with the just-updated references
-            # -> propeller command -> allocation and saturation -> current random walk -> log row
-            # (full or lean) -> RK4 of the 17-state model -> forward-Euler PID integrators
-
-            x = _state(block, b)
-            k = block[C_K * LANES + b]
-            alpha_hat = block[C_ALPHA_HAT * LANES + b]
-            beta_hat = block[C_BETA_HAT * LANES + b]
-            theta_d = block[C_THETA_D * LANES + b]
-            q_d = block[C_Q_D * LANES + b]
-            psi_d = block[C_PSI_D * LANES + b]
-            r_d = block[C_R_D * LANES + b]
-            theta_int = block[C_THETA_INT * LANES + b]
-            psi_int = block[C_PSI_INT * LANES + b]
-            v_c = block[C_V_C * LANES + b]
-            beta_c = block[C_BETA_C * LANES + b]
-            w_c = block[C_W_C * LANES + b]
-            leg = (block[C_X_K * LANES + b], block[C_Y_K * LANES + b], block[C_Z_K * LANES + b],
-                   block[C_X_NEXT * LANES + b], block[C_Y_NEXT * LANES + b], block[C_Z_NEXT * LANES + b],
-                   block[C_PI_H * LANES + b], block[C_PI_V * LANES + b], block[C_COS_H * LANES + b],
-                   block[C_SIN_H * LANES + b],
-                   block[C_COS_V * LANES + b], block[C_SIN_V * LANES + b])
-
-            psi_ref, theta_ref, y_e, z_e, switch, alpha_next, beta_next = alos_3d_track(
-                x[6], x[7], x[8], leg, block[C_CAN_SWITCH * LANES + b] != 0.0, alpha_hat, beta_hat,
-                c.delta_h, c.delta_v, c.gamma_h, c.gamma_v, c.m_theta, h, c.r_switch)
-            theta_d, q_d = los_observer_lanes(theta_d, q_d, theta_ref, h, c.k_f, phi)
-            psi_d, r_d = los_observer_lanes(psi_d, r_d, psi_ref, h, c.k_f, phi)
-
-            e_theta = ssa_lanes(x[10] - theta_d)
-            e_psi = ssa_lanes(x[11] - psi_d)
-            tau_pitch = pid_moment(e_theta, x[4], theta_int, c.kp_theta, c.kd_theta, c.ki_theta)
-            tau_yaw = pid_moment(e_psi, x[5], psi_int, c.kp_psi, c.kd_psi, c.ki_psi)
-            fins = allocate(x[0], tau_pitch, tau_yaw, b_pseudo, c.fin_max)
-            n_cmd = propeller_command(x[16], c.n_target, c.n_increment, c.n_max)
-            if has_noise:
-                v_c, beta_c, w_c = current_random_walk(
-                    v_c, beta_c, w_c, c, h, block[B_NOISE * LANES + b], block[(B_NOISE + 1) * LANES + b],
-                    block[(B_NOISE + 2) * LANES + b])
-
-            # log row i: the state before the step, the step's commands and references
-            if not lean:
-                block[(B_LOG + ROW_POSITION) * LANES + b] = x[6]
-                block[(B_LOG + ROW_POSITION + 1) * LANES + b] = x[7]
-                block[(B_LOG + ROW_POSITION + 2) * LANES + b] = x[8]
-                block[(B_LOG + ROW_ATTITUDE) * LANES + b] = x[9]
-                block[(B_LOG + ROW_ATTITUDE + 1) * LANES + b] = x[10]
-                block[(B_LOG + ROW_ATTITUDE + 2) * LANES + b] = x[11]
-                block[(B_LOG + ROW_VELOCITY) * LANES + b] = x[0]
-                block[(B_LOG + ROW_VELOCITY + 1) * LANES + b] = x[1]
-                block[(B_LOG + ROW_VELOCITY + 2) * LANES + b] = x[2]
-                block[(B_LOG + ROW_VELOCITY + 3) * LANES + b] = x[3]
-                block[(B_LOG + ROW_VELOCITY + 4) * LANES + b] = x[4]
-                block[(B_LOG + ROW_VELOCITY + 5) * LANES + b] = x[5]
-                block[(B_LOG + ROW_Y_E) * LANES + b] = y_e
-                block[(B_LOG + ROW_Z_E) * LANES + b] = z_e
-                block[(B_LOG + ROW_ACTUAL) * LANES + b] = x[12]
-                block[(B_LOG + ROW_ACTUAL + 1) * LANES + b] = x[13]
-                block[(B_LOG + ROW_ACTUAL + 2) * LANES + b] = x[14]
-                block[(B_LOG + ROW_ACTUAL + 3) * LANES + b] = x[15]
-                block[(B_LOG + ROW_ACTUAL + 4) * LANES + b] = x[16]
-                block[(B_LOG + ROW_COMMAND) * LANES + b] = fins[0]
-                block[(B_LOG + ROW_COMMAND + 1) * LANES + b] = fins[1]
-                block[(B_LOG + ROW_COMMAND + 2) * LANES + b] = fins[2]
-                block[(B_LOG + ROW_COMMAND + 3) * LANES + b] = fins[3]
-                block[(B_LOG + ROW_COMMAND + 4) * LANES + b] = n_cmd
-                block[(B_LOG + ROW_REFERENCES) * LANES + b] = theta_d
-                block[(B_LOG + ROW_REFERENCES + 1) * LANES + b] = q_d
-                block[(B_LOG + ROW_REFERENCES + 2) * LANES + b] = psi_d
-                block[(B_LOG + ROW_REFERENCES + 3) * LANES + b] = r_d
-                block[(B_LOG + ROW_REFERENCES + 4) * LANES + b] = psi_ref
-                block[(B_LOG + ROW_REFERENCES + 5) * LANES + b] = theta_ref
-                block[(B_LOG + ROW_REFERENCES + 6) * LANES + b] = alpha_hat      # the estimates used (pre-update)
-                block[(B_LOG + ROW_REFERENCES + 7) * LANES + b] = beta_hat
-                block[(B_LOG + ROW_REFERENCES + 8) * LANES + b] = tau_pitch
-                block[(B_LOG + ROW_REFERENCES + 9) * LANES + b] = tau_yaw
-                block[(B_LOG + ROW_CURRENT) * LANES + b] = v_c
-                block[(B_LOG + ROW_CURRENT + 1) * LANES + b] = beta_c
-                block[(B_LOG + ROW_CURRENT + 2) * LANES + b] = w_c
-            else:                                       # LEAN
-                block[(B_LOG + 0) * LANES + b] = x[6]
-                block[(B_LOG + 1) * LANES + b] = x[7]
-                block[(B_LOG + 2) * LANES + b] = x[8]
-                block[(B_LOG + 3) * LANES + b] = x[9]
-                block[(B_LOG + 4) * LANES + b] = x[10]
-                block[(B_LOG + 5) * LANES + b] = x[11]
-                block[(B_LOG + 6) * LANES + b] = x[0]
-                block[(B_LOG + 7) * LANES + b] = x[1]
-
-            x_next = rk4_step(x, ((fins[0], fins[1], fins[2], fins[3], n_cmd),
-                                  (v_c, vm.cos(beta_c), vm.sin(beta_c), w_c)), model, h)
-            _put_state(block, b, x_next)
-            block[C_K * LANES + b] = k + 1.0 if switch else k
-            block[C_ALPHA_HAT * LANES + b] = alpha_next
-            block[C_BETA_HAT * LANES + b] = beta_next
-            block[C_THETA_D * LANES + b] = theta_d
-            block[C_Q_D * LANES + b] = q_d
-            block[C_PSI_D * LANES + b] = psi_d
-            block[C_R_D * LANES + b] = r_d
-            block[C_THETA_INT * LANES + b] = theta_int + h * e_theta
-            block[C_PSI_INT * LANES + b] = psi_int + h * e_psi
-            block[C_V_C * LANES + b] = v_c
-            block[C_BETA_C * LANES + b] = beta_c
-            block[C_W_C * LANES + b] = w_c
-            switched += 1 if switch else 0
-        return switched
+    def step(i, noise_row, n_lanes, carry, log, args):
+        lane_function()
+        wpt, n_wpt, noise, has_noise, c, model, b_pseudo, phi, h = args
+        vm.wide_vectors()
+        # constant shapes: LLVM sees the rows a constant distance apart (lockstep module)
+        carry = fixed_shape(carry, (N_CARRY, lanes))
+        log = fixed_shape(log, (n_log, lanes))
+        noise = fixed_shape(noise, (N_NOISE, lanes))
+        for b in range(n_lanes):
+            _lane(i, noise_row, b, carry, log, noise, has_noise, c, model, b_pseudo, phi, h, lean)
+        for b in range(n_lanes):
+            if carry[C_K, b] != carry[C_LEG_K, b]:    # switched: the next step follows the new leg
+                _cache_leg(wpt[b], n_wpt[b], carry, b)
 
     return step
 
 
-@compiled
-def _refresh_legs(block, lane_of, args):
-    """After a step with a switch: the lanes whose ``k`` moved get their new leg (the next step follows it)."""
-    wpt, n_wpt = args
-    for b in range(LANES):
-        if block[C_K * LANES + b] != block[C_LEG_K * LANES + b]:
-            lane = lane_of[b]
-            _put_leg(block, b, wpt[lane], n_wpt[lane], int(block[C_K * LANES + b]))
-
-
-def closed_loop(lean: bool, lanes: int):
-    """The compiled lockstep loop for a batch of ``lanes`` lanes (any capacity: one loop over blocks)."""
-    return _block_kernel(bool(lean), LANES)
-
-
 @functools.cache
-def _block_kernel(lean: bool, width: int):
-    """The compiled lockstep loop over blocks of ``width`` lanes (built on first use, cached on disk)."""
-    return make_block_loop(_make_step(lean, width), _refresh_legs, width, N_STATE, C_K, N_CARRY, B_LOG, B_NOISE,
-                           N_NOISE, N_BLOCK)
+def closed_loop(lean: bool, lanes: int):
+    """The compiled lockstep loop for a lane capacity (built on first use; numba caches each on disk)."""
+    return make_closed_loop(_make_step(lean, lanes), N_STATE, C_K)
 
 
 @compiled

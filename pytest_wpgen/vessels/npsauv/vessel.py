@@ -46,8 +46,10 @@ class NPSAUV(Vessel):
     delta = 150.0
     max_depth = 1000.0
     compile_seconds = 30.0
-    #: its block loop gains nothing from more lanes per call: populations of 10 on AVX2 took
-    #: 11.0 ms per lane in calls of 4 or 8 lanes, 12.0 in one call (bench_search, A/B/A/B)
+    #: measured with the former block loop (lanes in blocks of one vector), which gained nothing
+    #: from more lanes per call: populations of 10 on AVX2 took 11.0 ms per lane in calls of 4 or 8
+    #: lanes, 12.0 in one call (bench_search, A/B/A/B); not measured again since the port to
+    #: the lockstep skeleton of the other vessels
     call_lanes = 8
 
     parameters: NPSAUVParameters = field(default_factory=NPSAUVParameters)
@@ -109,8 +111,11 @@ class NPSAUV(Vessel):
 
     def _lockstep(self, lean, wpt, n_wpt, noise, navigation):
         b_pseudo = tuple(float(v) for v in self.allocation(navigation).ravel())
-        args = (noise, (wpt, n_wpt), (self._settings(navigation), model_records(self.parameters), b_pseudo,
-                                      observer_decay(self.h, navigation.k_f), float(self.h)))
+        # the current walks only with the noise on (a batch with noise gives its lanes without a
+        # seed rows of zero draws); the noise array of a run without is one row of zeros
+        has_noise = bool(noise.any())
+        args = (wpt, n_wpt, noise, has_noise, self._settings(navigation), model_records(self.parameters), b_pseudo,
+                observer_decay(self.h, navigation.k_f), float(self.h))
         return closed_loop(bool(lean), int(wpt.shape[0])), args
 
     def _state_fields(self, state):

@@ -235,6 +235,7 @@ def _make_step(lean: bool, lanes: int):
 
     @compiled
     def step(i, noise_row, n_lanes, carry, log, args):
+        lane_function()
         wpt, n_wpt, noise, p, body, nav, cur, h, constants = args
         vm.wide_vectors()
         # constant shapes: LLVM sees the rows a constant distance apart (lockstep module)
