@@ -48,7 +48,7 @@ first, so that LLVM inlines it into the loop.  Why: numba passes a tuple argumen
 flattened fields, and a vessel's ``args`` hold its parameter records (the NPS AUV's about
 250 numbers); a step called as a function receives them all again at every step, while
 inlined it has them once per call of the loop, its lane-uniform constants hoisted out of the
-time loop (measured on the NPS AUV's ``simulate()``: 15 % of its time, benchmarks/README.md).
+time loop (the NPS AUV's ``simulate()`` took about 16 % less time, benchmarks/README.md).
 
 Every vessel uses this one contract.  Its step's lane loop vectorises when the loop body has
 no branch around a memory access (a branch on a lane-uniform flag included: the NPS AUV
