@@ -2,8 +2,8 @@
 
     python benchmarks/bench_session.py                           # budget 2000, 2 workers, 3 vessels
     python benchmarks/bench_session.py --budget 1000 --workers 1 --vessels mariner,npsauv
-    farm-bench -n 4 --vs 'PYTHONPATH=/path/to/other/tree python benchmarks/bench_session.py' -- \\
-        python benchmarks/bench_session.py                     # this tree against another, A/B/A/B
+    PYTHONPATH=/path/to/other/tree python benchmarks/bench_session.py    # another tree: run the two
+                                                               # in turn (A B A B), ratios pair by pair
     PYTHONPATH=/tmp/pytest-wpgen-bench-2b476c87ff45 python benchmarks/bench_session.py \\
         --plugin pytest_wpgen.plugin                           # the turn-2 engine (a bench_search.py snapshot)
 
