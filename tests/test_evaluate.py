@@ -204,3 +204,30 @@ def test_a_worker_that_ends_abruptly_is_said_so_not_a_traceback_from_concurrent_
     with ProcessEvaluator(2) as pool:
         with pytest.raises(WorkerProcessesEnded, match="a worker process ended abruptly.*--wpgen-workers=1"):
             pool.evaluate(task, [vessel.default_waypoints.array] * 2)
+
+
+def test_workers_that_cannot_start_under_warnings_as_errors_are_said_so(monkeypatch):
+    # the finding: where spawned processes cannot run (an interpreter another user may not execute),
+    # `-W error` turned multiprocessing's "resource_tracker: process died unexpectedly" into a
+    # UserWarning raised from the pool's start: a traceback, not the WorkerProcessesEnded that
+    # --wpgen-workers=auto falls back from
+    from pytest_wpgen.engine.evaluate import WorkerProcessesEnded
+
+    from .user_vessels import DiesInWorkers
+
+    vessel = DiesInWorkers()
+    task = EvaluationTask(vessel=vessel, plan=vessel.default_waypoints, worst_dist=1e4, classify=False)
+    with ProcessEvaluator(2) as pool:
+        def dying_tracker(*args, **kwargs):
+            raise UserWarning("resource_tracker: process died unexpectedly, relaunching.  Some resources might leak.")
+
+        monkeypatch.setattr(pool._pool, "submit", dying_tracker)
+        with pytest.raises(WorkerProcessesEnded, match="resource_tracker: process died.*--wpgen-workers=1"):
+            pool.evaluate(task, [vessel.default_waypoints.array] * 2)
+
+        def other_warning(*args, **kwargs):
+            raise UserWarning("something else")
+
+        monkeypatch.setattr(pool._pool, "submit", other_warning)
+        with pytest.raises(UserWarning, match="something else"):          # not ours to reword
+            pool.evaluate(task, [vessel.default_waypoints.array] * 2)

@@ -458,6 +458,12 @@ class ProcessEvaluator(_ContextManager):
             return self._pool.submit(evaluate_batch, task, [np.asarray(p) for p in points])
         except BrokenProcessPool as exc:
             raise _pool_ended(exc) from None
+        except UserWarning as exc:
+            # under -W error: multiprocessing's "resource_tracker: process died unexpectedly", raised while
+            # the pool starts its workers, says that spawned processes cannot run here (they die next)
+            if "resource_tracker" not in str(exc):
+                raise
+            raise _pool_ended(exc) from None
 
     @staticmethod
     def cases(future: Future) -> list[Case]:
