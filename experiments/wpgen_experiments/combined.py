@@ -46,7 +46,7 @@ from .results import CampaignData, RunSummary, Skipped, consistent_runs, load_ca
 from .rq import VesselResults, analyse
 from .statistics import ALPHA
 from .tables import (Table, approach_label, hypervolume_table, rq1_rq2_table, rq3_subpath_table, rq3_unique_table,
-                     runs_table, to_csv, to_markdown, vessel_label)
+                     runs_table, to_markdown, vessel_label)
 
 __all__ = ["Source", "CombinedData", "load_campaigns", "write_combined_report"]
 
@@ -254,7 +254,7 @@ def write_combined_report(folders: Sequence[str | os.PathLike], out: str | os.Pa
     is not a campaign folder, two folders hold the same run, or no folder has a usable run.
     """
     from pytest_wpgen import profiles
-    from .report import ReportSummary, _normalisation_lines
+    from .report import ReportSummary, _normalisation_lines, write_tables
     from .sidebyside import Reading, rq1_rq2_side_by_side, rq3_subpaths_side_by_side, rq3_unique_side_by_side
 
     out = Path(out)
@@ -286,10 +286,7 @@ def write_combined_report(folders: Sequence[str | os.PathLike], out: str | os.Pa
             rq3_unique_side_by_side(readings, counts=True),
             _agreement_table([(r.label, results) for r, (_, _, results) in zip(readings, analysed)])] + made
     tables = {t.name: t for t in made}
-    written: list[Path] = []
-    for t in tables.values():
-        written.append(atomic_write_text(out / "tables" / f"{t.name}.md", to_markdown(t, heading_level=1)))
-        written.append(atomic_write_text(out / "tables" / f"{t.name}.csv", to_csv(t)))
+    written = write_tables(out, list(tables.values()))
     pictures: dict[str, Path] = {}
     if plots:
         from .plots import plot_hv_boxplots

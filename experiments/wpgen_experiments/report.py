@@ -80,6 +80,15 @@ class ReportSummary:
         return [f"{s.file}: {s.reason}" for s in self.skipped] + list(self.notes)
 
 
+def write_tables(out: Path, tables: Sequence[Table]) -> list[Path]:
+    """Each table as ``<out>/tables/<name>.md`` and ``.csv`` (atomically); the files written."""
+    written: list[Path] = []
+    for t in tables:
+        written.append(atomic_write_text(out / "tables" / f"{t.name}.md", to_markdown(t, heading_level=1)))
+        written.append(atomic_write_text(out / "tables" / f"{t.name}.csv", to_csv(t)))
+    return written
+
+
 # ---- re-simulating cases ----------------------------------------------------------------
 def _vessel_for(name: str, settings: dict[str, Any]):
     """The vessel with the navigation (and profile) the runs used; ValueError when it cannot be rebuilt."""
@@ -375,10 +384,7 @@ def write_report(folder: str | os.PathLike, out: str | os.PathLike | None = None
     made += [rq1_rq2_side_by_side(readings), rq3_subpaths_side_by_side(rq3_readings),
              rq3_unique_side_by_side(rq3_readings)]
     tables = {t.name: t for t in made}
-    written: list[Path] = []
-    for t in tables.values():
-        written.append(atomic_write_text(out / "tables" / f"{t.name}.md", to_markdown(t, heading_level=1)))
-        written.append(atomic_write_text(out / "tables" / f"{t.name}.csv", to_csv(t)))
+    written = write_tables(out, list(tables.values()))
 
     pictures: dict[str, Path] = {}
     if plots:

@@ -280,6 +280,17 @@ class _Run:
                                                          [not cases[i].diverged for i in saved])}
         return sorted(i for i in members if not self.recorder.cases[i].diverged)
 
+    def timing(self, wall: float, classify_seconds: float, evaluator: Any, searches: int) -> dict[str, Any]:
+        """The result's ``timing``: ``wall`` s in all, of which simulating its populations, classifying its
+        front again (``classify_seconds``) and the search's own work; the backend that evaluated it."""
+        evaluate = self.recorder.evaluate_seconds
+        timing = {"wall": wall, "evaluate": evaluate, "search": wall - evaluate - classify_seconds,
+                  "backend": getattr(evaluator, "backend", type(evaluator).__name__),
+                  "workers": getattr(evaluator, "n_workers", None), "searches": searches}
+        if self.classify == "front":
+            timing["classify_front"] = classify_seconds
+        return timing
+
     def result(self, timing: Mapping[str, Any]) -> SearchResult:
         request, recorder = self.request, self.recorder
         return SearchResult(
@@ -401,21 +412,11 @@ def run_requests(requests: Sequence[SearchRequest], workers: Any = 1) -> list[Se
         t0 = time.perf_counter()
         _classify_members(runs, evaluator)
         classify_seconds = time.perf_counter() - t0
-        backend = getattr(evaluator, "backend", type(evaluator).__name__)
-        n_workers = getattr(evaluator, "n_workers", None)
     finally:
         if owned:
             evaluator.close()
     wall = time.perf_counter() - start
-    results = []
-    for request, run in zip(requests, runs):
-        evaluate = run.recorder.evaluate_seconds
-        timing = {"wall": wall, "evaluate": evaluate, "search": wall - evaluate - classify_seconds,
-                  "backend": backend, "workers": n_workers, "searches": len(runs)}
-        if run.classify == "front":
-            timing["classify_front"] = classify_seconds
-        results.append(run.result(timing))
-    return results
+    return [run.result(run.timing(wall, classify_seconds, evaluator, len(runs))) for run in runs]
 
 
 # ---- the public entry points -----------------------------------------------------------

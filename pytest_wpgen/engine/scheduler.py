@@ -152,8 +152,8 @@ class SearchScheduler:
 
         check_picklable(request.task())
         ticket = SearchTicket(request, next(self._order))
-        with self._lock:
-            self._tickets.append(ticket)
+        with self._lock:       # the tickets close() must end: those not finished, and this one
+            self._tickets = [t for t in self._tickets if not t.finished.is_set()] + [ticket]
         self._incoming.put(ticket)
         return ticket
 
@@ -311,11 +311,5 @@ class SearchScheduler:
 
     def _finish(self, job: _Job) -> None:
         run, ticket = job.run, job.ticket
-        wall = time.perf_counter() - ticket.submitted
-        evaluate = run.recorder.evaluate_seconds
-        timing = {"wall": wall, "evaluate": evaluate, "search": wall - evaluate - job.classify_seconds,
-                  "backend": getattr(self._evaluator, "backend", type(self._evaluator).__name__),
-                  "workers": self._evaluator.n_workers, "searches": 1, "scheduled": True}
-        if run.classify == "front":
-            timing["classify_front"] = job.classify_seconds
-        ticket._end(result=run.result(timing))
+        timing = run.timing(time.perf_counter() - ticket.submitted, job.classify_seconds, self._evaluator, 1)
+        ticket._end(result=run.result({**timing, "scheduled": True}))
