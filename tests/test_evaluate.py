@@ -183,8 +183,11 @@ def test_a_seeded_search_is_identical_on_every_backend(process_pool, dask_client
 
 def test_a_dask_scheduler_address_is_accepted(dask_client):
     address = dask_client.scheduler.address
+    # the finding: the result's timing asked the client it owned for its workers after closing it
+    # ("RuntimeError: IOLoop is closed" with distributed 2026.11)
     res = wpgen.run_search("mariner", strategy="rnd", budget=4, pop_size=2, seed=1, workers=address)
     assert res.n_evaluations == 4 and res.timing["backend"] == "dask"
+    assert res.timing["workers"] == 2
 
 
 def test_an_unreachable_scheduler_is_a_value_error():

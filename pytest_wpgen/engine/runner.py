@@ -280,13 +280,14 @@ class _Run:
                                                          [not cases[i].diverged for i in saved])}
         return sorted(i for i in members if not self.recorder.cases[i].diverged)
 
-    def timing(self, wall: float, classify_seconds: float, evaluator: Any, searches: int) -> dict[str, Any]:
+    def timing(self, wall: float, classify_seconds: float, backend: Mapping[str, Any],
+               searches: int) -> dict[str, Any]:
         """The result's ``timing``: ``wall`` s in all, of which simulating its populations, classifying its
-        front again (``classify_seconds``) and the search's own work; the backend that evaluated it."""
+        front again (``classify_seconds``) and the search's own work; the evaluator that did it
+        (``backend``, :func:`evaluator_facts`, read while it was open)."""
         evaluate = self.recorder.evaluate_seconds
         timing = {"wall": wall, "evaluate": evaluate, "search": wall - evaluate - classify_seconds,
-                  "backend": getattr(evaluator, "backend", type(evaluator).__name__),
-                  "workers": getattr(evaluator, "n_workers", None), "searches": searches}
+                  **backend, "searches": searches}
         if self.classify == "front":
             timing["classify_front"] = classify_seconds
         return timing
@@ -401,6 +402,13 @@ def classify_all(result: SearchResult, vessel: Any, workers: Any = 1) -> SearchR
                                settings={**result.settings, "classified": _CLASSIFIED["all"]})
 
 
+def evaluator_facts(evaluator: Any) -> dict[str, Any]:
+    """What a result's ``timing`` says of the evaluator: its ``backend`` and number of ``workers``.
+    Read while the evaluator is open: a Dask client asks its scheduler, which a closed client cannot."""
+    return {"backend": getattr(evaluator, "backend", type(evaluator).__name__),
+            "workers": getattr(evaluator, "n_workers", None)}
+
+
 def run_requests(requests: Sequence[SearchRequest], workers: Any = 1) -> list[SearchResult]:
     """The searches of ``requests`` (:class:`~pytest_wpgen.engine.request.SearchRequest`), driven in
     lockstep on one evaluator (``workers`` as :func:`run_search`'s); one result each, in order."""
@@ -412,11 +420,12 @@ def run_requests(requests: Sequence[SearchRequest], workers: Any = 1) -> list[Se
         t0 = time.perf_counter()
         _classify_members(runs, evaluator)
         classify_seconds = time.perf_counter() - t0
+        backend = evaluator_facts(evaluator)
     finally:
         if owned:
             evaluator.close()
     wall = time.perf_counter() - start
-    return [run.result(run.timing(wall, classify_seconds, evaluator, len(runs))) for run in runs]
+    return [run.result(run.timing(wall, classify_seconds, backend, len(runs))) for run in runs]
 
 
 # ---- the public entry points -----------------------------------------------------------

@@ -48,7 +48,7 @@ from typing import Any
 from .evaluate import WorkerProcessesEnded, vector_shares
 from .request import SearchRequest
 from .result import Case, SearchResult
-from .runner import SearchProgress, _Run
+from .runner import SearchProgress, _Run, evaluator_facts
 
 __all__ = ["SearchScheduler", "SearchTicket", "SchedulerClosed"]
 
@@ -311,5 +311,6 @@ class SearchScheduler:
 
     def _finish(self, job: _Job) -> None:
         run, ticket = job.run, job.ticket
-        timing = run.timing(time.perf_counter() - ticket.submitted, job.classify_seconds, self._evaluator, 1)
+        timing = run.timing(time.perf_counter() - ticket.submitted, job.classify_seconds,
+                            evaluator_facts(self._evaluator), 1)
         ticket._end(result=run.result({**timing, "scheduled": True}))
