@@ -213,3 +213,36 @@ def test_a_scheduler_needs_an_evaluator_that_can_submit():
 
     with pytest.raises(ValueError, match="needs an evaluator with submit"):
         SearchScheduler(SerialEvaluator())
+
+
+def test_close_returns_only_when_the_scheduler_thread_has_ended(threads, monkeypatch):
+    # the finding (CI, a loaded runner): close() gave up on its thread after 5 s; the thread went on
+    # after the session and a pytester teardown saw sys.modules change under it ("dictionary changed
+    # size during iteration")
+    import time
+
+    sent = threading.Event()
+    submit = threads.submit
+
+    def slow_submit(task, points):              # a step of work that outlasts the old 5 s bound
+        sent.set()
+        time.sleep(6.0)
+        return submit(task, points)
+
+    monkeypatch.setattr(threads, "submit", slow_submit)
+    scheduler = SearchScheduler(threads, width=4)
+    scheduler.submit(request(budget=20))
+    scheduler.start()
+    assert sent.wait(30)
+    scheduler.close()
+    assert not scheduler._thread.is_alive()
+
+
+def test_a_closed_pool_leaves_no_thread_of_its_own(monkeypatch):
+    vessel = wpgen.vessels.get("mariner")
+    task = request("mariner").task()
+    before = set(threading.enumerate())
+    pool = ProcessEvaluator(2)
+    pool.evaluate(task, [vessel.default_waypoints.array] * 2)
+    pool.close()
+    assert set(threading.enumerate()) <= before

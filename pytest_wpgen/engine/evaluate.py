@@ -23,6 +23,7 @@ turns the ``workers=`` argument of :func:`~pytest_wpgen.run_search` into a backe
 from __future__ import annotations
 
 import multiprocessing
+import threading
 from collections.abc import Sequence
 from concurrent.futures import Future, ProcessPoolExecutor
 from dataclasses import dataclass, field
@@ -417,6 +418,8 @@ def _pool_ended(exc: BaseException) -> WorkerProcessesEnded:
 
 #: Seconds :meth:`ProcessEvaluator.close` waits for idle workers to exit before it terminates them.
 WORKER_EXIT_GRACE = 2.0
+#: Seconds :meth:`ProcessEvaluator.close` waits for the pool's manager thread once the workers are gone.
+MANAGER_EXIT_SECONDS = 10.0
 
 
 class ProcessEvaluator(_ContextManager):
@@ -476,9 +479,14 @@ class ProcessEvaluator(_ContextManager):
             raise _pool_ended(exc) from None
 
     def close(self) -> None:
+        """End the workers (:func:`end_processes`), then wait for the pool's own manager thread, so
+        that nothing of the pool still runs in this process when ``close`` returns."""
         processes = list((getattr(self._pool, "_processes", None) or {}).values())
+        manager = getattr(self._pool, "_executor_manager_thread", None)      # CPython's, 3.9+
         self._pool.shutdown(wait=False, cancel_futures=True)
         end_processes(processes, grace=WORKER_EXIT_GRACE)
+        if manager is not None and manager is not threading.current_thread():
+            manager.join(MANAGER_EXIT_SECONDS)      # its workers are gone: it ends at once
 
 
 def end_processes(processes: Sequence[Any], grace: float) -> None:

@@ -54,6 +54,8 @@ __all__ = ["SearchScheduler", "SearchTicket", "SchedulerClosed"]
 
 #: Seconds between two looks of a waiting thread at its ticket (progress, a dead scheduler).
 POLL_SECONDS = 0.2
+#: Seconds :meth:`SearchScheduler.close` waits for its thread to end (it ends within a step of work).
+CLOSE_SECONDS = 60.0
 
 
 class SchedulerClosed(RuntimeError):
@@ -190,13 +192,24 @@ class SearchScheduler:
             raise ticket.error
         return ticket.result
 
-    def close(self, timeout: float = 5.0) -> None:
+    def close(self, timeout: float = CLOSE_SECONDS) -> None:
         """Stop driving: searches not done end with :class:`SchedulerClosed`; shares still with the
-        workers are cancelled or left to the evaluator's owner, who closes it next."""
+        workers are cancelled or left to the evaluator's owner, who closes it next.
+
+        Returns once the scheduler's thread has ended: it looks at the stop every
+        :data:`POLL_SECONDS` between short steps of work, so on a loaded machine too; a
+        thread that still runs after ``timeout`` s is said so (``RuntimeWarning``), not left
+        behind unnoticed (it would go on importing and computing after the session).
+        """
         self._closing.set()
         thread = self._thread
         if thread is not None and thread is not threading.current_thread():
             thread.join(timeout)
+            if thread.is_alive():
+                import warnings
+
+                warnings.warn(f"pytest-wpgen: the search scheduler's thread did not end within {timeout:g} s "
+                              f"of being closed", RuntimeWarning, stacklevel=2)
         for ticket in list(self._tickets):
             ticket._end(error=SchedulerClosed("the search was stopped before it finished (the scheduler closed)"))
 
