@@ -9,6 +9,7 @@ Dask backends give identical results, and so does a whole seeded search.
 from __future__ import annotations
 
 import dataclasses
+import sys
 
 import numpy as np
 import pytest
@@ -234,3 +235,27 @@ def test_workers_that_cannot_start_under_warnings_as_errors_are_said_so(monkeypa
         monkeypatch.setattr(pool._pool, "submit", other_warning)
         with pytest.raises(UserWarning, match="something else"):          # not ours to reword
             pool.evaluate(task, [vessel.default_waypoints.array] * 2)
+
+
+def parent_death_signal(_=None) -> int:
+    """In a worker: the signal this process gets when its parent dies (0: none)."""
+    import ctypes
+
+    signal_number = ctypes.c_int(0)
+    ctypes.CDLL(None, use_errno=True).prctl(2, ctypes.byref(signal_number))      # PR_GET_PDEATHSIG
+    return signal_number.value
+
+
+@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="PR_SET_PDEATHSIG is Linux's")
+def test_the_pools_workers_end_with_their_parent():
+    # the finding: `wpgen verify` killed left its two workers simulating at full CPU, parent 1
+    import signal
+    from concurrent.futures import ProcessPoolExecutor
+    import multiprocessing
+
+    from pytest_wpgen.engine.workers import end_with_parent
+
+    with ProcessPoolExecutor(1, mp_context=multiprocessing.get_context("spawn"), initializer=end_with_parent) as pool:
+        assert pool.submit(parent_death_signal).result(timeout=120) == signal.SIGTERM
+    with ProcessEvaluator(1) as evaluator:
+        assert evaluator._pool.submit(parent_death_signal).result(timeout=120) == signal.SIGTERM

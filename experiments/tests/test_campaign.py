@@ -584,3 +584,20 @@ def test_a_run_made_under_an_earlier_reading_of_its_profile_is_made_again(campai
     data["settings"]["profile"]["hypervolume"] = "ratio-to-max"      # how results are read: the run stands
     (folder / task.relpath).write_text(json.dumps(data))
     assert finished_result(task, folder / task.relpath)[0]
+
+
+def test_a_campaign_worker_ends_with_its_coordinator(monkeypatch):
+    # the finding: a coordinator killed outright (not Ctrl-C) left its workers running, parent 1
+    import signal
+
+    import pytest_wpgen.engine.workers as workers
+    from wpgen_experiments import campaign as campaign_module
+
+    called = []
+    monkeypatch.setattr(workers, "end_with_parent", lambda: called.append(True))
+    previous = signal.getsignal(signal.SIGINT)
+    try:
+        campaign_module._ignore_sigint()          # the initialiser of every LocalBackend pool
+    finally:
+        signal.signal(signal.SIGINT, previous)
+    assert called == [True]

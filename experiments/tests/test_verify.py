@@ -159,3 +159,22 @@ def test_the_manifest_tells_the_path_of_a_file_that_does_not(campaign):
     (campaign / "manifest.json").write_text(json.dumps(manifest))
     [check] = verify_campaign(campaign)
     assert (check.made_on, check.checked_on, check.ok) == (vector_path(), vector_path(), True)
+
+
+def test_the_verify_workers_end_with_wpgen_verify(campaign, monkeypatch):
+    # the finding: `wpgen verify --workers 2` killed left its two workers checking files at full
+    # CPU, parent 1 (its pool had no initialiser; the plugin's had)
+    import wpgen_experiments.verify as verify_module
+    from pytest_wpgen.engine.workers import end_with_parent
+
+    initialisers = []
+    real = verify_module.ProcessPoolExecutor
+
+    def recording(*args, **kwargs):
+        initialisers.append(kwargs.get("initializer"))
+        return real(*args, **kwargs)
+
+    monkeypatch.setattr(verify_module, "ProcessPoolExecutor", recording)
+    (check,) = verify_campaign(campaign, workers=2)
+    assert not check.problems
+    assert initialisers == [end_with_parent]

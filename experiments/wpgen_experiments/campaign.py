@@ -363,10 +363,14 @@ def _guarded(fn: Callable[[CampaignTask], Any], task: CampaignTask) -> Completed
 
 
 def _ignore_sigint() -> None:
-    """Pool-worker initialiser: Ctrl-C is the coordinator's to handle (it terminates the pool)."""
+    """Pool-worker initialiser: Ctrl-C is the coordinator's to handle (it terminates the pool); a
+    coordinator killed outright takes its workers with it (:func:`~pytest_wpgen.engine.workers.end_with_parent`)."""
     import signal
 
+    from pytest_wpgen.engine.workers import end_with_parent
+
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    end_with_parent()
 
 
 class LocalBackend:

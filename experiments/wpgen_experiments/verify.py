@@ -41,6 +41,7 @@ from datetime import datetime
 from pathlib import Path
 from typing import Any
 
+from pytest_wpgen.engine.workers import end_with_parent
 from pytest_wpgen.files import read_json
 from pytest_wpgen.validation import integer
 
@@ -233,7 +234,7 @@ def verify_campaign(folder: str | os.PathLike, progress: Callable[[int, int, Fil
             continue
         # a worker takes its vector path from its environment when it starts (vessels.kernel.vecmath)
         with _environment("WPGEN_VECMATH", on), \
-                ProcessPoolExecutor(max_workers=min(workers, len(group)),
+                ProcessPoolExecutor(max_workers=min(workers, len(group)), initializer=end_with_parent,
                                     mp_context=multiprocessing.get_context("spawn")) as pool:
             futures = {pool.submit(_check_file, folder, path, made_on[path]): path for path in group}
             for future in as_completed(futures):

@@ -39,7 +39,7 @@ from ..vessels import LeanTrajectory, Vessel
 from ..vessels import VesselContractError
 from ..waypoints import Waypoints
 from ..validation import integer
-from .workers import AUTO, available_cores, parse_workers
+from .workers import AUTO, available_cores, end_with_parent, parse_workers
 
 __all__ = [
     "EvaluationTask", "evaluate_case", "evaluate_batch", "timed_out", "SIMULATION_TIMED_OUT", "check_picklable", "simulate_lanes", "summarise", "summarise_lanes", "lane_groups", "shares", "vector_shares",
@@ -397,19 +397,6 @@ class WorkerProcessesEnded(OSError):
     crash in compiled code, an environment in which spawned processes cannot run)."""
 
 
-def _end_with_parent() -> None:
-    """In a worker process: be sent SIGTERM when the parent dies (Linux), so that no worker
-    outlives a killed pytest or ``wpgen`` (orphaned workers kept simulating at full CPU)."""
-    try:
-        import ctypes
-        import signal
-
-        libc = ctypes.CDLL(None, use_errno=True)
-        libc.prctl(1, int(signal.SIGTERM))           # PR_SET_PDEATHSIG
-    except (OSError, AttributeError):             # not Linux: close() still ends the workers
-        pass
-
-
 def _pool_ended(exc: BaseException) -> WorkerProcessesEnded:
     return WorkerProcessesEnded(
         f"a worker process ended abruptly while simulating ({exc}); the search cannot go on in this "
@@ -435,7 +422,7 @@ class ProcessEvaluator(_ContextManager):
     def __init__(self, workers: int):
         self.n_workers = integer("workers", workers, 1)
         self._pool = ProcessPoolExecutor(max_workers=workers, mp_context=multiprocessing.get_context("spawn"),
-                                         initializer=_end_with_parent)
+                                         initializer=end_with_parent)
         self._sendable: list[EvaluationTask] = []        # tasks checked by check_picklable (once each)
 
     def evaluate(self, task: EvaluationTask, points: Sequence[Any]) -> list[Case]:

@@ -7,6 +7,9 @@ Every entry point that takes a worker count (``run_search``, ``wpgen search``,
 * ``"auto"``: one process per core this process may use;
 * a Dask scheduler address (``tcp://host:8786``, ``host:8786``): that cluster.
 
+and the one rule for a worker process this package starts: it ends with its parent
+(:func:`end_with_parent`, the initialiser of every process pool here and in the experiments).
+
 Imports nothing heavy: the pytest plugin uses it while parsing options.
 """
 
@@ -17,9 +20,24 @@ from typing import Any
 
 from ..validation import integer
 
-__all__ = ["parse_workers", "is_scheduler_address", "available_cores", "AUTO"]
+__all__ = ["parse_workers", "is_scheduler_address", "available_cores", "end_with_parent", "AUTO"]
 
 AUTO = "auto"
+
+
+def end_with_parent() -> None:
+    """In a worker process (a pool's initialiser): be sent SIGTERM when the parent dies (Linux), so
+    that no worker outlives a killed pytest, ``wpgen search``, ``wpgen experiment`` or ``wpgen
+    verify`` (orphaned workers kept simulating at full CPU).  The signal follows the death of the
+    parent's *thread* that started the worker: a pool must be used from the thread that outlives it."""
+    try:
+        import ctypes
+        import signal
+
+        libc = ctypes.CDLL(None, use_errno=True)
+        libc.prctl(1, int(signal.SIGTERM))           # PR_SET_PDEATHSIG
+    except (OSError, AttributeError):             # not Linux: the pools' owners still end their workers
+        pass
 
 
 def available_cores() -> int:
