@@ -82,9 +82,9 @@ def test_the_compiled_loop_resumes_bit_for_bit_from_its_carried_state(vessel):
     def run_lockstep(chunk):
         wpt, n_wpt = plan[None].copy(), np.array([len(plan)])
         noise = np.zeros((1, vessel._noise(np.random.default_rng(0), 1).shape[1], 1))
-        log = np.empty((n, vessel._n_rows, 1))
+        log = np.empty((n, vessel._layout.n_rows, 1))
         legs = np.empty((n, 1), dtype=np.int16)
-        carry = np.empty((vessel._n_carry, 1))
+        carry = np.empty((vessel._layout.n_carry, 1))
         status = np.full(1, RUNNING)
         rows, k_end = np.zeros(1, dtype=np.int64), np.zeros(1, dtype=np.int64)
         vessel._initial_lanes(wpt, n_wpt, vessel.navigation, carry)
@@ -168,7 +168,7 @@ def test_the_observation_shows_time_state_leg_errors_and_history(vessel):
     np.testing.assert_array_equal(v["position"], traj.position[k])
     np.testing.assert_array_equal(v["attitude"], traj.attitude[k])
     np.testing.assert_array_equal(v["velocity"], traj.velocity[k])
-    assert v["state"].shape == (vessel._n_state,) and not v["state"].flags.writeable
+    assert v["state"].shape == (vessel._layout.n_state,) and not v["state"].flags.writeable
     # the history: read-only views of the run's own log
     window, t, attitude, cross_track, leg = seen["window"]
     assert len(window) == 200

@@ -233,11 +233,11 @@ def test_the_lane_loop_is_vectorised_with_vector_maths():
     plan = auv.validate_plan(auv.default_waypoints)
     wpt = np.repeat(plan.array[None], lanes, axis=0)
     n_wpt = np.full(lanes, plan.n)
-    carry = np.empty((auv._n_carry, lanes))
+    carry = np.empty((auv._layout.n_carry, lanes))
     auv._initial_lanes(wpt, n_wpt, auv.navigation, carry)
     _, args = auv._lockstep(False, wpt, n_wpt, np.zeros((1, 3, lanes)), auv.navigation)
     step = njit(error_model="numpy")(npsauv_step._make_step(False, lanes).py_func)   # fresh: cached code has no IR
-    step(0, 0, lanes, carry, np.empty((1, auv._n_rows, lanes)), args)
+    step(0, 0, lanes, carry, np.empty((1, auv._layout.n_rows, lanes)), args)
     ir = step.inspect_llvm(step.signatures[0])
     isa = {8: "e", 4: "d", 2: "b"}[width]
     assert "vector.body:" in ir

@@ -486,10 +486,10 @@ def test_the_lane_loop_is_vectorised_with_libmvec():
     step = numba.njit(error_model="numpy")(_make_step(True, lanes).py_func)   # fresh: cached code has no IR
     wpt = np.repeat(remus.default_waypoints.array[None], lanes, axis=0)
     n_wpt = np.full(lanes, remus.default_waypoints.n)
-    carry = np.empty((remus._n_carry, lanes))
+    carry = np.empty((remus._layout.n_carry, lanes))
     remus._initial_lanes(wpt, n_wpt, remus.navigation, carry)
     _, args = remus._lockstep(True, wpt, n_wpt, np.zeros((1, 2, lanes)), remus.navigation)
-    step(0, 0, lanes, carry, np.empty((1, len(remus._lean), lanes)), args)
+    step(0, 0, lanes, carry, np.empty((1, len(remus._layout.lean), lanes)), args)
     ir = step.inspect_llvm(step.signatures[0])
     ir = ir[ir.index("define"):]
     vector_calls = re.findall(r"call <\d+ x double> @(_ZGV\w+)", ir)

@@ -378,14 +378,14 @@ class Supervisor:
             raise RuntimeError(
                 "Observation.state is the live state of the simulation and is readable only while "
                 "the callback runs; copy it to keep it (position, attitude and velocity stay readable)")
-        return self.carry[:self.vessel._n_state]
+        return self.carry[:self.vessel._layout.n_state]
 
     def state_fields(self, step: int) -> tuple:
         if self._fields_cache is not None and self._fields_cache[0] == step:
             return self._fields_cache[1]
         if step == self.live_step:
             fields = tuple(_readonly(np.array(a, dtype=np.float64))
-                           for a in self.vessel._state_fields(self.carry[:self.vessel._n_state].copy()))
+                           for a in self.vessel._state_fields(self.carry[:self.vessel._layout.n_state].copy()))
         elif step < self.rows_done:       # later on, the row of that time holds the same values
             column = self.log[:, step]
             fields = tuple(_readonly(column[a:a + n].copy())

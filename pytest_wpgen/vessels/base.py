@@ -40,7 +40,7 @@ from .adaptation import (DIVERGED, HOOK_STOP, HOOK_TYPE, NO_HOOK, Adaptation, Ad
 from .contract import check_plan, trajectory_fields
 from .kernel.lockstep import MAX_LANES, RUNNING, lane_capacity
 from .kernel.logs import (LEAN_NAMES, LEG_DTYPE, ROW_ATTITUDE, ROW_POSITION, ROW_SIGNALS, ROW_VELOCITY, ROW_Y_E,
-                          ROW_Z_E, lean_rows)
+                          ROW_Z_E, LaneLayout, lean_rows)
 
 __all__ = ["Vessel", "Trajectory", "LeanTrajectory", "ClosedLoopLog", "record_type", "to_record", "check_parameters",
            "ROW_POSITION", "ROW_ATTITUDE", "ROW_VELOCITY", "ROW_Y_E", "ROW_Z_E", "ROW_SIGNALS",
@@ -321,20 +321,14 @@ class Vessel(abc.ABC):
     navigation: Any
 
     # ---- what subclasses provide -----------------------------------------
-    #: rows of the compiled loop's log, length of its carried state, of the vessel state in it
-    _n_rows: ClassVar[int]
-    _n_carry: ClassVar[int]
-    _n_state: ClassVar[int]
+    #: a lockstep kernel's rows: its carried state, its full and lean logs (:class:`.kernel.logs.LaneLayout`)
+    _layout: ClassVar[LaneLayout]
 
     @property
     @abc.abstractmethod
     def default_waypoints(self) -> Waypoints:
         """The MSS script's default plan."""
 
-    #: row of the active waypoint index in a lockstep kernel's carried state
-    _row_k: ClassVar[int] = -1
-    #: rows of the lean log (a sub-sequence of :data:`.logs.LEAN_NAMES`)
-    _lean: ClassVar[tuple[str, ...]] = ()
     #: lanes per ``simulate_batch`` call that a search groups a large batch into (at least two
     #: vectors): a call's cost per step is its lanes plus a fixed part (the skeleton's stop
     #: checks, the step call, shared phases), which a larger call spreads over more lanes.
@@ -343,7 +337,7 @@ class Vessel(abc.ABC):
     call_lanes: ClassVar[int] = 16
 
     def _initial_lanes(self, wpt: np.ndarray, n_wpt: np.ndarray, navigation: Any, carry: np.ndarray) -> None:
-        """Fill ``carry`` (``_n_carry``, B) with the state of step 0 of each lane (lockstep kernels)."""
+        """Fill ``carry`` (``_layout.n_carry``, B) with the state of step 0 of each lane (lockstep kernels)."""
         raise NotImplementedError
 
     def _lockstep(self, lean: bool, wpt: np.ndarray, n_wpt: np.ndarray, noise: np.ndarray,
@@ -356,9 +350,6 @@ class Vessel(abc.ABC):
     def _state_fields(self, state: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(position (3,), attitude (3,), velocity (6,)) of a raw state, as a log row holds them."""
 
-    #: names of the vessel-specific log rows from ``ROW_SIGNALS`` on
-    _signals: ClassVar[tuple[str, ...]]
-
     def _pack(self, plan: Waypoints, log: ClosedLoopLog, t: np.ndarray) -> dict[str, Any]:
         """The Trajectory fields as views of the log rows (the shared layout, ``ROW_*``)."""
         rows = log.rows
@@ -368,7 +359,7 @@ class Vessel(abc.ABC):
             "velocity": rows[ROW_VELOCITY:ROW_VELOCITY + 6].T,
             "cross_track": rows[ROW_Y_E],
             "vertical_track": rows[ROW_Z_E],
-            "signals": {name: rows[ROW_SIGNALS + j] for j, name in enumerate(self._signals)},
+            "signals": {name: rows[ROW_SIGNALS + j] for j, name in enumerate(self._layout.signals)},
         }
 
     @abc.abstractmethod
@@ -530,7 +521,7 @@ class Vessel(abc.ABC):
                           diverged=bool(status[b] == DIVERGED))
             lane = log[:r, :, b].T                       # (rows, samples) views
             if lean:
-                index = lean_rows(self._lean)
+                index = lean_rows(self._layout.lean)
                 zeros = _read_only_view(np.zeros(r))
                 fields = {name: (_read_only_view(lane[index[name]]) if name in index else zeros)
                           for name in LEAN_NAMES}
@@ -565,8 +556,8 @@ class Vessel(abc.ABC):
         for b, seed in enumerate(noise_seeds):
             if seed is not None:
                 noise[:, :, b] = self._noise(np.random.default_rng(seed), n_steps)
-        n_rows = len(self._lean) if lean else self._n_rows
-        carry = np.empty((self._n_carry, capacity))
+        n_rows = len(self._layout.lean) if lean else self._layout.n_rows
+        carry = np.empty((self._layout.n_carry, capacity))
         self._initial_lanes(wpt, n_wpt, nav, carry)
         loop, args = self._lockstep(lean, wpt, n_wpt, noise, nav)
         return _Lanes(n_lanes=n_lanes, n_steps=n_steps, wpt=wpt, n_wpt=n_wpt, noise=noise, has_noise=has_noise,
@@ -599,7 +590,7 @@ class Vessel(abc.ABC):
         n_steps = log.shape[0]
         t = np.arange(n_steps) * self.h
         supervisor = Supervisor(adaptation, self, plan, nav, log[:, :, 0].T, legs[:, 0], None, carry[:, 0], t,
-                                k_row=self._row_k)
+                                k_row=self._layout.row_k)
         hook = HOOK_TYPE(supervisor)
         start = 0
         args = None
@@ -628,7 +619,7 @@ class Vessel(abc.ABC):
     def _lane_trajectory_for_error(self, plan, log, legs, carry, rows, supervisor) -> Trajectory:
         """The run so far of an adapted lane whose callback failed (for ``AdaptationError.trajectory``)."""
         lane_legs = legs[:rows, 0]
-        k_after = np.append(lane_legs[1:], int(carry[self._row_k, 0])).astype(np.int64) if rows else lane_legs
+        k_after = np.append(lane_legs[1:], int(carry[self._layout.row_k, 0])).astype(np.int64) if rows else lane_legs
         return self._trajectory(plan, log[:, :, 0].T, lane_legs.astype(np.int64), k_after, rows, False,
                                 tuple(supervisor.adaptations))
 

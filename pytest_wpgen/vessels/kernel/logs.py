@@ -1,13 +1,14 @@
-"""The layouts of what the compiled closed loops log, written once for every vessel.
+"""The layouts of what the compiled closed loops log, written once for every vessel, and the
+:class:`LaneLayout` by which each vessel declares its own rows.
 
 Full log (``simulate()``, recordings, oracles): a float64 array ``(K, n_rows, L)`` — sample
 ``i``, row ``r``, lane ``b`` (``L`` the kernel's lane capacity, :mod:`.lockstep`) — whose first 14 rows are the :class:`~.base.Trajectory`
 fields (``ROW_*`` below); a vessel's own signals follow from :data:`ROW_SIGNALS` in the
-order of its ``_signals``.  Sample ``i`` is the state *before* step ``i`` with the
+order of its ``LaneLayout.signals``.  Sample ``i`` is the state *before* step ``i`` with the
 commands of that step (the MSS logging convention).
 
 Lean log (the search): a float64 array ``(K, n_lean, L)`` holding only what the
-objectives and the path classification read, rows named by the vessel's ``_lean``, a
+objectives and the path classification read, rows named by the vessel's ``LaneLayout.lean``, a
 sub-sequence of :data:`LEAN_NAMES` (a ship has no depth, roll or pitch; those read as
 zeros).
 
@@ -17,10 +18,12 @@ sample's command (``k``; the leg is ``k`` while ``k < N - 1``).
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 
 __all__ = ["ROW_POSITION", "ROW_ATTITUDE", "ROW_VELOCITY", "ROW_Y_E", "ROW_Z_E", "ROW_SIGNALS", "N_TRAJECTORY_ROWS",
-           "LEAN_NAMES", "LEG_DTYPE", "lean_rows"]
+           "LEAN_NAMES", "LEG_DTYPE", "LaneLayout", "lean_rows"]
 
 ROW_POSITION = 0       # x, y, z (m, NED)
 ROW_ATTITUDE = 3       # roll, pitch, yaw (rad)
@@ -47,3 +50,26 @@ def lean_rows(names: tuple[str, ...]) -> dict[str, int]:
     if list(names) != sorted(names, key=LEAN_NAMES.index):
         raise ValueError(f"lean-log rows must follow the order of LEAN_NAMES; got {names}")
     return {name: j for j, name in enumerate(names)}
+
+
+@dataclass(frozen=True)
+class LaneLayout:
+    """Where a lockstep vessel keeps what, as the skeleton (:mod:`.lockstep`) and
+    :class:`~pytest_wpgen.vessels.Vessel` read it; each vessel's ``layout`` module defines its own.
+
+    Carried state (``carry`` (n_carry, L)): rows ``0 .. n_state - 1`` are the vessel state (checked
+    for finiteness after every step), row ``row_k`` the active waypoint index ``k`` (as a float).
+    Logs: ``signals`` names the full log's vessel-specific rows from :data:`ROW_SIGNALS` on, ``lean``
+    the lean log's rows (a sub-sequence of :data:`LEAN_NAMES`).
+    """
+
+    n_state: int
+    n_carry: int
+    row_k: int
+    signals: tuple[str, ...]
+    lean: tuple[str, ...]
+
+    @property
+    def n_rows(self) -> int:
+        """Rows of the full log: the shared :data:`N_TRAJECTORY_ROWS`, then ``signals``."""
+        return ROW_SIGNALS + len(self.signals)

@@ -11,9 +11,9 @@ refreshed at each switch), the step's GNSS fix (m), and EKF scratch rows.
 
 from __future__ import annotations
 
-from ..kernel.logs import ROW_SIGNALS
+from ..kernel.logs import ROW_SIGNALS, LaneLayout
 
-__all__ = ["SIGNALS", "N_ROWS", "N_STATE", "N_CARRY", "LEAN"]
+__all__ = ["SIGNALS", "N_ROWS", "N_STATE", "N_CARRY", "LEAN", "LAYOUT"]
 
 
 # Log rows after the shared Trajectory rows (``base.ROW_*``): the vessel's own signals.
@@ -49,3 +49,6 @@ N_CARRY = C_P_HAT + 25
 
 #: rows of the lean log (:data:`.logs.LEAN_NAMES`)
 LEAN = ("x", "y", "yaw", "surge", "sway")
+
+#: the layout as the lockstep skeleton and the vessel class read it
+LAYOUT = LaneLayout(n_state=N_STATE, n_carry=N_CARRY, row_k=C_K, signals=SIGNALS, lean=LEAN)

@@ -9,7 +9,7 @@ import numpy as np
 from ...waypoints import Waypoints
 from ..base import Vessel, to_record
 from ..gnc.observers import observer_decay
-from .layout import C_K, LEAN, N_CARRY, N_ROWS, N_STATE, SIGNALS
+from .layout import LAYOUT
 from .model import MassRecord, MassTerms
 from .navigation import MarinerNavigation, NavigationGains, NavigationRecord
 from .parameters import MarinerParameters, ParameterRecord
@@ -52,13 +52,7 @@ class Mariner(Vessel):
     def _noise(self, rng: np.random.Generator, n_steps: int) -> np.ndarray:
         return rng.standard_normal((n_steps, 4)) * _NOISE_STD
 
-    _n_rows = N_ROWS
-    _signals = SIGNALS
-    _n_carry = N_CARRY
-    _n_state = N_STATE
-    _row_k = C_K
-
-    _lean = LEAN
+    _layout = LAYOUT
 
     def _initial_lanes(self, wpt, n_wpt, navigation, carry) -> None:
         initial_lanes(wpt, n_wpt, float(self.parameters.U0), carry)

@@ -7,10 +7,10 @@ then the guidance, observer, PID and current states, then the cached geometry of
 
 from __future__ import annotations
 
-from ..kernel.logs import ROW_SIGNALS
+from ..kernel.logs import ROW_SIGNALS, LaneLayout
 from .model import N_STATE
 
-__all__ = ["N_CARRY", "SIGNALS", "N_ROWS", "LEAN", "N_NOISE"]
+__all__ = ["N_CARRY", "SIGNALS", "N_ROWS", "LEAN", "N_NOISE", "LAYOUT"]
 
 
 # Carried state, one column per lane (``carry`` (N_CARRY, B)): the 17 model states,
@@ -51,3 +51,6 @@ N_ROWS = ROW_SIGNALS + len(SIGNALS)
 LEAN = ("x", "y", "z", "roll", "pitch", "yaw", "surge", "sway")
 
 N_NOISE = 3                    # draws per step: beta_c, V_c, w_c (MSS's order)
+
+#: the layout as the lockstep skeleton and the vessel class read it
+LAYOUT = LaneLayout(n_state=N_STATE, n_carry=N_CARRY, row_k=C_K, signals=SIGNALS, lean=LEAN)

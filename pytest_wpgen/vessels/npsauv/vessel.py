@@ -10,7 +10,7 @@ from ...waypoints import Waypoints
 from ..base import Vessel, to_record
 from ..gnc.observers import observer_decay
 from .current import NPSAUVCurrent
-from .layout import C_K, LEAN, N_CARRY, N_ROWS, SIGNALS
+from .layout import LAYOUT, N_STATE
 from .model import N_STATE, model_records
 from .navigation import NPSAUVNavigation, PIDGains, allocation_matrix
 from .parameters import NPSAUVParameters
@@ -99,12 +99,7 @@ class NPSAUV(Vessel):
         values.update(u_0=self.u_0, n_0=self.n_0)
         return to_record(LoopRecord, LoopSettings(**values))
 
-    _n_rows = N_ROWS
-    _signals = SIGNALS
-    _n_carry = N_CARRY
-    _n_state = N_STATE
-    _row_k = C_K
-    _lean = LEAN
+    _layout = LAYOUT
 
     def _initial_lanes(self, wpt, n_wpt, navigation, carry) -> None:
         initial_lanes(wpt, n_wpt, self._settings(navigation), carry)

@@ -11,9 +11,9 @@ their cosines and sines), cached when the lane switches.
 
 from __future__ import annotations
 
-from ..kernel.logs import ROW_SIGNALS
+from ..kernel.logs import ROW_SIGNALS, LaneLayout
 
-__all__ = ["SIGNALS", "N_ROWS", "LEAN", "N_STATE", "N_CARRY"]
+__all__ = ["SIGNALS", "N_ROWS", "LEAN", "N_STATE", "N_CARRY", "LAYOUT"]
 
 
 # Log rows after the shared Trajectory rows (``base.ROW_*`` (attitude from the quaternion)): the vessel's own signals.
@@ -70,3 +70,6 @@ C_COS_V = 36
 C_SIN_V = 37
 C_HAS_NEXT = 38           # 1.0 while k < N - 1 (a switch is possible), else 0.0
 N_CARRY = 39
+
+#: the layout as the lockstep skeleton and the vessel class read it
+LAYOUT = LaneLayout(n_state=N_STATE, n_carry=N_CARRY, row_k=C_K, signals=SIGNALS, lean=LEAN)

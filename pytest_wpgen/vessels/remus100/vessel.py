@@ -12,7 +12,7 @@ from ..base import Vessel, to_record
 from ..gnc.kinematics import euler_of_quaternion
 from ..gnc.observers import observer_decay
 from .current import CurrentRecord, Remus100Current
-from .layout import C_K, C_NU, C_POS, C_QUAT, LEAN, N_CARRY, N_ROWS, N_STATE, SIGNALS
+from .layout import C_NU, C_POS, C_QUAT, LAYOUT
 from .model import Body
 from .navigation import NavigationGains, NavigationRecord, Remus100Navigation
 from .parameters import ModelRecord, Remus100Parameters
@@ -78,12 +78,7 @@ class Remus100(Vessel):
                   if f not in ("kp_theta", "kd_theta", "ki_theta")}
         return NavigationGains(kp_theta=pitch.kp, kd_theta=pitch.kd, ki_theta=pitch.ki, **values)
 
-    _n_rows = N_ROWS
-    _signals = SIGNALS
-    _n_carry = N_CARRY
-    _n_state = N_STATE
-    _row_k = C_K
-    _lean = LEAN
+    _layout = LAYOUT
 
     def _initial_lanes(self, wpt, n_wpt, navigation, carry) -> None:
         initial_lanes(wpt, n_wpt, to_record(NavigationRecord, self._gains(navigation)),
