@@ -291,8 +291,10 @@ def test_a_time_limit_landing_on_an_instruction_without_a_line_is_reported(pytes
     # the finding: pytest's report computed tb_lineno - 1 on such a frame: INTERNALERROR, the test's report lost
     pytest.importorskip("pytest_timeout")
     pytester.makepyfile(SPINNING_WITHOUT_A_LINE)
+    # the outer limit only guards against a hang: on a fresh venv the session first compiles the Mariner's
+    # kernels (pytest-timeout's limit waits for that), which took over 120 s on a loaded 2-core runner
     result = pytester.runpytest_subprocess("-p", "no:cacheprovider", "--wpgen-record=none", "--wpgen-no-shrink",
-                                           "--timeout=3", "--timeout-method=signal", timeout=120)
+                                           "--timeout=3", "--timeout-method=signal", timeout=600)
     assert "INTERNALERROR" not in result.stdout.str() + result.stderr.str()
     result.assert_outcomes(failed=1)
     result.stdout.fnmatch_lines(["*Timeout*"])
