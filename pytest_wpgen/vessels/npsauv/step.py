@@ -7,10 +7,10 @@ In MSS's order, for each lane::
     -> log row i -> RK4 of the 17-state model -> forward-Euler integrators
 
 (:func:`..gnc.guidance.alos_3d_track`, :func:`..gnc.observers.los_observer_lanes`,
-:func:`..gnc.autopilots.pid_moment`, :mod:`.navigation`, :mod:`.current`, :mod:`.model`).  MSS quirks
-kept: the PID integrates ``ssa(theta - theta_d)`` and ``ssa(psi - psi_d)`` without anti-windup; yaw
-is an integrated state and is not wrapped; after a missed 5 m sphere the vehicle keeps following
-the extended leg.
+:func:`..gnc.autopilots.pid_moment`, :mod:`.navigation`, :mod:`.current`, :mod:`.model`; the track
+state is read and written by :mod:`..gnc.track`).  MSS quirks kept: the PID integrates
+``ssa(theta - theta_d)`` and ``ssa(psi - psi_d)`` without anti-windup; yaw is an integrated state
+and is not wrapped; after a missed 5 m sphere the vehicle keeps following the extended leg.
 
 The step runs in the lockstep skeleton (:func:`..kernel.lockstep.make_closed_loop`), one plan per
 lane, on the carried state of :mod:`.layout`, compiled per lane capacity (rows a constant distance
@@ -29,17 +29,16 @@ from dataclasses import dataclass
 from ..base import record_type
 from ..gnc.angles import ssa_lanes
 from ..gnc.autopilots import pid_moment
-from ..gnc.guidance import alos_3d_leg, alos_3d_track
+from ..gnc.guidance import alos_3d_track
 from ..gnc.observers import los_observer_lanes
+from ..gnc.track import cache_leg, load_track, start_track, store_track, switched
 from ..kernel import vecmath as vm
 from ..kernel.intrinsics import fixed_shape, lane_function
 from ..kernel.jit import compiled
 from ..kernel.lockstep import make_closed_loop
 from ..kernel.logs import ROW_ATTITUDE, ROW_POSITION, ROW_VELOCITY, ROW_Y_E, ROW_Z_E
 from .current import current_random_walk
-from .layout import (C_ALPHA_HAT, C_BETA_C, C_BETA_HAT, C_CAN_SWITCH, C_COS_H, C_COS_V, C_K, C_LEG, C_LEG_K,
-                     C_PI_H, C_PI_V, C_PSI_D, C_PSI_INT, C_Q_D, C_R_D, C_SIN_H, C_SIN_V, C_THETA_D, C_THETA_INT,
-                     C_V_C, C_W_C, C_X_K, C_X_NEXT, C_Y_K, C_Y_NEXT, C_Z_K, C_Z_NEXT, LEAN, N_CARRY, N_NOISE, N_ROWS,
+from .layout import (C_BETA_C, C_K, C_PSI_INT, C_THETA_INT, C_TRACK, C_V_C, C_W_C, LEAN, N_CARRY, N_NOISE, N_ROWS,
                      ROW_ACTUAL, ROW_COMMAND, ROW_CURRENT, ROW_REFERENCES)
 from .model import N_STATE, rk4_step
 from .navigation import allocate, propeller_command
@@ -85,43 +84,22 @@ LoopRecord = record_type(LoopSettings, "LoopRecord")
 # the lane step (the carried state and the log rows are in .layout)
 # ---------------------------------------------------------------------------
 @compiled
-def _cache_leg(wpt, n, carry, b):
-    """Cache the active leg of lane ``b`` of ``carry`` (waypoints ``wpt[:n]``) as ALOS3D reads it
-    (:func:`..gnc.guidance.alos_3d_leg`, scalar ``math``)."""
-    k = int(carry[C_K, b])
-    leg = alos_3d_leg(wpt, n, k)
-    for j in range(12):
-        carry[C_LEG + j, b] = leg[j]
-    carry[C_CAN_SWITCH, b] = 1.0 if k < n - 1 else 0.0
-    carry[C_LEG_K, b] = k
-
-
-@compiled
 def _lane(i, noise_row, b, carry, log, noise, has_noise, c, model, b_pseudo, phi, h, lean):
     """Step ``i`` of lane ``b`` (SIMnpsauv, ControlFlag 2) in MSS's order (the module docstring)."""
     lane_function()
     x = (carry[0, b], carry[1, b], carry[2, b], carry[3, b], carry[4, b], carry[5, b], carry[6, b], carry[7, b],
          carry[8, b], carry[9, b], carry[10, b], carry[11, b], carry[12, b], carry[13, b], carry[14, b],
          carry[15, b], carry[16, b])
-    k = carry[C_K, b]
-    alpha_hat = carry[C_ALPHA_HAT, b]
-    beta_hat = carry[C_BETA_HAT, b]
-    theta_d = carry[C_THETA_D, b]
-    q_d = carry[C_Q_D, b]
-    psi_d = carry[C_PSI_D, b]
-    r_d = carry[C_R_D, b]
+    k, alpha_hat, beta_hat, theta_d, q_d, psi_d, r_d, leg, can_switch = load_track(carry, C_TRACK, b)
     theta_int = carry[C_THETA_INT, b]
     psi_int = carry[C_PSI_INT, b]
     v_c = carry[C_V_C, b]
     beta_c = carry[C_BETA_C, b]
     w_c = carry[C_W_C, b]
-    leg = (carry[C_X_K, b], carry[C_Y_K, b], carry[C_Z_K, b], carry[C_X_NEXT, b], carry[C_Y_NEXT, b],
-           carry[C_Z_NEXT, b], carry[C_PI_H, b], carry[C_PI_V, b], carry[C_COS_H, b], carry[C_SIN_H, b],
-           carry[C_COS_V, b], carry[C_SIN_V, b])
 
     # ALOS3D -> LOS observers -> PID with the just-updated references
     psi_ref, theta_ref, y_e, z_e, switch, alpha_next, beta_next = alos_3d_track(
-        x[6], x[7], x[8], leg, carry[C_CAN_SWITCH, b] != 0.0, alpha_hat, beta_hat,
+        x[6], x[7], x[8], leg, can_switch, alpha_hat, beta_hat,
         c.delta_h, c.delta_v, c.gamma_h, c.gamma_v, c.m_theta, h, c.r_switch)
     theta_d, q_d = los_observer_lanes(theta_d, q_d, theta_ref, h, c.k_f, phi)
     psi_d, r_d = los_observer_lanes(psi_d, r_d, psi_ref, h, c.k_f, phi)
@@ -209,13 +187,7 @@ def _lane(i, noise_row, b, carry, log, noise, has_noise, c, model, b_pseudo, phi
     carry[14, b] = x[14]
     carry[15, b] = x[15]
     carry[16, b] = x[16]
-    carry[C_K, b] = k + 1.0 if switch else k
-    carry[C_ALPHA_HAT, b] = alpha_next
-    carry[C_BETA_HAT, b] = beta_next
-    carry[C_THETA_D, b] = theta_d
-    carry[C_Q_D, b] = q_d
-    carry[C_PSI_D, b] = psi_d
-    carry[C_R_D, b] = r_d
+    store_track(carry, C_TRACK, b, k, switch, alpha_next, beta_next, theta_d, q_d, psi_d, r_d)
     carry[C_THETA_INT, b] = theta_int + h * e_theta
     carry[C_PSI_INT, b] = psi_int + h * e_psi
     carry[C_V_C, b] = v_c
@@ -240,8 +212,8 @@ def _make_step(lean: bool, lanes: int):
         for b in range(n_lanes):
             _lane(i, noise_row, b, carry, log, noise, has_noise, c, model, b_pseudo, phi, h, lean)
         for b in range(n_lanes):
-            if carry[C_K, b] != carry[C_LEG_K, b]:    # switched: the next step follows the new leg
-                _cache_leg(wpt[b], n_wpt[b], carry, b)
+            if switched(carry, C_TRACK, b):     # the next step follows the new leg
+                cache_leg(wpt, n_wpt, carry, C_TRACK, b)
 
     return step
 
@@ -262,14 +234,9 @@ def initial_lanes(wpt, n_wpt, c, carry):
         carry[0, b] = c.u_0
         carry[11, b] = psi_0
         carry[16, b] = c.n_0
-        carry[C_PSI_D, b] = psi_0
+        start_track(wpt, n_wpt, psi_0, carry, C_TRACK, b)
         carry[C_V_C, b] = c.V_c
         carry[C_BETA_C, b] = c.beta_c
         carry[C_W_C, b] = c.w_c
-        leg = alos_3d_leg(wpt[b], n_wpt[b], 0)
-        for j in range(12):
-            carry[C_LEG + j, b] = leg[j]
-        carry[C_CAN_SWITCH, b] = 1.0 if n_wpt[b] > 1 else 0.0
-        carry[C_LEG_K, b] = 0.0
 
 

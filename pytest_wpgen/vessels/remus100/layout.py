@@ -1,16 +1,16 @@
 """What the Remus 100's closed loop carries from step to step and what it logs (one row per variable).
 
 Carried state (``C_*``, rows of a (N_CARRY, L) float64 array, one column per lane): the 13
-states ``nu`` (m/s, rad/s), ``p`` (m, NED), ``quat`` (BODY to NED), then ``k`` (active
-waypoint), the crab-angle estimates ``alpha_hat``, ``beta_hat`` (rad), the LOS observers
-``theta_d, q_d, psi_d, r_d``, the integrators ``psi_int`` (SMC) and ``theta_int`` (pitch PID),
-the propeller command ``n_p`` (RPM), the current ``V_c`` (m/s), ``beta_Vc`` (rad), and the active
-leg as ALOS3D reads it (waypoint ``k``, the point it heads for, azimuth and elevation with
-their cosines and sines), cached when the lane switches.
+states ``nu`` (m/s, rad/s), ``p`` (m, NED), ``quat`` (BODY to NED); then, from ``C_TRACK``, the
+ALOS-3D track state of :mod:`..gnc.track` (the active waypoint ``k``, the crab-angle estimates,
+the LOS observers ``theta_d, q_d, psi_d, r_d`` and the active leg, cached when the lane
+switches); then the integrators ``psi_int`` (SMC) and ``theta_int`` (pitch PID), the propeller
+command ``n_p`` (RPM), the current ``V_c`` (m/s) and ``beta_Vc`` (rad).
 """
 
 from __future__ import annotations
 
+from ..gnc.track import N_TRACK, TRACK_K
 from ..kernel.logs import ROW_SIGNALS
 
 __all__ = ["SIGNALS", "N_ROWS", "LEAN", "N_STATE", "N_CARRY"]
@@ -42,31 +42,11 @@ N_STATE = 13
 C_NU = 0                  # u v w p q r
 C_POS = 6                 # x y z
 C_QUAT = 9                # eta eps1 eps2 eps3
-C_K = 13
-C_ALPHA_HAT = 14
-C_BETA_HAT = 15
-C_THETA_D = 16
-C_Q_D = 17
-C_PSI_D = 18
-C_R_D = 19
-C_PSI_INT = 20
-C_THETA_INT = 21
-C_N_P = 22
-C_V_C = 23
-C_BETA_C = 24
-# the active leg as ALOS3D reads it, cached when the lane switches (for waypoint C_LEG_K)
-C_LEG_K = 25
-C_LEG_X = 26              # waypoint k (m, NED)
-C_LEG_Y = 27
-C_LEG_Z = 28
-C_NEXT_X = 29             # the point the leg heads for: waypoint k + 1, or far along the last leg
-C_NEXT_Y = 30
-C_NEXT_Z = 31
-C_PI_H = 32               # leg azimuth and elevation (rad)
-C_PI_V = 33
-C_COS_H = 34
-C_SIN_H = 35
-C_COS_V = 36
-C_SIN_V = 37
-C_HAS_NEXT = 38           # 1.0 while k < N - 1 (a switch is possible), else 0.0
-N_CARRY = 39
+C_TRACK = N_STATE         # N_TRACK rows: the ALOS-3D track state (..gnc.track, offsets TRACK_*)
+C_K = C_TRACK + TRACK_K   # the active waypoint index k (the lockstep loop's row_k)
+C_PSI_INT = C_TRACK + N_TRACK   # SMC yaw integrator (rad s)
+C_THETA_INT = C_PSI_INT + 1     # pitch PID integrator (rad s)
+C_N_P = C_PSI_INT + 2           # propeller command (RPM)
+C_V_C = C_PSI_INT + 3           # current speed (m/s) and direction (rad)
+C_BETA_C = C_PSI_INT + 4
+N_CARRY = C_PSI_INT + 5

@@ -6,7 +6,7 @@ In MSS's order, for each lane (one plan per lane; a batch of one is ``Remus100.s
 1. rudder: :func:`.navigation.heading_autopilot` (integral SMC, sat 20 deg);
 2. stern planes: :func:`.navigation.pitch_autopilot` (PID on pitch, sat 20 deg);
 3. ALOS3D on the cached leg (:func:`..gnc.guidance.alos_3d_track`) gives ``psi_ref``, ``theta_ref``
-   (and ``y_e``, ``z_e``, the switch);
+   (and ``y_e``, ``z_e``, the switch; the lanes that switched cache their new leg after the step);
 4. the LOS observers move ``theta_d, q_d`` and ``psi_d, r_d`` (``|r_d| <= r_max``), so the
    autopilots of the *next* step use them (an MSS quirk kept as is);
 5. the ocean current follows its schedule (:mod:`.current`);
@@ -18,7 +18,8 @@ In MSS's order, for each lane (one plan per lane; a batch of one is ``Remus100.s
 
 State (13): ``nu = [u, v, w, p, q, r]`` BODY velocities (m/s, rad/s) about CO;
 ``p = [x_n, y_e, z_d]`` NED position (m, z down); ``quat = [eta, eps1, eps2, eps3]`` BODY to NED.
-The carried state is laid out in :mod:`.layout`.  The step is a :mod:`..kernel.lockstep` step
+The carried state is laid out in :mod:`.layout`, its track state (waypoint, estimates, observers,
+leg) read and written by :mod:`..gnc.track`.  The step is a :mod:`..kernel.lockstep` step
 compiled per lane capacity (rows a constant distance apart, so that LLVM vectorises the lane
 loop); transcendentals come from :mod:`..kernel.vecmath` (libmvec), the same bits in every lane.
 """
@@ -32,20 +33,19 @@ from typing import NamedTuple
 import numpy as np
 
 from ..gnc.angles import ssa_lanes
-from ..gnc.guidance import alos_3d_leg, alos_3d_track
+from ..gnc.guidance import alos_3d_track
 from ..gnc.kinematics import euler2q, euler_of_quaternion, quaternion_update
 from ..gnc.observers import los_observer_lanes
 from ..gnc.saturation import sat
+from ..gnc.track import cache_leg, load_track, start_track, store_track, switched
 from ..kernel import vecmath as vm
 from ..kernel.intrinsics import fixed_shape, lane_function
 from ..kernel.jit import compiled
 from ..kernel.lockstep import make_closed_loop
 from ..kernel.logs import ROW_ATTITUDE, ROW_POSITION, ROW_SIGNALS, ROW_VELOCITY, ROW_Y_E, ROW_Z_E
 from .current import ocean_current
-from .layout import (C_ALPHA_HAT, C_BETA_C, C_BETA_HAT, C_COS_H, C_COS_V, C_HAS_NEXT, C_K, C_LEG_K, C_LEG_X, C_LEG_Y,
-                     C_LEG_Z, C_NEXT_X, C_NEXT_Y, C_NEXT_Z, C_NU, C_N_P, C_PI_H, C_PI_V, C_POS, C_PSI_D, C_PSI_INT,
-                     C_QUAT, C_Q_D, C_R_D, C_SIN_H, C_SIN_V, C_THETA_D, C_THETA_INT, C_V_C, LEAN, N_CARRY, N_ROWS,
-                     N_STATE)
+from .layout import (C_BETA_C, C_K, C_NU, C_N_P, C_POS, C_PSI_INT, C_QUAT, C_THETA_INT, C_TRACK, C_V_C, LEAN,
+                     N_CARRY, N_ROWS, N_STATE)
 from .model import nu_dot_lane
 from .navigation import heading_autopilot, pitch_autopilot, propeller_command
 
@@ -58,28 +58,6 @@ class StepConstants(NamedTuple):
     decay_speed: float          # exp(-h w_speed), exp(-h w_direction) of the current schedule
     decay_direction: float
     observer_phi: float         # exp(-h / T_f) of the LOS observer
-
-
-@compiled
-def _cache_leg(wpt, n, carry, b):
-    """Cache the active leg of lane ``b`` of ``carry`` (waypoints ``wpt[:n]``) as ALOS3D reads it
-    (:func:`..gnc.guidance.alos_3d_leg`, scalar ``math``)."""
-    k = int(carry[C_K, b])
-    x_k, y_k, z_k, x_next, y_next, z_next, pi_h, pi_v, cos_h, sin_h, cos_v, sin_v = alos_3d_leg(wpt, n, k)
-    carry[C_LEG_K, b] = k
-    carry[C_LEG_X, b] = x_k
-    carry[C_LEG_Y, b] = y_k
-    carry[C_LEG_Z, b] = z_k
-    carry[C_NEXT_X, b] = x_next
-    carry[C_NEXT_Y, b] = y_next
-    carry[C_NEXT_Z, b] = z_next
-    carry[C_PI_H, b] = pi_h
-    carry[C_PI_V, b] = pi_v
-    carry[C_COS_H, b] = cos_h
-    carry[C_SIN_H, b] = sin_h
-    carry[C_COS_V, b] = cos_v
-    carry[C_SIN_V, b] = sin_v
-    carry[C_HAS_NEXT, b] = 1.0 if k < n - 1 else 0.0
 
 
 @compiled
@@ -99,13 +77,7 @@ def _lane(i, noise_row, b, carry, log, noise, p, body, nav, cur, h, t, constants
     e1 = carry[C_QUAT + 1, b]
     e2 = carry[C_QUAT + 2, b]
     e3 = carry[C_QUAT + 3, b]
-    k = carry[C_K, b]
-    alpha_hat = carry[C_ALPHA_HAT, b]
-    beta_hat = carry[C_BETA_HAT, b]
-    theta_d = carry[C_THETA_D, b]
-    q_d = carry[C_Q_D, b]
-    psi_d = carry[C_PSI_D, b]
-    r_d = carry[C_R_D, b]
+    k, alpha_hat, beta_hat, theta_d, q_d, psi_d, r_d, leg, can_switch = load_track(carry, C_TRACK, b)
     psi_int = carry[C_PSI_INT, b]
     theta_int = carry[C_THETA_INT, b]
     phi, theta, psi = euler_of_quaternion(eta, e1, e2, e3)
@@ -115,11 +87,8 @@ def _lane(i, noise_row, b, carry, log, noise, p, body, nav, cur, h, t, constants
     delta_s = pitch_autopilot(theta, q, theta_d, theta_int, nav)
 
     # 3. ALOS3D on the cached leg
-    leg = (carry[C_LEG_X, b], carry[C_LEG_Y, b], carry[C_LEG_Z, b], carry[C_NEXT_X, b], carry[C_NEXT_Y, b],
-           carry[C_NEXT_Z, b], carry[C_PI_H, b], carry[C_PI_V, b], carry[C_COS_H, b], carry[C_SIN_H, b],
-           carry[C_COS_V, b], carry[C_SIN_V, b])
     psi_ref, theta_ref, y_e, z_e, switch, alpha_next, beta_next = alos_3d_track(
-        x, y, z, leg, carry[C_HAS_NEXT, b] != 0.0, alpha_hat, beta_hat, nav.delta_h, nav.delta_v,
+        x, y, z, leg, can_switch, alpha_hat, beta_hat, nav.delta_h, nav.delta_v,
         nav.gamma_h, nav.gamma_v, nav.m_theta, h, nav.r_switch)
 
     # 4. LOS observers: the references of the next step
@@ -214,13 +183,7 @@ def _lane(i, noise_row, b, carry, log, noise, p, body, nav, cur, h, t, constants
     carry[C_QUAT + 2, b] = quat[2]
     carry[C_QUAT + 3, b] = quat[3]
     # 9. guidance, observer and integrator states (theta_int with the updated theta_d)
-    carry[C_K, b] = k + 1.0 if switch else k
-    carry[C_ALPHA_HAT, b] = alpha_next
-    carry[C_BETA_HAT, b] = beta_next
-    carry[C_THETA_D, b] = theta_d
-    carry[C_Q_D, b] = q_d
-    carry[C_PSI_D, b] = psi_d
-    carry[C_R_D, b] = r_d
+    store_track(carry, C_TRACK, b, k, switch, alpha_next, beta_next, theta_d, q_d, psi_d, r_d)
     carry[C_PSI_INT, b] = psi_int_next
     carry[C_THETA_INT, b] = theta_int + h * ssa_lanes(theta - theta_d)
     carry[C_N_P, b] = n_p
@@ -249,8 +212,8 @@ def _make_step(lean: bool, lanes: int):
         for b in range(n_run):
             _lane(i, noise_row, b, carry, log, noise, p, body, nav, cur, h, t, constants, lean)
         for b in range(n_run):
-            if carry[C_K, b] != carry[C_LEG_K, b]:    # switched: the next step follows the new leg
-                _cache_leg(wpt[b], n_wpt[b], carry, b)
+            if switched(carry, C_TRACK, b):     # the next step follows the new leg
+                cache_leg(wpt, n_wpt, carry, C_TRACK, b)
 
     return step
 
@@ -272,8 +235,7 @@ def initial_lanes(wpt, n_wpt, nav, cur, u_0, carry):
         euler2q(0.0, 0.0, psi0, quat)
         for j in range(4):
             carry[C_QUAT + j, b] = quat[j]
-        carry[C_PSI_D, b] = psi0
+        start_track(wpt, n_wpt, psi0, carry, C_TRACK, b)
         carry[C_N_P, b] = nav.n_start
         carry[C_V_C, b] = cur.v_c0
         carry[C_BETA_C, b] = cur.beta_c0
-        _cache_leg(wpt[b], n_wpt[b], carry, b)
