@@ -13,14 +13,20 @@ zeros).
 
 Both come with ``legs`` ``(K, L)`` int16: the active waypoint index used for the
 sample's command (``k``; the leg is ``k`` while ``k < N - 1``).
+
+A step writes a sample's Trajectory rows (or its whole lean row, when the vessel's lean log
+holds every :data:`LEAN_NAMES` row, as the AUVs' do) with :func:`log_trajectory`.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
+from .intrinsics import lane_function
+from .jit import compiled
+
 __all__ = ["ROW_POSITION", "ROW_ATTITUDE", "ROW_VELOCITY", "ROW_Y_E", "ROW_Z_E", "ROW_SIGNALS", "N_TRAJECTORY_ROWS",
-           "LEAN_NAMES", "LEG_DTYPE", "lean_rows"]
+           "LEAN_NAMES", "LEG_DTYPE", "lean_rows", "log_trajectory"]
 
 ROW_POSITION = 0       # x, y, z (m, NED)
 ROW_ATTITUDE = 3       # roll, pitch, yaw (rad)
@@ -47,3 +53,39 @@ def lean_rows(names: tuple[str, ...]) -> dict[str, int]:
     if list(names) != sorted(names, key=LEAN_NAMES.index):
         raise ValueError(f"lean-log rows must follow the order of LEAN_NAMES; got {names}")
     return {name: j for j, name in enumerate(names)}
+
+
+@compiled
+def log_trajectory(log, i, b, lean, position, attitude, velocity, y_e, z_e):
+    """Sample ``i`` of lane ``b``: the Trajectory rows ``ROW_*`` of the full log, or (``lean``) the
+    lean row of a vessel whose lean log holds every :data:`LEAN_NAMES` row, in that order.
+
+    ``position`` (x, y, z) m, NED; ``attitude`` (roll, pitch, yaw) rad; ``velocity`` (u, v, w)
+    m/s and (p, q, r) rad/s, BODY; ``y_e``, ``z_e`` the cross- and vertical-track errors (m).
+    Inlined by LLVM into the lane loop (:func:`.intrinsics.lane_function`).
+    """
+    lane_function()
+    if lean:
+        log[i, 0, b] = position[0]
+        log[i, 1, b] = position[1]
+        log[i, 2, b] = position[2]
+        log[i, 3, b] = attitude[0]
+        log[i, 4, b] = attitude[1]
+        log[i, 5, b] = attitude[2]
+        log[i, 6, b] = velocity[0]
+        log[i, 7, b] = velocity[1]
+    else:
+        log[i, ROW_POSITION, b] = position[0]
+        log[i, ROW_POSITION + 1, b] = position[1]
+        log[i, ROW_POSITION + 2, b] = position[2]
+        log[i, ROW_ATTITUDE, b] = attitude[0]
+        log[i, ROW_ATTITUDE + 1, b] = attitude[1]
+        log[i, ROW_ATTITUDE + 2, b] = attitude[2]
+        log[i, ROW_VELOCITY, b] = velocity[0]
+        log[i, ROW_VELOCITY + 1, b] = velocity[1]
+        log[i, ROW_VELOCITY + 2, b] = velocity[2]
+        log[i, ROW_VELOCITY + 3, b] = velocity[3]
+        log[i, ROW_VELOCITY + 4, b] = velocity[4]
+        log[i, ROW_VELOCITY + 5, b] = velocity[5]
+        log[i, ROW_Y_E, b] = y_e
+        log[i, ROW_Z_E, b] = z_e

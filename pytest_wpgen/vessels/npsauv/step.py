@@ -36,7 +36,7 @@ from ..kernel import vecmath as vm
 from ..kernel.intrinsics import fixed_shape, lane_function
 from ..kernel.jit import compiled
 from ..kernel.lockstep import make_closed_loop
-from ..kernel.logs import ROW_ATTITUDE, ROW_POSITION, ROW_VELOCITY, ROW_Y_E, ROW_Z_E
+from ..kernel.logs import log_trajectory
 from .current import current_random_walk
 from .layout import (C_BETA_C, C_K, C_PSI_INT, C_THETA_INT, C_TRACK, C_V_C, C_W_C, LEAN, N_CARRY, N_NOISE, N_ROWS,
                      ROW_ACTUAL, ROW_COMMAND, ROW_CURRENT, ROW_REFERENCES)
@@ -119,30 +119,9 @@ def _lane(i, noise_row, b, carry, log, noise, has_noise, c, model, b_pseudo, phi
         v_c, beta_c, w_c = walked
 
     # log row i: the state before the step, the step's commands and references
-    if lean:
-        log[i, 0, b] = x[6]
-        log[i, 1, b] = x[7]
-        log[i, 2, b] = x[8]
-        log[i, 3, b] = x[9]
-        log[i, 4, b] = x[10]
-        log[i, 5, b] = x[11]
-        log[i, 6, b] = x[0]
-        log[i, 7, b] = x[1]
-    else:
-        log[i, ROW_POSITION, b] = x[6]
-        log[i, ROW_POSITION + 1, b] = x[7]
-        log[i, ROW_POSITION + 2, b] = x[8]
-        log[i, ROW_ATTITUDE, b] = x[9]
-        log[i, ROW_ATTITUDE + 1, b] = x[10]
-        log[i, ROW_ATTITUDE + 2, b] = x[11]
-        log[i, ROW_VELOCITY, b] = x[0]
-        log[i, ROW_VELOCITY + 1, b] = x[1]
-        log[i, ROW_VELOCITY + 2, b] = x[2]
-        log[i, ROW_VELOCITY + 3, b] = x[3]
-        log[i, ROW_VELOCITY + 4, b] = x[4]
-        log[i, ROW_VELOCITY + 5, b] = x[5]
-        log[i, ROW_Y_E, b] = y_e
-        log[i, ROW_Z_E, b] = z_e
+    log_trajectory(log, i, b, lean, (x[6], x[7], x[8]), (x[9], x[10], x[11]), (x[0], x[1], x[2], x[3], x[4], x[5]),
+                   y_e, z_e)
+    if not lean:
         log[i, ROW_ACTUAL, b] = x[12]
         log[i, ROW_ACTUAL + 1, b] = x[13]
         log[i, ROW_ACTUAL + 2, b] = x[14]

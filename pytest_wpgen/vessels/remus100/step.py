@@ -42,7 +42,7 @@ from ..kernel import vecmath as vm
 from ..kernel.intrinsics import fixed_shape, lane_function
 from ..kernel.jit import compiled
 from ..kernel.lockstep import make_closed_loop
-from ..kernel.logs import ROW_ATTITUDE, ROW_POSITION, ROW_SIGNALS, ROW_VELOCITY, ROW_Y_E, ROW_Z_E
+from ..kernel.logs import ROW_SIGNALS, log_trajectory
 from .current import ocean_current
 from .layout import (C_BETA_C, C_K, C_NU, C_N_P, C_POS, C_PSI_INT, C_QUAT, C_THETA_INT, C_TRACK, C_V_C, LEAN,
                      N_CARRY, N_ROWS, N_STATE)
@@ -104,30 +104,8 @@ def _lane(i, noise_row, b, carry, log, noise, p, body, nav, cur, h, t, constants
     n_p = propeller_command(carry[C_N_P, b], nav)
 
     # 7. the log row: the state before the step, the commands of the step
-    if lean:
-        log[i, 0, b] = x
-        log[i, 1, b] = y
-        log[i, 2, b] = z
-        log[i, 3, b] = phi
-        log[i, 4, b] = theta
-        log[i, 5, b] = psi
-        log[i, 6, b] = u
-        log[i, 7, b] = v
-    else:
-        log[i, ROW_POSITION, b] = x
-        log[i, ROW_POSITION + 1, b] = y
-        log[i, ROW_POSITION + 2, b] = z
-        log[i, ROW_ATTITUDE, b] = phi
-        log[i, ROW_ATTITUDE + 1, b] = theta
-        log[i, ROW_ATTITUDE + 2, b] = psi
-        log[i, ROW_VELOCITY, b] = u
-        log[i, ROW_VELOCITY + 1, b] = v
-        log[i, ROW_VELOCITY + 2, b] = w
-        log[i, ROW_VELOCITY + 3, b] = p_
-        log[i, ROW_VELOCITY + 4, b] = q
-        log[i, ROW_VELOCITY + 5, b] = r
-        log[i, ROW_Y_E, b] = y_e
-        log[i, ROW_Z_E, b] = z_e
+    log_trajectory(log, i, b, lean, (x, y, z), (phi, theta, psi), (u, v, w, p_, q, r), y_e, z_e)
+    if not lean:
         log[i, ROW_SIGNALS, b] = delta_r
         log[i, ROW_SIGNALS + 1, b] = -delta_s
         log[i, ROW_SIGNALS + 2, b] = n_p
